@@ -1,0 +1,159 @@
+"""The paper's fault scenarios as data ("Testing Cases and Implementation Details").
+
+Each scenario is a dict of physical-parameter overrides (plant/parameters.py). Scales multiply
+the randomized airframe's value, biases add, the rest replace (parameters.compose). Values the
+paper leaves open are chosen here and explained in ``notes``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from types import MappingProxyType
+
+from plant import parameters
+from plant.aircraft_data import SURFACES
+from plant.errors import UnknownScenarioError
+
+_RUDDER_MAX_DEG = next(s.max_deflection_deg for s in SURFACES if s.name == "rudder")
+
+
+@dataclass(frozen=True)
+class FaultScenario:
+    name: str
+    title: str
+    description: str
+    parameters: MappingProxyType = field(default_factory=lambda: MappingProxyType({}))
+    notes: str = ""
+
+    def at_severity(self, severity: float) -> dict[str, float]:
+        """Overrides for a partial fault: every parameter moves linearly from its default
+        (severity 0) to the scenario value (severity 1); a jam engages for any severity > 0."""
+        s = min(max(float(severity), 0.0), 1.0)
+        out: dict[str, float] = {}
+        for name, value in self.parameters.items():
+            if name.endswith(".jam"):
+                out[name] = 1.0 if s > 0.0 else 0.0
+            elif name in parameters.MULTIPLICATIVE:
+                out[name] = 1.0 + s * (value - 1.0)
+            elif name in parameters.ADDITIVE:
+                out[name] = s * value
+            else:
+                d = parameters.DEFAULTS[name]
+                out[name] = d + s * (value - d)
+        return out
+
+
+def _scenario(name: str, title: str, description: str, notes: str = "", **params: float) -> FaultScenario:
+    p = {k.replace("__", "."): v for k, v in params.items()}
+    for k in p:
+        parameters.check_name(k)
+    return FaultScenario(name, title, description, MappingProxyType(p), notes)
+
+
+SCENARIOS: dict[str, FaultScenario] = {
+    s.name: s
+    for s in (
+        _scenario("nominal", "Nominal", "No fault."),
+        _scenario(
+            "jammed_rudder",
+            "Jammed rudder",
+            "Rudder stuck at a deflection of 15 deg (trailing edge left).",
+            notes=f"15 deg of the +-{_RUDDER_MAX_DEG:g} deg travel = {15 / _RUDDER_MAX_DEG:g} normalized.",
+            rudder__jam=1.0,
+            rudder__jam_norm=15.0 / _RUDDER_MAX_DEG,
+        ),
+        _scenario(
+            "broken_aileron",
+            "Broken aileron",
+            "Aileron effectiveness decreased by 50 % with a parasitic roll moment from the asymmetry.",
+            notes=(
+                "Parasitic roll moment (left open by the paper): Cl0 += 0.005, the moment of a broken "
+                "aileron trailing edge floating about 4 deg; it takes about a fifth of the remaining roll "
+                "authority (0.5 * Clda * 20 deg = 0.023)."
+            ),
+            scale__Clda=0.5,
+            bias__Cl0=0.005,
+        ),
+        _scenario(
+            "saturated_elevator",
+            "Saturated elevator",
+            "Elevator deflection limited to +-5 % of its range.",
+            elevator__min_norm=-0.05,
+            elevator__max_norm=0.05,
+        ),
+        _scenario(
+            "landing_gear",
+            "Deployed landing gear",
+            "Sudden deployment of the landing gear, with 3 x CDgear drag (unseen in training).",
+            notes="Gear position 1 and the gear drag derivative scaled by 3: Delta CD = 3 * 0.012.",
+            gear=1.0,
+            scale__CDgear=3.0,
+        ),
+        _scenario(
+            "shifted_cg",
+            "Shifted CG",
+            "Centre of gravity shifted by +20 %, +40 %, -30 % in x, y, z.",
+            notes=(
+                "CG coordinates are measured from a datum one reference length from the nominal CG "
+                "(L_x = c/2, L_y = L_z = 12 in; plant/aircraft_data.py), so this moves the CG 6.8 in aft "
+                "(10 % MAC), 4.8 in right and 3.6 in up."
+            ),
+            cg__x=1.2,
+            cg__y=1.4,
+            cg__z=0.7,
+        ),
+        _scenario(
+            "damaged_tail",
+            "Damaged horizontal tail",
+            "Partial tail damage: 0.5 CLde; 1.2 CDde, 1.2 CD0; 0.5 Cmde, Cm0, 0.5 Cmq, 0.5 Cmalpha, 0.5 Cmadot.",
+            notes=(
+                "The paper lists Cm0 without a factor: the lost tail download pitches the nose down, "
+                "taken as Cm0 += -0.01 (inside the randomization range of Cm0)."
+            ),
+            scale__CLde=0.5,
+            scale__CDde=1.2,
+            scale__CD0=1.2,
+            scale__Cmde=0.5,
+            bias__Cm0=-0.01,
+            scale__Cmq=0.5,
+            scale__Cmalpha=0.5,
+            scale__Cmadot=0.5,
+        ),
+        _scenario(
+            "damaged_wing",
+            "Damaged semi-wing",
+            "Damaged right semi-wing: 0.7 CLalpha, CLq, CLadot; 1.2 CD0, CDi; 1.5 CYb, CYp, CYr; "
+            "Cl0, -1.0 Clb, -1.0 Clr, 0.5 Clda; Cn0, 0.8 Cnr, 1.5 Cnb, 1.5 Cnda, 1.2 Cna.",
+            notes=(
+                "The paper lists Cl0 and Cn0 without values. Losing 30 % of the lift of the right "
+                "semi-wing, centred at 42 % of the half span, rolls right by about 0.3 * CL/2 * 0.21 = "
+                "0.008 (CL = 0.25): Cl0 += 0.008; its extra drag yaws right: Cn0 += 0.002."
+            ),
+            scale__CLalpha=0.7,
+            scale__CLq=0.7,
+            scale__CLadot=0.7,
+            scale__CD0=1.2,
+            scale__CDi=1.2,
+            scale__CYb=1.5,
+            scale__CYp=1.5,
+            scale__CYr=1.5,
+            bias__Cl0=0.008,
+            scale__Clb=-1.0,
+            scale__Clr=-1.0,
+            scale__Clda=0.5,
+            bias__Cn0=0.002,
+            scale__Cnr=0.8,
+            scale__Cnb=1.5,
+            scale__Cnda=1.5,
+            scale__Cna=1.2,
+        ),
+    )
+}
+SCENARIO_NAMES: tuple[str, ...] = tuple(SCENARIOS)
+
+
+def get_scenario(name: str) -> FaultScenario:
+    try:
+        return SCENARIOS[name]
+    except KeyError:
+        raise UnknownScenarioError(name, SCENARIO_NAMES) from None

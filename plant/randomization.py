@@ -1,0 +1,95 @@
+"""Domain randomization of the paper (Table "Domain Randomization Ranges") as data, and a seeded
+sampler that draws at reset and again periodically within an episode."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from plant import parameters
+
+
+@dataclass(frozen=True)
+class RandomizationRange:
+    names: tuple[str, ...]
+    kind: str  # "scale" multiplies the default; "additive" adds to it
+    low: float
+    high: float
+
+
+def _s(*coefs: str) -> tuple[str, ...]:
+    return tuple(f"scale.{c}" for c in coefs)
+
+
+# The paper's table, row by row. Its C_Lq-dot, C_Yp-dot, C_np-dot, C_Yr-dot are the rate derivatives
+# CLq, CYp, Cnp, CYr of its own force build-up.
+PAPER_TABLE: tuple[RandomizationRange, ...] = (
+    RandomizationRange(_s("CLalpha", "CLq", "CLadot"), "scale", 0.6, 1.0),
+    RandomizationRange(_s("CD0", "CDi"), "scale", 1.0, 3.0),
+    RandomizationRange(_s("CDmach"), "scale", 1.0, 2.0),
+    RandomizationRange(_s("CDbeta"), "scale", 1.0, 3.0),
+    RandomizationRange(_s("CYb"), "scale", 0.5, 3.0),
+    RandomizationRange(_s("CYp", "Clb", "Clp", "Clr", "Cna", "Cnb", "Cnp"), "scale", 0.5, 3.0),
+    RandomizationRange(_s("CYr"), "scale", 0.5, 2.0),
+    RandomizationRange(("bias.Cm0",), "additive", -0.02, 0.001),
+    RandomizationRange(_s("Cmalpha"), "scale", 0.5, 1.5),
+    RandomizationRange(_s("Cmq"), "scale", 1.0, 3.0),
+    RandomizationRange(_s("Cmadot"), "scale", 1.0, 1.5),
+    RandomizationRange(("bias.Cl0", "bias.Cn0"), "additive", -0.02, 0.009),
+    RandomizationRange(_s("Cnr"), "scale", 0.5, 1.0),
+    RandomizationRange(_s("CLde", "CDde", "Cmde", "Clda", "Cnda"), "scale", 0.5, 1.0),
+    RandomizationRange(_s("Cldr", "Cndr", "CYdr"), "scale", 0.0, 1.0),
+    RandomizationRange(("cg.x", "cg.y", "cg.z"), "scale", 0.70, 1.30),
+    RandomizationRange(("weight",), "scale", 0.70, 1.05),
+)
+
+
+def _check_table(table: tuple[RandomizationRange, ...]) -> None:
+    for row in table:
+        for n in row.names:
+            parameters.check_name(n)
+
+
+_check_table(PAPER_TABLE)
+
+
+def sample(rng: np.random.Generator, table: tuple[RandomizationRange, ...] = PAPER_TABLE) -> dict[str, float]:
+    """One draw: every parameter in the table independently uniform in its range."""
+    out: dict[str, float] = {}
+    for row in table:
+        for n in row.names:
+            out[n] = float(rng.uniform(row.low, row.high))
+    return out
+
+
+class DomainRandomizer:
+    """Draws a randomized airframe at reset and redraws it every ``resample_period_s``.
+
+    Redraws are what the paper does ("values are periodically changed throughout episodes"); the
+    period is ours: 20 s, a few times the slowest closed-loop mode, so the policy sees both
+    adaptation transients and settled flight within a 100 s episode.
+    """
+
+    def __init__(self, resample_period_s: float = 20.0, table: tuple[RandomizationRange, ...] = PAPER_TABLE,
+                 enabled: bool = True):
+        self.resample_period_s = float(resample_period_s)
+        self.table = table
+        self.enabled = enabled
+        self._rng = np.random.default_rng(0)
+        self._next_t = float("inf")
+        self.current: dict[str, float] = {}
+
+    def reset(self, rng: np.random.Generator) -> dict[str, float]:
+        self._rng = rng
+        self.current = sample(rng, self.table) if self.enabled else {}
+        self._next_t = self.resample_period_s if self.enabled and self.resample_period_s > 0 else float("inf")
+        return dict(self.current)
+
+    def update(self, t_s: float) -> dict[str, float] | None:
+        """New draw if the period elapsed at time ``t_s``, else None."""
+        if t_s + 1e-9 < self._next_t:
+            return None
+        self.current = sample(self._rng, self.table)
+        self._next_t += self.resample_period_s
+        return dict(self.current)

@@ -1,0 +1,157 @@
+"""Controllers a co-simulation episode can fly: the baseline FCS and any controller FMU.
+
+All share one shape: ``reset(trim)`` before the episode, ``step(inputs) -> action`` once per
+0.1 s, ``close()``. FMU calls go through ``FmuController._call``, the one checked path: a failing
+call raises ``FmuCallError`` naming the function and status, and the episode records it.
+"""
+
+from __future__ import annotations
+
+import math
+import shutil
+import tempfile
+from pathlib import Path
+from typing import Protocol
+
+import numpy as np
+
+from plant.signals import ACTION_NAMES, CONTROL_PERIOD_S, CONTROLLER_INPUT_NAMES
+from plant.trim import TrimResult
+from workflows.errors import FmuCallError, UsageError
+
+BUILTIN_CONTROLLERS = ("fcs",)
+
+
+class Controller(Protocol):
+    name: str
+
+    def reset(self, trim: TrimResult) -> None: ...
+
+    def step(self, inputs: np.ndarray) -> np.ndarray: ...
+
+    def close(self) -> None: ...
+
+
+class FcsController:
+    """The cascaded-PID baseline (plant.fcs), engaged at the episode's trim."""
+
+    name = "fcs"
+
+    def __init__(self) -> None:
+        from plant.fcs import CascadedPidFcs
+
+        self._fcs = CascadedPidFcs()
+
+    def reset(self, trim: TrimResult) -> None:
+        self._fcs.reset(trim.controls.as_array(), trim.state.theta_rad)
+
+    def step(self, inputs: np.ndarray) -> np.ndarray:
+        return self._fcs.update(CONTROL_PERIOD_S, inputs)
+
+    def close(self) -> None:
+        pass
+
+
+class FmuController:
+    """A controller FMU (FMI 2.0 co-simulation) driven through fmpy.
+
+    The FMU's variables are checked against the plant's signal names at start: every controller
+    input must exist as an input variable and every action as an output, else UsageError.
+    """
+
+    def __init__(self, path: str | Path, name: str | None = None):
+        from fmpy import extract, read_model_description
+
+        self.path = Path(path)
+        if not self.path.is_file():
+            raise UsageError(f"controller FMU {str(self.path)!r} does not exist")
+        try:
+            self.md = read_model_description(str(self.path), validate=True)
+        except Exception as e:  # fmpy raises plain exceptions for corrupt archives / XML
+            raise UsageError(f"controller FMU {str(self.path)!r} is not a valid FMU: {e}") from e
+        if self.md.coSimulation is None:
+            raise UsageError(f"controller FMU {str(self.path)!r} has no co-simulation interface")
+        vars_by_name = {v.name: v for v in self.md.modelVariables}
+        missing_in = [n for n in CONTROLLER_INPUT_NAMES
+                      if n not in vars_by_name or vars_by_name[n].causality != "input"]
+        missing_out = [n for n in ACTION_NAMES if n not in vars_by_name or vars_by_name[n].causality != "output"]
+        if missing_in or missing_out:
+            raise UsageError(
+                f"controller FMU {str(self.path)!r} does not match the plant's signals: "
+                f"missing inputs {missing_in}, missing outputs {missing_out}"
+            )
+        self._vr_in = [vars_by_name[n].valueReference for n in CONTROLLER_INPUT_NAMES]
+        self._vr_out = [vars_by_name[n].valueReference for n in ACTION_NAMES]
+        self.name = name or self.path.stem
+        self._tmp = tempfile.mkdtemp(prefix="ftdt-fmu-")
+        try:
+            self._unzip = extract(str(self.path), unzipdir=self._tmp)
+        except Exception as e:
+            shutil.rmtree(self._tmp, ignore_errors=True)
+            raise UsageError(f"controller FMU {str(self.path)!r} cannot be extracted: {e}") from e
+        self._fmu = None
+        self._t = 0.0
+
+    def _call(self, fname: str, *args):
+        try:
+            return getattr(self._fmu, fname)(*args)
+        except Exception as e:  # fmpy raises FMICallException (or OSError for a broken binary)
+            raise FmuCallError(f"{self.name}: {fname} failed: {e}") from e
+
+    def reset(self, trim: TrimResult) -> None:
+        from fmpy.fmi2 import FMU2Slave
+
+        if self._fmu is None:
+            try:
+                self._fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self._unzip,
+                                      modelIdentifier=self.md.coSimulation.modelIdentifier,
+                                      instanceName=self.name)
+            except Exception as e:
+                raise FmuCallError(f"{self.name}: loading the binary failed: {e}") from e
+            self._call("instantiate")
+        else:
+            self._call("reset")
+        self._call("setupExperiment", None, 0.0)
+        self._call("enterInitializationMode")
+        self._call("exitInitializationMode")
+        self._t = 0.0
+
+    def step(self, inputs: np.ndarray) -> np.ndarray:
+        self._call("setReal", self._vr_in, [float(v) for v in inputs])
+        self._call("doStep", self._t, CONTROL_PERIOD_S)
+        self._t += CONTROL_PERIOD_S
+        out = np.array(self._call("getReal", self._vr_out), dtype=float)
+        if not np.all(np.isfinite(out)):
+            raise FmuCallError(f"{self.name}: fmi2GetReal returned non-finite outputs {out.tolist()}")
+        return out
+
+    def close(self) -> None:
+        if self._fmu is not None:
+            try:
+                self._fmu.terminate()
+                self._fmu.freeInstance()
+            except Exception:  # closing must never mask the episode's own error
+                pass
+            self._fmu = None
+        shutil.rmtree(self._tmp, ignore_errors=True)
+
+    def __enter__(self) -> FmuController:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+def make_controller(spec: str) -> Controller:
+    """``fcs`` or a path to a controller FMU."""
+    if spec == "fcs":
+        return FcsController()
+    if spec.endswith(".fmu") or Path(spec).suffix == ".fmu":
+        return FmuController(spec)
+    if spec == "teacher":
+        raise UsageError("controller 'teacher' is not available yet (privileged teacher: training issue)")
+    raise UsageError(f"unknown controller {spec!r}: use one of {', '.join(BUILTIN_CONTROLLERS)} or a path to an .fmu")
+
+
+def finite_or_none(x: float) -> float | None:
+    return float(x) if math.isfinite(x) else None

@@ -1,0 +1,165 @@
+"""One evaluation episode: a seeded test case, flown by a controller over the plant.
+
+A test case (the paper's "Testing Cases"): trimmed start at a random condition inside the
+envelope, the scenario's fault switched on at ``fault_time_s``, one set-point change at
+``setpoint_time_s``, gusts and sensor noise on, no domain randomization (the fault is the only
+change of dynamics). The same seed gives the same case, noise and gusts for every controller.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+from plant.disturbances import GustConfig, SensorNoiseConfig
+from plant.env import EnvConfig, FtUavEnv, SetpointChangeConfig
+from plant.envelope import H_MAX_FT, H_MIN_FT, VT_MAX_FPS, VT_MIN_FPS
+from plant.faults import get_scenario
+from plant.observation import wrap_pi
+from plant.schedule import Event
+from plant.sim import S
+from workflows.controllers import Controller
+from workflows.errors import FmuCallError
+
+
+@dataclass(frozen=True)
+class EpisodeSpec:
+    scenario: str
+    seed: int
+    h_ft: float
+    vt_fps: float
+    psi_rad: float
+    setpoint_h_ft: float
+    setpoint_psi_rad: float
+    setpoint_vt_fps: float
+    fault_time_s: float = 10.0
+    setpoint_time_s: float = 20.0
+    steps: int = 1000
+    gusts: bool = True
+    sensor_noise: bool = True
+
+
+def spec_from_seed(scenario: str, seed: int, steps: int = 1000, fault_time_s: float = 10.0,
+                   setpoint_time_s: float = 20.0, gusts: bool = True, sensor_noise: bool = True) -> EpisodeSpec:
+    """The seeded test case: condition and set-point change drawn from ``seed`` alone."""
+    get_scenario(scenario)
+    rng = np.random.default_rng([seed, 7919])
+    h0 = float(rng.uniform(H_MIN_FT + 2000.0, H_MAX_FT - 2000.0))
+    vt0 = float(rng.uniform(VT_MIN_FPS + 20.0, VT_MAX_FPS - 20.0))
+    psi0 = float(rng.uniform(-math.pi, math.pi))
+    sign = rng.choice([-1.0, 1.0], size=3)
+    dh, dpsi, dvt = (sign[0] * rng.uniform(500.0, 1000.0), sign[1] * math.radians(rng.uniform(30.0, 90.0)),
+                     sign[2] * rng.uniform(10.0, 30.0))
+    return EpisodeSpec(
+        scenario, int(seed), h0, vt0, psi0,
+        float(np.clip(h0 + dh, H_MIN_FT, H_MAX_FT)), float(wrap_pi(psi0 + dpsi)),
+        float(np.clip(vt0 + dvt, VT_MIN_FPS, VT_MAX_FPS)),
+        fault_time_s, setpoint_time_s, steps, gusts, sensor_noise,
+    )
+
+
+@dataclass
+class EpisodeResult:
+    scenario: str
+    controller: str
+    seed: int
+    ret: float
+    crashed: bool
+    crash_reason: str | None
+    steps: int
+    rms_h_ft: float
+    rms_psi_deg: float
+    rms_vt_fps: float
+    trajectory: dict[str, np.ndarray] = field(repr=False, default_factory=dict)
+    spec: EpisodeSpec | None = None
+
+    def summary(self) -> dict:
+        return {
+            "scenario": self.scenario,
+            "controller": self.controller,
+            "seed": self.seed,
+            "return": self.ret,
+            "crashed": self.crashed,
+            "crash_reason": self.crash_reason,
+            "steps": self.steps,
+            "rms_h_ft": self.rms_h_ft,
+            "rms_psi_deg": self.rms_psi_deg,
+            "rms_vt_fps": self.rms_vt_fps,
+            "spec": asdict(self.spec) if self.spec else None,
+        }
+
+
+TRAJECTORY_COLUMNS = (
+    ("time_s", None), ("h_ft", "h_ft"), ("psi_rad", "psi_rad"), ("vt_fps", "vt_fps"),
+    ("alpha_rad", "alpha_rad"), ("beta_rad", "beta_rad"), ("phi_rad", "phi_rad"), ("theta_rad", "theta_rad"),
+    ("p_rad_s", "p_rad_s"), ("q_rad_s", "q_rad_s"), ("r_rad_s", "r_rad_s"), ("nz_g", "nz_g"),
+)
+
+
+def make_env(spec: EpisodeSpec) -> FtUavEnv:
+    events = (Event(spec.setpoint_time_s, "setpoint", h_ft=spec.setpoint_h_ft, psi_rad=spec.setpoint_psi_rad,
+                    vt_fps=spec.setpoint_vt_fps),)
+    cfg = EnvConfig(
+        episode_steps=spec.steps, randomize=False, scenario=spec.scenario, fault_time_s=spec.fault_time_s,
+        events=events, random_setpoints=SetpointChangeConfig(enabled=False),
+        gusts=GustConfig(enabled=spec.gusts), sensor_noise=SensorNoiseConfig(enabled=spec.sensor_noise),
+    )
+    return FtUavEnv(cfg)
+
+
+def run_episode(spec: EpisodeSpec, controller: Controller) -> EpisodeResult:
+    env = make_env(spec)
+    try:
+        obs, info = env.reset(seed=spec.seed, options={"h_ft": spec.h_ft, "vt_fps": spec.vt_fps,
+                                                        "psi_rad": spec.psi_rad})
+        controller.reset(env.trim_point)
+        n = spec.steps
+        cols = {k: np.full(n + 1, np.nan) for k, _ in TRAJECTORY_COLUMNS}
+        for k in ("h_ref_ft", "psi_ref_rad", "vt_ref_fps", "reward", "fault_active",
+                  "aileron_cmd_norm", "elevator_cmd_norm", "rudder_cmd_norm", "throttle_cmd_norm"):
+            cols[k] = np.full(n + 1, np.nan)
+
+        def record(i: int, info: dict, action: np.ndarray | None, r: float) -> None:
+            st, sp = info["state"], info["setpoints"]
+            cols["time_s"][i] = info["time_s"]
+            for k, sname in TRAJECTORY_COLUMNS[1:]:
+                cols[k][i] = st[S[sname]]
+            cols["h_ref_ft"][i], cols["psi_ref_rad"][i], cols["vt_ref_fps"][i] = sp.h_ft, sp.psi_rad, sp.vt_fps
+            cols["reward"][i] = r
+            cols["fault_active"][i] = float(info["fault"] != "nominal")
+            if action is not None:
+                for j, name in enumerate(("aileron_cmd_norm", "elevator_cmd_norm", "rudder_cmd_norm",
+                                          "throttle_cmd_norm")):
+                    cols[name][i - 1] = action[j]
+
+        record(0, info, None, 0.0)
+        ret, reason, steps = 0.0, None, 0
+        for i in range(1, n + 1):
+            try:
+                action = controller.step(info["controller_inputs"])
+            except FmuCallError as e:
+                reason = f"controller_error: {e}"
+                ret += -1.0 * (n - steps)  # a lost controller scores as a crash for the rest
+                break
+            obs, r, terminated, truncated, info = env.step(action)
+            steps = i
+            ret += r
+            record(i, info, action, r)
+            if terminated:
+                reason = info["crash_reason"]
+                ret += -1.0 * (n - steps)  # crash: every remaining step scores the worst reward
+                break
+            if truncated:
+                break
+        m = steps + 1
+        e_h = cols["h_ref_ft"][:m] - cols["h_ft"][:m]
+        e_psi = np.degrees(wrap_pi(cols["psi_ref_rad"][:m] - cols["psi_rad"][:m]))
+        e_v = cols["vt_ref_fps"][:m] - cols["vt_fps"][:m]
+        rms = lambda e: float(np.sqrt(np.nanmean(e * e)))  # noqa: E731
+        traj = {k: v[:m] for k, v in cols.items()}
+        return EpisodeResult(spec.scenario, controller.name, spec.seed, float(ret), reason is not None, reason,
+                             steps, rms(e_h), rms(e_psi), rms(e_v), traj, spec)
+    finally:
+        env.close()

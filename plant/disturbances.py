@@ -2,8 +2,12 @@
 
 Gusts: each NED wind component is a first-order Gauss-Markov process whose stationary law is the
 paper's N(0, 2 ft/s); the correlation time (2 s, ours) makes it a gust rather than white noise at
-the 10 Hz control rate. Sensor noise: every measured signal x is reported as x (1 + 0.02 n),
-n ~ N(0, 1), the paper's N(0, 0.02 x). Set-points are commands, not measurements: no noise.
+the 10 Hz control rate. Sensor noise: the paper's N(0, 0.02 x) on its observation vector. For every measured signal
+that is itself an observation (rates, angles, velocities, load factors) x is the signal. For the
+three tracked quantities the paper's observations are the tracking errors, so x is the error:
+h_meas = h_ref - e_h (1 + 0.02 n), likewise heading and airspeed. (2 % of the absolute altitude,
+400 ft at 20,000 ft, is no altimeter; 2 % of the error is the paper's noise on its e_h.)
+Set-points are commands, not measurements: no noise.
 """
 
 from __future__ import annotations
@@ -52,6 +56,19 @@ class SensorNoiseConfig:
     enabled: bool = True
 
 
-def apply_sensor_noise(measured: np.ndarray, rel_std: float, rng: np.random.Generator) -> np.ndarray:
-    """x (1 + rel_std n), elementwise: the paper's N(0, 0.02 x)."""
-    return measured * (1.0 + rel_std * rng.normal(size=measured.shape))
+def apply_sensor_noise(measured: np.ndarray, rel_std: float, rng: np.random.Generator,
+                       tracked: tuple[tuple[int, float], ...] = ()) -> np.ndarray:
+    """x (1 + rel_std n) elementwise; for each (index, reference) in ``tracked`` the error
+    reference - x gets the relative noise instead (headings: the wrapped error)."""
+    n = rng.normal(size=measured.shape)
+    out = measured * (1.0 + rel_std * n)
+    for i, ref in tracked:
+        err = ref - measured[i]
+        if i == TRACKED_HEADING_INDEX:
+            err = (err + np.pi) % (2.0 * np.pi) - np.pi
+        out[i] = measured[i] - rel_std * n[i] * err
+    return out
+
+
+TRACKED_HEADING_INDEX = 1
+"""index of the heading in the measured-signal vector (plant.observation.MEASURED_NAMES)"""

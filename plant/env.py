@@ -193,9 +193,10 @@ class FtUavEnv(gym.Env):
 
     def _observe(self) -> np.ndarray:
         m = measured(self._state)
-        if self.config.sensor_noise.enabled:
-            m = apply_sensor_noise(m, self.config.sensor_noise.rel_std, self.np_random)
         sp = self._setpoints
+        if self.config.sensor_noise.enabled:
+            tracked = ((0, sp.h_ft), (1, sp.psi_rad), (2, sp.vt_fps))  # h, psi, vt lead MEASURED_NAMES
+            m = apply_sensor_noise(m, self.config.sensor_noise.rel_std, self.np_random, tracked)
         self._inputs = controller_inputs((sp.h_ft, sp.psi_rad, sp.vt_fps), m)
         return features(self._inputs)
 

@@ -47,6 +47,7 @@ class FcsGains:
     k_p_v: float
     k_i_v: float
     k_r: float
+    k_i_phi: float = 0.0
     max_bank_rad: float = math.radians(30.0)
     max_pitch_rad: float = math.radians(15.0)
     max_climb_fps: float = 30.0
@@ -86,7 +87,11 @@ def design_gains(A: np.ndarray, B: np.ndarray, vt_fps: float, zeta: float = 0.8)
     k_i_v = w_v**2 / a_v2
     # yaw damper: rudder against washed-out yaw rate, Dutch-roll damping target
     k_r = 0.5 / math.radians(20.0)  # 50 % rudder for 20 deg/s of yaw-rate transient
-    return FcsGains(k_p_phi, k_d_phi, k_p_psi, k_i_psi, k_p_theta, k_d_theta, k_p_h, k_i_h, k_p_v, k_i_v, k_r)
+    # roll-attitude integrator (as in PX4's rate loops): removes the steady bank error left by a roll
+    # moment bias, with its zero a decade below the roll loop
+    k_i_phi = k_p_phi * w_phi / 10.0
+    return FcsGains(k_p_phi, k_d_phi, k_p_psi, k_i_psi, k_p_theta, k_d_theta, k_p_h, k_i_h, k_p_v, k_i_v, k_r,
+                    k_i_phi)
 
 
 @functools.lru_cache(maxsize=1)
@@ -108,6 +113,7 @@ class FcsDebug:
     int_hdot: float = 0.0
     int_psi: float = 0.0
     int_v: float = 0.0
+    int_phi: float = 0.0
 
 
 @dataclass
@@ -159,7 +165,9 @@ class CascadedPidFcs:
         e_psi = float(wrap_pi(x[_I["psi_ref_rad"]] - psi))
         d.int_psi = float(np.clip(d.int_psi + e_psi * dt_s, -2.0, 2.0))
         d.phi_cmd_rad = float(np.clip(g.k_p_psi * e_psi + g.k_i_psi * d.int_psi, -g.max_bank_rad, g.max_bank_rad))
-        da = self.trim[0] + g.k_p_phi * (d.phi_cmd_rad - x[_I["phi_rad"]]) - g.k_d_phi * x[_I["p_rad_s"]]
+        e_phi = d.phi_cmd_rad - x[_I["phi_rad"]]
+        d.int_phi = float(np.clip(d.int_phi + e_phi * dt_s, -0.5, 0.5))
+        da = self.trim[0] + g.k_p_phi * e_phi + g.k_i_phi * d.int_phi - g.k_d_phi * x[_I["p_rad_s"]]
 
         # yaw damper on washed-out yaw rate (turn rate passes, Dutch roll is damped)
         r = x[_I["r_rad_s"]]

@@ -76,6 +76,11 @@ def cmd_list(args: argparse.Namespace) -> int:
         for c in BUILTIN_CONTROLLERS:
             print(c)
         print("PATH.fmu   any controller FMU built by `workflows build-fmu`")
+    elif args.what == "workflows":
+        from workflows.schema import LIBRARY
+
+        for f in sorted(LIBRARY.glob("*.yaml")):
+            print(f.name)
     return 0
 
 
@@ -92,9 +97,49 @@ def cmd_build_fmu(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_validate(args: argparse.Namespace) -> int:
+    from workflows.schema import load_workflow
+
+    wf, path, sha = load_workflow(args.file)
+    n = len(wf.scenarios) * len(wf.controllers) * wf.episodes
+    print(f"{path}: valid workflow {wf.workflow!r}: {len(wf.scenarios)} scenario(s) x {len(wf.controllers)} "
+          f"controller(s) x {wf.episodes} episode(s) = {n} episodes, {len(wf.requirements)} requirement(s)")
+    return 0
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    from workflows.run import run_workflow
+
+    if args.executor != "local":
+        raise UsageError(f"--executor {args.executor!r}: only 'local' is available in this version")
+    out = Path(args.out) if args.out else Path("runs") / Path(args.file).stem
+    summary = run_workflow(args.file, out, episodes=args.episodes, workers=args.workers)
+    for s, cells in summary["scenarios"].items():
+        for c, cell in cells.items():
+            print(f"{s:20s} {c:10s} return {cell['return_mean']:8.1f} ± {cell['return_std']:6.1f}  "
+                  f"crash {100 * cell['crash_rate']:5.1f} %")
+    failed = [k for k, v in summary["requirements"].items() if v != "pass"]
+    print(f"requirements: {len(summary['requirements']) - len(failed)} pass, {len(failed)} fail"
+          + (f" ({', '.join(failed)})" if failed else ""))
+    print(f"results in {out} (summary.json, report.html, report.md, evidence/)")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="workflows", description="Fault-tolerant flight control: MIL workflows")
     sub = p.add_subparsers(dest="command", required=True)
+
+    r = sub.add_parser("run", help="run a workflow campaign")
+    r.add_argument("file", help="workflow YAML (a bare name resolves to the shipped library)")
+    r.add_argument("--out", help="results folder (default runs/<workflow name>)")
+    r.add_argument("--episodes", type=int, help="episodes per scenario and controller (overrides the file)")
+    r.add_argument("--executor", default="local", help="local (processes on all cores)")
+    r.add_argument("--workers", type=int, help="worker processes (default: all cores)")
+    r.set_defaults(func=cmd_run)
+
+    v = sub.add_parser("validate", help="check a workflow file against the schema; runs nothing")
+    v.add_argument("file")
+    v.set_defaults(func=cmd_validate)
 
     t = sub.add_parser("trim", help="casadi trim and linearization, verified in JSBSim")
     t.add_argument("--altitude-ft", type=float, required=True)
@@ -114,7 +159,7 @@ def build_parser() -> argparse.ArgumentParser:
     e.set_defaults(func=cmd_episode)
 
     ls = sub.add_parser("list", help="list scenarios or controllers")
-    ls.add_argument("what", choices=("scenarios", "controllers"))
+    ls.add_argument("what", choices=("scenarios", "controllers", "workflows"))
     ls.set_defaults(func=cmd_list)
 
     b = sub.add_parser("build-fmu", help="package an ONNX step model as an FMI 2.0 co-simulation FMU")

@@ -1,0 +1,38 @@
+# The paper's comparison study as a model-in-the-loop campaign: nominal plus the seven faults,
+# fault at 10 s, one set-point change at 20 s, 100 s episodes, gusts and sensor noise on.
+# `workflows run fault_matrix.yaml --episodes 100` gives the paper's scale.
+# Controllers: the baseline FCS. The trained DT FMU (artifacts/dt_controller.fmu) and the
+# privileged teacher join this list when the training pipeline ships them.
+workflow: fault_matrix
+description: >-
+  Nominal and the seven fault scenarios of Giral et al., each flown by every controller from the
+  same seeded test cases (trimmed start inside the envelope, fault at 10 s, set-point change at 20 s).
+episodes: 3
+seed: 0
+steps: 1000
+fault_time_s: 10.0
+setpoint_time_s: 20.0
+scenarios: [nominal, jammed_rudder, broken_aileron, saturated_elevator, landing_gear, shifted_cg,
+            damaged_tail, damaged_wing]
+controllers:
+  - id: fcs
+    kind: fcs
+requirements:
+  - id: REQ-FCS-001
+    text: The baseline FCS flies the nominal test cases without loss of control.
+    metric: crash_rate
+    scenario: nominal
+    controller: fcs
+    max: 0.0
+  - id: REQ-FCS-002
+    text: In nominal flight the baseline FCS keeps the RMS altitude error below 500 ft over a 100 s case with a set-point change.
+    metric: rms_h_ft
+    scenario: nominal
+    controller: fcs
+    max: 500.0
+  - id: REQ-FCS-003
+    text: No loss of control after semi-wing damage (baseline FCS).
+    metric: crash_rate
+    scenario: damaged_wing
+    controller: fcs
+    max: 0.0

@@ -1,0 +1,145 @@
+"""Report (report.md, self-contained report.html) and evidence bundle of a campaign."""
+
+from __future__ import annotations
+
+import base64
+import html
+import io
+import json
+from pathlib import Path
+
+import numpy as np
+
+from workflows.results import _atomic_write_bytes
+from workflows.schema import Workflow
+
+
+def _comparison_rows(wf: Workflow, summary: dict) -> tuple[list[str], list[list[str]]]:
+    head = ["scenario"] + [f"{c.id} return (crash %)" for c in wf.controllers]
+    rows = []
+    for s in wf.scenarios:
+        row = [s]
+        for c in wf.controllers:
+            cell = summary["scenarios"].get(s, {}).get(c.id)
+            row.append("-" if cell is None else
+                       f"{cell['return_mean']:.1f} ± {cell['return_std']:.1f} ({100 * cell['crash_rate']:.0f} %)")
+        rows.append(row)
+    return head, rows
+
+
+def _tracking_rows(wf: Workflow, summary: dict) -> tuple[list[str], list[list[str]]]:
+    head = ["scenario", "controller", "RMS e_h (ft)", "RMS e_psi (deg)", "RMS e_VT (ft/s)"]
+    rows = []
+    for s in wf.scenarios:
+        for c in wf.controllers:
+            cell = summary["scenarios"].get(s, {}).get(c.id)
+            if cell:
+                rows.append([s, c.id, f"{cell['rms_h_ft']:.1f}", f"{cell['rms_psi_deg']:.2f}",
+                             f"{cell['rms_vt_fps']:.2f}"])
+    return head, rows
+
+
+def _md_table(head: list[str], rows: list[list[str]]) -> str:
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    lines += ["| " + " | ".join(r) + " |" for r in rows]
+    return "\n".join(lines)
+
+
+def _html_table(head: list[str], rows: list[list[str]]) -> str:
+    th = "".join(f"<th>{html.escape(h)}</th>" for h in head)
+    trs = "".join("<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in r) + "</tr>" for r in rows)
+    return f"<table><thead><tr>{th}</tr></thead><tbody>{trs}</tbody></table>"
+
+
+def _trajectory_figure(out: Path, wf: Workflow, scenario: str) -> bytes | None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import pyarrow.parquet as pq
+
+    fig, axes = plt.subplots(4, 1, figsize=(8, 9), sharex=True)
+    drawn = False
+    for c in wf.controllers:
+        f = out / "trajectories" / f"{scenario}__{c.id}__seed{wf.seed:05d}.parquet"
+        if not f.exists():
+            continue
+        t = pq.read_table(f).to_pydict()
+        time = np.array(t["time_s"])
+        axes[0].plot(time, t["h_ft"], label=c.id)
+        axes[1].plot(time, np.degrees(t["psi_rad"]), label=c.id)
+        axes[2].plot(time, t["vt_fps"], label=c.id)
+        for k, style in (("p_rad_s", "-"), ("q_rad_s", "--"), ("r_rad_s", ":")):
+            axes[3].plot(time, np.degrees(t[k]), style, label=f"{c.id} {k[0]}")
+        if not drawn:
+            axes[0].plot(time, t["h_ref_ft"], "k--", lw=1, label="set-point")
+            axes[1].plot(time, np.degrees(t["psi_ref_rad"]), "k--", lw=1)
+            axes[2].plot(time, t["vt_ref_fps"], "k--", lw=1)
+            drawn = True
+    if not drawn:
+        plt.close(fig)
+        return None
+    for ax, lab in zip(axes, ("h (ft)", "psi (deg)", "V_T (ft/s)", "p, q, r (deg/s)"), strict=True):
+        ax.axvline(wf.fault_time_s, color="r", ls="--", lw=1)
+        ax.set_ylabel(lab)
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=7)
+    axes[3].legend(fontsize=6, ncol=3)
+    axes[-1].set_xlabel("time (s); red: fault onset")
+    fig.suptitle(f"{scenario}: seed {wf.seed}")
+    buf = io.BytesIO()
+    fig.tight_layout()
+    fig.savefig(buf, format="png", dpi=80)
+    plt.close(fig)
+    return buf.getvalue()
+
+
+def write_report(out: Path, wf: Workflow, summary: dict, reqs: list[dict]) -> None:
+    ch, cr = _comparison_rows(wf, summary)
+    th, tr = _tracking_rows(wf, summary)
+    rh = ["id", "requirement", "metric", "value", "threshold", "verdict"]
+    rr = [[r["id"], r["text"], f"{r['metric']} ({r['scenario']}, {r['controller']})",
+           "-" if r["value"] is None else f"{r['value']:.4g}",
+           (f"<= {r['max']:g}" if r["max"] is not None else "") + (f" >= {r['min']:g}" if r["min"] is not None else ""),
+           r["verdict"].upper()] for r in reqs]
+    md = [f"# {wf.workflow}", "", wf.description, "",
+          f"{wf.episodes} episode(s) per scenario and controller, {wf.steps} steps of 0.1 s, fault at "
+          f"{wf.fault_time_s:g} s, set-point change at {wf.setpoint_time_s:g} s; returns add -1 per step lost "
+          "to a crash.", "",
+          "## Comparison (return mean ± std, crash rate)", "", _md_table(ch, cr), "",
+          "## Tracking error", "", _md_table(th, tr), "",
+          "## Requirements", "", _md_table(rh, rr), "",
+          "Trajectories: `trajectories/*.parquet`; evidence: `evidence/`.", ""]
+    _atomic_write_bytes(out / "report.md", "\n".join(md).encode())
+
+    figs = []
+    for s in wf.scenarios:
+        png = _trajectory_figure(out, wf, s)
+        if png:
+            figs.append(f'<h3>{html.escape(s)}</h3><img alt="{html.escape(s)} trajectories" '
+                        f'src="data:image/png;base64,{base64.b64encode(png).decode()}">')
+    page = f"""<!doctype html><html><head><meta charset="utf-8"><title>{html.escape(wf.workflow)}</title>
+<style>body{{font-family:sans-serif;max-width:1000px;margin:auto}}table{{border-collapse:collapse}}
+td,th{{border:1px solid #999;padding:3px 8px;font-size:13px}}</style></head><body>
+<h1>{html.escape(wf.workflow)}</h1><p>{html.escape(wf.description)}</p>
+<h2>Comparison (return mean ± std, crash rate)</h2>{_html_table(ch, cr)}
+<h2>Tracking error</h2>{_html_table(th, tr)}
+<h2>Requirements</h2>{_html_table(rh, rr)}
+<h2>Trajectories (h, psi, V_T with set-points; body rates after the fault)</h2>{''.join(figs)}
+</body></html>"""
+    _atomic_write_bytes(out / "report.html", page.encode())
+
+
+def write_evidence(out: Path, wf: Workflow, reqs: list[dict], config_index: dict, env_record: dict) -> None:
+    ev = out / "evidence"
+    ev.mkdir(parents=True, exist_ok=True)
+    _atomic_write_bytes(ev / "requirements_trace.json", json.dumps(reqs, indent=1).encode())
+    lines = ["# Requirements-to-test trace", ""]
+    for r in reqs:
+        lines += [f"## {r['id']}: {r['verdict'].upper()}", "", r["text"], "",
+                  f"- metric: {r['metric']} on {r['scenario']} / {r['controller']} = {r['value']}",
+                  f"- threshold: max {r['max']}, min {r['min']}",
+                  f"- test cases: {', '.join(r['test_cases'])}", ""]
+    _atomic_write_bytes(ev / "requirements_trace.md", "\n".join(lines).encode())
+    _atomic_write_bytes(ev / "configuration_index.json", json.dumps(config_index, indent=1, sort_keys=True).encode())
+    _atomic_write_bytes(ev / "environment.json", json.dumps(env_record, indent=1, sort_keys=True).encode())

@@ -1,0 +1,217 @@
+"""Typed schema of workflow files and the one loader that refuses bad input.
+
+A workflow file is YAML mapping onto ``Workflow`` below. Unknown keys, missing required keys and
+wrong types are refused with the file, line and key path (``UsageError``; the CLI exits 2 and
+runs nothing). ``json_schema()`` publishes the same schema as JSON Schema for editors.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import types
+import typing
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import yaml
+
+from plant.faults import SCENARIO_NAMES
+from workflows.errors import UsageError
+
+LIBRARY = Path(__file__).resolve().parent / "library"
+CONTROLLER_KINDS = ("fcs", "fmu")
+METRICS = ("crash_rate", "return_mean", "rms_h_ft", "rms_psi_deg", "rms_vt_fps")
+
+
+@dataclass(frozen=True)
+class ControllerSpec:
+    id: str
+    """controller id in results (dt, lstm, tcn, mlp, fcs, ...)"""
+    kind: str
+    """fcs (the baseline cascaded PID) or fmu (a controller FMU at ``path``)"""
+    path: str | None = None
+    """FMU path, relative to the workflow file's folder or the project root"""
+
+
+@dataclass(frozen=True)
+class Requirement:
+    id: str
+    text: str
+    """the requirement as a sentence"""
+    metric: str
+    """one of crash_rate, return_mean, rms_h_ft, rms_psi_deg, rms_vt_fps"""
+    scenario: str
+    controller: str
+    max: float | None = None
+    """pass if metric <= max"""
+    min: float | None = None
+    """pass if metric >= min"""
+
+
+@dataclass(frozen=True)
+class Workflow:
+    workflow: str
+    """name of the workflow"""
+    scenarios: list[str]
+    controllers: list[ControllerSpec]
+    description: str = ""
+    episodes: int = 3
+    """episodes per scenario and controller (paper: 100)"""
+    seed: int = 0
+    """first episode seed; episode i uses seed + i, the same for every controller"""
+    steps: int = 1000
+    """episode length in 0.1 s steps"""
+    fault_time_s: float = 10.0
+    setpoint_time_s: float = 20.0
+    gusts: bool = True
+    sensor_noise: bool = True
+    requirements: list[Requirement] = field(default_factory=list)
+
+
+# --------------------------------------------------------------------------------- loading
+
+
+def resolve(name: str) -> Path:
+    """A path, or a bare name found in the shipped workflow library."""
+    p = Path(name)
+    if p.is_file():
+        return p
+    lib = LIBRARY / p.name
+    if p.parent == Path(".") and lib.is_file():
+        return lib
+    raise UsageError(f"workflow file {name!r} not found (shipped workflows: "
+                     f"{', '.join(sorted(x.name for x in LIBRARY.glob('*.yaml')))})")
+
+
+def _where(path: Path, node: yaml.Node | None, keypath: str) -> str:
+    line = f":{node.start_mark.line + 1}" if node is not None else ""
+    return f"{path}{line}: {keypath}"
+
+
+def _convert(path: Path, node: yaml.Node, tp, keypath: str):
+    origin = typing.get_origin(tp)
+    if origin in (types.UnionType, typing.Union):
+        args = [a for a in typing.get_args(tp) if a is not type(None)]
+        if isinstance(node, yaml.ScalarNode) and node.tag.endswith(":null"):
+            return None
+        return _convert(path, node, args[0], keypath)
+    if origin is list:
+        if not isinstance(node, yaml.SequenceNode):
+            raise UsageError(f"{_where(path, node, keypath)} must be a list")
+        (item,) = typing.get_args(tp)
+        return [_convert(path, n, item, f"{keypath}[{i}]") for i, n in enumerate(node.value)]
+    if dataclasses.is_dataclass(tp):
+        if not isinstance(node, yaml.MappingNode):
+            raise UsageError(f"{_where(path, node, keypath)} must be a mapping")
+        hints = typing.get_type_hints(tp)
+        fields = {f.name: f for f in dataclasses.fields(tp)}
+        values = {}
+        for knode, vnode in node.value:
+            key = knode.value
+            sub = f"{keypath}.{key}" if keypath else key
+            if key not in fields:
+                raise UsageError(f"{_where(path, knode, sub)}: unknown key (allowed: {', '.join(fields)})")
+            if key in values:
+                raise UsageError(f"{_where(path, knode, sub)}: duplicate key")
+            values[key] = _convert(path, vnode, hints[key], sub)
+        missing = [n for n, f in fields.items() if n not in values and f.default is dataclasses.MISSING
+                   and f.default_factory is dataclasses.MISSING]
+        if missing:
+            raise UsageError(f"{_where(path, node, keypath or '(top level)')}: missing required key(s) "
+                             f"{', '.join(missing)}")
+        return tp(**values)
+    if not isinstance(node, yaml.ScalarNode):
+        raise UsageError(f"{_where(path, node, keypath)} must be a {tp.__name__}")
+    tag = node.tag.rsplit(":", 1)[-1]
+    value = yaml.safe_load(node.value) if tag != "str" else node.value
+    if tp is bool and isinstance(value, bool):
+        return value
+    if tp is int and isinstance(value, int) and not isinstance(value, bool):
+        return value
+    if tp is float and isinstance(value, int | float) and not isinstance(value, bool):
+        return float(value)
+    if tp is str and tag == "str":
+        return node.value
+    raise UsageError(f"{_where(path, node, keypath)}: expected {tp.__name__}, got {node.value!r}")
+
+
+def _check_semantics(path: Path, wf: Workflow) -> None:
+    for i, s in enumerate(wf.scenarios):
+        if s not in SCENARIO_NAMES:
+            raise UsageError(f"{path}: scenarios[{i}]: unknown scenario {s!r} (known: {', '.join(SCENARIO_NAMES)})")
+    ids = [c.id for c in wf.controllers]
+    for i, c in enumerate(wf.controllers):
+        if c.kind not in CONTROLLER_KINDS:
+            raise UsageError(f"{path}: controllers[{i}].kind: {c.kind!r} is not one of {', '.join(CONTROLLER_KINDS)}")
+        if c.kind == "fmu" and not c.path:
+            raise UsageError(f"{path}: controllers[{i}].path: an fmu controller needs a path")
+        if ids.count(c.id) > 1:
+            raise UsageError(f"{path}: controllers[{i}].id: duplicate controller id {c.id!r}")
+    if not wf.controllers or not wf.scenarios:
+        raise UsageError(f"{path}: a workflow needs at least one scenario and one controller")
+    for name, v, lo in (("episodes", wf.episodes, 1), ("steps", wf.steps, 1), ("seed", wf.seed, 0)):
+        if v < lo:
+            raise UsageError(f"{path}: {name}: {v} must be >= {lo}")
+    for i, r in enumerate(wf.requirements):
+        where = f"{path}: requirements[{i}] ({r.id})"
+        if r.metric not in METRICS:
+            raise UsageError(f"{where}.metric: {r.metric!r} is not one of {', '.join(METRICS)}")
+        if r.scenario not in wf.scenarios:
+            raise UsageError(f"{where}.scenario: {r.scenario!r} is not among the workflow's scenarios")
+        if r.controller not in ids:
+            raise UsageError(f"{where}.controller: {r.controller!r} is not among the workflow's controllers")
+        if r.max is None and r.min is None:
+            raise UsageError(f"{where}: needs a max or a min threshold")
+
+
+def load_workflow(name: str) -> tuple[Workflow, Path, str]:
+    """(workflow, resolved path, sha256 of the file)."""
+    path = resolve(name)
+    text = path.read_text()
+    try:
+        root = yaml.compose(text)
+    except yaml.YAMLError as e:
+        mark = getattr(e, "problem_mark", None)
+        line = f":{mark.line + 1}" if mark else ""
+        raise UsageError(f"{path}{line}: malformed YAML: {getattr(e, 'problem', e)}") from None
+    if root is None:
+        raise UsageError(f"{path}: empty workflow file")
+    wf = _convert(path, root, Workflow, "")
+    _check_semantics(path, wf)
+    return wf, path, hashlib.sha256(text.encode()).hexdigest()
+
+
+def json_schema() -> dict:
+    """JSON Schema (draft 2020-12) of workflow files, from the dataclasses."""
+
+    def sch(tp):
+        origin = typing.get_origin(tp)
+        if origin in (types.UnionType, typing.Union):
+            args = [a for a in typing.get_args(tp) if a is not type(None)]
+            return {"anyOf": [sch(args[0]), {"type": "null"}]}
+        if origin is list:
+            return {"type": "array", "items": sch(typing.get_args(tp)[0])}
+        if dataclasses.is_dataclass(tp):
+            hints = typing.get_type_hints(tp)
+            props = {f.name: sch(hints[f.name]) for f in dataclasses.fields(tp)}
+            req = [f.name for f in dataclasses.fields(tp) if f.default is dataclasses.MISSING
+                   and f.default_factory is dataclasses.MISSING]
+            return {"type": "object", "properties": props, "required": req, "additionalProperties": False}
+        return {str: {"type": "string"}, int: {"type": "integer"}, float: {"type": "number"},
+                bool: {"type": "boolean"}}[tp]
+
+    s = sch(Workflow)
+    s["properties"]["scenarios"]["items"] = {"enum": list(SCENARIO_NAMES)}
+    s["$schema"] = "https://json-schema.org/draft/2020-12/schema"
+    s["title"] = "ftdt workflow"
+    return s
+
+
+SCHEMA_FILE = Path(__file__).resolve().parent / "schema" / "workflow.schema.json"
+
+if __name__ == "__main__":  # python -m workflows.schema: regenerate the published JSON Schema
+    import json
+
+    SCHEMA_FILE.write_text(json.dumps(json_schema(), indent=1) + "\n")
+    print(SCHEMA_FILE)

@@ -1,7 +1,9 @@
 """Controllers a co-simulation episode can fly: the baseline FCS and any controller FMU.
 
-All share one shape: ``reset(trim)`` before the episode, ``step(inputs) -> action`` once per
-0.1 s, ``close()``. FMU calls go through ``FmuController._call``, the one checked path: a failing
+All share one shape: ``reset(trim)`` before the episode, ``step(inputs, plant_info) -> action``
+once per 0.1 s, ``close()``. ``inputs`` are the 19 controller inputs (set-points and noisy
+measurements); ``plant_info`` is the env's info dict (true state, physical parameters): only the
+privileged teacher may read it. FMU calls go through ``FmuController._call``, the one checked path: a failing
 call raises ``FmuCallError`` naming the function and status, and the episode records it.
 """
 
@@ -27,7 +29,7 @@ class Controller(Protocol):
 
     def reset(self, trim: TrimResult) -> None: ...
 
-    def step(self, inputs: np.ndarray) -> np.ndarray: ...
+    def step(self, inputs: np.ndarray, plant_info: dict) -> np.ndarray: ...
 
     def close(self) -> None: ...
 
@@ -45,7 +47,7 @@ class FcsController:
     def reset(self, trim: TrimResult) -> None:
         self._fcs.reset(trim.controls.as_array(), trim.state.theta_rad)
 
-    def step(self, inputs: np.ndarray) -> np.ndarray:
+    def step(self, inputs: np.ndarray, plant_info: dict) -> np.ndarray:
         return self._fcs.update(CONTROL_PERIOD_S, inputs)
 
     def close(self) -> None:
@@ -116,7 +118,7 @@ class FmuController:
         self._call("exitInitializationMode")
         self._t = 0.0
 
-    def step(self, inputs: np.ndarray) -> np.ndarray:
+    def step(self, inputs: np.ndarray, plant_info: dict) -> np.ndarray:
         self._call("setReal", self._vr_in, [float(v) for v in inputs])
         self._call("doStep", self._t, CONTROL_PERIOD_S)
         self._t += CONTROL_PERIOD_S

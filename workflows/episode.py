@@ -138,7 +138,7 @@ def run_episode(spec: EpisodeSpec, controller: Controller) -> EpisodeResult:
         ret, reason, steps = 0.0, None, 0
         for i in range(1, n + 1):
             try:
-                action = controller.step(info["controller_inputs"])
+                action = controller.step(info["controller_inputs"], info)
             except FmuCallError as e:
                 reason = f"controller_error: {e}"
                 ret += -1.0 * (n - steps)  # a lost controller scores as a crash for the rest

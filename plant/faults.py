@@ -96,7 +96,7 @@ SCENARIOS: dict[str, FaultScenario] = {
             notes=(
                 "CG coordinates are measured from a datum one reference length from the nominal CG "
                 "(L_x = c/2, L_y = L_z = 12 in; plant/aircraft_data.py), so this moves the CG 6.8 in aft "
-                "(10 % MAC), 4.8 in right and 3.6 in up."
+                "(10 % MAC), 4.8 in right and 3.6 in down (structural z points up)."
             ),
             cg__x=1.2,
             cg__y=1.4,

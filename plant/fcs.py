@@ -64,8 +64,9 @@ def design_gains(A: np.ndarray, B: np.ndarray, vt_fps: float, zeta: float = 0.8)
     k_p_phi = 0.6 / math.radians(30.0) * np.sign(a_phi2)
     w_phi = math.sqrt(abs(a_phi2 * k_p_phi))
     k_d_phi = max((2 * zeta * w_phi - a_phi1) / a_phi2, 0.0)  # the airframe's own roll damping may suffice
-    # heading from bank, bandwidth W = 10 below roll
-    w_psi = w_phi / 10.0
+    # heading from bank, bandwidth W = 20 below roll (W = 10 left a bank-to-bank limit cycle: the
+    # bank command saturated for 4 deg of heading error)
+    w_psi = w_phi / 20.0
     k_p_psi = 2 * zeta * w_psi * vt_fps / G_FT_S2
     k_i_psi = w_psi**2 * vt_fps / G_FT_S2 * 0.1
     # pitch: theta'' = -a1 theta' - a2 theta + a3 de; elevator at 50 % for a 10 deg error

@@ -50,6 +50,7 @@ RDOT_RAD_S2 = "accelerations/rdot-rad_sec2"
 RHO_SLUG_FT3 = "atmosphere/rho-slugs_ft3"
 SOUND_FPS = "atmosphere/a-fps"
 GRAVITY_FT_S2 = "accelerations/gravity-ft_sec2"
+RADIUS_FT = "position/radius-to-vehicle-ft"
 WIND_NORTH_FPS = "atmosphere/wind-north-fps"
 WIND_EAST_FPS = "atmosphere/wind-east-fps"
 WIND_DOWN_FPS = "atmosphere/wind-down-fps"
@@ -120,7 +121,6 @@ def aero_coefficient(coefficient: str) -> str:
 
 
 # aerodynamic force and moment totals (stability/body axes as JSBSim reports them)
-FORCE_LIFT_LBS = "forces/fwx-aero-lbs"  # wind-axis x (drag, negative)
 AERO_FORCE_WIND = ("forces/fwx-aero-lbs", "forces/fwy-aero-lbs", "forces/fwz-aero-lbs")
 AERO_FORCE_BODY = ("forces/fbx-aero-lbs", "forces/fby-aero-lbs", "forces/fbz-aero-lbs")
 AERO_MOMENT_BODY = ("moments/l-aero-lbsft", "moments/m-aero-lbsft", "moments/n-aero-lbsft")

@@ -38,7 +38,7 @@ OBSERVATION: tuple[Signal, ...] = (
     Signal("w_fps", "ft/s", "body z velocity"),
     Signal("nx_g", "g", "body x load factor"),
     Signal("ny_g", "g", "body y load factor"),
-    Signal("nz_g", "g", "body z load factor (about -1 in level flight, JSBSim convention)"),
+    Signal("nz_g", "g", "load factor normal to the body x axis, +1 in level flight (JSBSim accelerations/Nz)"),
 )
 
 # What a controller FMU receives: the three set-points and the measured signals, raw (no

@@ -173,10 +173,12 @@ class Simulator:
         self._set(P.IC_TERRAIN_FT, 0.0)
         for k, v in ic.items():
             self._set(_IC_PROPS[k], v)
+        self._set(P.IC_LAT_DEG, 0.0)
+        self._set(P.IC_LON_DEG, 0.0)
         self.set_controls(controls.as_array())
-        if wind_ned_fps is not None:
-            self.set_wind(wind_ned_fps)
         self._call("run_ic")
+        if wind_ned_fps is not None:  # run_ic resets the wind, so it goes in afterwards
+            self.set_wind(wind_ned_fps)
 
     # -- the choke point --------------------------------------------------------------------
     def _set(self, prop: str, value: float) -> None:

@@ -3,8 +3,9 @@
 The symbolic model is built from the same numbers as the JSBSim aircraft file
 (plant/aircraft_data.py) and reads the configuration-dependent quantities (mass, CG, inertia,
 density, speed of sound, gravity) from a JSBSim instance set to the configuration, so the two
-models agree term by term. The remaining differences (JSBSim's rotating, oblate Earth) are far
-below the tolerances and are removed by a Gauss-Newton polish on JSBSim's own accelerations.
+models agree term by term. Earth rotation enters as an effective gravity (centrifugal and
+Coriolis terms at the equator, where the simulator starts); what remains (transport rate, the
+oblate gravity field's direction) is removed by a Gauss-Newton polish on JSBSim's own accelerations.
 
 Trim: wings-level (preferred), constant-heading, level flight at (h, V_T):
   unknowns  alpha, beta, phi, theta, elevator, aileron, rudder, throttle (normalized commands)
@@ -48,6 +49,7 @@ TOLERANCES = {
     "rdot_deg_s2": 0.5,
 }
 HDOT_TOL_FPS = 0.05
+EARTH_RATE_RAD_S = 7.292115e-5  # WGS84, as JSBSim
 
 LIN_STATE_NAMES = ("u_fps", "v_fps", "w_fps", "p_rad_s", "q_rad_s", "r_rad_s",
                    "phi_rad", "theta_rad", "psi_rad", "h_ft")
@@ -78,6 +80,8 @@ class Configuration:
     rho_slug_ft3: float
     sound_fps: float
     gravity_ft_s2: float
+    radius_ft: float = 0.0
+    """distance from the Earth's centre (for the centrifugal term; the simulator starts at the equator)"""
 
 
 def read_configuration(sim: Simulator) -> Configuration:
@@ -89,6 +93,7 @@ def read_configuration(sim: Simulator) -> Configuration:
         rho_slug_ft3=sim.get(P.RHO_SLUG_FT3),
         sound_fps=sim.get(P.SOUND_FPS),
         gravity_ft_s2=sim.get(P.GRAVITY_FT_S2),
+        radius_ft=sim.get(P.RADIUS_FT),
     )
 
 
@@ -155,7 +160,14 @@ def dynamics(x, u, params: Mapping[str, float], cfg: Configuration):
     def rates(adot):
         f, m = forces_moments(x, u, params, cfg, adot)
         uu, vv, ww, p, q, r, phi, theta = x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7]
-        grav, mass = cfg.gravity_ft_s2, cfg.mass_slug
+        psi = x[8]
+        # JSBSim integrates over a rotating Earth. At the equator (where the simulator starts) the
+        # centrifugal term (0.11 ft/s^2) and the Coriolis term of the eastward speed (up to 0.05 ft/s^2)
+        # both act along the local vertical: fold them into an effective gravity.
+        sph, cph, sth, cth, sps, cps = ca.sin(phi), ca.cos(phi), ca.sin(theta), ca.cos(theta), ca.sin(psi), ca.cos(psi)
+        v_east = (uu * cth * sps + vv * (sph * sth * sps + cph * cps) + ww * (cph * sth * sps - sph * cps))
+        grav = cfg.gravity_ft_s2 - EARTH_RATE_RAD_S**2 * cfg.radius_ft - 2.0 * EARTH_RATE_RAD_S * v_east
+        mass = cfg.mass_slug
         ixx, iyy, izz, ixz = cfg.inertia
         gam = ixx * izz - ixz * ixz
         udot = f[0] / mass - grav * ca.sin(theta) + r * vv - q * ww
@@ -377,7 +389,8 @@ def trim(
     if bad or abs(hdot) > HDOT_TOL_FPS:
         raise TrimError(
             f"trim for scenario {scenario!r} at h={h_ft:g} ft, V_T={vt_fps:g} ft/s does not verify in JSBSim: "
-            f"residuals {bad or {}} hdot {hdot:.3g} ft/s; {_describe_saturation(z2, lo, hi, np.zeros(7))}"
+            f"residuals {bad or {}} hdot {hdot:.3g} ft/s; "
+            f"{_describe_saturation(z2, lo, hi, np.array([*(residuals[k] / TOLERANCES[k] for k in TOLERANCES), hdot / HDOT_TOL_FPS]))}"
         )
     A, B = linearize(st, ctl, full, cfg)
     return TrimResult(scenario, h_ft, vt_fps, st, ctl, float(z2[0]), float(z2[1]), residuals, hdot, A, B,

@@ -1,0 +1,204 @@
+"""Domain randomization against the paper's table, and the parameter and control validation that
+keeps bad numbers out of JSBSim."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from plant import parameters
+from plant import properties as P
+from plant.errors import InvalidValueError, SimulationError, UnknownParameterError
+from plant.randomization import PAPER_TABLE, DomainRandomizer, sample
+from plant.sim import Controls, InitialState, Simulator
+
+# The paper's Table "Domain Randomization Ranges", transcribed independently of plant/randomization.py.
+# Its C_Lq-dot, C_Yp-dot, C_np-dot, C_Yr-dot are the rate derivatives CLq, CYp, Cnp, CYr.
+PAPER = {
+    **{f"scale.{n}": (0.6, 1.0) for n in ("CLalpha", "CLq", "CLadot")},
+    **{f"scale.{n}": (1.0, 3.0) for n in ("CD0", "CDi")},
+    "scale.CDmach": (1.0, 2.0),
+    "scale.CDbeta": (1.0, 3.0),
+    "scale.CYb": (0.5, 3.0),
+    **{f"scale.{n}": (0.5, 3.0) for n in ("CYp", "Clb", "Clp", "Clr", "Cna", "Cnb", "Cnp")},
+    "scale.CYr": (0.5, 2.0),
+    "bias.Cm0": (-0.02, 0.001),
+    "scale.Cmalpha": (0.5, 1.5),
+    "scale.Cmq": (1.0, 3.0),
+    "scale.Cmadot": (1.0, 1.5),
+    "bias.Cl0": (-0.02, 0.009),
+    "bias.Cn0": (-0.02, 0.009),
+    "scale.Cnr": (0.5, 1.0),
+    **{f"scale.{n}": (0.5, 1.0) for n in ("CLde", "CDde", "Cmde", "Clda", "Cnda")},
+    **{f"scale.{n}": (0.0, 1.0) for n in ("Cldr", "Cndr", "CYdr")},
+    **{f"cg.{a}": (0.70, 1.30) for a in "xyz"},
+    "weight": (0.70, 1.05),
+}
+
+
+def test_table_is_the_papers():
+    table = {n: (row.low, row.high) for row in PAPER_TABLE for n in row.names}
+    assert table == PAPER
+    for row in PAPER_TABLE:
+        assert row.kind == ("additive" if row.names[0].startswith("bias.") else "scale")
+
+
+def test_samples_stay_in_range_and_cover_it():
+    rng = np.random.default_rng(7)
+    draws = [sample(rng) for _ in range(2000)]
+    assert all(set(d) == set(PAPER) for d in draws)
+    for name, (lo, hi) in PAPER.items():
+        v = np.array([d[name] for d in draws])
+        assert v.min() >= lo and v.max() <= hi, name
+        span = hi - lo
+        # uniform: 2000 draws reach within 1 % of both ends and average the midpoint
+        assert v.min() < lo + 0.01 * span and v.max() > hi - 0.01 * span, name
+        assert v.mean() == pytest.approx((lo + hi) / 2, abs=0.03 * span), name
+
+
+def test_parameters_are_drawn_independently():
+    rng = np.random.default_rng(3)
+    draws = np.array([[d["scale.CLalpha"], d["scale.CLq"], d["weight"]] for d in (sample(rng) for _ in range(2000))])
+    corr = np.corrcoef(draws.T)
+    assert np.max(np.abs(corr - np.eye(3))) < 0.1  # one row of the table is not one shared draw
+
+
+def test_sampling_is_reproducible_for_a_seed():
+    a = sample(np.random.default_rng(42))
+    b = sample(np.random.default_rng(42))
+    c = sample(np.random.default_rng(43))
+    assert a == b and a != c
+
+
+def test_every_sample_is_a_valid_parameter_set():
+    rng = np.random.default_rng(0)
+    for _ in range(200):
+        parameters.validate(sample(rng))
+
+
+def test_randomizer_redraws_at_the_period():
+    dr = DomainRandomizer(resample_period_s=2.0)
+    first = dr.reset(np.random.default_rng(1))
+    assert first == dr.current and first
+    redraw_times = []
+    for k in range(1, 71):  # 7 s at 10 Hz
+        t = k * 0.1
+        out = dr.update(t)
+        if out is not None:
+            redraw_times.append(round(t, 6))
+            assert out == dr.current and out != first
+    assert redraw_times == [2.0, 4.0, 6.0]
+
+
+def test_randomizer_is_reproducible_and_can_be_disabled():
+    seqs = []
+    for _ in range(2):
+        dr = DomainRandomizer(resample_period_s=1.0)
+        seq = [dr.reset(np.random.default_rng(5))]
+        seq += [dr.update(t) for t in (1.0, 2.0)]
+        seqs.append(seq)
+    assert seqs[0] == seqs[1]
+    off = DomainRandomizer(resample_period_s=1.0, enabled=False)
+    assert off.reset(np.random.default_rng(5)) == {}
+    assert all(off.update(t) is None for t in (1.0, 2.0, 100.0))
+
+
+# ------------------------------------------------------------------------- parameter validation
+
+
+def test_validate_fills_defaults():
+    full = parameters.validate({"weight": 0.8})
+    assert set(full) == set(parameters.PARAMETER_NAMES) and full["weight"] == 0.8
+    assert full["scale.CLalpha"] == 1.0 and full["bias.Cm0"] == 0.0
+    assert parameters.as_vector({})[parameters.PARAMETER_NAMES.index("weight")] == 1.0
+    assert len(parameters.as_vector({})) == parameters.N_PARAMETERS
+
+
+def test_validate_rejects_unknown_names():
+    with pytest.raises(UnknownParameterError) as info:
+        parameters.validate({"scale.CLbogus": 1.0})
+    assert "scale.CLbogus" in str(info.value)
+
+
+@pytest.mark.parametrize("bad", [math.nan, math.inf, -math.inf])
+def test_validate_rejects_non_finite(bad):
+    with pytest.raises(InvalidValueError, match="scale.Cmq"):
+        parameters.validate({"scale.Cmq": bad})
+
+
+@pytest.mark.parametrize(
+    "params", [{"weight": 2.0}, {"gear": -0.1}, {"elevator.max_norm": 1.5}, {"scale.CD0": 11.0},
+               {"elevator.min_norm": 0.5, "elevator.max_norm": 0.2}],
+)
+def test_validate_rejects_out_of_range(params):
+    with pytest.raises(InvalidValueError):
+        parameters.validate(params)
+
+
+def test_mass_properties_keep_ballast_positive_over_the_weight_range():
+    lo = parameters.validate({"weight": 0.70, "cg.x": 1.3})
+    assert parameters.mass_properties(lo)[P.BALLAST_WEIGHT_LBS] > 0.0
+
+
+@pytest.fixture
+def flying():
+    with Simulator() as s:
+        s.initialize(InitialState(h_ft=10000.0, u_fps=300.0), Controls(elevator=0.02, throttle=0.5),
+                     {"scale.CLalpha": 0.8})
+        yield s
+
+
+def test_non_finite_parameter_is_never_written_into_jsbsim(flying):
+    with pytest.raises(InvalidValueError):
+        flying.set_parameters({"scale.CLalpha": math.nan})
+    assert flying.get(P.aero_scale("CLalpha")) == 0.8
+    # nothing of a bad set is written, not even its good entries
+    with pytest.raises(InvalidValueError):
+        flying.set_parameters({"scale.CLalpha": 0.9, "scale.Cmq": math.inf})
+    assert flying.get(P.aero_scale("CLalpha")) == 0.8
+    assert flying.get(P.aero_scale("Cmq")) == 1.0
+    assert flying.params["scale.CLalpha"] == 0.8
+    with pytest.raises(UnknownParameterError):
+        flying.set_parameters({"scale.CLalpha": 0.9, "aero/scale/CLalpha": 0.5})
+    assert flying.get(P.aero_scale("CLalpha")) == 0.8
+
+
+def test_set_parameters_resets_what_is_not_given(flying):
+    flying.set_parameters({"weight": 0.9})
+    assert flying.get(P.aero_scale("CLalpha")) == 1.0
+    assert flying.params["weight"] == 0.9
+
+
+def test_non_finite_controls_are_refused(flying):
+    cmd = P.surface_cmd_norm("elevator")
+    before = flying.get(cmd)
+    for bad in (math.nan, math.inf):
+        with pytest.raises(InvalidValueError):
+            flying.set_controls(np.array([0.0, bad, 0.0, 0.5]))
+        assert flying.get(cmd) == before
+    with pytest.raises(InvalidValueError):
+        flying.set_controls(np.array([0.0, 0.1, 0.0]))
+
+
+def test_controls_are_clipped_to_their_ranges(flying):
+    flying.set_controls(np.array([2.0, -3.0, 1.5, 1.7]))
+    assert flying.get(P.surface_cmd_norm("aileron")) == 1.0
+    assert flying.get(P.surface_cmd_norm("elevator")) == -1.0
+    assert flying.get(P.THROTTLE_CMD_NORM) == 1.0
+    flying.set_controls(np.array([0.0, 0.0, 0.0, -0.5]))
+    assert flying.get(P.THROTTLE_CMD_NORM) == 0.0
+
+
+def test_non_finite_wind_and_initial_state_are_refused(flying):
+    with pytest.raises(InvalidValueError):
+        flying.set_wind(np.array([0.0, math.nan, 0.0]))
+    assert flying.get(P.WIND_EAST_FPS) == 0.0
+    with Simulator() as s, pytest.raises(InvalidValueError, match="w_fps"):
+        s.initialize(InitialState(h_ft=10000.0, u_fps=300.0, w_fps=math.nan), Controls())
+
+
+def test_simulator_refuses_use_before_initialize():
+    with Simulator() as s, pytest.raises(SimulationError, match="initialize"):
+        s.advance()

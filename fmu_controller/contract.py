@@ -231,8 +231,10 @@ def _to_spec(where: str, key: str, signal: Any) -> SignalSpec:
     if isinstance(signal, Mapping):
         get = signal.get
     else:
+
         def get(name: str, default: Any = None) -> Any:
             return getattr(signal, name, default)
+
     name, unit, description = get("name"), get("unit"), get("description", "")
     for label, value in (("name", name), ("unit", unit), ("description", description)):
         if not isinstance(value, str):
@@ -297,7 +299,7 @@ def _parse_initial_state(where: str, text: str, state_size: int) -> np.ndarray |
     try:
         values = np.asarray(json.loads(text), dtype=np.float64)
     except (ValueError, TypeError) as exc:
-        raise ContractError(f"{where}: {KEY_INITIAL_STATE} must be \"zeros\" or a JSON list of numbers") from exc
+        raise ContractError(f'{where}: {KEY_INITIAL_STATE} must be "zeros" or a JSON list of numbers') from exc
     if values.ndim != 1 or values.shape[0] != state_size:
         raise ContractError(
             f"{where}: {KEY_INITIAL_STATE} has shape {values.shape}, {KEY_STATE_SIZE} is {state_size}; "
@@ -359,8 +361,7 @@ def _check_graph_io(where: str, model: onnx.ModelProto, *, n_obs: int, state_siz
         if sorted(names) != sorted(expected):
             want = ", ".join(f"{n!r} {list(s)}" for n, s in expected.items())
             raise ContractError(
-                f"{where}: graph {kind}s are {names}; the contract needs exactly {want} "
-                "(rename them at export)"
+                f"{where}: graph {kind}s are {names}; the contract needs exactly {want} (rename them at export)"
             )
         for vi in values:
             shape = _static_shape(where, kind, vi)

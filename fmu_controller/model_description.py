@@ -63,7 +63,8 @@ def model_description_xml(
     description = (
         f"Controller '{contract.controller_id}' as an FMI 2.0 Co-Simulation FMU: {contract.n_obs} inputs, "
         f"{contract.n_action} normalized commands, sample period {contract.sample_period_text} s, "
-        f"{contract.state_size} state values. Native code for linux64, ISA baseline {build.isa_baseline}; "
+        f"{contract.state_size} state values. Native code for linux64, ISA baseline {build.isa_baseline} "
+        "(network kernels also for x86-64-v3/v4, chosen at load time); "
         f"network in resources/model.onnx (sha256 {onnx_sha256}), C sources in sources/."
     )
     root = ET.Element(

@@ -390,11 +390,15 @@ def trim(
         raise TrimError(
             f"trim for scenario {scenario!r} at h={h_ft:g} ft, V_T={vt_fps:g} ft/s does not verify in JSBSim: "
             f"residuals {bad or {}} hdot {hdot:.3g} ft/s; "
-            f"{_describe_saturation(z2, lo, hi, np.array([*(residuals[k] / TOLERANCES[k] for k in TOLERANCES), hdot / HDOT_TOL_FPS]))}"
+            f"{_describe_saturation(z2, lo, hi, _normalized(residuals, hdot))}"
         )
     A, B = linearize(st, ctl, full, cfg)
     return TrimResult(scenario, h_ft, vt_fps, st, ctl, float(z2[0]), float(z2[1]), residuals, hdot, A, B,
                       full, iters)
+
+
+def _normalized(residuals: Mapping[str, float], hdot: float) -> np.ndarray:
+    return np.array([*(residuals[k] / TOLERANCES[k] for k in TOLERANCES), hdot / HDOT_TOL_FPS])
 
 
 def _polish(sim, z, lo, hi, h_ft, vt_fps, psi_rad, params, max_iter: int = 6):

@@ -110,10 +110,9 @@ def cmd_validate(args: argparse.Namespace) -> int:
 def cmd_run(args: argparse.Namespace) -> int:
     from workflows.run import run_workflow
 
-    if args.executor != "local":
-        raise UsageError(f"--executor {args.executor!r}: only 'local' is available in this version")
     out = Path(args.out) if args.out else Path("runs") / Path(args.file).stem
-    summary = run_workflow(args.file, out, episodes=args.episodes, workers=args.workers)
+    summary = run_workflow(args.file, out, episodes=args.episodes, workers=args.workers, steps=args.steps,
+                           executor=args.executor, address=args.address)
     for s, cells in summary["scenarios"].items():
         for c, cell in cells.items():
             print(f"{s:20s} {c:10s} return {cell['return_mean']:8.1f} ± {cell['return_std']:6.1f}  "
@@ -133,8 +132,12 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("file", help="workflow YAML (a bare name resolves to the shipped library)")
     r.add_argument("--out", help="results folder (default runs/<workflow name>)")
     r.add_argument("--episodes", type=int, help="episodes per scenario and controller (overrides the file)")
-    r.add_argument("--executor", default="local", help="local (processes on all cores)")
-    r.add_argument("--workers", type=int, help="worker processes (default: all cores)")
+    r.add_argument("--steps", type=int, help="episode length in 0.1 s steps (overrides the file)")
+    r.add_argument("--executor", default="local",
+                   help="local (worker processes on this machine, the default) or ray (tasks on a Ray cluster)")
+    r.add_argument("--address", help="with --executor ray: address of a running Ray cluster (default: start a "
+                                     "local Ray for this run and stop it at the end)")
+    r.add_argument("--workers", type=int, help="worker processes, or CPUs of the local Ray (default: all cores)")
     r.set_defaults(func=cmd_run)
 
     v = sub.add_parser("validate", help="check a workflow file against the schema; runs nothing")

@@ -62,7 +62,8 @@ class FmuController:
     """
 
     def __init__(self, path: str | Path, name: str | None = None):
-        from fmpy import extract, read_model_description
+        from fmpy import extract, read_model_description, supported_platforms
+        from fmpy import platform as fmpy_platform
 
         self.path = Path(path)
         if not self.path.is_file():
@@ -73,6 +74,10 @@ class FmuController:
             raise UsageError(f"controller FMU {str(self.path)!r} is not a valid FMU: {e}") from e
         if self.md.coSimulation is None:
             raise UsageError(f"controller FMU {str(self.path)!r} has no co-simulation interface")
+        platforms = supported_platforms(str(self.path))
+        if fmpy_platform not in platforms:
+            raise UsageError(f"controller FMU {str(self.path)!r} has no binary for this platform ({fmpy_platform}; "
+                             f"it has: {', '.join(platforms) or 'none'}): rebuild it with `workflows build-fmu`")
         vars_by_name = {v.name: v for v in self.md.modelVariables}
         missing_in = [n for n in CONTROLLER_INPUT_NAMES
                       if n not in vars_by_name or vars_by_name[n].causality != "input"]
@@ -100,17 +105,35 @@ class FmuController:
         except Exception as e:  # fmpy raises FMICallException (or OSError for a broken binary)
             raise FmuCallError(f"{self.name}: {fname} failed: {e}") from e
 
-    def reset(self, trim: TrimResult) -> None:
+    def _load(self):
         from fmpy.fmi2 import FMU2Slave
 
+        fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self._unzip,
+                        modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=self.name)
+        try:
+            fmu.instantiate()
+        except BaseException:
+            fmu.freeLibrary()
+            raise
+        return fmu
+
+    def check_binary(self) -> None:
+        """Load the binary and instantiate once (UsageError if either fails): what a run checks at start."""
+        try:
+            fmu = self._load()
+        except Exception as e:  # OSError for a broken library, AttributeError for a missing symbol, ...
+            raise UsageError(f"controller FMU {str(self.path)!r}: the binary does not load or instantiate: {e}") from e
+        try:
+            fmu.freeInstance()
+        except Exception as e:
+            raise UsageError(f"controller FMU {str(self.path)!r}: fmi2FreeInstance failed: {e}") from e
+
+    def reset(self, trim: TrimResult) -> None:
         if self._fmu is None:
             try:
-                self._fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self._unzip,
-                                      modelIdentifier=self.md.coSimulation.modelIdentifier,
-                                      instanceName=self.name)
+                self._fmu = self._load()
             except Exception as e:
-                raise FmuCallError(f"{self.name}: loading the binary failed: {e}") from e
-            self._call("instantiate")
+                raise FmuCallError(f"{self.name}: loading or instantiating the binary failed: {e}") from e
         else:
             self._call("reset")
         self._call("setupExperiment", None, 0.0)

@@ -114,8 +114,12 @@ def run_episode(spec: EpisodeSpec, controller: Controller) -> EpisodeResult:
     try:
         obs, info = env.reset(seed=spec.seed, options={"h_ft": spec.h_ft, "vt_fps": spec.vt_fps,
                                                         "psi_rad": spec.psi_rad})
-        controller.reset(env.trim_point)
         n = spec.steps
+        try:
+            controller.reset(env.trim_point)
+            lost = None
+        except FmuCallError as e:  # an FMU that cannot start flies no step: every step scores -1
+            lost = f"controller_error: {e}"
         cols = {k: np.full(n + 1, np.nan) for k, _ in TRAJECTORY_COLUMNS}
         for k in ("h_ref_ft", "psi_ref_rad", "vt_ref_fps", "reward", "fault_active",
                   "aileron_cmd_norm", "elevator_cmd_norm", "rudder_cmd_norm", "throttle_cmd_norm"):
@@ -136,7 +140,9 @@ def run_episode(spec: EpisodeSpec, controller: Controller) -> EpisodeResult:
 
         record(0, info, None, 0.0)
         ret, reason, steps = 0.0, None, 0
-        for i in range(1, n + 1):
+        if lost is not None:
+            ret, reason = -1.0 * n, lost
+        for i in range(1, (n if lost is None else 0) + 1):
             try:
                 action = controller.step(info["controller_inputs"], info)
             except FmuCallError as e:

@@ -34,9 +34,13 @@ def _tracking_rows(wf: Workflow, summary: dict) -> tuple[list[str], list[list[st
         for c in wf.controllers:
             cell = summary["scenarios"].get(s, {}).get(c.id)
             if cell:
-                rows.append([s, c.id, f"{cell['rms_h_ft']:.1f}", f"{cell['rms_psi_deg']:.2f}",
-                             f"{cell['rms_vt_fps']:.2f}"])
+                rows.append([s, c.id, _num(cell["rms_h_ft"], ".1f"), _num(cell["rms_psi_deg"], ".2f"),
+                             _num(cell["rms_vt_fps"], ".2f")])
     return head, rows
+
+
+def _num(x: float | None, fmt: str) -> str:
+    return "-" if x is None else format(x, fmt)
 
 
 def _md_table(head: list[str], rows: list[list[str]]) -> str:
@@ -65,6 +69,8 @@ def _trajectory_figure(out: Path, wf: Workflow, scenario: str) -> bytes | None:
         if not f.exists():
             continue
         t = pq.read_table(f).to_pydict()
+        if not t.get("time_s"):  # an episode lost with its worker has no trajectory
+            continue
         time = np.array(t["time_s"])
         axes[0].plot(time, t["h_ft"], label=c.id)
         axes[1].plot(time, np.degrees(t["psi_rad"]), label=c.id)
@@ -130,7 +136,30 @@ td,th{{border:1px solid #999;padding:3px 8px;font-size:13px}}</style></head><bod
     _atomic_write_bytes(out / "report.html", page.encode())
 
 
-def write_evidence(out: Path, wf: Workflow, reqs: list[dict], config_index: dict, env_record: dict) -> None:
+def fmu_validation_log(wf: Workflow, fmus: dict[str, str]) -> str:
+    """fmpy.validation.validate_fmu on every FMU controller of the workflow, as a plain-text log."""
+    import importlib.metadata
+
+    from fmpy import platform as fmpy_platform
+    from fmpy import supported_platforms
+    from fmpy.validation import validate_fmu
+
+    lines = [f"# fmpy {importlib.metadata.version('fmpy')} fmpy.validation.validate_fmu: FMU controllers of "
+             f"workflow {wf.workflow!r}", ""]
+    if not fmus:
+        lines.append(f"no FMU controllers in workflow {wf.workflow!r}")
+    for cid, path in sorted(fmus.items()):
+        problems = validate_fmu(path)
+        lines += [f"## {cid}: {path}", f"platforms: {', '.join(supported_platforms(path)) or 'none'} "
+                  f"(this host: {fmpy_platform})",
+                  f"result: {'PASS, no problems found' if not problems else f'FAIL, {len(problems)} problem(s)'}"]
+        lines += [f"  - {p}" for p in problems]
+        lines.append("")
+    return "\n".join(lines).rstrip("\n") + "\n"
+
+
+def write_evidence(out: Path, wf: Workflow, reqs: list[dict], config_index: dict, env_record: dict,
+                   fmu_validation: str) -> None:
     ev = out / "evidence"
     ev.mkdir(parents=True, exist_ok=True)
     _atomic_write_bytes(ev / "requirements_trace.json", json.dumps(reqs, indent=1).encode())
@@ -143,3 +172,4 @@ def write_evidence(out: Path, wf: Workflow, reqs: list[dict], config_index: dict
     _atomic_write_bytes(ev / "requirements_trace.md", "\n".join(lines).encode())
     _atomic_write_bytes(ev / "configuration_index.json", json.dumps(config_index, indent=1, sort_keys=True).encode())
     _atomic_write_bytes(ev / "environment.json", json.dumps(env_record, indent=1, sort_keys=True).encode())
+    _atomic_write_bytes(ev / "fmu_validation.log", fmu_validation.encode())

@@ -1,9 +1,10 @@
 """``workflows run``: a campaign of seeded episodes over scenarios x controllers.
 
-Every (scenario, controller, seed) episode runs in a worker process; the parent writes each
-finished episode atomically (workflows/results.py), so a killed run loses at most the episodes
-in flight and a rerun into the same folder repeats none. The summary is computed from the
-episode files alone, sorted, without timestamps: same seeds, same summary.
+Every (scenario, controller, seed) episode flies on an executor (workflows/executors.py: local
+worker processes or Ray); only this driver writes, each finished episode atomically, so a killed
+run loses at most the episodes in flight and a rerun into the same folder repeats none. The summary
+is computed from the episode files alone, sorted, without timestamps: same seeds, same summary,
+whatever the executor.
 """
 
 from __future__ import annotations
@@ -11,12 +12,12 @@ from __future__ import annotations
 import hashlib
 import importlib.metadata
 import json
-import multiprocessing as mp
 import os
 import platform
 import subprocess
 import sys
-from dataclasses import dataclass
+import zipfile
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -24,21 +25,9 @@ from tqdm import tqdm
 
 from plant.aircraft_data import AIRCRAFT_XML
 from workflows.errors import UsageError
+from workflows.executors import EXECUTORS, Task, TaskFn, execute, import_ray, run_task
 from workflows.results import _atomic_write_bytes
-from workflows.schema import ControllerSpec, Workflow, load_workflow
-
-
-@dataclass(frozen=True)
-class Task:
-    scenario: str
-    controller: ControllerSpec
-    fmu_path: str | None
-    seed: int
-
-    @property
-    def stem(self) -> str:
-        return f"{self.scenario}__{self.controller.id}__seed{self.seed:05d}"
-
+from workflows.schema import Workflow, load_workflow
 
 def sha256_file(path: Path) -> str:
     h = hashlib.sha256()
@@ -48,33 +37,26 @@ def sha256_file(path: Path) -> str:
     return h.hexdigest()
 
 
-def _resolve_fmu(spec: ControllerSpec, wf_path: Path) -> str | None:
-    if spec.kind != "fmu":
-        return None
-    for base in (wf_path.parent, Path.cwd(), Path(__file__).resolve().parents[1]):
-        p = (base / spec.path).resolve()
-        if p.is_file():
-            return str(p)
-    raise UsageError(f"{wf_path}: controller {spec.id!r}: FMU {spec.path!r} not found")
-
-
-def _run_task(args: tuple[Task, Workflow]) -> tuple[str, dict, dict]:
-    task, wf = args
-    from workflows.controllers import FcsController, FmuController
-    from workflows.episode import run_episode, spec_from_seed
-
-    spec = spec_from_seed(task.scenario, task.seed, steps=wf.steps, fault_time_s=wf.fault_time_s,
-                          setpoint_time_s=wf.setpoint_time_s, gusts=wf.gusts, sensor_noise=wf.sensor_noise)
-    ctl = FcsController() if task.controller.kind == "fcs" else FmuController(task.fmu_path, task.controller.id)
-    ctl.name = task.controller.id
-    try:
-        res = run_episode(spec, ctl)
-    finally:
-        ctl.close()
-    return task.stem, res.summary(), res.trajectory
+def _resolve_fmus(wf: Workflow, wf_path: Path) -> dict[str, str]:
+    """{controller id: absolute FMU path}; UsageError naming every FMU that is not found."""
+    bases = (wf_path.parent, Path.cwd(), Path(__file__).resolve().parents[1])
+    found, missing = {}, []
+    for c in wf.controllers:
+        if c.kind != "fmu":
+            continue
+        hit = next((p for p in ((b / c.path).resolve() for b in bases) if p.is_file()), None)
+        if hit is None:
+            missing.append(f"controller {c.id!r}: FMU {c.path!r}")
+        else:
+            found[c.id] = str(hit)
+    if missing:
+        raise UsageError(f"{wf_path}: {'; '.join(missing)} not found (looked in "
+                         f"{', '.join(str(b) for b in dict.fromkeys(bases))})")
+    return found
 
 
 def _write(out: Path, stem: str, summary: dict, traj: dict) -> None:
+    """trajectories/<stem>.parquet, then episodes/<stem>.json: the JSON marks the episode done."""
     import pyarrow as pa
     import pyarrow.parquet as pq
 
@@ -84,6 +66,22 @@ def _write(out: Path, stem: str, summary: dict, traj: dict) -> None:
     pq.write_table(pa.table({k: pa.array(v) for k, v in traj.items()}), tmp)
     os.replace(tmp, tdir / f"{stem}.parquet")
     _atomic_write_bytes(out / "episodes" / f"{stem}.json", json.dumps(summary, indent=1).encode())
+
+
+def _remove_leftovers(out: Path) -> None:
+    """Temporary files of a killed run (dot files: the writers' own temporary names)."""
+    for sub in ("episodes", "trajectories"):
+        d = out / sub
+        if d.is_dir():
+            for f in d.glob(".*"):
+                if f.is_file():
+                    f.unlink(missing_ok=True)
+
+
+def _mean(values: list) -> float | None:
+    """Mean over the values that exist (an episode lost with its worker has no tracking errors)."""
+    vals = [v for v in values if v is not None]
+    return float(np.mean(vals)) if vals else None
 
 
 def aggregate(wf: Workflow, episodes: dict[str, dict]) -> dict:
@@ -101,9 +99,9 @@ def aggregate(wf: Workflow, episodes: dict[str, dict]) -> dict:
                 "return_mean": float(ret.mean()),
                 "return_std": float(ret.std()),
                 "crash_rate": float(np.mean([e["crashed"] for e in rows])),
-                "rms_h_ft": float(np.mean([e["rms_h_ft"] for e in rows])),
-                "rms_psi_deg": float(np.mean([e["rms_psi_deg"] for e in rows])),
-                "rms_vt_fps": float(np.mean([e["rms_vt_fps"] for e in rows])),
+                "rms_h_ft": _mean([e["rms_h_ft"] for e in rows]),
+                "rms_psi_deg": _mean([e["rms_psi_deg"] for e in rows]),
+                "rms_vt_fps": _mean([e["rms_vt_fps"] for e in rows]),
                 "crash_reasons": sorted({e["crash_reason"] for e in rows if e["crash_reason"]}),
             }
     return scen
@@ -123,44 +121,82 @@ def evaluate_requirements(wf: Workflow, scen: dict) -> list[dict]:
     return out
 
 
-def _git_commit() -> str | None:
+def _git(*args: str) -> str | None:
     try:
         root = Path(__file__).resolve().parents[1]
-        return subprocess.run(["git", "-C", str(root), "rev-parse", "HEAD"], capture_output=True, text=True,
+        return subprocess.run(["git", "-C", str(root), *args], capture_output=True, text=True,
                               timeout=10, check=True).stdout.strip()
     except (OSError, subprocess.SubprocessError):
         return None
 
 
-def configuration_index(wf_path: Path, wf_sha: str, fmus: dict[str, str]) -> dict:
+def _git_commit() -> str | None:
+    return _git("rev-parse", "HEAD")
+
+
+def fmu_record(path: Path) -> dict:
+    """sha256 of the FMU and of the ONNX models it carries in resources/, and its identity."""
+    from fmpy import read_model_description
+
+    md = read_model_description(str(path))
+    with zipfile.ZipFile(path) as zf:
+        onnx = {n: hashlib.sha256(zf.read(n)).hexdigest() for n in sorted(zf.namelist())
+                if n.startswith("resources/") and n.endswith(".onnx")}
+    return {"path": str(path), "sha256": sha256_file(path), "guid": md.guid,
+            "model_identifier": md.coSimulation.modelIdentifier if md.coSimulation else None,
+            "generation_tool": md.generationTool, "onnx": onnx}
+
+
+def configuration_index(wf_path: Path, wf_sha: str, fmus: dict[str, str], campaign: dict | None = None) -> dict:
+    """What a reviewer needs to know the run is the run: no timestamps, no host names."""
     pkgs = {}
     for name in ("jsbsim", "casadi", "fmpy", "gymnasium", "numpy", "onnx", "onnxruntime", "pyarrow", "ftdt"):
         try:
             pkgs[name] = importlib.metadata.version(name)
         except importlib.metadata.PackageNotFoundError:
             pkgs[name] = None
+    status = _git("status", "--porcelain", "--untracked-files=no")
     return {
-        "workflow_file": {"path": str(wf_path), "sha256": wf_sha},
+        "workflow_file": {"path": str(wf_path.resolve()), "sha256": wf_sha},
         "aircraft_file": {"path": str(AIRCRAFT_XML), "sha256": sha256_file(AIRCRAFT_XML)},
-        "fmus": {cid: {"path": p, "sha256": sha256_file(Path(p))} for cid, p in sorted(fmus.items())},
+        "fmus": {cid: fmu_record(Path(p)) for cid, p in sorted(fmus.items())},
         "code_commit": _git_commit(),
+        "code_modified": None if status is None else bool(status),
+        "campaign": campaign or {},
         "packages": pkgs,
     }
 
 
-def run_workflow(name: str, out: Path, episodes: int | None = None, workers: int | None = None,
-                 progress: bool = True) -> dict:
-    wf, wf_path, wf_sha = load_workflow(name)
-    if episodes is not None:
-        if episodes < 1:
-            raise UsageError(f"--episodes {episodes} must be >= 1")
-        wf = Workflow(**{**wf.__dict__, "episodes": episodes})
-    fmus = {c.id: _resolve_fmu(c, wf_path) for c in wf.controllers if c.kind == "fmu"}
-    for cid, p in fmus.items():  # refuse a corrupt or mismatched FMU before anything runs
-        from workflows.controllers import FmuController
+def check_fmus(fmus: dict[str, str]) -> None:
+    """Refuse a corrupt or mismatched FMU, or one whose binary does not load, before anything runs."""
+    from workflows.controllers import FmuController
 
-        FmuController(p, cid).close()
-    config = json.dumps({"workflow_sha256": wf_sha, "episodes": wf.episodes}, sort_keys=True)
+    for cid, p in fmus.items():
+        with FmuController(p, cid) as ctl:
+            ctl.check_binary()
+
+
+def run_workflow(name: str, out: Path, episodes: int | None = None, workers: int | None = None,
+                 progress: bool = True, *, steps: int | None = None, executor: str = "local",
+                 address: str | None = None) -> dict:
+    """Run (or resume) the campaign ``name`` into ``out``; return the summary."""
+    if executor not in EXECUTORS:
+        raise UsageError(f"--executor {executor!r}: unknown executor (use one of {', '.join(EXECUTORS)})")
+    if address is not None and executor != "ray":
+        raise UsageError(f"--address {address!r} needs --executor ray")
+    if workers is not None and workers < 1:
+        raise UsageError(f"--workers {workers} must be >= 1")
+    wf, wf_path, wf_sha = load_workflow(name)
+    for flag, v in (("episodes", episodes), ("steps", steps)):
+        if v is not None:
+            if v < 1:
+                raise UsageError(f"--{flag} {v} must be >= 1")
+            wf = replace(wf, **{flag: v})
+    if executor == "ray":
+        import_ray()
+    fmus = _resolve_fmus(wf, wf_path)
+    check_fmus(fmus)
+    config = json.dumps({"workflow_sha256": wf_sha, "episodes": wf.episodes, "steps": wf.steps}, sort_keys=True)
     config_sha = hashlib.sha256(config.encode()).hexdigest()
 
     out.mkdir(parents=True, exist_ok=True)
@@ -172,28 +208,33 @@ def run_workflow(name: str, out: Path, episodes: int | None = None, workers: int
                              f"use another --out")
     else:
         _atomic_write_bytes(marker, json.dumps({"workflow": wf.workflow, "config_sha256": config_sha}).encode())
+    _remove_leftovers(out)
 
     tasks = [Task(s, c, fmus.get(c.id), wf.seed + i)
              for s in wf.scenarios for c in wf.controllers for i in range(wf.episodes)]
+    run_tasks(out, wf, tasks, executor=executor, workers=workers, address=address, progress=progress)
+    return finish(out, wf, wf_path, wf_sha, config_sha, fmus, tasks,
+                  {"executor": executor, "workers": workers, "address": address})
+
+
+def run_tasks(out: Path, wf: Workflow, tasks: list[Task], *, executor: str = "local", workers: int | None = None,
+              address: str | None = None, progress: bool = True, fn: TaskFn = run_task) -> int:
+    """Fly the tasks not yet done in ``out`` and write each as it finishes; return how many flew."""
     todo = [t for t in tasks if not (out / "episodes" / f"{t.stem}.json").exists()]
-    n_workers = max(1, min(workers or os.cpu_count() or 1, len(todo) or 1))
     bar = tqdm(total=len(tasks), initial=len(tasks) - len(todo), desc=wf.workflow, unit="ep",
                disable=not progress, file=sys.stderr)
     try:
-        if todo:
-            if n_workers == 1:
-                for t in todo:
-                    _write(out, *_run_task((t, wf)))
-                    bar.update()
-            else:
-                ctx = mp.get_context("spawn")
-                with ctx.Pool(n_workers) as pool:
-                    for stem, summary, traj in pool.imap_unordered(_run_task, [(t, wf) for t in todo]):
-                        _write(out, stem, summary, traj)
-                        bar.update()
+        for stem, summary, traj in execute(todo, wf, executor=executor, workers=workers, address=address, fn=fn):
+            _write(out, stem, summary, traj)
+            bar.update()
     finally:
         bar.close()
+    return len(todo)
 
+
+def finish(out: Path, wf: Workflow, wf_path: Path, wf_sha: str, config_sha: str, fmus: dict[str, str],
+           tasks: list[Task], run_record: dict) -> dict:
+    """summary.json, report and evidence from the episode files alone."""
     episodes_data = {t.stem: json.loads((out / "episodes" / f"{t.stem}.json").read_text()) for t in tasks}
     scen = aggregate(wf, episodes_data)
     summary = {"workflow": wf.workflow, "config_sha256": config_sha, "episodes_per_cell": wf.episodes,
@@ -202,13 +243,21 @@ def run_workflow(name: str, out: Path, episodes: int | None = None, workers: int
     summary["requirements"] = {r["id"]: r["verdict"] for r in reqs}
     _atomic_write_bytes(out / "summary.json", json.dumps(summary, indent=1, sort_keys=True).encode())
 
-    from workflows.report import write_evidence, write_report
+    from workflows.report import fmu_validation_log, write_evidence, write_report
 
-    write_evidence(out, wf, reqs, configuration_index(wf_path, wf_sha, fmus), platform_record())
+    campaign = {"config_sha256": config_sha, "episodes_per_cell": wf.episodes, "steps": wf.steps,
+                "first_seed": wf.seed}
+    write_evidence(out, wf, reqs, configuration_index(wf_path, wf_sha, fmus, campaign),
+                   platform_record() | {"run": run_record}, fmu_validation_log(wf, fmus))
     write_report(out, wf, summary, reqs)
     return summary
 
 
 def platform_record() -> dict:
-    return {"python": sys.version, "platform": platform.platform(), "machine": platform.machine(),
-            "cpu_count": os.cpu_count()}
+    rec = {"python": sys.version, "platform": platform.platform(), "machine": platform.machine(),
+           "cpu_count": os.cpu_count()}
+    try:
+        rec["ray"] = importlib.metadata.version("ray")
+    except importlib.metadata.PackageNotFoundError:
+        rec["ray"] = None
+    return rec

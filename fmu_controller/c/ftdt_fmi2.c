@@ -64,6 +64,15 @@ typedef struct {
     float state[FTDT_N_STATE];
 } Snapshot;
 
+/* Bump arena for the network's temporaries (see ftdt_net_build.c); sized by the first step. */
+typedef struct {
+    unsigned char *base;
+    size_t size;   /* bytes in base */
+    size_t used;   /* bytes handed out in the step in progress */
+    size_t demand; /* bytes the step in progress asked for in all */
+    const fmi2CallbackFunctions *cb;
+} Scratch;
+
 typedef struct {
     uint32_t magic;
     char *instance_name;
@@ -72,6 +81,7 @@ typedef struct {
     Scalars s;
     float *state;   /* [FTDT_N_STATE], the model's state */
     float *scratch; /* [FTDT_N_STATE], state_out of the step in progress */
+    Scratch arena;
 } Instance;
 
 /* Serialized layout: tag[8] u32 version u32 n_obs u32 n_action u32 n_state char guid[64]
@@ -158,6 +168,58 @@ static void release(const Instance *c, void *p) {
     else free(p);
 }
 
+/* The arena of the instance whose step runs on this thread (NULL outside a step). */
+static __thread Scratch *current_arena = NULL;
+
+#define ARENA_ALIGN ((size_t)64)
+
+static void *cb_alloc(const fmi2CallbackFunctions *cb, size_t n) {
+    return cb->allocateMemory != NULL ? cb->allocateMemory(n, 1) : calloc(n, 1);
+}
+
+static void cb_free(const fmi2CallbackFunctions *cb, void *p) {
+    if (cb->freeMemory != NULL) cb->freeMemory(p);
+    else free(p);
+}
+
+void *ftdt_scratch_alloc(size_t size) {
+    Scratch *a = current_arena;
+    size_t n = (size + ARENA_ALIGN - 1) & ~(ARENA_ALIGN - 1);
+    if (a == NULL) return malloc(size);
+    a->demand += n;
+    if (a->base != NULL && a->size - a->used >= n) {
+        void *p = a->base + a->used;
+        a->used += n;
+        return p;
+    }
+    return cb_alloc(a->cb, size); /* first step, or more than before: the arena grows after the step */
+}
+
+void ftdt_scratch_release(void *p) {
+    Scratch *a = current_arena;
+    if (p == NULL) return;
+    if (a == NULL) {
+        free(p);
+    } else if (a->base == NULL || (unsigned char *)p < a->base || (unsigned char *)p >= a->base + a->size) {
+        cb_free(a->cb, p);
+    } /* else: arena memory, reused by the next step */
+}
+
+/* After a step: make the arena hold everything that step asked for. */
+static void arena_fit(Instance *c) {
+    Scratch *a = &c->arena;
+    if (a->demand > a->size) {
+        unsigned char *grown = (unsigned char *)cb_alloc(&c->cb, a->demand);
+        if (grown != NULL) {
+            if (a->base != NULL) cb_free(&c->cb, a->base);
+            a->base = grown;
+            a->size = a->demand;
+        }
+    }
+    a->used = 0;
+    a->demand = 0;
+}
+
 /* ---- common functions ------------------------------------------------------------------------- */
 
 const char *fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
@@ -226,6 +288,7 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
         return NULL;
     }
     strcpy(c->instance_name, probe.instance_name);
+    c->arena.cb = &c->cb;
     set_initial_values(c);
     c->magic = INSTANCE_MAGIC;
     LOG_EVENT(c, "instantiated: %d inputs, %d outputs, %d state values, sample period %g s", FTDT_N_OBS,
@@ -237,6 +300,7 @@ void fmi2FreeInstance(fmi2Component component) {
     Instance *c = checked(component, "fmi2FreeInstance", PHASE_ANY);
     if (c == NULL) return;
     c->magic = 0;
+    release(c, c->arena.base);
     release(c, c->state);
     release(c, c->scratch);
     release(c, c->instance_name);
@@ -582,8 +646,11 @@ static int model_step(Instance *c, const float obs[FTDT_N_OBS]) {
     float action[FTDT_N_ACTION];
     float *swap;
     for (int i = 0; i < FTDT_N_ACTION; ++i) action[i] = NAN; /* stays NaN if the network bails out */
+    current_arena = &c->arena;
     FTDT_NET((const float (*)[FTDT_N_OBS])obs, (const float (*)[FTDT_N_STATE])c->state,
              (float (*)[FTDT_N_ACTION])action, (float (*)[FTDT_N_STATE])c->scratch);
+    current_arena = NULL;
+    arena_fit(c);
     if (!all_finite(action, FTDT_N_ACTION) || !all_finite(c->scratch, FTDT_N_STATE)) return 0;
     swap = c->state;
     c->state = c->scratch;
@@ -608,7 +675,7 @@ fmi2Status fmi2DoStep(fmi2Component component, fmi2Real currentCommunicationPoin
     n_real = communicationStepSize / FTDT_SAMPLE_PERIOD_S;
     n_steps = floor(n_real + 0.5);
     if (!(communicationStepSize > 0.0) || !isfinite(n_real) || n_steps < 1.0 || n_steps > 1e9 ||
-        fabs(n_real - n_steps) > 1e-6) {
+        fabs(n_real - n_steps) > 1e-8) { /* 1e-8 periods: ample for float round-off */
         LOG_ERROR(c, "fmi2DoStep: communicationStepSize %.17g s is not a positive whole multiple of the sample "
                      "period %.17g s; use a multiple of the default experiment step size",
                   communicationStepSize, (double)FTDT_SAMPLE_PERIOD_S);

@@ -1,0 +1,90 @@
+"""Privileged teacher and expert dataset: flight quality, format, manifest, corruption, resume."""
+
+from __future__ import annotations
+
+import json
+import shutil
+
+import numpy as np
+import pytest
+
+from training.collect import CollectConfig, collect
+from training.dataset import DatasetError, load_dataset
+from training.teacher import TeacherController, discrete_lqr
+from workflows.controllers import FcsController
+from workflows.episode import run_episode, spec_from_seed
+
+
+def test_discrete_lqr_stabilizes_double_integrator():
+    A = np.array([[0.0, 1.0], [0.0, 0.0]])
+    B = np.array([[0.0], [1.0]])
+    K = discrete_lqr(A, B, np.eye(2), np.eye(1), 0.1)
+    Ad = np.array([[1.0, 0.1], [0.0, 1.0]])
+    Bd = np.array([[0.005], [0.1]])
+    assert np.max(np.abs(np.linalg.eigvals(Ad - Bd @ K))) < 1.0
+
+
+@pytest.mark.parametrize("scenario", ["nominal", "damaged_wing", "jammed_rudder"])
+def test_teacher_flies_and_beats_fcs(scenario):
+    spec = spec_from_seed(scenario, 1, steps=400)
+    t = run_episode(spec, TeacherController())
+    f = run_episode(spec, FcsController())
+    assert not t.crashed, t.crash_reason
+    assert t.ret > f.ret
+
+
+@pytest.fixture(scope="module")
+def tiny_dataset(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("ds") / "tiny"
+    cfg = CollectConfig(episodes=3, episode_steps=60, episodes_per_shard=2, seed=5)
+    collect(cfg, folder, workers=1, progress=False)
+    return folder, cfg
+
+
+def test_dataset_roundtrip_and_manifest(tiny_dataset):
+    folder, cfg = tiny_dataset
+    ds = load_dataset(folder)
+    m = json.loads((folder / "manifest.json").read_text())
+    assert ds.n_episodes == 3 and ds.n_steps == m["n_steps"] <= 180
+    assert m["config"]["seed"] == 5 and len(m["shards"]) == 2 and all(len(s["sha256"]) == 64 for s in m["shards"])
+    assert ds.inputs.shape == (ds.n_steps, 19) and ds.labels.shape == (ds.n_steps, 4)
+    assert np.all(ds.labels[:, 3] >= 0) and np.all(np.abs(ds.labels[:, :3]) <= 1)
+    assert np.all(ds.rewards <= 0) and np.all(ds.rewards >= -1)
+
+
+def test_collection_is_reproducible_and_resumes(tiny_dataset, tmp_path):
+    folder, cfg = tiny_dataset
+    other = tmp_path / "again"
+    collect(cfg, other, workers=1, progress=False)
+    a = json.loads((folder / "manifest.json").read_text())
+    b = json.loads((other / "manifest.json").read_text())
+    assert a["dataset_sha256"] == b["dataset_sha256"]
+    # interrupted run: drop the last shard from the manifest; the rerun collects only it
+    m = json.loads((other / "manifest.json").read_text())
+    kept = other / m["shards"][0]["file"]
+    mtime = kept.stat().st_mtime_ns
+    m["shards"] = m["shards"][:1]
+    (other / "manifest.json").write_text(json.dumps(m))
+    collect(cfg, other, workers=1, progress=False)
+    assert kept.stat().st_mtime_ns == mtime
+    assert json.loads((other / "manifest.json").read_text())["dataset_sha256"] == a["dataset_sha256"]
+    with pytest.raises(DatasetError, match="another configuration"):
+        collect(CollectConfig(episodes=4, episode_steps=60, episodes_per_shard=2, seed=5), other, workers=1,
+                progress=False)
+
+
+def test_corrupt_shard_and_manifest_are_refused(tiny_dataset, tmp_path):
+    folder, _ = tiny_dataset
+    bad = tmp_path / "bad"
+    shutil.copytree(folder, bad)
+    shard = sorted(bad.glob("shard-*.parquet"))[0]
+    data = bytearray(shard.read_bytes())
+    data[len(data) // 2] ^= 0xFF
+    shard.write_bytes(bytes(data))
+    with pytest.raises(DatasetError, match="sha256"):
+        load_dataset(bad)
+    (bad / "manifest.json").write_text("{not json")
+    with pytest.raises(DatasetError, match="corrupt manifest"):
+        load_dataset(bad)
+    with pytest.raises(DatasetError, match="no manifest"):
+        load_dataset(tmp_path / "nothing")

@@ -1,0 +1,204 @@
+"""Expert dataset collection: privileged-teacher episodes under the paper's domain randomization.
+
+Every episode: random trimmed start inside the envelope, random set-point changes, the paper's
+randomization drawn at reset and redrawn every 20 s, gusts and sensor noise. In a fraction of the
+episodes the flown action is the teacher's plus Gaussian noise while the label stays the clean
+action, so the data shows recoveries from states the teacher alone never visits.
+
+Parallel over all cores (one shard of episodes per task), a progress bar, and resumable: shards
+already listed in the manifest are not collected again; the manifest is rewritten atomically
+after each shard. Same config and seed, same shards, byte for byte.
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import json
+import multiprocessing as mp
+import os
+import subprocess
+import sys
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+from tqdm import tqdm
+
+from plant.env import EnvConfig, FtUavEnv
+from plant.errors import TrimError
+from plant.sim import S
+from training.dataset import (
+    EXEC_COLS,
+    FORMAT_VERSION,
+    INPUT_COLS,
+    LABEL_COLS,
+    LYAP_COLS,
+    PRIV_COLS,
+    DatasetError,
+    arrow_schema,
+    dataset_hash,
+    write_shard,
+)
+from training.teacher import LqrTeacher
+
+
+@dataclass(frozen=True)
+class CollectConfig:
+    episodes: int = 2000
+    """episodes to collect (paper: 2 million steps = 2,000 x 1,000)"""
+    episode_steps: int = 1000
+    seed: int = 0
+    """episode i is collected with seed + i"""
+    episodes_per_shard: int = 20
+    action_noise_std: float = 0.05
+    """std of the Gaussian noise added to the flown (not the labelled) action, normalized units"""
+    noisy_fraction: float = 0.5
+    """fraction of episodes flown with injected action noise"""
+
+    def config_sha256(self) -> str:
+        return hashlib.sha256(json.dumps(asdict(self), sort_keys=True).encode()).hexdigest()
+
+
+def _row_block(n: int) -> dict[str, np.ndarray]:
+    cols = {f.name: np.zeros(n, dtype=np.float32) for f in arrow_schema()}
+    for c in ("episode", "step"):
+        cols[c] = np.zeros(n, dtype=np.int32)
+    for c in ("terminated", "truncated"):
+        cols[c] = np.zeros(n, dtype=bool)
+    return cols
+
+
+def collect_episode(cfg: CollectConfig, index: int) -> dict[str, np.ndarray] | None:
+    """One teacher episode as columns; None if no randomized airframe trims at its start."""
+    seed = cfg.seed + index
+    rng = np.random.default_rng([seed, 104729])
+    noisy = rng.random() < cfg.noisy_fraction
+    env = FtUavEnv(EnvConfig(episode_steps=cfg.episode_steps, randomize=True))
+    try:
+        try:
+            obs, info = env.reset(seed=seed)
+        except TrimError:
+            return None
+        teacher = LqrTeacher()
+        teacher.reset(env.trim_point, env.params)
+        n = cfg.episode_steps
+        cols = _row_block(n)
+        k = 0
+        for k in range(n):
+            label = teacher.act(info["state"], info["setpoints"], env.params)
+            flown = label + (rng.normal(0.0, cfg.action_noise_std, 4) if noisy else 0.0)
+            flown = np.clip(flown, [-1, -1, -1, 0], [1, 1, 1, 1])
+            st, sp = info["state"], info["setpoints"]
+            cols["episode"][k], cols["step"][k] = index, k
+            for j, c in enumerate(INPUT_COLS):
+                cols[c][k] = info["controller_inputs"][j]
+            for j, c in enumerate(LABEL_COLS):
+                cols[c][k] = label[j]
+            for j, c in enumerate(EXEC_COLS):
+                cols[c][k] = flown[j]
+            lyap = (sp.h_ft - st[S["h_ft"]], (sp.psi_rad - st[S["psi_rad"]] + np.pi) % (2 * np.pi) - np.pi,
+                    sp.vt_fps - st[S["vt_fps"]], st[S["phi_rad"]], st[S["p_rad_s"]], st[S["q_rad_s"]],
+                    st[S["r_rad_s"]])
+            for j, c in enumerate(LYAP_COLS):
+                cols[c][k] = lyap[j]
+            for j, c in enumerate(PRIV_COLS):
+                cols[c][k] = info["privileged"][j]
+            obs, r, terminated, truncated, info = env.step(flown)
+            cols["reward"][k] = r
+            cols["terminated"][k], cols["truncated"][k] = terminated, truncated
+            if terminated or truncated:
+                break
+        return {c: v[: k + 1] for c, v in cols.items()}
+    finally:
+        env.close()
+
+
+def _collect_shard(args: tuple[CollectConfig, int, str]) -> dict:
+    cfg, shard, folder = args
+    first = shard * cfg.episodes_per_shard
+    last = min(first + cfg.episodes_per_shard, cfg.episodes)
+    parts = [e for e in (collect_episode(cfg, i) for i in range(first, last)) if e is not None]
+    if not parts:
+        raise DatasetError(f"shard {shard}: no episode could be started (no trimmable airframe)")
+    cols = {c: np.concatenate([p[c] for p in parts]) for c in parts[0]}
+    entry = write_shard(Path(folder) / f"shard-{shard:05d}.parquet", cols)
+    entry["crashes"] = int(sum(bool(p["terminated"][-1]) for p in parts))
+    entry["skipped_episodes"] = (last - first) - len(parts)
+    return entry
+
+
+def _git_commit() -> str | None:
+    try:
+        return subprocess.run(["git", "-C", str(Path(__file__).resolve().parents[1]), "rev-parse", "HEAD"],
+                              capture_output=True, text=True, timeout=10, check=True).stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        return None
+
+
+def _write_manifest(folder: Path, manifest: dict) -> None:
+    manifest["n_steps"] = int(sum(s["rows"] for s in manifest["shards"]))
+    manifest["n_episodes"] = int(sum(s["episodes"] for s in manifest["shards"]))
+    manifest["dataset_sha256"] = dataset_hash(manifest)
+    tmp = folder / ".manifest.json.tmp"
+    tmp.write_text(json.dumps(manifest, indent=1, sort_keys=True))
+    tmp.replace(folder / "manifest.json")
+
+
+def collect(cfg: CollectConfig, folder: str | Path, workers: int | None = None, progress: bool = True,
+            command: str | None = None) -> dict:
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    mpath = folder / "manifest.json"
+    if mpath.exists():
+        manifest = json.loads(mpath.read_text())
+        if manifest.get("config_sha256") != cfg.config_sha256():
+            raise DatasetError(f"{folder} holds a dataset of another configuration; use another folder")
+    else:
+        manifest = {"format": FORMAT_VERSION, "config": asdict(cfg), "config_sha256": cfg.config_sha256(),
+                    "seed": cfg.seed, "teacher": "training.teacher.LqrTeacher", "code_commit": _git_commit(),
+                    "command": command or " ".join(sys.argv), "schema": [f.name for f in arrow_schema()],
+                    "shards": []}
+    done = {s["file"] for s in manifest["shards"]}
+    n_shards = -(-cfg.episodes // cfg.episodes_per_shard)
+    todo = [i for i in range(n_shards) if f"shard-{i:05d}.parquet" not in done]
+    bar = tqdm(total=n_shards, initial=n_shards - len(todo), desc="collect", unit="shard",
+               disable=not progress, file=sys.stderr)
+    n_workers = max(1, min(workers or os.cpu_count() or 1, len(todo) or 1))
+    try:
+        tasks = [(cfg, i, str(folder)) for i in todo]
+        if n_workers == 1:
+            results = map(_collect_shard, tasks)
+            for entry in results:
+                manifest["shards"].append(entry)
+                _write_manifest(folder, manifest)
+                bar.update()
+        else:
+            with mp.get_context("spawn").Pool(n_workers) as pool:
+                for entry in pool.imap_unordered(_collect_shard, tasks):
+                    manifest["shards"].append(entry)
+                    _write_manifest(folder, manifest)
+                    bar.update()
+    finally:
+        bar.close()
+    manifest["shards"].sort(key=lambda s: s["file"])
+    _write_manifest(folder, manifest)
+    return manifest
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(description="collect the expert dataset with the privileged teacher")
+    p.add_argument("--out", required=True)
+    p.add_argument("--episodes", type=int, default=CollectConfig.episodes)
+    p.add_argument("--steps", type=int, default=CollectConfig.episode_steps)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--workers", type=int)
+    a = p.parse_args(argv)
+    m = collect(CollectConfig(episodes=a.episodes, episode_steps=a.steps, seed=a.seed), a.out, a.workers,
+                command="python -m training.collect " + " ".join(argv or sys.argv[1:]))
+    print(json.dumps({"n_steps": m["n_steps"], "n_episodes": m["n_episodes"], "dataset_sha256": m["dataset_sha256"]}))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,160 @@
+"""The expert dataset: format, schema, manifest, and a loader that refuses corrupt data.
+
+Layout of a dataset folder:
+  manifest.json         format version, schema, collection config, seed, command, code commit,
+                        and per shard: file name, rows, episodes, sha256
+  shard-00000.parquet   one row per control step (0.1 s), episodes never split across shards
+
+Columns (units in plant/signals.py):
+  episode (int32), step (int32)      step 0 is the trimmed start
+  in.<name> (float32, 19)            controller inputs: set-points + noisy measurements, what the
+                                     student sees and what a controller FMU receives
+  label.<action> (float32, 4)        the teacher's clean action (the imitation target)
+  exec.<action> (float32, 4)         the action actually flown (label + injected noise)
+  reward (float32)                   reward of the step taken from this row
+  terminated, truncated (bool)       the episode ended after this row
+  lyap.<name> (float32, 7)           true (noise-free) e_h, e_psi, e_VT, phi, p, q, r for the
+                                     Lyapunov state, analysis and Koopman targets
+  priv.<parameter> (float32)         physical parameters (privileged, for analysis only)
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pyarrow as pa
+import pyarrow.parquet as pq
+
+from plant.parameters import PARAMETER_NAMES
+from plant.signals import ACTION_NAMES, CONTROLLER_INPUT_NAMES
+
+FORMAT_VERSION = "ftdt-expert-dataset/1"
+LYAPUNOV_NAMES = ("e_h_ft", "e_psi_rad", "e_vt_fps", "phi_rad", "p_rad_s", "q_rad_s", "r_rad_s")
+
+INPUT_COLS = tuple(f"in.{n}" for n in CONTROLLER_INPUT_NAMES)
+LABEL_COLS = tuple(f"label.{n}" for n in ACTION_NAMES)
+EXEC_COLS = tuple(f"exec.{n}" for n in ACTION_NAMES)
+LYAP_COLS = tuple(f"lyap.{n}" for n in LYAPUNOV_NAMES)
+PRIV_COLS = tuple(f"priv.{n}" for n in PARAMETER_NAMES)
+
+
+class DatasetError(ValueError):
+    """A dataset folder, manifest or shard that is missing, corrupt or of another format."""
+
+
+def arrow_schema() -> pa.Schema:
+    f32 = pa.float32()
+    fields = [pa.field("episode", pa.int32()), pa.field("step", pa.int32())]
+    fields += [pa.field(c, f32) for c in INPUT_COLS + LABEL_COLS + EXEC_COLS]
+    fields += [pa.field("reward", f32), pa.field("terminated", pa.bool_()), pa.field("truncated", pa.bool_())]
+    fields += [pa.field(c, f32) for c in LYAP_COLS + PRIV_COLS]
+    return pa.schema(fields)
+
+
+def sha256_file(path: Path) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for chunk in iter(lambda: f.read(1 << 20), b""):
+            h.update(chunk)
+    return h.hexdigest()
+
+
+def write_shard(path: Path, columns: dict[str, np.ndarray]) -> dict:
+    """Write one shard atomically; returns its manifest entry."""
+    schema = arrow_schema()
+    missing = [f.name for f in schema if f.name not in columns]
+    if missing:
+        raise DatasetError(f"shard {path.name}: missing columns {missing[:5]}")
+    table = pa.table({f.name: pa.array(columns[f.name], type=f.type) for f in schema}, schema=schema)
+    tmp = path.with_name(f".{path.name}.tmp")
+    pq.write_table(table, tmp, compression="zstd")
+    tmp.replace(path)
+    return {"file": path.name, "rows": table.num_rows,
+            "episodes": int(len(np.unique(columns["episode"]))), "sha256": sha256_file(path)}
+
+
+def dataset_hash(manifest: dict) -> str:
+    """Identity of a dataset: hash of its shards' hashes (order-independent of file times)."""
+    h = hashlib.sha256()
+    for s in sorted(manifest["shards"], key=lambda s: s["file"]):
+        h.update(f"{s['file']}:{s['sha256']}\n".encode())
+    return h.hexdigest()
+
+
+@dataclass
+class Dataset:
+    """All steps of a dataset in memory (float32), grouped by episode via ``starts``."""
+
+    inputs: np.ndarray  # (N, 19)
+    labels: np.ndarray  # (N, 4)
+    executed: np.ndarray  # (N, 4)
+    rewards: np.ndarray  # (N,)
+    lyap: np.ndarray  # (N, 7)
+    episode: np.ndarray  # (N,)
+    starts: np.ndarray  # (E + 1,) row offsets of episodes, last = N
+    manifest: dict
+    sha256: str
+
+    @property
+    def n_steps(self) -> int:
+        return int(self.inputs.shape[0])
+
+    @property
+    def n_episodes(self) -> int:
+        return int(len(self.starts) - 1)
+
+
+def load_manifest(folder: Path) -> dict:
+    mpath = Path(folder) / "manifest.json"
+    if not mpath.is_file():
+        raise DatasetError(f"{folder}: no manifest.json (not a dataset folder, or collection never finished a shard)")
+    try:
+        m = json.loads(mpath.read_text())
+    except json.JSONDecodeError as e:
+        raise DatasetError(f"{mpath}: corrupt manifest: {e}") from None
+    if m.get("format") != FORMAT_VERSION:
+        raise DatasetError(f"{mpath}: format {m.get('format')!r}, expected {FORMAT_VERSION!r}")
+    return m
+
+
+def load_dataset(folder: str | Path, verify: bool = True) -> Dataset:
+    folder = Path(folder)
+    m = load_manifest(folder)
+    if not m.get("shards"):
+        raise DatasetError(f"{folder}: the manifest lists no shards")
+    tables = []
+    for s in sorted(m["shards"], key=lambda s: s["file"]):
+        p = folder / s["file"]
+        if not p.is_file():
+            raise DatasetError(f"{p}: shard listed in the manifest is missing")
+        if verify and sha256_file(p) != s["sha256"]:
+            raise DatasetError(f"{p}: sha256 does not match the manifest (corrupt or modified shard)")
+        try:
+            t = pq.read_table(p)
+        except (pa.ArrowInvalid, OSError) as e:
+            raise DatasetError(f"{p}: unreadable shard: {e}") from None
+        if not t.schema.equals(arrow_schema()):
+            raise DatasetError(f"{p}: schema differs from {FORMAT_VERSION}")
+        tables.append(t)
+    t = pa.concat_tables(tables)
+
+    def block(cols):
+        return np.stack([t.column(c).to_numpy() for c in cols], axis=1).astype(np.float32)
+
+    episode = t.column("episode").to_numpy()
+    order = np.lexsort((t.column("step").to_numpy(), episode))
+    ep_sorted = episode[order]
+    starts = np.flatnonzero(np.r_[True, ep_sorted[1:] != ep_sorted[:-1]])
+    ds = Dataset(
+        inputs=block(INPUT_COLS)[order], labels=block(LABEL_COLS)[order], executed=block(EXEC_COLS)[order],
+        rewards=t.column("reward").to_numpy().astype(np.float32)[order], lyap=block(LYAP_COLS)[order],
+        episode=ep_sorted, starts=np.r_[starts, len(order)], manifest=m, sha256=dataset_hash(m),
+    )
+    for name, arr in (("inputs", ds.inputs), ("labels", ds.labels), ("rewards", ds.rewards)):
+        if not np.all(np.isfinite(arr)):
+            raise DatasetError(f"{folder}: non-finite values in {name}")
+    return ds

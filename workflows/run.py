@@ -9,6 +9,7 @@ whatever the executor.
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import importlib.metadata
 import json
@@ -25,9 +26,10 @@ from tqdm import tqdm
 
 from plant.aircraft_data import AIRCRAFT_XML
 from workflows.errors import UsageError
-from workflows.executors import EXECUTORS, Task, TaskFn, execute, import_ray, run_task
+from workflows.executors import EXECUTORS, Task, TaskFn, execute, import_ray, ray_session, run_task
 from workflows.results import _atomic_write_bytes
 from workflows.schema import Workflow, load_workflow
+
 
 def sha256_file(path: Path) -> str:
     h = hashlib.sha256()
@@ -46,11 +48,11 @@ def _resolve_fmus(wf: Workflow, wf_path: Path) -> dict[str, str]:
             continue
         hit = next((p for p in ((b / c.path).resolve() for b in bases) if p.is_file()), None)
         if hit is None:
-            missing.append(f"controller {c.id!r}: FMU {c.path!r}")
+            missing.append(f"controller {c.id!r}: FMU {c.path!r} not found")
         else:
             found[c.id] = str(hit)
     if missing:
-        raise UsageError(f"{wf_path}: {'; '.join(missing)} not found (looked in "
+        raise UsageError(f"{wf_path}: {'; '.join(missing)} (looked in "
                          f"{', '.join(str(b) for b in dict.fromkeys(bases))})")
     return found
 
@@ -66,6 +68,10 @@ def _write(out: Path, stem: str, summary: dict, traj: dict) -> None:
     pq.write_table(pa.table({k: pa.array(v) for k, v in traj.items()}), tmp)
     os.replace(tmp, tdir / f"{stem}.parquet")
     _atomic_write_bytes(out / "episodes" / f"{stem}.json", json.dumps(summary, indent=1).encode())
+
+
+def _done(out: Path, task: Task) -> bool:
+    return (out / "episodes" / f"{task.stem}.json").exists()
 
 
 def _remove_leftovers(out: Path) -> None:
@@ -199,20 +205,23 @@ def run_workflow(name: str, out: Path, episodes: int | None = None, workers: int
     config = json.dumps({"workflow_sha256": wf_sha, "episodes": wf.episodes, "steps": wf.steps}, sort_keys=True)
     config_sha = hashlib.sha256(config.encode()).hexdigest()
 
-    out.mkdir(parents=True, exist_ok=True)
     marker = out / "run.json"
     if marker.exists():
         prev = json.loads(marker.read_text())
         if prev.get("config_sha256") != config_sha:
             raise UsageError(f"{out} holds a run of a different configuration ({prev.get('workflow')}); "
                              f"use another --out")
-    else:
-        _atomic_write_bytes(marker, json.dumps({"workflow": wf.workflow, "config_sha256": config_sha}).encode())
-    _remove_leftovers(out)
-
     tasks = [Task(s, c, fmus.get(c.id), wf.seed + i)
              for s in wf.scenarios for c in wf.controllers for i in range(wf.episodes)]
-    run_tasks(out, wf, tasks, executor=executor, workers=workers, address=address, progress=progress)
+    with contextlib.ExitStack() as stack:
+        if executor == "ray" and not all(_done(out, t) for t in tasks):
+            # before anything is written: a cluster that is not there is bad input (exit 2)
+            stack.enter_context(ray_session(workers, address))
+        out.mkdir(parents=True, exist_ok=True)
+        if not marker.exists():
+            _atomic_write_bytes(marker, json.dumps({"workflow": wf.workflow, "config_sha256": config_sha}).encode())
+        _remove_leftovers(out)
+        run_tasks(out, wf, tasks, executor=executor, workers=workers, address=address, progress=progress)
     return finish(out, wf, wf_path, wf_sha, config_sha, fmus, tasks,
                   {"executor": executor, "workers": workers, "address": address})
 
@@ -220,7 +229,7 @@ def run_workflow(name: str, out: Path, episodes: int | None = None, workers: int
 def run_tasks(out: Path, wf: Workflow, tasks: list[Task], *, executor: str = "local", workers: int | None = None,
               address: str | None = None, progress: bool = True, fn: TaskFn = run_task) -> int:
     """Fly the tasks not yet done in ``out`` and write each as it finishes; return how many flew."""
-    todo = [t for t in tasks if not (out / "episodes" / f"{t.stem}.json").exists()]
+    todo = [t for t in tasks if not _done(out, t)]
     bar = tqdm(total=len(tasks), initial=len(tasks) - len(todo), desc=wf.workflow, unit="ep",
                disable=not progress, file=sys.stderr)
     try:

@@ -1,17 +1,22 @@
-"""workflows CLI: schema errors, smoke run of the shipped workflow, determinism, resume."""
+"""workflows CLI: schema errors, smoke runs of the shipped workflows, determinism, resume after a
+kill, executors (local, Ray), FMUs that are broken or fail mid-episode, evidence."""
 
 from __future__ import annotations
 
 import json
+import os
+import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pytest
 
+from tests.workflows.fmus import build_test_fmu
 from workflows.cli import main
 from workflows.errors import UsageError
-from workflows.schema import SCHEMA_FILE, json_schema, load_workflow
+from workflows.schema import LIBRARY, SCHEMA_FILE, json_schema, load_workflow
 
 GOOD = """\
 workflow: tiny
@@ -89,6 +94,12 @@ def test_smoke_run_deterministic_and_resumes(tmp_path):
     assert main(["run", str(p), "--out", str(b), "--workers", "1"]) == 0
     sa, sb = (json.loads((d / "summary.json").read_text()) for d in (a, b))
     assert sa == sb
+    # the configuration index is the same file byte for byte, nothing ignored
+    index = (a / "evidence" / "configuration_index.json").read_bytes()
+    assert index == (b / "evidence" / "configuration_index.json").read_bytes()
+    assert json.loads(index)["campaign"]["config_sha256"] == sa["config_sha256"]
+    assert (a / "evidence" / "fmu_validation.log").read_text().splitlines()[-1] == \
+        "no FMU controllers in workflow 'tiny'"
     assert set(sa["scenarios"]) == {"nominal", "damaged_wing"}
     cell = sa["scenarios"]["nominal"]["fcs"]
     assert cell["episodes"] == 1 and cell["crash_rate"] == 0.0 and -60 <= cell["return_mean"] <= 0
@@ -103,6 +114,7 @@ def test_smoke_run_deterministic_and_resumes(tmp_path):
     assert main(["run", str(p), "--out", str(a)]) == 0
     assert victim.is_file() and keep.stat().st_mtime_ns == mtime
     assert json.loads((a / "summary.json").read_text()) == sa
+    assert (a / "evidence" / "configuration_index.json").read_bytes() == index
     # a different configuration into the same folder is refused
     assert main(["run", str(p), "--out", str(a), "--episodes", "2"]) == 2
 
@@ -130,3 +142,265 @@ def test_trim_json_and_errors(capsys):
     assert "altitude" in capsys.readouterr().err
     assert main(["episode", "--controller", "autopilot9000", "--scenario", "nominal"]) == 2
     assert "unknown controller" in capsys.readouterr().err
+
+
+# --------------------------------------------------------------------------------- executors
+
+
+def _err_run(capsys, *argv) -> tuple[int, str]:
+    rc = main(["run", *argv])
+    return rc, capsys.readouterr().err
+
+
+def test_unknown_executor_or_misplaced_address_is_refused(tmp_path, capsys):
+    p, out = _write(tmp_path, GOOD), tmp_path / "out"
+    rc, err = _err_run(capsys, str(p), "--out", str(out), "--executor", "dask")
+    assert rc == 2 and "--executor 'dask': unknown executor (use one of local, ray)" in err
+    rc, err = _err_run(capsys, str(p), "--out", str(out), "--address", "127.0.0.1:6379")
+    assert rc == 2 and "--address '127.0.0.1:6379' needs --executor ray" in err
+    rc, err = _err_run(capsys, str(p), "--out", str(out), "--workers", "0")
+    assert rc == 2 and "--workers 0" in err
+    assert not out.exists()
+
+
+def test_local_executor_never_imports_ray(tmp_path):
+    p = _write(tmp_path, GOOD.replace("steps: 60", "steps: 10"))
+    code = ("import sys; from workflows.cli import main; "
+            f"rc = main(['run', {str(p)!r}, '--out', {str(tmp_path / 'o')!r}, '--workers', '1']); "
+            "assert rc == 0 and 'ray' not in sys.modules, sorted(m for m in sys.modules if 'ray' in m)")
+    subprocess.run([sys.executable, "-c", code], check=True, capture_output=True)
+
+
+# --------------------------------------------------------------------------------- FMUs
+
+
+@pytest.fixture(scope="module")
+def fmus(tmp_path_factory) -> dict[str, Path]:
+    """Hand-written test FMUs (tests/workflows/fmus.py), compiled once for this module."""
+    d = tmp_path_factory.mktemp("fmus")
+    from plant.signals import ACTION_NAMES
+
+    return {
+        "ok": build_test_fmu(d / "ok.fmu"),
+        "status": build_test_fmu(d / "status.fmu", mode="status", fail_after=5),
+        "nan": build_test_fmu(d / "nan.fmu", mode="nan", fail_after=8),
+        "segfault": build_test_fmu(d / "segfault.fmu", mode="segfault", fail_after=3),
+        "no_binary": build_test_fmu(d / "no_binary.fmu", with_binary=False),
+        "renamed": build_test_fmu(d / "renamed.fmu", outputs=tuple(n.replace("_cmd_norm", "") for n in ACTION_NAMES)),
+        "wrong_guid": build_test_fmu(d / "wrong_guid.fmu", xml_guid="{not-the-binary-s-guid}"),
+    }
+
+
+def _fmu_workflow(tmp_path: Path, fmu_paths: dict[str, Path], episodes: int = 1, steps: int = 40,
+                  with_fcs: bool = True) -> Path:
+    ctl = "".join(f"  - id: {cid}\n    kind: fmu\n    path: {p}\n" for cid, p in fmu_paths.items())
+    if with_fcs:
+        ctl = "  - id: fcs\n    kind: fcs\n" + ctl
+    return _write(tmp_path, f"workflow: fmu_test\nscenarios: [nominal]\ncontrollers:\n{ctl}"
+                            f"episodes: {episodes}\nsteps: {steps}\n")
+
+
+@pytest.mark.parametrize("which, needle", [
+    ("no_binary", "has no binary for this platform (linux64; it has: none)"),
+    ("renamed", "does not match the plant's signals: missing inputs [], missing outputs ['aileron_cmd_norm'"),
+    ("wrong_guid", "the binary does not load or instantiate"),
+])
+def test_broken_fmu_is_refused_at_start(tmp_path, capsys, fmus, which, needle):
+    out = tmp_path / "out"
+    rc, err = _err_run(capsys, str(_fmu_workflow(tmp_path, {"x": fmus[which]})), "--out", str(out))
+    assert rc == 2 and needle in err and str(fmus[which]) in err
+    assert not out.exists()
+
+
+def test_fmu_failing_mid_episode_is_recorded_and_the_campaign_goes_on(tmp_path, fmus):
+    p = _fmu_workflow(tmp_path, {k: fmus[k] for k in ("ok", "status", "nan")})
+    out = tmp_path / "out"
+    assert main(["run", str(p), "--out", str(out), "--workers", "1"]) == 0
+    cells = json.loads((out / "summary.json").read_text())["scenarios"]["nominal"]
+    assert cells["fcs"]["crash_rate"] == 0.0 and cells["ok"]["crash_rate"] == 0.0
+    # status: the 6th fmi2DoStep fails, 5 steps flown; nan: the 8th step's outputs are NaN, 7 flown
+    for cid, flown, needle in (("status", 5, "doStep failed"), ("nan", 7, "non-finite outputs")):
+        ep = json.loads((out / "episodes" / f"nominal__{cid}__seed00000.json").read_text())
+        assert ep["crashed"] and ep["crash_reason"].startswith("controller_error") and needle in ep["crash_reason"]
+        assert ep["steps"] == flown and ep["return"] <= -(40 - flown)
+        assert cells[cid]["crash_reasons"] == [ep["crash_reason"]]
+    log = (out / "evidence" / "fmu_validation.log").read_text()
+    assert log.count("result: PASS, no problems found") == 3 and str(fmus["nan"]) in log
+    index = json.loads((out / "evidence" / "configuration_index.json").read_text())
+    assert sorted(index["fmus"]) == ["nan", "ok", "status"] and len(index["fmus"]["ok"]["sha256"]) == 64
+
+
+def test_ray_executor_gives_the_same_summary_as_local(tmp_path, fmus):
+    """Also with an FMU that kills its worker: recorded as a controller error by both executors."""
+    ray = pytest.importorskip("ray")
+    p = _fmu_workflow(tmp_path, {"seg": fmus["segfault"]}, episodes=2)
+    local, on_ray = tmp_path / "local", tmp_path / "ray"
+    assert main(["run", str(p), "--out", str(local), "--workers", "2"]) == 0
+    assert main(["run", str(p), "--out", str(on_ray), "--executor", "ray", "--workers", "2"]) == 0
+    assert not ray.is_initialized()  # the Ray this run started is shut down
+    assert (on_ray / "summary.json").read_bytes() == (local / "summary.json").read_bytes()
+    for f in ("evidence/configuration_index.json", "evidence/fmu_validation.log"):
+        assert (on_ray / f).read_bytes() == (local / f).read_bytes(), f
+    cells = json.loads((local / "summary.json").read_text())["scenarios"]["nominal"]
+    assert cells["fcs"]["crash_rate"] == 0.0 and cells["seg"]["crash_rate"] == 1.0
+    assert cells["seg"]["crash_reasons"] == ["controller_error: the worker process died while controller FMU "
+                                             "'seg' flew this episode"]
+
+
+def test_ray_address_without_a_cluster_is_refused(tmp_path, capsys, monkeypatch):
+    ray = pytest.importorskip("ray")
+    if ray.is_initialized():
+        pytest.skip("a Ray session is open in this process")
+    monkeypatch.delenv("RAY_ADDRESS", raising=False)
+    out = tmp_path / "out"
+    rc, err = _err_run(capsys, str(_write(tmp_path, GOOD)), "--out", str(out), "--executor", "ray",
+                       "--address", "auto")
+    if rc == 0:
+        pytest.skip("a Ray cluster is running on this machine")
+    assert rc == 2 and "--address 'auto': no Ray cluster there" in err
+    assert not out.exists()
+
+
+def _dies_on_seed_1(args):
+    """A task function for spawned workers: seed 1 kills its process, the others return at once."""
+    task, wf = args
+    if task.seed == 1:
+        os._exit(70)
+    return task.stem, {"seed": task.seed}, {}
+
+
+def test_dead_worker_flying_the_fcs_stops_the_campaign_after_isolating_it():
+    from workflows.errors import WorkflowError
+    from workflows.executors import Task, execute
+    from workflows.schema import ControllerSpec
+
+    wf, _, _ = load_workflow("fault_matrix.yaml")
+    tasks = [Task("nominal", ControllerSpec("fcs", "fcs"), None, seed) for seed in (0, 1, 2)]
+    got = []
+    with pytest.raises(WorkflowError, match=r"nominal__fcs__seed00001: the worker process died"):
+        for outcome in execute(tasks, wf, workers=2, fn=_dies_on_seed_1):
+            got.append(outcome[0])
+    assert "nominal__fcs__seed00000" in got  # flown before or in isolation, never lost
+
+
+# --------------------------------------------------------------------------------- kill and resume
+
+KILLED = GOOD.replace("[nominal, damaged_wing]", "[nominal]").replace("episodes: 1", "episodes: 6") \
+    .replace("steps: 60", "steps: 150")
+
+
+def test_killed_run_resumes_without_recomputing_or_losing_episodes(tmp_path):
+    p = _write(tmp_path, KILLED)
+    out = tmp_path / "killed"
+    proc = subprocess.Popen([sys.executable, "-m", "workflows.cli", "run", str(p), "--out", str(out),
+                             "--workers", "2"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            start_new_session=True)  # its own process group: the kill takes its workers too
+    episodes = out / "episodes"
+    try:
+        deadline = time.monotonic() + 120
+        while not any(episodes.glob("*.json")):
+            assert proc.poll() is None, "the run ended before its first episode was written"
+            assert time.monotonic() < deadline, "no episode written within 120 s"
+            time.sleep(0.02)
+    finally:
+        try:
+            os.killpg(proc.pid, signal.SIGKILL)
+        except ProcessLookupError:  # already gone: the asserts above say why
+            pass
+        proc.wait()
+    finished = [f.stem for f in episodes.glob("*.json")]  # the JSON marks an episode done
+    assert 1 <= len(finished) < 6, finished
+    done = {f: f.stat().st_mtime_ns for stem in finished
+            for f in (episodes / f"{stem}.json", out / "trajectories" / f"{stem}.parquet")}
+    assert not (out / "summary.json").exists()
+
+    assert main(["run", str(p), "--out", str(out), "--workers", "2"]) == 0
+    assert len(list(episodes.glob("*.json"))) == 6 and len(list((out / "trajectories").glob("*.parquet"))) == 6
+    assert not [f for d in ("episodes", "trajectories") for f in (out / d).glob(".*")]  # no temporary leftovers
+    for f, mtime in done.items():
+        assert f.stat().st_mtime_ns == mtime, f"{f.name} was recomputed"
+    clean = tmp_path / "clean"
+    assert main(["run", str(p), "--out", str(clean), "--workers", "1"]) == 0
+    assert (out / "summary.json").read_bytes() == (clean / "summary.json").read_bytes()
+
+
+# --------------------------------------------------------------------------------- shipped workflows
+
+SHIPPED = sorted(f.name for f in LIBRARY.glob("*.yaml"))
+
+
+def test_library_holds_the_shipped_workflows():
+    assert {"fault_matrix.yaml", "student_comparison.yaml"} <= set(SHIPPED)
+
+
+@pytest.mark.parametrize("name", SHIPPED)
+def test_shipped_workflow_validates(name, capsys):
+    assert main(["validate", name]) == 0
+    assert "valid workflow" in capsys.readouterr().out
+
+
+def test_student_comparison_names_the_missing_fmus(tmp_path, capsys):
+    wf, path, _ = load_workflow("student_comparison.yaml")
+    assert {c.id for c in wf.controllers} == {"dt", "lstm", "tcn", "mlp", "fcs"}
+    assert wf.scenarios == ["nominal", "damaged_wing"]
+    root = Path(__file__).resolve().parents[2]
+    missing = [c.path for c in wf.controllers if c.kind == "fmu" and not (root / c.path).is_file()]
+    if not missing:
+        pytest.skip("every student FMU exists: run is possible")
+    out = tmp_path / "out"
+    rc, err = _err_run(capsys, "student_comparison.yaml", "--out", str(out))
+    assert rc == 2 and all(f"FMU {m!r}" in err for m in missing) and "not found" in err, err
+    assert not out.exists()
+
+
+def test_fault_matrix_runs_at_tiny_size(tmp_path):
+    out = tmp_path / "fm"
+    assert main(["run", "fault_matrix.yaml", "--out", str(out), "--episodes", "1", "--steps", "120",
+                 "--workers", "2"]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    wf, _, _ = load_workflow("fault_matrix.yaml")
+    assert set(summary["scenarios"]) == set(wf.scenarios) and len(wf.scenarios) == 8
+    for s in wf.scenarios:
+        ep = json.loads((out / "episodes" / f"{s}__fcs__seed00000.json").read_text())
+        assert ep["spec"]["steps"] == 120 and (ep["steps"] == 120 or ep["crashed"])
+    assert set(summary["requirements"]) == {r.id for r in wf.requirements}
+    assert (out / "report.html").is_file() and (out / "evidence" / "fmu_validation.log").is_file()
+
+
+# --------------------------------------------------------------------------------- Ray session, unit
+
+
+class _FakeRay:
+    def __init__(self):
+        self.calls: list = []
+        self.up = False
+
+    def is_initialized(self):
+        return self.up
+
+    def init(self, **kw):
+        self.calls.append(("init", kw))
+        self.up = True
+
+    def shutdown(self):
+        self.calls.append(("shutdown",))
+        self.up = False
+
+
+def test_ray_session_starts_local_ray_and_shuts_it_down_on_interrupt(monkeypatch):
+    from workflows.executors import ray_session
+
+    fake = _FakeRay()
+    monkeypatch.setitem(sys.modules, "ray", fake)
+    with pytest.raises(KeyboardInterrupt), ray_session(workers=2):
+        raise KeyboardInterrupt
+    assert fake.calls == [("init", {"num_cpus": 2, "include_dashboard": False}), ("shutdown",)]
+    fake.calls.clear()
+    with ray_session(address="127.0.0.1:6379"):
+        pass
+    assert fake.calls == [("init", {"address": "127.0.0.1:6379"}), ("shutdown",)]
+    fake.calls.clear()
+    fake.up = True  # the caller's own ray.init(): used, never shut down
+    with ray_session(workers=2):
+        pass
+    assert fake.calls == []

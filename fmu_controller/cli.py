@@ -1,0 +1,75 @@
+"""`workflows build-fmu MODEL.onnx [-o OUT.fmu]`: argument parsing and error reporting only.
+
+`build_fmu_main(argv)` returns the exit status: 0 on success, 2 for bad input (message on stderr,
+nothing written), as the workflows CLI does for every sub-command.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+from fmu_controller.build import ISA_BASELINE, BuildOptions, build_fmu
+from fmu_controller.errors import FmuControllerError
+
+EXIT_OK = 0
+EXIT_BAD_INPUT = 2
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add build-fmu's arguments to `parser` (a sub-parser of the workflows CLI, or a standalone one)."""
+    parser.add_argument("model", type=Path, help="ONNX step model following the ftdt step-model contract")
+    parser.add_argument("-o", "--out", type=Path, default=None, help="output FMU (default: MODEL with .fmu)")
+    parser.add_argument("--model-identifier", default=None, help="name of the FMU binary (default: output stem)")
+    parser.add_argument(
+        "--isa", default=ISA_BASELINE, help=f"x86-64 ISA baseline, -march value (default {ISA_BASELINE})"
+    )
+    parser.add_argument("--no-reassociate", action="store_true", help="compile without floating-point reassociation")
+    parser.add_argument("--cc", default="gcc", help="C compiler (default gcc)")
+    parser.add_argument("--json", action="store_true", help="print one JSON object describing the build")
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run build-fmu for parsed arguments; returns the exit status."""
+    out = args.out if args.out is not None else args.model.with_suffix(".fmu")
+    options = BuildOptions(cc=args.cc, isa_baseline=args.isa, reassociate=not args.no_reassociate)
+    try:
+        result = build_fmu(args.model, out, model_identifier=args.model_identifier, options=options)
+    except FmuControllerError as exc:
+        print(f"build-fmu: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    if args.json:
+        print(
+            json.dumps(
+                {
+                    "fmu": str(result.fmu_path),
+                    "model_identifier": result.model_identifier,
+                    "guid": result.guid,
+                    "controller_id": result.contract.controller_id,
+                    "n_inputs": result.contract.n_obs,
+                    "n_outputs": result.contract.n_action,
+                    "state_size": result.contract.state_size,
+                    "sample_period_s": result.contract.sample_period_s,
+                    "isa_baseline": options.isa_baseline,
+                    "codegen_s": round(result.codegen_s, 3),
+                    "compile_s": round(result.compile_s, 3),
+                }
+            )
+        )
+    else:
+        print(f"wrote {result.fmu_path}", file=sys.stderr)
+    return EXIT_OK
+
+
+def build_fmu_main(argv: Sequence[str] | None = None) -> int:
+    """Standalone entry point: `python -m fmu_controller.cli MODEL.onnx -o OUT.fmu`."""
+    parser = argparse.ArgumentParser(prog="build-fmu", description="Build an FMI 2.0 CS FMU from an ONNX step model")
+    add_arguments(parser)
+    return run(parser.parse_args(argv))
+
+
+if __name__ == "__main__":
+    sys.exit(build_fmu_main())

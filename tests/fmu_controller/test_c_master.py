@@ -1,0 +1,112 @@
+"""The FMU in a non-Python importer: a small C master (master.c) that loads it with dlopen.
+
+Also the randomized call-sequence test: under valgrind when installed, else against an
+AddressSanitizer build of the same FMU.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import zipfile
+from pathlib import Path
+
+import fmpy
+import numpy as np
+import pytest
+
+from fmu_controller import BuildOptions, build_fmu
+from tests.fmu_controller.fmu_runner import OrtStepper
+from tests.fmu_controller.test_fmu_semantics import input_sequence
+
+HERE = Path(__file__).parent
+FMI_HEADERS = Path(fmpy.__file__).parent / "c-code"
+
+
+def _compile_master(out: Path, extra: tuple[str, ...] = ()) -> Path:
+    subprocess.run(
+        [
+            "gcc",
+            "-O1",
+            "-g",
+            "-Wall",
+            "-Wextra",
+            f"-I{FMI_HEADERS}",
+            *extra,
+            str(HERE / "master.c"),
+            "-o",
+            str(out),
+            "-ldl",
+            "-lm",
+        ],
+        check=True,
+    )
+    return out
+
+
+class Unzipped:
+    def __init__(self, fmu: Path, where: Path):
+        where.mkdir(parents=True, exist_ok=True)
+        with zipfile.ZipFile(fmu) as zf:
+            zf.extractall(where)
+        md = fmpy.read_model_description(str(fmu))
+        self.guid = md.guid
+        self.lib = where / "binaries" / "linux64" / f"{md.coSimulation.modelIdentifier}.so"
+        self.uri = (where / "resources").as_uri()
+        self.n_obs = sum(v.causality == "input" for v in md.modelVariables)
+        self.n_action = sum(v.causality == "output" for v in md.modelVariables)
+
+    def args(self, mode: str) -> list[str]:
+        return [mode, str(self.lib), self.guid, self.uri, str(self.n_obs), str(self.n_action)]
+
+
+@pytest.fixture(scope="module")
+def master(tmp_path_factory) -> Path:
+    return _compile_master(tmp_path_factory.mktemp("master") / "master")
+
+
+def test_c_master_runs_the_fmu_like_onnxruntime(master, rnn_fmu, rnn_onnx, tmp_path):
+    fmu = Unzipped(rnn_fmu, tmp_path / "fmu")
+    xs = input_sequence(300, seed=21)
+    xs[100, 4] = np.nan  # one held step, as the NaN rule says
+    (tmp_path / "in.bin").write_bytes(xs.astype("<f8").tobytes())
+    subprocess.run([str(master), *fmu.args("run"), str(tmp_path / "in.bin"), str(tmp_path / "out.bin")], check=True)
+    ys = np.frombuffer((tmp_path / "out.bin").read_bytes(), "<f8").reshape(-1, 4)
+    assert ys.shape == (300, 4) and np.all(np.isfinite(ys))
+    ref = OrtStepper(rnn_onnx)
+    for k, x in enumerate(xs):
+        if k == 100:
+            np.testing.assert_array_equal(ys[k], ys[k - 1])
+            continue
+        np.testing.assert_allclose(ys[k], ref.step(x), atol=1e-5, rtol=0)
+
+
+def test_random_call_sequences_plain(master, rnn_fmu, tmp_path):
+    fmu = Unzipped(rnn_fmu, tmp_path / "fmu")
+    for seed in range(1, 6):
+        subprocess.run([str(master), *fmu.args("fuzz"), str(seed), "20000"], check=True, capture_output=True)
+
+
+@pytest.mark.slow
+def test_random_call_sequences_have_no_invalid_access_or_leak(rnn_onnx, tmp_path):
+    if shutil.which("valgrind"):
+        fmu_path = build_fmu(rnn_onnx, tmp_path / "rnn_vg.fmu", options=BuildOptions(extra_cflags=("-g",))).fmu_path
+        master = _compile_master(tmp_path / "master")
+        # "still reachable" is not counted: the dynamic loader keeps an 8-byte thread-local-storage
+        # entry for the FMU's thread-local arena pointer until the thread exits; it is not ours to free.
+        leaks = "--errors-for-leak-kinds=definite,indirect,possible"
+        prefix = ["valgrind", "-q", "--leak-check=full", leaks, "--track-origins=yes", "--error-exitcode=99"]
+    else:
+        sanitize = ("-g", "-fsanitize=address,undefined", "-fno-omit-frame-pointer")
+        fmu_path = build_fmu(rnn_onnx, tmp_path / "rnn_asan.fmu", options=BuildOptions(extra_cflags=sanitize)).fmu_path
+        master = _compile_master(tmp_path / "master", sanitize)
+        prefix = []
+    fmu = Unzipped(fmu_path, tmp_path / "fmu")
+    env = {**os.environ, "ASAN_OPTIONS": "detect_leaks=1:halt_on_error=1", "UBSAN_OPTIONS": "halt_on_error=1"}
+    for seed in (11, 12, 13):
+        result = subprocess.run(
+            [*prefix, str(master), *fmu.args("fuzz"), str(seed), "4000"], capture_output=True, text=True, env=env
+        )
+        assert result.returncode == 0, result.stderr[-3000:]
+        assert "0 failures" in result.stderr

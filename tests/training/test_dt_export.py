@@ -1,0 +1,173 @@
+"""DT step form and ONNX export: full-sequence forward == torch step == onnxruntime, past the window."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+torch = pytest.importorskip("torch")
+
+import onnxruntime as ort  # noqa: E402
+
+from fmu_controller import read_contract  # noqa: E402
+from plant.signals import ACTION_NAMES, CONTROLLER_INPUT_NAMES  # noqa: E402
+from training.dt import DecisionTransformer, DTConfig, banded_forward_reference  # noqa: E402
+from training.export import (  # noqa: E402
+    controller_features,
+    dt_window_onnx,
+    export_dt_step_model,
+    normalize,
+)
+
+ATOL = 1e-5
+TARGET_RTG = 0.7
+torch.set_num_threads(1)
+
+
+def _raw_inputs(n_steps: int, seed: int) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    raw = rng.standard_normal((n_steps, 19)).astype(np.float32)
+    raw[:, [0, 3]] = 3000 + 100 * raw[:, [0, 3]]  # altitudes
+    raw[:, [1, 4]] = np.pi * np.tanh(raw[:, [1, 4]])  # headings, errors cross the +-pi seam
+    return raw
+
+
+MEAN = np.r_[0, 0, 0, 3000, np.zeros(13)].astype(np.float32)
+STD = np.r_[140, 1.5, 1.4, 100, np.ones(13)].astype(np.float32)
+
+
+def _model(cfg: DTConfig, seed: int = 0) -> DecisionTransformer:
+    torch.manual_seed(seed)
+    model = DecisionTransformer(cfg).eval()
+    with torch.no_grad():  # non-trivial biases and norms, so no term is accidentally zero
+        for p in model.parameters():
+            p.add_(0.05 * torch.randn_like(p))
+    return model
+
+
+def _rollout_step(model, obs_norm: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+    """Run `step` over obs_norm (T, 17); returns actions (T, 4) and the final state."""
+    state = model.initial_state()
+    actions = []
+    with torch.no_grad():
+        for t in range(obs_norm.shape[0]):
+            a, state = model.step(obs_norm[t : t + 1], state, TARGET_RTG)
+            actions.append(a[0])
+    return torch.stack(actions), state
+
+
+@pytest.fixture(scope="module")
+def paper_model():
+    return _model(DTConfig())
+
+
+def test_paper_size(paper_model):
+    cfg = paper_model.config
+    assert (cfg.n_layer, cfg.n_head, cfg.d_model, cfg.context_steps, cfg.window_tokens) == (3, 4, 128, 60, 180)
+    assert 550_000 < paper_model.num_parameters() < 650_000
+    assert paper_model.state_size == 4 + 1 + 2 * 3 * 179 * 128
+
+
+@pytest.mark.parametrize("cfg", [DTConfig(), DTConfig(d_model=32, n_layer=2, context_steps=4)], ids=["paper", "tiny"])
+def test_step_equals_banded_full_sequence_forward(cfg):
+    """200 steps, far past the window: the KV-cache step form is the banded full-sequence forward."""
+    model = _model(cfg, seed=1)
+    obs = torch.from_numpy(normalize(controller_features(_raw_inputs(200, seed=2)), MEAN, STD))
+    step_actions, state = _rollout_step(model, obs)
+    with torch.no_grad():
+        full = banded_forward_reference(model, obs[None], step_actions[None], TARGET_RTG)[0]
+    assert float((full - step_actions).abs().max()) <= ATOL
+    assert float(state[0, 4]) == model.config.window_tokens - 1  # the count saturated
+    assert torch.isfinite(state).all()
+
+
+def test_band_limits_what_a_prediction_sees():
+    """Each layer looks back at most W - 1 tokens, so a prediction depends on no input more than
+    n_layer * (W - 1) tokens back: finite memory, which the per-layer key/value cache holds exactly."""
+    model = _model(DTConfig(d_model=32, n_layer=2, context_steps=4), seed=3)
+    cfg = model.config
+    n = 40
+    obs, acts = torch.randn(1, n, 17), torch.rand(1, n, 4)
+    rtg = torch.full((1, n, 1), TARGET_RTG)
+    s_last = 3 * (n - 1) + 1  # token position of s_{n-1}
+    reach = cfg.n_layer * (cfg.window_tokens - 1)
+    with torch.no_grad():
+        base = model(rtg, obs, acts)[0, -1]
+        for step in range(n):
+            changed = obs.clone()
+            changed[0, step] += 5.0
+            same = torch.equal(model(rtg, changed, acts)[0, -1], base)
+            assert same == (s_last - (3 * step + 1) > reach), step
+
+
+def test_actions_are_normalized_commands(paper_model):
+    with torch.no_grad():
+        a = paper_model.squash(torch.tensor([[-50.0, 0.0, 50.0, -50.0], [1.0, 2.0, 3.0, 50.0]]))
+    assert torch.all(a[:, :3].abs() <= 1) and torch.all((a[:, 3] >= 0) & (a[:, 3] <= 1))
+    assert a[0, 3] == 0.0 and a[1, 3] == 1.0
+
+
+def test_features_of_raw_inputs():
+    raw = np.zeros((3, 19), np.float32)
+    raw[:, 0], raw[:, 3] = 1000.0, 900.0  # e_h = 100
+    raw[:, 2], raw[:, 5] = 150.0, 140.0  # e_vt = 10
+    raw[0, 1], raw[0, 4] = 3.0, -3.0  # 6 rad -> 6 - 2 pi
+    raw[1, 1], raw[1, 4] = -3.0, 3.0  # -6 rad -> 2 pi - 6
+    raw[2, 1], raw[2, 4] = 0.0, -math.pi  # exactly pi -> -pi: the interval is [-pi, pi)
+    raw[:, 6:19] = np.arange(13)
+    f = controller_features(raw)
+    assert f.shape == (3, 17)
+    np.testing.assert_allclose(f[:, 0], 100.0)
+    np.testing.assert_allclose(f[:, 2], 10.0)
+    np.testing.assert_allclose(f[:, 3], 900.0)
+    np.testing.assert_allclose(f[:, 1], [6 - 2 * math.pi, 2 * math.pi - 6, -math.pi], atol=1e-6)
+    np.testing.assert_array_equal(f[:, 4:], np.tile(np.arange(13, dtype=np.float32), (3, 1)))
+
+
+def test_exported_onnx_equals_torch_step_and_full_forward(paper_model, tmp_path):
+    path = export_dt_step_model(
+        paper_model, tmp_path / "dt.onnx", MEAN, STD, TARGET_RTG, {"run": "test", "dataset_sha256": "0" * 64}
+    )
+    contract = read_contract(path)
+    assert [s.name for s in contract.obs] == list(CONTROLLER_INPUT_NAMES)
+    assert [s.name for s in contract.action] == list(ACTION_NAMES)
+    assert contract.controller_id == "dt" and contract.sample_period_s == pytest.approx(0.1)
+    assert contract.provenance["target_rtg"] == pytest.approx(TARGET_RTG)
+    assert contract.state_size == paper_model.state_size
+
+    raw = _raw_inputs(200, seed=4)
+    obs = torch.from_numpy(normalize(controller_features(raw), MEAN, STD))
+    step_actions, _ = _rollout_step(paper_model, obs)
+    opts = ort.SessionOptions()
+    opts.intra_op_num_threads = 1
+    session = ort.InferenceSession(str(path), opts, providers=["CPUExecutionProvider"])
+    state = np.zeros((1, contract.state_size), np.float32)
+    onnx_actions = []
+    for t in range(200):
+        a, state = session.run(None, {"obs": raw[t : t + 1], "state": state})
+        onnx_actions.append(a[0])
+    onnx_actions = np.array(onnx_actions)
+    assert np.max(np.abs(onnx_actions - step_actions.numpy())) <= ATOL
+    with torch.no_grad():
+        full = banded_forward_reference(paper_model, obs[None], torch.from_numpy(onnx_actions)[None], TARGET_RTG)[0]
+    assert np.max(np.abs(onnx_actions - full.numpy())) <= ATOL
+
+
+def test_window_form_equals_one_layer_step_form_once_the_cache_is_full(tmp_path):
+    """The benchmark's re-run-the-window reference computes the same network: for one layer, exactly
+    what the cached step form computes once its cache is full."""
+    model = _model(DTConfig(d_model=32, n_layer=1, context_steps=5), seed=5)
+    k = model.config.context_steps
+    weights = {n: v.detach().numpy() for n, v in model.state_dict().items()}
+    window = dt_window_onnx(weights, n_head=4, context_steps=k, target_rtg=TARGET_RTG)
+    session = ort.InferenceSession(window.SerializeToString(), providers=["CPUExecutionProvider"])
+    obs = torch.from_numpy(normalize(controller_features(_raw_inputs(40, seed=6)), MEAN, STD))
+    actions, _ = _rollout_step(model, obs)
+    prev = torch.cat([torch.zeros(1, 4), actions[:-1]])  # a_{t-1}
+    for t in range(k, 40):
+        (a,) = session.run(
+            None, {"obs_norm": obs[t - k + 1 : t + 1].numpy(), "actions": prev[t - k + 1 : t + 1].numpy()}
+        )
+        np.testing.assert_allclose(a[0], actions[t].numpy(), atol=ATOL, rtol=0)

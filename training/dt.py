@@ -1,0 +1,216 @@
+"""Decision Transformer student: causal decoder over (R, s, a) tokens, with a step form for the FMU.
+
+    # tokens: (R_1, s_1, a_1, R_2, s_2, a_2, ...), the action a_t is predicted from s_t's output
+
+No absolute position embedding (the controller must run for hours): token-type embeddings tell the
+three kinds apart, and ALiBi biases (-slope_h * distance) over a banded causal mask of width
+W = 3 * context_steps tokens carry order. Because no token sees further back than W - 1 tokens, a
+key/value cache of the last W - 1 tokens per layer gives exactly the full-sequence result: `step`
+runs one control step from a flat `state` (the ONNX contract's), `forward` the whole sequence for
+training. training/export.py writes `step` out as ONNX; both must stay the same function.
+
+state layout (float32, DTConfig.state_size):
+    [prev_action (4), count (1), K_0, Vt_0, K_1, Vt_1, ...]   K_l: (H, C, dh), Vt_l: (H, dh, C), oldest first
+    count: valid cached tokens, saturating at C = W - 1; prev_action: a_{t-1}, the last command.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import torch
+from torch import nn
+
+from training.export import TOKENS_PER_STEP, DTDims, alibi_slopes
+
+
+@dataclass(frozen=True)
+class DTConfig:
+    """Sizes of the Decision Transformer; the defaults are the paper's student (about 0.6M parameters
+    here: the paper's 0.8M include a 128k-entry absolute timestep embedding that this model drops)."""
+
+    obs_dim: int = 17
+    """Normalized OBSERVATION features per step."""
+    act_dim: int = 4
+    """Normalized commands (aileron, elevator, rudder, throttle)."""
+    d_model: int = 128
+    """Embedding width."""
+    n_layer: int = 3
+    n_head: int = 4
+    ffn_mult: int = 4
+    """MLP hidden width as a multiple of d_model."""
+    context_steps: int = 60
+    """K: control steps in the attention window (3K tokens)."""
+    dropout: float = 0.0
+    """Dropout in training; the step form and export run without."""
+
+    @property
+    def dims(self) -> DTDims:
+        return DTDims(d_model=self.d_model, n_layer=self.n_layer, n_head=self.n_head, context_steps=self.context_steps)
+
+    @property
+    def window_tokens(self) -> int:
+        return self.dims.window_tokens
+
+    @property
+    def state_size(self) -> int:
+        return self.dims.state_size
+
+
+class CausalSelfAttention(nn.Module):
+    def __init__(self, cfg: DTConfig):
+        super().__init__()
+        self.n_head, self.head_dim = cfg.n_head, cfg.d_model // cfg.n_head
+        self.qkv = nn.Linear(cfg.d_model, 3 * cfg.d_model)
+        self.proj = nn.Linear(cfg.d_model, cfg.d_model)
+        self.dropout = nn.Dropout(cfg.dropout)
+
+    def split_heads(self, x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+        """(B, N, D) -> q, k, v each (B, H, N, dh)."""
+        b, n, d = x.shape
+        q, k, v = self.qkv(x).split(d, dim=-1)
+        return tuple(t.view(b, n, self.n_head, self.head_dim).transpose(1, 2) for t in (q, k, v))
+
+    def attend(self, q, k, v, allowed: torch.Tensor, bias: torch.Tensor) -> torch.Tensor:
+        """q (B, H, n, dh) over k, v (B, H, m, dh); allowed (B or 1, 1, n, m) bool; bias (H, n, m)."""
+        scores = (q @ k.transpose(-2, -1)) * (1.0 / math.sqrt(self.head_dim)) + bias  # (B, H, n, m)
+        scores = scores.masked_fill(~allowed, float("-inf"))
+        att = self.dropout(torch.softmax(scores, dim=-1)) @ v  # (B, H, n, dh)
+        b, _, n, _ = att.shape
+        return self.proj(att.transpose(1, 2).reshape(b, n, self.n_head * self.head_dim))
+
+
+class Block(nn.Module):
+    def __init__(self, cfg: DTConfig):
+        super().__init__()
+        self.ln1 = nn.LayerNorm(cfg.d_model)
+        self.attn = CausalSelfAttention(cfg)
+        self.ln2 = nn.LayerNorm(cfg.d_model)
+        self.mlp = nn.Sequential()
+        self.mlp.add_module("fc", nn.Linear(cfg.d_model, cfg.ffn_mult * cfg.d_model))
+        self.mlp.add_module("gelu", nn.GELU())
+        self.mlp.add_module("proj", nn.Linear(cfg.ffn_mult * cfg.d_model, cfg.d_model))
+        self.dropout = nn.Dropout(cfg.dropout)
+
+    def tail(self, x: torch.Tensor) -> torch.Tensor:
+        return x + self.dropout(self.mlp(self.ln2(x)))
+
+
+class DecisionTransformer(nn.Module):
+    def __init__(self, cfg: DTConfig | None = None):
+        super().__init__()
+        cfg = cfg or DTConfig()
+        self.config = cfg
+        d = cfg.d_model
+        self.embed_rtg = nn.Linear(1, d)
+        self.embed_obs = nn.Linear(cfg.obs_dim, d)
+        self.embed_action = nn.Linear(cfg.act_dim, d)
+        self.type_embedding = nn.Parameter(torch.zeros(TOKENS_PER_STEP, d))  # rows: R, s, a
+        self.embed_ln = nn.LayerNorm(d)
+        self.blocks = nn.ModuleList(Block(cfg) for _ in range(cfg.n_layer))
+        self.ln_f = nn.LayerNorm(d)
+        self.head = nn.Linear(d, cfg.act_dim)
+        self.register_buffer("slopes", torch.from_numpy(alibi_slopes(cfg.n_head)), persistent=False)
+        nn.init.normal_(self.type_embedding, std=0.02)
+
+    @property
+    def state_size(self) -> int:
+        return self.config.state_size
+
+    def num_parameters(self) -> int:
+        return sum(p.numel() for p in self.parameters())
+
+    def squash(self, z: torch.Tensor) -> torch.Tensor:
+        """Pre-activations -> normalized commands: tanh for surfaces, (tanh + 1) / 2 for the throttle."""
+        t = torch.tanh(z)
+        return torch.cat([t[..., :3], (t[..., 3:] + 1.0) * 0.5], dim=-1)
+
+    def _bias(self, dist: torch.Tensor) -> torch.Tensor:
+        return -self.slopes[:, None, None] * dist[None].to(self.slopes.dtype)  # (H, n, m)
+
+    def forward(self, rtg: torch.Tensor, obs_features: torch.Tensor, actions: torch.Tensor) -> torch.Tensor:
+        """rtg (B, T, 1), obs_features (B, T, 17) normalized, actions (B, T, 4) -> predicted actions (B, T, 4).
+
+        The prediction for step t sees R, s up to t and actions up to t - 1, within the window.
+        """
+        b, t, _ = obs_features.shape
+        d = self.config.d_model
+        tokens = torch.stack(
+            [
+                self.embed_rtg(rtg) + self.type_embedding[0],
+                self.embed_obs(obs_features) + self.type_embedding[1],
+                self.embed_action(actions) + self.type_embedding[2],
+            ],
+            dim=2,
+        ).reshape(b, TOKENS_PER_STEP * t, d)  # (B, 3T, D)
+        x = self.embed_ln(tokens)
+        pos = torch.arange(TOKENS_PER_STEP * t, device=x.device)
+        dist = pos[:, None] - pos[None, :]  # (3T, 3T) query minus key
+        allowed = ((dist >= 0) & (dist < self.config.window_tokens))[None, None]
+        bias = self._bias(dist)
+        for block in self.blocks:
+            q, k, v = block.attn.split_heads(block.ln1(x))
+            x = x + block.dropout(block.attn.attend(q, k, v, allowed, bias))
+            x = block.tail(x)
+        s_tokens = self.ln_f(x[:, 1::TOKENS_PER_STEP])  # (B, T, D)
+        return self.squash(self.head(s_tokens))
+
+    def initial_state(self, batch: int = 1) -> torch.Tensor:
+        return torch.zeros(batch, self.state_size)
+
+    def step(
+        self, obs_features: torch.Tensor, state: torch.Tensor, target_rtg: float
+    ) -> tuple[torch.Tensor, torch.Tensor]:
+        """One control step: obs_features (B, 17) normalized, state (B, N_STATE) -> (action (B, 4), state_out).
+
+        New tokens a_{t-1} (from state), R_t (= target_rtg), s_t attend over the cached last C tokens
+        and each other; the cache then drops its 3 oldest entries. Exactly `forward` restricted to step t.
+        """
+        cfg = self.config
+        b = obs_features.shape[0]
+        h, dh = cfg.n_head, cfg.d_model // cfg.n_head
+        c, n_new = cfg.dims.cache_tokens, TOKENS_PER_STEP
+        prev_action = state[:, : cfg.act_dim]
+        count = state[:, cfg.act_dim : cfg.act_dim + 1]  # (B, 1)
+        caches = state[:, cfg.act_dim + 1 :].reshape(b, 2 * cfg.n_layer, h, c, dh)  # Vt entries viewed (dh, C) below
+
+        started = count > 0  # (B, 1)
+        cache_valid = torch.arange(c, device=state.device)[None, :].to(state.dtype) >= (c - count)  # (B, C)
+        key_valid = torch.cat([cache_valid, started, torch.ones(b, n_new - 1, dtype=torch.bool)], dim=1)  # (B, C+3)
+        dist = (c + torch.arange(n_new))[:, None] - torch.arange(c + n_new)[None, :]  # (3, C+3)
+        band = (dist >= 0) & (dist < cfg.window_tokens)
+        allowed = ((key_valid[:, None, :] | (dist == 0)[None]) & band[None])[:, None]  # (B, 1, 3, C+3)
+        bias = self._bias(dist)
+
+        rtg = torch.full((b, 1), float(target_rtg), dtype=state.dtype)
+        tokens = torch.stack(
+            [
+                self.embed_action(prev_action) + self.type_embedding[2],
+                self.embed_rtg(rtg) + self.type_embedding[0],
+                self.embed_obs(obs_features) + self.type_embedding[1],
+            ],
+            dim=1,
+        )  # (B, 3, D): a_{t-1}, R_t, s_t
+        x = self.embed_ln(tokens)
+        new_caches = []
+        for i, block in enumerate(self.blocks):
+            q, k, v = block.attn.split_heads(block.ln1(x))  # (B, H, 3, dh)
+            k_all = torch.cat([caches[:, 2 * i], k], dim=2)  # (B, H, C+3, dh)
+            v_cache = caches[:, 2 * i + 1].reshape(b, h, dh, c).transpose(2, 3)  # stored transposed (H, dh, C)
+            v_all = torch.cat([v_cache, v], dim=2)
+            x = block.tail(x + block.attn.attend(q, k_all, v_all, allowed, bias))
+            new_caches += [k_all[:, :, n_new:], v_all[:, :, n_new:].transpose(2, 3).reshape(b, h, c, dh)]
+        action = self.squash(self.head(self.ln_f(x[:, 2])))  # (B, 4)
+        count_out = torch.clamp(count + (n_new - 1) + started.to(state.dtype), max=float(c))
+        state_out = torch.cat([action, count_out, torch.stack(new_caches, dim=1).reshape(b, -1)], dim=1)
+        return action, state_out
+
+
+def banded_forward_reference(model: DecisionTransformer, obs_features, actions, target_rtg: float) -> torch.Tensor:
+    """forward() with the constant return-to-go used at run time; obs (B, T, 17), actions (B, T, 4)."""
+    rtg = torch.full(obs_features.shape[:2] + (1,), float(target_rtg), dtype=obs_features.dtype)
+    return model(rtg, obs_features, actions)
+
+
+__all__ = ["Block", "CausalSelfAttention", "DTConfig", "DecisionTransformer", "banded_forward_reference"]

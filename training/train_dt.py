@@ -1,0 +1,246 @@
+"""Train the Decision Transformer student (with or without the neural Lyapunov term) and export it.
+
+Set-up (data, normalization, return-to-go, Lyapunov function) is apart from the training loop.
+
+Return-to-go: the paper's task continues past any episode, so R_t is the *mean reward over the
+next H steps* (H = 50, 5 s; fewer at an episode's end), bounded in [-1, 0] and meaningful at any
+time of a flight of any length. At run time R_t is a constant: the ``target_rtg_quantile`` of the
+dataset's R_t, asking for expert-level flight.
+
+Training windows match the FMU's step model exactly: with a key/value cache of W - 1 = 179 tokens
+per layer, the action at step t depends on tokens up to n_layer * 179 back (each layer's cached keys
+saw 179 tokens of the layer below). A window is therefore ``burn_in + K`` steps long and only the
+last K steps are scored; their predictions equal what the step model computes in flight.
+
+Checkpoints rebuild themselves (weights, optimizer, step, model arguments, resolved config, dataset
+sha256, normalization, Lyapunov nets): ``train`` resumes from ``OUT/checkpoint.pt`` when it exists and
+refuses one made from another dataset or configuration. Runs on a GPU unchanged (``device``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from plant.observation import features
+from training.dataset import Dataset, load_dataset
+from training.dt import DecisionTransformer, DTConfig
+from training.lyapunov import LyapunovConfig, LyapunovNet, OneStepModel, export_lyapunov_onnx, train_lyapunov
+
+
+@dataclass(frozen=True)
+class TrainDTConfig:
+    steps: int = 3000
+    batch_size: int = 256
+    """paper: 256"""
+    lr: float = 1e-4
+    """paper: 1e-4"""
+    weight_decay: float = 1e-4
+    """paper: 1e-4"""
+    warmup_steps: int = 200
+    rtg_horizon: int = 50
+    target_rtg_quantile: float = 0.9
+    lyapunov_gamma: float = 0.1
+    """gamma of L_total = L_DT + gamma L_Lyapunov; 0 trains the dt_no_lyapunov ablation"""
+    lyapunov_margin: float = 1e-3
+    model: DTConfig = field(default_factory=DTConfig)
+    lyapunov: LyapunovConfig = field(default_factory=LyapunovConfig)
+    burn_in_steps: int | None = None
+    """unscored steps before each window; None: the exact minimum n_layer * (3K - 1) / 3"""
+    checkpoint_every: int = 200
+    seed: int = 0
+    device: str = "auto"
+
+
+def resolve_device(name: str) -> str:
+    if name == "auto":
+        return "cuda" if torch.cuda.is_available() else "cpu"
+    return name
+
+
+def returns_to_go(rewards: np.ndarray, starts: np.ndarray, horizon: int) -> np.ndarray:
+    """Mean reward over the next ``horizon`` steps within each episode (fewer at its end)."""
+    out = np.empty(len(rewards), dtype=np.float32)
+    for a, b in zip(starts[:-1], starts[1:], strict=True):
+        c = np.concatenate([[0.0], np.cumsum(rewards[a:b], dtype=np.float64)])
+        idx = np.arange(b - a)
+        end = np.minimum(idx + horizon, b - a)
+        out[a:b] = (c[end] - c[idx]) / (end - idx)
+    return out
+
+
+@dataclass
+class Prepared:
+    feats: np.ndarray  # (N, 17) normalized
+    mean: np.ndarray
+    std: np.ndarray
+    rtg: np.ndarray  # (N,)
+    target_rtg: float
+    window_starts: np.ndarray  # valid first rows of (burn-in + K)-step windows
+    burn_in: int
+
+
+def prepare(ds: Dataset, cfg: TrainDTConfig) -> Prepared:
+    f = features(ds.inputs.astype(np.float64))
+    mean = f.mean(axis=0)
+    std = np.maximum(f.std(axis=0), 1e-3)
+    rtg = returns_to_go(ds.rewards, ds.starts, cfg.rtg_horizon)
+    burn = burn_in_steps(cfg)
+    n = burn + cfg.model.context_steps
+    ws = [np.arange(a, b - n + 1) for a, b in zip(ds.starts[:-1], ds.starts[1:], strict=True) if b - a >= n]
+    if not ws:
+        raise ValueError(f"no episode in the dataset is as long as burn-in + context ({n} steps)")
+    return Prepared(((f - mean) / std).astype(np.float32), mean.astype(np.float32), std.astype(np.float32), rtg,
+                    float(np.quantile(rtg, cfg.target_rtg_quantile)), np.concatenate(ws), burn)
+
+
+def burn_in_steps(cfg: TrainDTConfig) -> int:
+    if cfg.burn_in_steps is not None:
+        return cfg.burn_in_steps
+    m = cfg.model
+    return -(-m.n_layer * (3 * m.context_steps - 1) // 3)
+
+
+def _resumable(config: dict) -> dict:
+    """What must match to resume: everything but the step budget and where it runs."""
+    return {k: v for k, v in config.items() if k not in ("steps", "checkpoint_every", "device")}
+
+
+def _batch(p: Prepared, ds: Dataset, rng: np.random.Generator, bsz: int, k: int, device: str):
+    s = rng.choice(p.window_starts, size=bsz)
+    idx = s[:, None] + np.arange(p.burn_in + k)[None, :]  # (B, burn-in + K)
+    t = lambda a: torch.from_numpy(a[idx]).to(device)  # noqa: E731
+    return (t(p.rtg)[..., None], t(p.feats), t(ds.executed), t(ds.labels), t(ds.lyap))
+
+
+def train(dataset_dir: str | Path, out_dir: str | Path, cfg: TrainDTConfig, log=print) -> dict:
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    device = resolve_device(cfg.device)
+    ds = load_dataset(dataset_dir)
+    p = prepare(ds, cfg)
+    ckpt_path = out / "checkpoint.pt"
+    cfg_dict = json.loads(json.dumps(asdict(cfg)))
+
+    torch.manual_seed(cfg.seed)
+    model = DecisionTransformer(cfg.model).to(device)
+    opt = torch.optim.AdamW(model.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay)
+    V = g = None
+    step = 0
+    rng = np.random.default_rng(cfg.seed)
+    if ckpt_path.exists():
+        ck = torch.load(ckpt_path, map_location=device, weights_only=False)
+        if ck["dataset_sha256"] != ds.sha256 or _resumable(ck["config"]) != _resumable(cfg_dict):
+            raise ValueError(f"{ckpt_path} was made from another dataset or configuration; use another --out")
+        model.load_state_dict(ck["model"])
+        opt.load_state_dict(ck["optimizer"])
+        step = ck["step"]
+        rng.bit_generator.state = ck["rng"]
+        if ck.get("lyapunov"):
+            V, g = LyapunovNet().to(device), OneStepModel().to(device)
+            V.load_state_dict(ck["lyapunov"]["V"])
+            g.load_state_dict(ck["lyapunov"]["g"])
+        log(f"resumed from {ckpt_path} at step {step}")
+    if cfg.lyapunov_gamma > 0 and V is None:
+        V, g, _ = train_lyapunov(ds.lyap, ds.executed, ds.starts, cfg.lyapunov, device, log)
+    if V is not None:
+        for net in (V, g):
+            net.requires_grad_(False)
+
+    def save(final: bool = False) -> None:
+        ck = {"model": model.state_dict(), "optimizer": opt.state_dict(), "step": step,
+              "model_args": asdict(cfg.model), "config": cfg_dict, "dataset_sha256": ds.sha256,
+              "dataset_dir": str(dataset_dir), "obs_mean": p.mean, "obs_std": p.std, "target_rtg": p.target_rtg,
+              "rng": rng.bit_generator.state,
+              "lyapunov": {"V": V.state_dict(), "g": g.state_dict()} if V is not None else None}
+        tmp = ckpt_path.with_suffix(".tmp")
+        torch.save(ck, tmp)
+        tmp.replace(ckpt_path)
+
+    k = cfg.model.context_steps
+    t0 = time.perf_counter()
+    stats: dict = {}
+    model.train()
+    while step < cfg.steps:
+        lr = cfg.lr * min(1.0, (step + 1) / max(1, cfg.warmup_steps))
+        for group in opt.param_groups:
+            group["lr"] = lr
+        rtg, obs, act, label, lyap = _batch(p, ds, rng, cfg.batch_size, k, device)
+        pred = model(rtg, obs, act)[:, p.burn_in:]  # (B, K, 4): the scored, exact part
+        label, lyap = label[:, p.burn_in:], lyap[:, p.burn_in:]
+        loss_dt = torch.mean((pred - label) ** 2)
+        loss = loss_dt
+        loss_lyap = torch.zeros(())
+        if V is not None and cfg.lyapunov_gamma > 0:
+            s0 = lyap.reshape(-1, 7)
+            s1 = g(s0, pred.reshape(-1, 4))
+            loss_lyap = torch.mean(torch.relu(V(s1) - V(s0) + cfg.lyapunov_margin))
+            loss = loss + cfg.lyapunov_gamma * loss_lyap
+        opt.zero_grad(set_to_none=True)
+        loss.backward()
+        torch.nn.utils.clip_grad_norm_(model.parameters(), 1.0)
+        opt.step()
+        step += 1
+        if step % 50 == 0 or step == cfg.steps:
+            stats = {"step": step, "loss_dt": float(loss_dt), "loss_lyapunov": float(loss_lyap), "lr": lr,
+                     "s_per_step": (time.perf_counter() - t0) / 50}
+            t0 = time.perf_counter()
+            log(json.dumps(stats))
+        if step % cfg.checkpoint_every == 0:
+            save()
+    save(final=True)
+    return {"checkpoint": str(ckpt_path), "dataset_sha256": ds.sha256, "target_rtg": p.target_rtg, **stats}
+
+
+def export(out_dir: str | Path, onnx_path: str | Path, lyapunov_onnx: str | Path | None = None,
+           controller_id: str = "dt") -> dict:
+    """Export the checkpoint's DT as the ONNX step model (and V as ONNX); returns provenance."""
+    from training.export import export_dt_step_model
+
+    ck = torch.load(Path(out_dir) / "checkpoint.pt", map_location="cpu", weights_only=False)
+    model = DecisionTransformer(DTConfig(**ck["model_args"]))
+    model.load_state_dict(ck["model"])
+    model.eval()
+    prov = {"controller_id": controller_id, "training_step": ck["step"], "dataset_sha256": ck["dataset_sha256"],
+            "config": ck["config"], "target_rtg": ck["target_rtg"]}
+    export_dt_step_model(model, onnx_path, ck["obs_mean"], ck["obs_std"], ck["target_rtg"], prov)
+    if lyapunov_onnx and ck.get("lyapunov"):
+        V = LyapunovNet()
+        V.load_state_dict(ck["lyapunov"]["V"])
+        export_lyapunov_onnx(V, str(lyapunov_onnx), prov)
+    return prov
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description="train the Decision Transformer student")
+    ap.add_argument("--dataset", required=True)
+    ap.add_argument("--out", required=True)
+    ap.add_argument("--steps", type=int, default=TrainDTConfig.steps)
+    ap.add_argument("--batch-size", type=int, default=TrainDTConfig.batch_size)
+    ap.add_argument("--lyapunov-gamma", type=float, default=TrainDTConfig.lyapunov_gamma)
+    ap.add_argument("--lyapunov-steps", type=int, default=LyapunovConfig.steps)
+    ap.add_argument("--device", default="auto")
+    ap.add_argument("--context-steps", type=int, default=DTConfig.context_steps)
+    ap.add_argument("--export", help="write the ONNX step model here after training")
+    a = ap.parse_args(argv)
+    cfg = TrainDTConfig(steps=a.steps, batch_size=a.batch_size, lyapunov_gamma=a.lyapunov_gamma,
+                        lyapunov=LyapunovConfig(steps=a.lyapunov_steps), device=a.device,
+                        model=DTConfig(context_steps=a.context_steps))
+    res = train(a.dataset, a.out, cfg)
+    if a.export:
+        export(a.out, a.export, Path(a.export).with_name("lyapunov.onnx"))
+    print(json.dumps(res))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
+
+
+__all__ = ["TrainDTConfig", "export", "prepare", "returns_to_go", "train"]

@@ -125,10 +125,13 @@ class LqrTeacher:
         for hh, vv in ((h, v), (h, float(np.clip(v - 30.0, VT_MIN_FPS, VT_MAX_FPS))), (h, VT_MIN_FPS)):
             try:
                 self._design(trim(hh, vv, "nominal", params, psi_rad=sh.psi_rad), params)
-                return
+                break
             except TrimError:
                 self.debug.trim_failures += 1
-        # no trim in the new configuration: keep flying the last design (its gains still stabilize)
+        # else: no trim in the new configuration; keep flying the last design (its gains still stabilize).
+        # Either way the requested point is the one tried: a fallback design (or a failure) is not
+        # retried every step.
+        self._attempt = (h, v)
 
     # -------------------------------------------------------------------------------- act
     def _shape(self, sp: Setpoints) -> None:

@@ -21,7 +21,7 @@ from plant.signals import ACTION_NAMES, CONTROL_PERIOD_S, CONTROLLER_INPUT_NAMES
 from plant.trim import TrimResult
 from workflows.errors import FmuCallError, UsageError
 
-BUILTIN_CONTROLLERS = ("fcs",)
+BUILTIN_CONTROLLERS = ("fcs", "teacher")
 
 
 class Controller(Protocol):
@@ -167,14 +167,23 @@ class FmuController:
         self.close()
 
 
-def make_controller(spec: str) -> Controller:
-    """``fcs`` or a path to a controller FMU."""
-    if spec == "fcs":
+def make_builtin(kind: str) -> Controller:
+    """A built-in controller: ``fcs`` (baseline) or ``teacher`` (privileged LQR, training.teacher)."""
+    if kind == "fcs":
         return FcsController()
+    if kind == "teacher":
+        from training.teacher import TeacherController
+
+        return TeacherController()
+    raise UsageError(f"unknown built-in controller {kind!r}: use one of {', '.join(BUILTIN_CONTROLLERS)}")
+
+
+def make_controller(spec: str) -> Controller:
+    """``fcs``, ``teacher`` or a path to a controller FMU."""
+    if spec in BUILTIN_CONTROLLERS:
+        return make_builtin(spec)
     if spec.endswith(".fmu") or Path(spec).suffix == ".fmu":
         return FmuController(spec)
-    if spec == "teacher":
-        raise UsageError("controller 'teacher' is not available yet (privileged teacher: training issue)")
     raise UsageError(f"unknown controller {spec!r}: use one of {', '.join(BUILTIN_CONTROLLERS)} or a path to an .fmu")
 
 

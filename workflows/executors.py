@@ -63,10 +63,11 @@ def _spec(task: Task, wf: Workflow):
 def run_task(args: tuple[Task, Workflow]) -> Outcome:
     """Fly one episode (in a worker). A controller that fails is recorded, never raised."""
     task, wf = args
-    from workflows.controllers import FcsController, FmuController
+    from workflows.controllers import FmuController, make_builtin
     from workflows.episode import run_episode
 
-    ctl = FcsController() if task.controller.kind == "fcs" else FmuController(task.fmu_path, task.controller.id)
+    kind = task.controller.kind
+    ctl = FmuController(task.fmu_path, task.controller.id) if kind == "fmu" else make_builtin(kind)
     ctl.name = task.controller.id
     try:
         res = run_episode(_spec(task, wf), ctl)

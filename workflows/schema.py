@@ -20,7 +20,7 @@ from plant.faults import SCENARIO_NAMES
 from workflows.errors import UsageError
 
 LIBRARY = Path(__file__).resolve().parent / "library"
-CONTROLLER_KINDS = ("fcs", "fmu")
+CONTROLLER_KINDS = ("fcs", "teacher", "fmu")
 METRICS = ("crash_rate", "return_mean", "rms_h_ft", "rms_psi_deg", "rms_vt_fps")
 
 
@@ -29,7 +29,7 @@ class ControllerSpec:
     id: str
     """controller id in results (dt, lstm, tcn, mlp, fcs, ...)"""
     kind: str
-    """fcs (the baseline cascaded PID) or fmu (a controller FMU at ``path``)"""
+    """fcs (the baseline cascaded PID), teacher (the privileged LQR expert) or fmu (a controller FMU at ``path``)"""
     path: str | None = None
     """FMU path, relative to the workflow file's folder or the project root"""
 
@@ -203,6 +203,8 @@ def json_schema() -> dict:
 
     s = sch(Workflow)
     s["properties"]["scenarios"]["items"] = {"enum": list(SCENARIO_NAMES)}
+    s["properties"]["controllers"]["items"]["properties"]["kind"] = {"enum": list(CONTROLLER_KINDS)}
+    s["properties"]["requirements"]["items"]["properties"]["metric"] = {"enum": list(METRICS)}
     s["$schema"] = "https://json-schema.org/draft/2020-12/schema"
     s["title"] = "ftdt workflow"
     return s

@@ -1,8 +1,8 @@
 # The paper's comparison study as a model-in-the-loop campaign: nominal plus the seven faults,
 # fault at 10 s, one set-point change at 20 s, 100 s episodes, gusts and sensor noise on.
 # `workflows run fault_matrix.yaml --episodes 100` gives the paper's scale.
-# Controllers: the baseline FCS. The trained DT FMU (artifacts/dt_controller.fmu) and the
-# privileged teacher join this list when the training pipeline ships them.
+# Controllers: the baseline FCS and the privileged teacher (it reads the true state and the
+# physical parameters: the upper bound a student can reach).
 workflow: fault_matrix
 description: >-
   Nominal and the seven fault scenarios of Giral et al., each flown by every controller from the
@@ -17,6 +17,8 @@ scenarios: [nominal, jammed_rudder, broken_aileron, saturated_elevator, landing_
 controllers:
   - id: fcs
     kind: fcs
+  - id: teacher
+    kind: teacher
 requirements:
   - id: REQ-FCS-001
     text: The baseline FCS flies the nominal test cases without loss of control.
@@ -35,4 +37,16 @@ requirements:
     metric: crash_rate
     scenario: damaged_wing
     controller: fcs
+    max: 0.0
+  - id: REQ-TEACHER-001
+    text: The privileged teacher flies every test case of semi-wing damage without loss of control.
+    metric: crash_rate
+    scenario: damaged_wing
+    controller: teacher
+    max: 0.0
+  - id: REQ-TEACHER-002
+    text: The privileged teacher flies every nominal test case without loss of control.
+    metric: crash_rate
+    scenario: nominal
+    controller: teacher
     max: 0.0

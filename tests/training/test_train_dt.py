@@ -1,0 +1,86 @@
+"""DT training pipeline at tiny size: RTG and Koopman targets by hand, Lyapunov properties,
+checkpoint/resume, export into the ONNX step-model contract."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+torch = pytest.importorskip("torch")
+
+from training.collect import CollectConfig, collect  # noqa: E402
+from training.dt import DTConfig  # noqa: E402
+from training.lyapunov import LyapunovConfig, LyapunovNet, koopman_targets, laplace_average  # noqa: E402
+from training.train_dt import TrainDTConfig, burn_in_steps, export, returns_to_go, train  # noqa: E402
+
+
+def test_returns_to_go_is_the_mean_of_the_next_rewards():
+    r = np.array([-1.0, -0.5, 0.0, -0.25, -0.75], dtype=np.float32)
+    starts = np.array([0, 3, 5])
+    rtg = returns_to_go(r, starts, horizon=2)
+    np.testing.assert_allclose(rtg, [-0.75, -0.25, 0.0, -0.5, -0.75])
+
+
+def test_laplace_average_by_hand():
+    f = np.array([1.0, 2.0, 4.0])
+    lam = np.log(2.0)  # weights 1, 1/2, 1/4
+    out = laplace_average(f, lam, horizon=3)
+    np.testing.assert_allclose(out[0], (1 + 1 + 1) / 1.75)
+    np.testing.assert_allclose(out[1], (2 + 2) / 1.5)
+    np.testing.assert_allclose(out[2], 4.0)
+    s = np.zeros((4, 7), dtype=np.float32)
+    assert np.all(koopman_targets(s, np.array([0, 4])) == 0.0)
+
+
+def test_lyapunov_is_zero_at_origin_and_nonnegative():
+    V = LyapunovNet()
+    assert float(V(torch.zeros(1, 7))) == 0.0
+    assert torch.all(V(torch.randn(256, 7) * 50) >= 0)
+
+
+def test_burn_in_covers_the_receptive_field_of_the_cache():
+    cfg = TrainDTConfig()
+    assert burn_in_steps(cfg) == 179  # 3 layers x 179 tokens, 3 tokens per step
+
+
+@pytest.fixture(scope="module")
+def tiny(tmp_path_factory):
+    root = tmp_path_factory.mktemp("dtpipe")
+    collect(CollectConfig(episodes=2, episode_steps=40, episodes_per_shard=2, seed=11), root / "ds", workers=1,
+            progress=False)
+    cfg = TrainDTConfig(steps=4, batch_size=4, warmup_steps=2, checkpoint_every=2, lyapunov_gamma=0.1,
+                        model=DTConfig(d_model=32, n_layer=2, n_head=2, context_steps=5),
+                        lyapunov=LyapunovConfig(steps=5, batch_size=32))
+    return root, cfg
+
+
+def test_tiny_pipeline_trains_resumes_and_exports(tiny):
+    import onnxruntime as ort
+
+    from fmu_controller import read_contract
+
+    root, cfg = tiny
+    res = train(root / "ds", root / "run", cfg, log=lambda *_: None)
+    ck = torch.load(root / "run" / "checkpoint.pt", weights_only=False)
+    assert ck["step"] == 4 and ck["dataset_sha256"] == res["dataset_sha256"]
+    assert {"model", "optimizer", "model_args", "config", "obs_mean", "obs_std", "lyapunov"} <= set(ck)
+    assert np.isfinite(res["loss_dt"]) and -1.0 <= res["target_rtg"] <= 0.0
+    # resume with a larger budget continues from step 4
+    res2 = train(root / "ds", root / "run", TrainDTConfig(**{**cfg.__dict__, "steps": 6}), log=lambda *_: None)
+    assert torch.load(root / "run" / "checkpoint.pt", weights_only=False)["step"] == 6 and res2["step"] == 6
+    # another configuration into the same folder is refused
+    with pytest.raises(ValueError, match="another dataset or configuration"):
+        train(root / "ds", root / "run", TrainDTConfig(**{**cfg.__dict__, "lr": 3e-4}), log=lambda *_: None)
+    onnx_path = root / "dt.onnx"
+    export(root / "run", onnx_path, root / "lyapunov.onnx")
+    c = read_contract(onnx_path)
+    assert len(c.obs) == 19 and len(c.action) == 4
+    sess = ort.InferenceSession(str(onnx_path))
+    state = np.zeros((1, c.state_size), dtype=np.float32)
+    obs = np.array([[10000, 0.1, 300, 9990, 0.0, 298, 0.02, 0, 0, 0.02, 0, 0, 0, 299, 0, 6, 0, 0, 1]],
+                   dtype=np.float32)
+    for _ in range(3):
+        action, state = sess.run(None, {"obs": obs, "state": state})
+    assert np.all(np.isfinite(action)) and np.all(action[0, :3] >= -1) and 0 <= action[0, 3] <= 1
+    v = ort.InferenceSession(str(root / "lyapunov.onnx")).run(None, {"s": np.zeros((1, 7), np.float32)})[0]
+    assert abs(float(v.ravel()[0])) < 1e-6

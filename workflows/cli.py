@@ -98,9 +98,13 @@ def cmd_build_fmu(args: argparse.Namespace) -> int:
 
 
 def cmd_validate(args: argparse.Namespace) -> int:
-    from workflows.schema import load_workflow
+    from workflows.schema import Workflow, load_workflow
 
     wf, path, sha = load_workflow(args.file)
+    if not isinstance(wf, Workflow):
+        print(f"{path}: valid pipeline {wf.workflow!r}: dataset {wf.dataset.episodes} episodes x {wf.dataset.steps} "
+              f"steps, {wf.train.steps} training steps, exports {wf.export.onnx} and {wf.export.fmu}")
+        return 0
     n = len(wf.scenarios) * len(wf.controllers) * wf.episodes
     print(f"{path}: valid workflow {wf.workflow!r}: {len(wf.scenarios)} scenario(s) x {len(wf.controllers)} "
           f"controller(s) x {wf.episodes} episode(s) = {n} episodes, {len(wf.requirements)} requirement(s)")
@@ -109,7 +113,15 @@ def cmd_validate(args: argparse.Namespace) -> int:
 
 def cmd_run(args: argparse.Namespace) -> int:
     from workflows.run import run_workflow
+    from workflows.schema import Workflow, load_workflow
 
+    wf, path, sha = load_workflow(args.file)
+    if not isinstance(wf, Workflow):
+        from workflows.pipeline import run_pipeline
+
+        summary = run_pipeline(wf, path, sha)
+        print(json.dumps(summary))
+        return 0
     out = Path(args.out) if args.out else Path("runs") / Path(args.file).stem
     summary = run_workflow(args.file, out, episodes=args.episodes, workers=args.workers, steps=args.steps,
                            executor=args.executor, address=args.address)

@@ -166,7 +166,8 @@ def _check_semantics(path: Path, wf: Workflow) -> None:
 
 
 def load_workflow(name: str) -> tuple[Workflow, Path, str]:
-    """(workflow, resolved path, sha256 of the file)."""
+    """(workflow, resolved path, sha256 of the file). A file with ``kind: pipeline`` loads as a
+    training Pipeline (workflows/pipeline.py)."""
     path = resolve(name)
     text = path.read_text()
     try:
@@ -177,6 +178,14 @@ def load_workflow(name: str) -> tuple[Workflow, Path, str]:
         raise UsageError(f"{path}{line}: malformed YAML: {getattr(e, 'problem', e)}") from None
     if root is None:
         raise UsageError(f"{path}: empty workflow file")
+    kind = next((v.value for k, v in getattr(root, "value", []) if getattr(k, "value", None) == "kind"), None) \
+        if isinstance(root, yaml.MappingNode) else None
+    if kind == "pipeline":
+        from workflows.pipeline import Pipeline
+
+        return _convert(path, root, Pipeline, ""), path, hashlib.sha256(text.encode()).hexdigest()
+    if kind is not None:
+        raise UsageError(f"{path}: kind: {kind!r} is not a workflow kind (pipeline, or omit it for a campaign)")
     wf = _convert(path, root, Workflow, "")
     _check_semantics(path, wf)
     return wf, path, hashlib.sha256(text.encode()).hexdigest()

@@ -1,0 +1,25 @@
+# The whole training pipeline at toy size (CI, smoke tests): minutes, not hours. Writes under runs/.
+workflow: train_dt_tiny
+kind: pipeline
+description: Tiny end-to-end pipeline; the artifacts it makes are not meant to fly.
+manifest: runs/tiny/MANIFEST.json
+dataset:
+  out: runs/tiny/data
+  episodes: 2
+  steps: 40
+  episodes_per_shard: 2
+  seed: 3
+train:
+  out: runs/tiny/train
+  steps: 4
+  batch_size: 4
+  lyapunov_steps: 5
+  context_steps: 5
+  d_model: 32
+  n_layer: 2
+  n_head: 2
+export:
+  controller_id: dt_tiny
+  onnx: runs/tiny/dt_tiny.onnx
+  fmu: runs/tiny/dt_tiny.fmu
+  lyapunov_onnx: runs/tiny/lyapunov_tiny.onnx

@@ -77,7 +77,8 @@ def run_pipeline(pl: Pipeline, wf_path: Path, wf_sha: str, root: Path | None = N
     try:
         import torch  # noqa: F401
     except ImportError:
-        raise UsageError("training pipelines need torch: pip install torch==2.13.0 then pip install -e '.[training]'")
+        raise UsageError("training pipelines need torch: pip install torch==2.13.0, then pip install -e '.[training]'") \
+            from None
     from fmu_controller import build_fmu
     from training.collect import CollectConfig, collect
     from training.dt import DTConfig
@@ -117,6 +118,7 @@ def run_pipeline(pl: Pipeline, wf_path: Path, wf_sha: str, root: Path | None = N
         }
     mpath.parent.mkdir(parents=True, exist_ok=True)
     mpath.write_text(json.dumps(entries, indent=1, sort_keys=True) + "\n")
-    summary = {"workflow": pl.workflow, "dataset_sha256": manifest["dataset_sha256"], "dataset_steps": manifest["n_steps"],
+    summary = {"workflow": pl.workflow, "dataset_sha256": manifest["dataset_sha256"],
+               "dataset_steps": manifest["n_steps"],
                "training": res, "artifacts": {f.name: _sha(f) for f in files}}
     return summary

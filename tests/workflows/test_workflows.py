@@ -330,13 +330,14 @@ SHIPPED = sorted(f.name for f in LIBRARY.glob("*.yaml"))
 
 
 def test_library_holds_the_shipped_workflows():
-    assert {"fault_matrix.yaml", "student_comparison.yaml"} <= set(SHIPPED)
+    assert {"fault_matrix.yaml", "student_comparison.yaml", "train_dt.yaml", "train_dt_tiny.yaml"} <= set(SHIPPED)
 
 
 @pytest.mark.parametrize("name", SHIPPED)
 def test_shipped_workflow_validates(name, capsys):
     assert main(["validate", name]) == 0
-    assert "valid workflow" in capsys.readouterr().out
+    out = capsys.readouterr().out
+    assert ("valid pipeline" if name.startswith("train_") else "valid workflow") in out
 
 
 def test_student_comparison_names_the_missing_fmus(tmp_path, capsys):

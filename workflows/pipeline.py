@@ -77,8 +77,8 @@ def run_pipeline(pl: Pipeline, wf_path: Path, wf_sha: str, root: Path | None = N
     try:
         import torch  # noqa: F401
     except ImportError:
-        raise UsageError("training pipelines need torch: pip install torch==2.13.0, then pip install -e '.[training]'") \
-            from None
+        raise UsageError("training pipelines need torch: pip install torch==2.13.0, "
+                         "then pip install -e '.[training]'") from None
     from fmu_controller import build_fmu
     from training.collect import CollectConfig, collect
     from training.dt import DTConfig

@@ -1,0 +1,59 @@
+"""DT training throughput: optimizer steps per second of the paper-size DT on this machine.
+
+Prints one JSON object. Reference in the same run: the same model and batch with plain 60-step
+windows (no burn-in), i.e. what a trainer that ignores the step model's receptive field would pay;
+the shipped trainer scores the last 60 steps of 239-step windows (see training/train_dt.py).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+
+import torch
+
+from training.dt import DecisionTransformer, DTConfig
+from training.train_dt import TrainDTConfig, burn_in_steps
+
+
+def _time(model, opt, batch: int, steps_in_window: int, scored: int, reps: int) -> float:
+    r = torch.zeros(batch, steps_in_window, 1)
+    o = torch.randn(batch, steps_in_window, 17)
+    a = torch.rand(batch, steps_in_window, 4)
+    y = torch.rand(batch, scored, 4)
+    times = []
+    for _ in range(reps + 1):
+        t = time.perf_counter()
+        p = model(r, o, a)[:, -scored:]
+        loss = torch.mean((p - y) ** 2)
+        opt.zero_grad(set_to_none=True)
+        loss.backward()
+        opt.step()
+        times.append(time.perf_counter() - t)
+    return sorted(times[1:])[len(times[1:]) // 2]
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--batch-size", type=int, default=16)
+    ap.add_argument("--reps", type=int, default=3)
+    a = ap.parse_args()
+    cfg = TrainDTConfig(batch_size=a.batch_size)
+    model = DecisionTransformer(DTConfig())
+    opt = torch.optim.AdamW(model.parameters(), lr=1e-4)
+    k, burn = cfg.model.context_steps, burn_in_steps(cfg)
+    t_exact = _time(model, opt, a.batch_size, burn + k, k, a.reps)
+    t_plain = _time(model, opt, a.batch_size, k, k, a.reps)
+    print(json.dumps({
+        "benchmark": "train_step", "parameters": model.num_parameters(), "batch_size": a.batch_size,
+        "threads": torch.get_num_threads(), "window_steps": burn + k, "scored_steps": k,
+        "s_per_step": round(t_exact, 3), "steps_per_s": round(1 / t_exact, 3),
+        "reference": "same model and batch, plain 60-step windows",
+        "reference_s_per_step": round(t_plain, 3), "ratio": round(t_exact / t_plain, 2),
+        "paper_budget_3000_steps_at_this_batch_h": round(3000 * t_exact / 3600, 2),
+    }))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,28 @@
+# The budget that made the shipped artifacts/dt_controller.fmu in one CPU hour on the 2-core
+# development machine: 600 teacher episodes (600k steps, not the paper's 2M) and 1,600 steps at
+# batch 16 (not 3,000 at 256) of the paper-size DT with the Lyapunov loss. Same code path as
+# train_dt.yaml, which is the default and the paper's budget.
+workflow: train_dt_cpu1h
+kind: pipeline
+description: Reduced-budget DT pipeline (one CPU hour) that made the shipped DT artifacts.
+dataset:
+  out: runs/data/expert_600
+  episodes: 600
+  steps: 1000
+  seed: 0
+train:
+  out: runs/train/dt_cpu1h
+  steps: 1600
+  batch_size: 16
+  lr: 0.0003
+  lyapunov_gamma: 0.1
+  lyapunov_steps: 1000
+  context_steps: 60
+  d_model: 128
+  n_layer: 3
+  n_head: 4
+export:
+  controller_id: dt
+  onnx: artifacts/dt_controller.onnx
+  fmu: artifacts/dt_controller.fmu
+  lyapunov_onnx: artifacts/lyapunov.onnx

@@ -100,7 +100,71 @@ def _trajectory_figure(out: Path, wf: Workflow, scenario: str) -> bytes | None:
     return buf.getvalue()
 
 
-def write_report(out: Path, wf: Workflow, summary: dict, reqs: list[dict]) -> None:
+def lyapunov_energy(traj: dict, V) -> np.ndarray:
+    """V(s_t) along a trajectory, s = (e_h, e_psi, e_VT, phi, p, q, r); V an onnxruntime session."""
+    e_psi = (np.asarray(traj["psi_ref_rad"]) - np.asarray(traj["psi_rad"]) + np.pi) % (2 * np.pi) - np.pi
+    s = np.stack([np.asarray(traj["h_ref_ft"]) - np.asarray(traj["h_ft"]), e_psi,
+                  np.asarray(traj["vt_ref_fps"]) - np.asarray(traj["vt_fps"]), traj["phi_rad"], traj["p_rad_s"],
+                  traj["q_rad_s"], traj["r_rad_s"]], axis=1).astype(np.float32)
+    name = V.get_inputs()[0].name
+    return np.array([float(V.run(None, {name: row[None]})[0].ravel()[0]) for row in s])
+
+
+def _lyapunov_figure(out: Path, wf: Workflow, scenario: str, V) -> bytes | None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import pyarrow.parquet as pq
+
+    fig, ax = plt.subplots(figsize=(8, 3))
+    drawn = False
+    for c in wf.controllers:
+        runs = []
+        for i in range(wf.episodes):
+            f = out / "trajectories" / f"{scenario}__{c.id}__seed{wf.seed + i:05d}.parquet"
+            if f.exists():
+                runs.append(lyapunov_energy(pq.read_table(f).to_pydict(), V))
+        if not runs:
+            continue
+        n = max(len(r) for r in runs)
+        m = np.full((len(runs), n), np.nan)
+        for i, r in enumerate(runs):
+            m[i, : len(r)] = r
+        t = np.arange(n) * 0.1
+        mu, sd = np.nanmean(m, axis=0), np.nanstd(m, axis=0)
+        ax.plot(t, mu, label=c.id)
+        ax.fill_between(t, mu - sd, mu + sd, alpha=0.2)
+        drawn = True
+    if not drawn:
+        plt.close(fig)
+        return None
+    ax.axvline(wf.fault_time_s, color="r", ls="--", lw=1)
+    ax.set_yscale("log")
+    ax.set_xlabel("time (s); red: fault onset")
+    ax.set_ylabel("V(s), mean ± std")
+    ax.legend(fontsize=7)
+    ax.set_title(f"{scenario}: Lyapunov energy")
+    buf = io.BytesIO()
+    fig.tight_layout()
+    fig.savefig(buf, format="png", dpi=80)
+    plt.close(fig)
+    return buf.getvalue()
+
+
+def _lyapunov_session(wf: Workflow, wf_dir: Path | None):
+    if not wf.lyapunov_onnx:
+        return None
+    import onnxruntime as ort
+
+    for base in ([wf_dir] if wf_dir else []) + [Path.cwd(), Path(__file__).resolve().parents[1]]:
+        p = base / wf.lyapunov_onnx
+        if p.is_file():
+            return ort.InferenceSession(str(p), providers=["CPUExecutionProvider"])
+    return None
+
+
+def write_report(out: Path, wf: Workflow, summary: dict, reqs: list[dict], wf_dir: Path | None = None) -> None:
     ch, cr = _comparison_rows(wf, summary)
     th, tr = _tracking_rows(wf, summary)
     rh = ["id", "requirement", "metric", "value", "threshold", "verdict"]
@@ -119,11 +183,13 @@ def write_report(out: Path, wf: Workflow, summary: dict, reqs: list[dict]) -> No
     _atomic_write_bytes(out / "report.md", "\n".join(md).encode())
 
     figs = []
+    V = _lyapunov_session(wf, wf_dir)
     for s in wf.scenarios:
-        png = _trajectory_figure(out, wf, s)
-        if png:
-            figs.append(f'<h3>{html.escape(s)}</h3><img alt="{html.escape(s)} trajectories" '
-                        f'src="data:image/png;base64,{base64.b64encode(png).decode()}">')
+        for png, what in ((_trajectory_figure(out, wf, s), "trajectories"),
+                          (_lyapunov_figure(out, wf, s, V) if V is not None else None, "Lyapunov energy")):
+            if png:
+                figs.append(f'<h3>{html.escape(s)}: {what}</h3><img alt="{html.escape(s)} {what}" '
+                            f'src="data:image/png;base64,{base64.b64encode(png).decode()}">')
     page = f"""<!doctype html><html><head><meta charset="utf-8"><title>{html.escape(wf.workflow)}</title>
 <style>body{{font-family:sans-serif;max-width:1000px;margin:auto}}table{{border-collapse:collapse}}
 td,th{{border:1px solid #999;padding:3px 8px;font-size:13px}}</style></head><body>
@@ -131,7 +197,7 @@ td,th{{border:1px solid #999;padding:3px 8px;font-size:13px}}</style></head><bod
 <h2>Comparison (return mean ± std, crash rate)</h2>{_html_table(ch, cr)}
 <h2>Tracking error</h2>{_html_table(th, tr)}
 <h2>Requirements</h2>{_html_table(rh, rr)}
-<h2>Trajectories (h, psi, V_T with set-points; body rates after the fault)</h2>{''.join(figs)}
+<h2>Trajectories (h, psi, V_T with set-points; body rates after the fault) and Lyapunov energy V(s)</h2>{''.join(figs)}
 </body></html>"""
     _atomic_write_bytes(out / "report.html", page.encode())
 

@@ -258,7 +258,7 @@ def finish(out: Path, wf: Workflow, wf_path: Path, wf_sha: str, config_sha: str,
                 "first_seed": wf.seed}
     write_evidence(out, wf, reqs, configuration_index(wf_path, wf_sha, fmus, campaign),
                    platform_record() | {"run": run_record}, fmu_validation_log(wf, fmus))
-    write_report(out, wf, summary, reqs)
+    write_report(out, wf, summary, reqs, wf_path.parent)
     return summary
 
 

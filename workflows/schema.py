@@ -67,6 +67,8 @@ class Workflow:
     gusts: bool = True
     sensor_noise: bool = True
     requirements: list[Requirement] = field(default_factory=list)
+    lyapunov_onnx: str | None = None
+    """neural Lyapunov function V(s) (training/lyapunov.py) for the report's energy plots"""
 
 
 # --------------------------------------------------------------------------------- loading

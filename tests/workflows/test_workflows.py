@@ -11,6 +11,7 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from tests.workflows.fmus import build_test_fmu
@@ -406,3 +407,38 @@ def test_ray_session_starts_local_ray_and_shuts_it_down_on_interrupt(monkeypatch
     with ray_session(workers=2):
         pass
     assert fake.calls == []
+
+
+def test_report_plots_lyapunov_energy(tmp_path):
+    import onnx
+    from onnx import TensorProto, helper
+
+    # V(s) = sum(s^2): a stand-in with the contract of training/lyapunov.py (input s [1, 7], output V [1])
+    g = helper.make_graph([helper.make_node("Mul", ["s", "s"], ["sq"]),
+                           helper.make_node("ReduceSum", ["sq"], ["V"], keepdims=0)], "V",
+                          [helper.make_tensor_value_info("s", TensorProto.FLOAT, [1, 7])],
+                          [helper.make_tensor_value_info("V", TensorProto.FLOAT, [1])])
+    onnx.save(helper.make_model(g, opset_imports=[helper.make_opsetid("", 13)]), tmp_path / "V.onnx")
+    p = _write(tmp_path, GOOD + "lyapunov_onnx: V.onnx\n")
+    out = tmp_path / "out"
+    assert main(["run", str(p), "--out", str(out), "--workers", "1"]) == 0
+    page = (out / "report.html").read_text()
+    assert page.count("Lyapunov energy</h3>") == 2  # one per scenario
+
+
+def test_lyapunov_energy_along_a_trajectory():
+    from workflows.report import lyapunov_energy
+
+    class SquareNorm:  # an onnxruntime-like session computing V = ||s||^2
+        def get_inputs(self):
+            return [type("I", (), {"name": "s"})()]
+
+        def run(self, _, feeds):
+            return [np.array([float(np.sum(feeds["s"] ** 2))])]
+
+    traj = {"h_ref_ft": [100.0, 0.0], "h_ft": [0.0, 0.0], "psi_ref_rad": [3.0, 0.0], "psi_rad": [-3.0, 0.0],
+            "vt_ref_fps": [0.0, 0.0], "vt_fps": [0.0, 0.0], "phi_rad": [0.0, 0.0], "p_rad_s": [0.0, 0.0],
+            "q_rad_s": [0.0, 0.0], "r_rad_s": [0.0, 1.0]}
+    v = lyapunov_energy(traj, SquareNorm())
+    wrapped = 6.0 - 2 * np.pi  # heading error wraps to [-pi, pi)
+    np.testing.assert_allclose(v, [100.0**2 + wrapped**2, 1.0], rtol=1e-5)

@@ -55,6 +55,12 @@ def _html_table(head: list[str], rows: list[list[str]]) -> str:
     return f"<table><thead><tr>{th}</tr></thead><tbody>{trs}</tbody></table>"
 
 
+def _heading_near_reference(psi, psi_ref) -> np.ndarray:
+    """Heading drawn on the unwrapped set-point's branch, so a 50 deg turn never shows as 310 deg."""
+    ref = np.unwrap(np.asarray(psi_ref, dtype=float))
+    return ref + (np.asarray(psi, dtype=float) - ref + np.pi) % (2 * np.pi) - np.pi
+
+
 def _trajectory_figure(out: Path, wf: Workflow, scenario: str) -> bytes | None:
     import matplotlib
 
@@ -73,13 +79,13 @@ def _trajectory_figure(out: Path, wf: Workflow, scenario: str) -> bytes | None:
             continue
         time = np.array(t["time_s"])
         axes[0].plot(time, t["h_ft"], label=c.id)
-        axes[1].plot(time, np.degrees(t["psi_rad"]), label=c.id)
+        axes[1].plot(time, np.degrees(_heading_near_reference(t["psi_rad"], t["psi_ref_rad"])), label=c.id)
         axes[2].plot(time, t["vt_fps"], label=c.id)
         for k, style in (("p_rad_s", "-"), ("q_rad_s", "--"), ("r_rad_s", ":")):
             axes[3].plot(time, np.degrees(t[k]), style, label=f"{c.id} {k[0]}")
         if not drawn:
             axes[0].plot(time, t["h_ref_ft"], "k--", lw=1, label="set-point")
-            axes[1].plot(time, np.degrees(t["psi_ref_rad"]), "k--", lw=1)
+            axes[1].plot(time, np.degrees(np.unwrap(t["psi_ref_rad"])), "k--", lw=1)
             axes[2].plot(time, t["vt_ref_fps"], "k--", lw=1)
             drawn = True
     if not drawn:

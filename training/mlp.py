@@ -1,0 +1,89 @@
+"""Memoryless MLP student: one observation in, one command out, no context at all (paper's baseline).
+
+    # input per step: s_t (17 normalized OBSERVATION features) -> a_t (4 normalized commands)
+
+It shows what the sequence models (DT, LSTM, TCN) gain from their context: it cannot infer a fault
+from history, only react to the current state. `step` has the ONNX contract's shape; its state is
+just the previous command (written, never read), so every student's state starts [prev_action (4), ...]
+and the FMU shows the last command like the others. training/export_students.py writes `step` as
+ONNX; `forward` and `step` must stay the same function.
+
+state layout (float32, MLPConfig.state_size = 4):
+    [prev_action (4)]
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import torch
+from torch import nn
+
+
+def squash_commands(z: torch.Tensor) -> torch.Tensor:
+    """Pre-activations -> normalized commands: tanh for surfaces, (tanh + 1) / 2 for the throttle
+    (the same function as DecisionTransformer.squash, shared by every student)."""
+    t = torch.tanh(z)
+    return torch.cat([t[..., :3], (t[..., 3:] + 1.0) * 0.5], dim=-1)
+
+
+@dataclass(frozen=True)
+class MLPConfig:
+    """Sizes of the MLP; the defaults give about 0.61M parameters, the DT's 0.6M."""
+
+    obs_dim: int = 17
+    """Normalized OBSERVATION features per step."""
+    act_dim: int = 4
+    """Normalized commands (aileron, elevator, rudder, throttle)."""
+    hidden: int = 448
+    """Width of every hidden layer."""
+    n_layer: int = 4
+    """Hidden layers (Linear + GELU each)."""
+
+    @property
+    def state_size(self) -> int:
+        return self.act_dim
+
+    @property
+    def receptive_field_steps(self) -> int:
+        """Control steps a command depends on: only the current one."""
+        return 1
+
+
+class MLPStudent(nn.Module):
+    def __init__(self, cfg: MLPConfig | None = None):
+        super().__init__()
+        cfg = cfg or MLPConfig()
+        self.config = cfg
+        widths = [cfg.obs_dim] + [cfg.hidden] * cfg.n_layer
+        self.layers = nn.ModuleList(nn.Linear(a, b) for a, b in zip(widths[:-1], widths[1:], strict=True))
+        self.act = nn.GELU()
+        self.head = nn.Linear(cfg.hidden, cfg.act_dim)
+
+    @property
+    def state_size(self) -> int:
+        return self.config.state_size
+
+    def num_parameters(self) -> int:
+        return sum(p.numel() for p in self.parameters())
+
+    def forward(self, obs_features: torch.Tensor, prev_actions: torch.Tensor | None = None) -> torch.Tensor:
+        """obs_features (B, T, 17) or (B, 17) normalized -> commands of the same leading shape, (..., 4).
+
+        prev_actions is accepted (and ignored) so that every student trains through one call.
+        """
+        x = obs_features
+        for layer in self.layers:
+            x = self.act(layer(x))  # (..., hidden)
+        return squash_commands(self.head(x))
+
+    def initial_state(self, batch: int = 1) -> torch.Tensor:
+        return torch.zeros(batch, self.state_size)
+
+    def step(self, obs_features: torch.Tensor, state: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """One control step: obs_features (B, 17), state (B, 4) -> (action (B, 4), state_out = action)."""
+        action = self.forward(obs_features)
+        return action, action.clone()
+
+
+__all__ = ["MLPConfig", "MLPStudent", "squash_commands"]

@@ -1,0 +1,104 @@
+"""Write artifacts/MODEL_CARD.md from the artifact manifest and a validation campaign's summary.
+
+    python -m training.model_card --manifest artifacts/MANIFEST.json --summary runs/X/summary.json \
+        --out artifacts/MODEL_CARD.md
+
+Every number in the card comes from those two files, so the card cannot drift from the artifacts.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from plant.envelope import H_MAX_FT, H_MIN_FT, VT_MAX_FPS, VT_MIN_FPS
+from plant.signals import ACTION, CONTROLLER_INPUTS
+
+
+def _cell(c: dict) -> str:
+    return f"{c['return_mean']:.1f} ± {c['return_std']:.1f} ({100 * c['crash_rate']:.0f} %)"
+
+
+def render(manifest: dict, summary: dict, summary_path: str) -> str:
+    arts = manifest["artifacts"]
+    dt = arts.get("dt_controller.fmu") or next(iter(arts.values()))
+    lines = [
+        "# Model card: Decision Transformer fault-tolerant flight controller (`dt_controller.fmu`)",
+        "",
+        "## Intended use",
+        "",
+        "Model-in-the-loop research and evidence generation: an FMI 2.0 Co-Simulation controller for the",
+        "FT-UAV JSBSim plant of this project, tracking altitude, heading and airspeed set-points and",
+        "adapting in context to actuator faults and airframe damage. Not for flight: it has been",
+        "validated only in simulation, on this project's airframe.",
+        "",
+        "## Operating envelope",
+        "",
+        f"- altitude {H_MIN_FT:,.0f} to {H_MAX_FT:,.0f} ft, true airspeed {VT_MIN_FPS:.0f} to {VT_MAX_FPS:.0f} ft/s;",
+        "- set-point changes up to about 1,000 ft, 90 deg, 30 ft/s at a time (the training distribution);",
+        "- 10 Hz: the FMU steps in multiples of 0.1 s; inputs are the set-points and measured signals:",
+        "  " + ", ".join(f"`{s.name}` ({s.unit})" for s in CONTROLLER_INPUTS) + ";",
+        "- outputs " + ", ".join(f"`{s.name}`" for s in ACTION) + ".",
+        "",
+        "## Data provenance and hashes",
+        "",
+        "| artifact | sha256 | workflow | dataset sha256 | dataset steps | training steps | commit |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for name, a in sorted(arts.items()):
+        lines.append(f"| `{name}` | `{a['sha256'][:16]}…` | `{a['workflow']}` | `{a['dataset_sha256'][:16]}…` | "
+                     f"{a['dataset_steps']:,} | {a['training_steps']:,} | `{(a.get('code_commit') or '-')[:10]}` |")
+    lines += [
+        "",
+        "The dataset: privileged-teacher (gain-scheduled LQR) episodes under the paper's domain",
+        "randomization, gusts N(0, 2 ft/s) and 2 % sensor noise, with action-noise injection in half of",
+        "the episodes (training/collect.py). Full provenance: `artifacts/MANIFEST.json` and the dataset's",
+        "own manifest.",
+        "",
+        "## Training configuration",
+        "",
+        f"Workflow `{dt['workflow']}` (sha256 `{dt['workflow_sha256'][:16]}…`), command `{dt['command']}`.",
+        "Paper-size DT (3 layers, 4 heads, 128 wide, 60-step context, ALiBi over a banded causal mask),",
+        "return-to-go = mean reward over the next 5 s, Lyapunov loss through a learned one-step model",
+        "(training/train_dt.py, training/lyapunov.py).",
+        "",
+        f"## Validation results (`{summary_path}`, {summary.get('episodes_per_cell', '?')} episodes per cell)",
+        "",
+    ]
+    ctrls = sorted({c for cells in summary["scenarios"].values() for c in cells})
+    lines.append("| scenario | " + " | ".join(f"{c} return (crash %)" for c in ctrls) + " |")
+    lines.append("|---|" + "---|" * len(ctrls))
+    for s, cells in summary["scenarios"].items():
+        row = [s] + [_cell(cells[c]) if c in cells else "-" for c in ctrls]
+        lines.append("| " + " | ".join(row) + " |")
+    lines += [
+        "",
+        "## Known limits",
+        "",
+        "- Trained with a reduced budget when the workflow is `train_dt_cpu1h.yaml` (see its header): the",
+        "  paper trains on 2 M steps at batch 256; the card's validation table is the measure of what",
+        "  that budget gives.",
+        "- Validated on this project's airframe and fault models only; the paper's fault values that the",
+        "  paper leaves open are our choices (plant/faults.py notes).",
+        "- Heading noise model, actuator lags and the thrust model are simulation choices (plant/).",
+        "- No formal stability guarantee: the Lyapunov term shapes training; V(s) is reported, not proven.",
+        "",
+    ]
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--manifest", required=True)
+    ap.add_argument("--summary", required=True)
+    ap.add_argument("--out", required=True)
+    a = ap.parse_args(argv)
+    text = render(json.loads(Path(a.manifest).read_text()), json.loads(Path(a.summary).read_text()), a.summary)
+    Path(a.out).write_text(text)
+    print(a.out)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

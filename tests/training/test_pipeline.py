@@ -29,3 +29,19 @@ def test_tiny_pipeline_end_to_end(tmp_path, monkeypatch, capsys):
     assert main(["run", "train_dt_tiny.yaml"]) == 0
     again = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
     assert again["dataset_sha256"] == summary["dataset_sha256"]
+
+
+def test_model_card_carries_the_manifest_and_the_results():
+    from training.model_card import render
+
+    manifest = {"artifacts": {"dt_controller.fmu": {
+        "sha256": "ab" * 32, "workflow": "train_dt.yaml", "workflow_sha256": "cd" * 32,
+        "command": "workflows run train_dt.yaml", "code_commit": "0123456789abcdef", "dataset_sha256": "ef" * 32,
+        "dataset_steps": 2000000, "training_steps": 3000, "controller_id": "dt"}}}
+    summary = {"episodes_per_cell": 20, "scenarios": {
+        "nominal": {"dt": {"return_mean": -120.0, "return_std": 10.0, "crash_rate": 0.0},
+                    "fcs": {"return_mean": -150.0, "return_std": 17.5, "crash_rate": 0.05}}}}
+    card = render(manifest, summary, "runs/x/summary.json")
+    assert "`abababababababab…`" in card and "2,000,000" in card and "3,000" in card
+    assert "| nominal | -120.0 ± 10.0 (0 %) | -150.0 ± 17.5 (5 %) |" in card
+    assert "## Known limits" in card and "## Intended use" in card

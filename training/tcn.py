@@ -41,6 +41,11 @@ class TCNConfig:
     n_layer: int = 5
     """L: residual blocks, dilations 1, 2, 4, ..., 2^(L-1)."""
     kernel_size: int = 3
+    """k >= 2 (k = 1 would be memoryless)."""
+
+    def __post_init__(self) -> None:
+        if self.kernel_size < 2 or self.n_layer < 1 or self.channels < 1:
+            raise ValueError(f"TCNConfig needs kernel_size >= 2, n_layer >= 1, channels >= 1, got {self}")
 
     @property
     def input_dim(self) -> int:

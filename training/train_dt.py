@@ -10,7 +10,9 @@ dataset's R_t, asking for expert-level flight.
 Training windows match the FMU's step model exactly: with a key/value cache of W - 1 = 179 tokens
 per layer, the action at step t depends on tokens up to n_layer * 179 back (each layer's cached keys
 saw 179 tokens of the layer below). A window is therefore ``burn_in + K`` steps long and only the
-last K steps are scored; their predictions equal what the step model computes in flight.
+last K steps are scored; their predictions equal what the step model computes in flight. A quarter
+of each batch opens at an episode's first step and is scored throughout, so the short context of
+a flight's first seconds is trained too (and is exact: nothing precedes it).
 
 Checkpoints rebuild themselves (weights, optimizer, step, model arguments, resolved config, dataset
 sha256, normalization, Lyapunov nets): ``train`` resumes from ``OUT/checkpoint.pt`` when it exists and
@@ -53,6 +55,9 @@ class TrainDTConfig:
     lyapunov: LyapunovConfig = field(default_factory=LyapunovConfig)
     burn_in_steps: int | None = None
     """unscored steps before each window; None: the exact minimum n_layer * (3K - 1) / 3"""
+    start_fraction: float = 0.25
+    """fraction of each batch drawn as windows that open at an episode's first step, scored over
+    their whole length: the short-context start of every flight (exact too, nothing precedes it)"""
     checkpoint_every: int = 200
     seed: int = 0
     device: str = "auto"
@@ -84,6 +89,7 @@ class Prepared:
     target_rtg: float
     window_starts: np.ndarray  # valid first rows of (burn-in + K)-step windows
     burn_in: int
+    episode_starts: np.ndarray  # first rows of episodes at least burn-in + K long
 
 
 def prepare(ds: Dataset, cfg: TrainDTConfig) -> Prepared:
@@ -96,8 +102,9 @@ def prepare(ds: Dataset, cfg: TrainDTConfig) -> Prepared:
     ws = [np.arange(a, b - n + 1) for a, b in zip(ds.starts[:-1], ds.starts[1:], strict=True) if b - a >= n]
     if not ws:
         raise ValueError(f"no episode in the dataset is as long as burn-in + context ({n} steps)")
+    firsts = np.array([a for a, b in zip(ds.starts[:-1], ds.starts[1:], strict=True) if b - a >= n])
     return Prepared(((f - mean) / std).astype(np.float32), mean.astype(np.float32), std.astype(np.float32), rtg,
-                    float(np.quantile(rtg, cfg.target_rtg_quantile)), np.concatenate(ws), burn)
+                    float(np.quantile(rtg, cfg.target_rtg_quantile)), np.concatenate(ws), burn, firsts)
 
 
 def burn_in_steps(cfg: TrainDTConfig) -> int:
@@ -112,11 +119,18 @@ def _resumable(config: dict) -> dict:
     return {k: v for k, v in config.items() if k not in ("steps", "checkpoint_every", "device")}
 
 
-def _batch(p: Prepared, ds: Dataset, rng: np.random.Generator, bsz: int, k: int, device: str):
-    s = rng.choice(p.window_starts, size=bsz)
-    idx = s[:, None] + np.arange(p.burn_in + k)[None, :]  # (B, burn-in + K)
+def _batch(p: Prepared, ds: Dataset, rng: np.random.Generator, bsz: int, k: int, device: str,
+           start_fraction: float):
+    n_first = int(round(start_fraction * bsz))
+    s = np.concatenate([rng.choice(p.episode_starts, size=n_first), rng.choice(p.window_starts, size=bsz - n_first)])
+    n = p.burn_in + k
+    idx = s[:, None] + np.arange(n)[None, :]  # (B, burn-in + K)
+    scored = np.zeros((bsz, n), dtype=np.float32)
+    scored[:, p.burn_in:] = 1.0
+    scored[:n_first] = 1.0  # a window opening a flight is exact from its first step
     t = lambda a: torch.from_numpy(a[idx]).to(device)  # noqa: E731
-    return (t(p.rtg)[..., None], t(p.feats), t(ds.executed), t(ds.labels), t(ds.lyap))
+    return (t(p.rtg)[..., None], t(p.feats), t(ds.executed), t(ds.labels), t(ds.lyap),
+            torch.from_numpy(scored).to(device))
 
 
 def train(dataset_dir: str | Path, out_dir: str | Path, cfg: TrainDTConfig, log=print) -> dict:
@@ -171,16 +185,17 @@ def train(dataset_dir: str | Path, out_dir: str | Path, cfg: TrainDTConfig, log=
         lr = cfg.lr * min(1.0, (step + 1) / max(1, cfg.warmup_steps))
         for group in opt.param_groups:
             group["lr"] = lr
-        rtg, obs, act, label, lyap = _batch(p, ds, rng, cfg.batch_size, k, device)
-        pred = model(rtg, obs, act)[:, p.burn_in:]  # (B, K, 4): the scored, exact part
-        label, lyap = label[:, p.burn_in:], lyap[:, p.burn_in:]
-        loss_dt = torch.mean((pred - label) ** 2)
+        rtg, obs, act, label, lyap, scored = _batch(p, ds, rng, cfg.batch_size, k, device, cfg.start_fraction)
+        pred = model(rtg, obs, act)  # (B, burn-in + K, 4); only the scored (exact) positions count
+        w = scored / scored.sum()
+        loss_dt = torch.sum(w * torch.mean((pred - label) ** 2, dim=-1))
         loss = loss_dt
         loss_lyap = torch.zeros(())
         if V is not None and cfg.lyapunov_gamma > 0:
             s0 = lyap.reshape(-1, 7)
             s1 = g(s0, pred.reshape(-1, 4))
-            loss_lyap = torch.mean(torch.relu(V(s1) - V(s0) + cfg.lyapunov_margin))
+            hinge = torch.relu(V(s1) - V(s0) + cfg.lyapunov_margin)
+            loss_lyap = torch.sum(w.reshape(-1) * hinge)
             loss = loss + cfg.lyapunov_gamma * loss_lyap
         opt.zero_grad(set_to_none=True)
         loss.backward()

@@ -1,0 +1,278 @@
+"""Export the LSTM, TCN and MLP students into the ONNX step-model contract (DESIGN.md), like the DT.
+
+Graphs are built node by node from the models' weights (numpy arrays named as in the torch
+state_dict), with training/export.py's GraphBuilder (its `features` normalizes the 19 raw inputs
+inside the graph) and `controller_model` (contract metadata, checked model). Only operators the C
+generator handles are used: Gemm, Slice, Concat, Add, Mul, Sigmoid, Tanh, Erf (GELU); the TCN's
+convolutions are written as one Gemm over the taps of a shift buffer, no Conv operator. Sizes are
+read off the weights, so no torch is needed to build a graph; torch is imported only by
+`export_student_step_model`, which reads a module and checks the export against its `step`.
+
+Step graphs (one control step, x_t = (s_t, a_{t-1}) for the sequence models):
+    mlp   s_t -> (Gemm, GELU) x L -> head -> squash;              state [a_{t-1} (4)], written, never read
+    lstm  x_t -> L LSTM cells (gates i, f, g, o) -> head -> squash; state [a_{t-1}, (h, c) per layer]
+    tcn   x_t -> embed -> L blocks h + proj(GELU(conv taps of the buffer and h)) -> head -> squash;
+          state [a_{t-1}, shift buffer of each block's last (k - 1) d_l inputs, oldest first]
+"""
+
+from __future__ import annotations
+
+import os
+import re
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import onnx
+
+from plant.signals import N_ACTION, N_CONTROLLER_INPUTS
+from training.export import GraphBuilder, controller_features, controller_model, normalize
+
+STUDENT_KINDS = ("lstm", "tcn", "mlp")
+VERIFY_ATOL = 1e-5
+
+
+def _f32(weights: Mapping[str, Any]) -> dict[str, np.ndarray]:
+    return {k: np.asarray(v, np.float32) for k, v in weights.items()}
+
+
+def _count(weights: Mapping[str, np.ndarray], pattern: str) -> int:
+    rx = re.compile(pattern)
+    return sum(1 for k in weights if rx.fullmatch(k))
+
+
+def _need(weights: Mapping[str, np.ndarray], kind: str, names: list[str]) -> None:
+    missing = [n for n in names if n not in weights]
+    if missing:
+        raise ValueError(f"{kind} weights lack {missing}; pass the student's state_dict() arrays")
+
+
+def _head(g: GraphBuilder, w: Mapping[str, np.ndarray], x: str) -> str:
+    """Final layer and squash into the graph output 'action' [1, 4]."""
+    action = g.squash_action(g.linear(x, w["head.weight"], w["head.bias"], "head"))
+    return g.op("Identity", [action], output="action")
+
+
+# --- MLP -----------------------------------------------------------------------------------------
+
+
+def mlp_step_onnx(
+    weights: Mapping[str, Any],
+    *,
+    obs_mean: np.ndarray,
+    obs_std: np.ndarray,
+    provenance: Mapping[str, Any],
+    controller_id: str = "mlp",
+) -> onnx.ModelProto:
+    """The MLP as an ONNX step model (obs [1, 19], state [1, 4]) -> (action [1, 4], state_out = action)."""
+    w = _f32(weights)
+    n_layer = _count(w, r"layers\.\d+\.weight")
+    _need(w, "MLP", [f"layers.{i}.weight" for i in range(n_layer)] + ["head.weight"])
+    if n_layer == 0:
+        raise ValueError("MLP weights lack layers.*; pass MLPStudent.state_dict() arrays")
+    g = GraphBuilder()
+    x = g.features("obs", obs_mean, obs_std)  # (1, 17)
+    for i in range(n_layer):
+        x = g.gelu(g.linear(x, w[f"layers.{i}.weight"], w[f"layers.{i}.bias"], f"fc{i}"))  # (1, hidden)
+    action = _head(g, w, x)
+    g.op("Identity", [action], output="state_out")
+    return controller_model(g, state_size=N_ACTION, controller_id=controller_id,
+                            provenance={**dict(provenance), "kind": "mlp", "receptive_field_steps": 1},
+                            graph_name="mlp_step")
+
+
+# --- LSTM ----------------------------------------------------------------------------------------
+
+
+def lstm_step_onnx(
+    weights: Mapping[str, Any],
+    *,
+    obs_mean: np.ndarray,
+    obs_std: np.ndarray,
+    provenance: Mapping[str, Any],
+    controller_id: str = "lstm",
+) -> onnx.ModelProto:
+    """The LSTM as an ONNX step model (obs [1, 19], state [1, 4 + 2 L H]) -> (action [1, 4], state_out)."""
+    w = _f32(weights)
+    n_layer = _count(w, r"lstm\.weight_ih_l\d+")
+    _need(w, "LSTM", ["lstm.weight_hh_l0", "head.weight"])
+    hd = w["lstm.weight_hh_l0"].shape[1]
+    state_size = N_ACTION + 2 * n_layer * hd
+    g = GraphBuilder()
+
+    # state layout: [prev_action (4), h_0, c_0, h_1, c_1, ...], each (H,)
+    prev_action = g.slice("state", 0, N_ACTION, 1)
+    x = g.op("Concat", [g.features("obs", obs_mean, obs_std), prev_action], "x", axis=1)  # (1, 21)
+    new_hc = []
+    for layer in range(n_layer):
+        off = N_ACTION + 2 * layer * hd
+        h, c = g.slice("state", off, off + hd, 1), g.slice("state", off + hd, off + 2 * hd, 1)  # (1, H)
+        p = f"lstm.{{}}_l{layer}"
+        gates = g.op("Add", [g.linear(x, w[p.format("weight_ih")], w[p.format("bias_ih")], "ih"),
+                             g.linear(h, w[p.format("weight_hh")], w[p.format("bias_hh")], "hh")], "gates")  # (1, 4H)
+        i, f, gg, o = (g.slice(gates, j * hd, (j + 1) * hd, 1) for j in range(4))  # torch's gate order
+        c = g.op("Add", [g.op("Mul", [g.op("Sigmoid", [f]), c]),
+                         g.op("Mul", [g.op("Sigmoid", [i]), g.op("Tanh", [gg])])], "c")
+        h = g.op("Mul", [g.op("Sigmoid", [o]), g.op("Tanh", [c])], "h")
+        new_hc += [h, c]
+        x = h
+    action = _head(g, w, x)
+    g.op("Concat", [action, *new_hc], output="state_out", axis=1)
+    return controller_model(g, state_size=state_size, controller_id=controller_id,
+                            provenance={**dict(provenance), "kind": "lstm", "hidden": hd, "n_layer": n_layer},
+                            graph_name="lstm_step")
+
+
+# --- TCN -----------------------------------------------------------------------------------------
+
+
+def tcn_step_onnx(
+    weights: Mapping[str, Any],
+    *,
+    obs_mean: np.ndarray,
+    obs_std: np.ndarray,
+    provenance: Mapping[str, Any],
+    controller_id: str = "tcn",
+) -> onnx.ModelProto:
+    """The TCN as an ONNX step model (obs [1, 19], state [1, 4 + C (R - 1)]) -> (action [1, 4], state_out).
+
+    Dilations are 2^l (training.tcn.TCNConfig); channels and kernel size are read off the weights.
+    """
+    w = _f32(weights)
+    n_layer = _count(w, r"blocks\.\d+\.conv\.weight")
+    _need(w, "TCN", ["embed.weight", "head.weight"] + [f"blocks.{i}.conv.weight" for i in range(n_layer)])
+    if n_layer == 0:
+        raise ValueError("TCN weights lack blocks.*; pass TCNStudent.state_dict() arrays")
+    c, _, k = w["blocks.0.conv.weight"].shape
+    dilations = [2**layer for layer in range(n_layer)]
+    buffer_steps = [(k - 1) * d for d in dilations]
+    receptive_field = 1 + sum(buffer_steps)
+    state_size = N_ACTION + c * sum(buffer_steps)
+    g = GraphBuilder()
+
+    # state layout: [prev_action (4), B_0, B_1, ...]; B_l flat ((k - 1) d_l rows of C), oldest row first
+    prev_action = g.slice("state", 0, N_ACTION, 1)
+    x = g.op("Concat", [g.features("obs", obs_mean, obs_std), prev_action], "x", axis=1)  # (1, 21)
+    h = g.linear(x, w["embed.weight"], w["embed.bias"], "embed")  # (1, C)
+    offset, new_buffers = N_ACTION, []
+    for layer, (d, n) in enumerate(zip(dilations, buffer_steps, strict=True)):
+        p = f"blocks.{layer}"
+        buf = g.slice("state", offset, offset + n * c, 1)  # (1, n C)
+        offset += n * c
+        taps = [g.slice(buf, j * d * c, (j * d + 1) * c, 1) for j in range(k - 1)]  # x_{t-(k-1-j) d}, (1, C)
+        stacked = g.op("Concat", [*taps, h], "taps", axis=1)  # (1, k C), tap-major
+        w_conv = np.ascontiguousarray(w[f"{p}.conv.weight"].transpose(0, 2, 1).reshape(c, k * c))  # [C, k C]
+        z = g.linear(stacked, w_conv, w[f"{p}.conv.bias"], "conv")  # (1, C)
+        kept = [g.slice(buf, c, n * c, 1)] if n > 1 else []  # drop the oldest row
+        new_buffers.append(g.op("Concat", [*kept, h], "buffer", axis=1))
+        h = g.op("Add", [h, g.linear(g.gelu(z), w[f"{p}.proj.weight"], w[f"{p}.proj.bias"], "proj")], "h")
+    action = _head(g, w, h)
+    g.op("Concat", [action, *new_buffers], output="state_out", axis=1)
+    return controller_model(g, state_size=state_size, controller_id=controller_id,
+                            provenance={**dict(provenance), "kind": "tcn", "channels": int(c), "kernel_size": int(k),
+                                        "n_layer": n_layer, "receptive_field_steps": receptive_field},
+                            graph_name="tcn_step")
+
+
+# --- from a torch module ---------------------------------------------------------------------------
+
+STEP_ONNX = {"mlp": mlp_step_onnx, "lstm": lstm_step_onnx, "tcn": tcn_step_onnx}
+
+
+def student_kind(model: Any) -> str:
+    """'lstm', 'tcn' or 'mlp' for a training.{lstm,tcn,mlp} student module."""
+    from training.lstm import LSTMStudent
+    from training.mlp import MLPStudent
+    from training.tcn import TCNStudent
+
+    for kind, cls in (("lstm", LSTMStudent), ("tcn", TCNStudent), ("mlp", MLPStudent)):
+        if isinstance(model, cls):
+            return kind
+    raise TypeError(f"{type(model).__name__} is not a student model (LSTMStudent, TCNStudent, MLPStudent)")
+
+
+def export_student_step_model(
+    model: Any,
+    path: str | os.PathLike,
+    obs_mean: np.ndarray,
+    obs_std: np.ndarray,
+    provenance: Mapping[str, Any],
+    *,
+    controller_id: str | None = None,
+    verify_steps: int = 50,
+) -> Path:
+    """Export an LSTM / TCN / MLP student as the ONNX step model at `path`; returns the path.
+
+    obs_mean/obs_std: normalization of the 17 features (training set statistics). controller_id
+    defaults to the kind. The export is checked against the module's own `step` for `verify_steps`
+    random steps with onnxruntime, action and state within VERIFY_ATOL (0 to skip).
+    """
+    import torch
+
+    kind = student_kind(model)
+    weights = {k: v.detach().cpu().to(torch.float32).numpy() for k, v in model.state_dict().items()}
+    onnx_model = STEP_ONNX[kind](weights, obs_mean=obs_mean, obs_std=obs_std, provenance=provenance,
+                                 controller_id=controller_id or kind)
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    onnx.save(onnx_model, path)
+    if verify_steps:
+        err = max_step_error(model, path, obs_mean, obs_std, verify_steps)
+        if not err <= VERIFY_ATOL:
+            raise RuntimeError(f"exported ONNX differs from {type(model).__name__}.step by {err:.3g}; exporter bug")
+    return path
+
+
+def raw_inputs_for(obs_mean, obs_std, rng: np.random.Generator, scale: float = 2.0) -> np.ndarray:
+    """[1, 19] raw controller inputs whose normalized features are scale * N(0, 1): the range a model
+    trained with this normalization sees (raw N(0, 1) inputs would sit thousands of std off in altitude)."""
+    mean, std = np.asarray(obs_mean, np.float64), np.asarray(obs_std, np.float64)
+    f = mean + std * scale * rng.standard_normal(mean.shape)  # 17 features
+    raw = np.empty(N_CONTROLLER_INPUTS)
+    raw[3], raw[4], raw[5] = f[3], rng.uniform(-np.pi, np.pi), 300.0  # h, psi, vt measured
+    raw[0], raw[1], raw[2] = raw[3] + f[0], raw[4] + f[1], raw[5] + f[2]  # references: measured + error
+    raw[6:] = f[4:]
+    return raw[None].astype(np.float32)
+
+
+def max_step_error(model: Any, path: str | os.PathLike, obs_mean, obs_std, n_steps: int, seed: int = 0) -> float:
+    """Largest |ONNX - torch step| of the action, and of the state relative to 1 + |state|, each run
+    in its own closed loop for n_steps from the initial state."""
+    import onnxruntime as ort
+    import torch
+
+    opts = ort.SessionOptions()
+    opts.intra_op_num_threads = 1
+    session = ort.InferenceSession(str(path), opts, providers=["CPUExecutionProvider"])
+    rng = np.random.default_rng(seed)
+    state = np.zeros((1, model.state_size), np.float32)
+    t_state = torch.zeros(1, model.state_size)
+    err = 0.0
+    was_training = model.training
+    model.eval()
+    try:
+        for _ in range(n_steps):
+            raw = raw_inputs_for(obs_mean, obs_std, rng)
+            action, state = session.run(None, {"obs": raw, "state": state})
+            obs_norm = torch.from_numpy(normalize(controller_features(raw), obs_mean, obs_std))
+            with torch.no_grad():
+                t_action, t_state = model.step(obs_norm, t_state)
+            ts = t_state.numpy()
+            err = max(err, float(np.max(np.abs(action - t_action.numpy()))),
+                      float(np.max(np.abs(state - ts) / (1.0 + np.abs(ts)))))
+    finally:
+        model.train(was_training)
+    return err
+
+
+__all__ = [
+    "STUDENT_KINDS",
+    "export_student_step_model",
+    "lstm_step_onnx",
+    "max_step_error",
+    "mlp_step_onnx",
+    "raw_inputs_for",
+    "student_kind",
+    "tcn_step_onnx",
+]

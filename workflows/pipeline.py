@@ -30,6 +30,8 @@ class DatasetStage:
 class TrainStage:
     out: str
     """checkpoint folder"""
+    model: str = "dt"
+    """dt (Decision Transformer), or a student baseline: lstm, tcn, mlp (default sizes)"""
     steps: int = 3000
     batch_size: int = 256
     lr: float = 1e-4
@@ -93,16 +95,28 @@ def run_pipeline(pl: Pipeline, wf_path: Path, wf_sha: str, root: Path | None = N
                                      episodes_per_shard=d.episodes_per_shard), ds_dir,
                        command=f"workflows run {wf_path}")
     run_dir = _resolve(base, t.out)
-    log(f"[2/4] train -> {run_dir}")
-    cfg = TrainDTConfig(steps=t.steps, batch_size=t.batch_size, lr=t.lr, weight_decay=t.weight_decay,
-                        lyapunov_gamma=t.lyapunov_gamma, lyapunov=LyapunovConfig(steps=t.lyapunov_steps),
-                        model=DTConfig(d_model=t.d_model, n_layer=t.n_layer, n_head=t.n_head,
-                                       context_steps=t.context_steps), seed=t.seed)
-    res = train(ds_dir, run_dir, cfg, log=lambda m: log(f"  {m}"))
+    log(f"[2/4] train {t.model} -> {run_dir}")
     onnx_path, fmu_path = _resolve(base, e.onnx), _resolve(base, e.fmu)
     lyap_path = _resolve(base, e.lyapunov_onnx) if e.lyapunov_onnx else None
-    log(f"[3/4] export -> {onnx_path}")
-    prov = export(run_dir, onnx_path, lyap_path, controller_id=e.controller_id)
+    if t.model == "dt":
+        cfg = TrainDTConfig(steps=t.steps, batch_size=t.batch_size, lr=t.lr, weight_decay=t.weight_decay,
+                            lyapunov_gamma=t.lyapunov_gamma, lyapunov=LyapunovConfig(steps=t.lyapunov_steps),
+                            model=DTConfig(d_model=t.d_model, n_layer=t.n_layer, n_head=t.n_head,
+                                           context_steps=t.context_steps), seed=t.seed)
+        res = train(ds_dir, run_dir, cfg, log=lambda m: log(f"  {m}"))
+        log(f"[3/4] export -> {onnx_path}")
+        prov = export(run_dir, onnx_path, lyap_path, controller_id=e.controller_id)
+    elif t.model in ("lstm", "tcn", "mlp"):
+        from training import train_student
+
+        scfg = train_student.TrainStudentConfig(kind=t.model, steps=t.steps, batch_size=t.batch_size, lr=t.lr,
+                                                weight_decay=t.weight_decay, seed=t.seed)
+        res = train_student.train(ds_dir, run_dir, scfg, log=lambda m: log(f"  {m}"))
+        log(f"[3/4] export -> {onnx_path}")
+        prov = train_student.export(run_dir, onnx_path, controller_id=e.controller_id)
+        lyap_path = None
+    else:
+        raise UsageError(f"{wf_path}: train.model: {t.model!r} is not one of dt, lstm, tcn, mlp")
     log(f"[4/4] FMU -> {fmu_path}")
     build_fmu(onnx_path, fmu_path)
 

@@ -185,7 +185,14 @@ def load_workflow(name: str) -> tuple[Workflow, Path, str]:
     if kind == "pipeline":
         from workflows.pipeline import Pipeline
 
-        return _convert(path, root, Pipeline, ""), path, hashlib.sha256(text.encode()).hexdigest()
+        pl = _convert(path, root, Pipeline, "")
+        if pl.train.model not in ("dt", "lstm", "tcn", "mlp"):
+            raise UsageError(f"{path}: train.model: {pl.train.model!r} is not one of dt, lstm, tcn, mlp")
+        for name, v in (("dataset.episodes", pl.dataset.episodes), ("dataset.steps", pl.dataset.steps),
+                        ("train.steps", pl.train.steps), ("train.batch_size", pl.train.batch_size)):
+            if v < 1:
+                raise UsageError(f"{path}: {name}: {v} must be >= 1")
+        return pl, path, hashlib.sha256(text.encode()).hexdigest()
     if kind is not None:
         raise UsageError(f"{path}: kind: {kind!r} is not a workflow kind (pipeline, or omit it for a campaign)")
     wf = _convert(path, root, Workflow, "")

@@ -45,3 +45,19 @@ def test_model_card_carries_the_manifest_and_the_results():
     assert "`abababababababab…`" in card and "2,000,000" in card and "3,000" in card
     assert "| nominal | -120.0 ± 10.0 (0 %) | -150.0 ± 17.5 (5 %) |" in card
     assert "## Known limits" in card and "## Intended use" in card
+
+
+def test_student_pipeline_mlp(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "p.yaml").write_text(
+        "workflow: mlp_tiny\nkind: pipeline\nmanifest: runs/M.json\n"
+        "dataset: {out: runs/d, episodes: 2, steps: 30, episodes_per_shard: 2, seed: 4}\n"
+        "train: {out: runs/t, model: mlp, steps: 2, batch_size: 4}\n"
+        "export: {controller_id: mlp, onnx: runs/mlp.onnx, fmu: runs/mlp.fmu}\n")
+    assert main(["run", "p.yaml"]) == 0
+    summary = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert set(summary["artifacts"]) == {"mlp.onnx", "mlp.fmu"}
+    bad = tmp_path / "bad.yaml"
+    bad.write_text((tmp_path / "p.yaml").read_text().replace("model: mlp", "model: gru"))
+    assert main(["run", str(bad)]) == 2
+    assert "train.model" in capsys.readouterr().err

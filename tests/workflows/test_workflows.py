@@ -332,7 +332,7 @@ SHIPPED = sorted(f.name for f in LIBRARY.glob("*.yaml"))
 
 def test_library_holds_the_shipped_workflows():
     assert {"fault_matrix.yaml", "student_comparison.yaml", "train_dt.yaml", "train_dt_tiny.yaml",
-            "train_dt_cpu1h.yaml"} <= set(SHIPPED)
+            "train_dt_cpu1h.yaml", "train_lstm.yaml", "train_tcn.yaml", "train_mlp.yaml"} <= set(SHIPPED)
 
 
 @pytest.mark.parametrize("name", SHIPPED)

@@ -1,0 +1,19 @@
+# Student baseline pipeline (mlp) on the same expert dataset as train_dt.yaml (shared folder, so the
+# dataset stage resumes instead of collecting again), exported through the same ONNX contract.
+workflow: train_mlp
+kind: pipeline
+description: The paper's mlp baseline on the teacher dataset, exported as an FMU.
+dataset:
+  out: runs/data/expert
+  episodes: 2000
+  steps: 1000
+  seed: 0
+train:
+  out: runs/train/mlp
+  model: mlp
+  steps: 3000
+  batch_size: 256
+export:
+  controller_id: mlp
+  onnx: artifacts/mlp_controller.onnx
+  fmu: artifacts/mlp_controller.fmu

@@ -1,0 +1,19 @@
+# Student baseline pipeline (tcn) on the same expert dataset as train_dt.yaml (shared folder, so the
+# dataset stage resumes instead of collecting again), exported through the same ONNX contract.
+workflow: train_tcn
+kind: pipeline
+description: The paper's tcn baseline on the teacher dataset, exported as an FMU.
+dataset:
+  out: runs/data/expert
+  episodes: 2000
+  steps: 1000
+  seed: 0
+train:
+  out: runs/train/tcn
+  model: tcn
+  steps: 3000
+  batch_size: 256
+export:
+  controller_id: tcn
+  onnx: artifacts/tcn_controller.onnx
+  fmu: artifacts/tcn_controller.fmu

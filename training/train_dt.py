@@ -55,6 +55,9 @@ class TrainDTConfig:
     lyapunov: LyapunovConfig = field(default_factory=LyapunovConfig)
     burn_in_steps: int | None = None
     """unscored steps before each window; None: the exact minimum n_layer * (3K - 1) / 3"""
+    action_weighting: str = "inverse_variance"
+    """per-command loss weights: inverse_variance (1 / var of the teacher's labels, normalized to mean 1)
+    or uniform. The elevator's labels vary 7x less than the aileron's: uniform MSE leaves it unlearned."""
     start_fraction: float = 0.25
     """fraction of each batch drawn as windows that open at an episode's first step, scored over
     their whole length: the short-context start of every flight (exact too, nothing precedes it)"""
@@ -90,6 +93,7 @@ class Prepared:
     window_starts: np.ndarray  # valid first rows of (burn-in + K)-step windows
     burn_in: int
     episode_starts: np.ndarray  # first rows of episodes at least burn-in + K long
+    action_weights: np.ndarray  # (4,) per-command loss weights, mean 1
 
 
 def prepare(ds: Dataset, cfg: TrainDTConfig) -> Prepared:
@@ -103,8 +107,16 @@ def prepare(ds: Dataset, cfg: TrainDTConfig) -> Prepared:
     if not ws:
         raise ValueError(f"no episode in the dataset is as long as burn-in + context ({n} steps)")
     firsts = np.array([a for a, b in zip(ds.starts[:-1], ds.starts[1:], strict=True) if b - a >= n])
+    if cfg.action_weighting == "inverse_variance":
+        w = 1.0 / np.maximum(ds.labels.astype(np.float64).var(axis=0), 1e-6)
+        w = w / w.mean()
+    elif cfg.action_weighting == "uniform":
+        w = np.ones(4)
+    else:
+        raise ValueError(f"action_weighting {cfg.action_weighting!r} is not inverse_variance or uniform")
     return Prepared(((f - mean) / std).astype(np.float32), mean.astype(np.float32), std.astype(np.float32), rtg,
-                    float(np.quantile(rtg, cfg.target_rtg_quantile)), np.concatenate(ws), burn, firsts)
+                    float(np.quantile(rtg, cfg.target_rtg_quantile)), np.concatenate(ws), burn, firsts,
+                    w.astype(np.float32))
 
 
 def burn_in_steps(cfg: TrainDTConfig) -> int:
@@ -178,6 +190,8 @@ def train(dataset_dir: str | Path, out_dir: str | Path, cfg: TrainDTConfig, log=
         tmp.replace(ckpt_path)
 
     k = cfg.model.context_steps
+    aw = torch.from_numpy(p.action_weights).to(device)
+    log(f"action loss weights {p.action_weights.round(3).tolist()}")
     t0 = time.perf_counter()
     stats: dict = {}
     model.train()
@@ -188,7 +202,7 @@ def train(dataset_dir: str | Path, out_dir: str | Path, cfg: TrainDTConfig, log=
         rtg, obs, act, label, lyap, scored = _batch(p, ds, rng, cfg.batch_size, k, device, cfg.start_fraction)
         pred = model(rtg, obs, act)  # (B, burn-in + K, 4); only the scored (exact) positions count
         w = scored / scored.sum()
-        loss_dt = torch.sum(w * torch.mean((pred - label) ** 2, dim=-1))
+        loss_dt = torch.sum(w * torch.mean(aw * (pred - label) ** 2, dim=-1))
         loss = loss_dt
         loss_lyap = torch.zeros(())
         if V is not None and cfg.lyapunov_gamma > 0:

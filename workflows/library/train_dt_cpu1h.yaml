@@ -1,7 +1,7 @@
 # The budget that made the shipped artifacts/dt_controller.fmu in one CPU hour on the 2-core
-# development machine: 600 teacher episodes (600k steps, not the paper's 2M) and 1,600 steps at
+# development machine: 600 teacher episodes (545k steps, not the paper's 2M) and 1,200 steps at
 # batch 16 (not 3,000 at 256) of the paper-size DT with the Lyapunov loss. Same code path as
-# train_dt.yaml, which is the default and the paper's budget.
+# train_dt.yaml (the default, sized to 3 hours on this machine).
 workflow: train_dt_cpu1h
 kind: pipeline
 description: Reduced-budget DT pipeline (one CPU hour) that made the shipped DT artifacts.
@@ -12,7 +12,7 @@ dataset:
   seed: 0
 train:
   out: runs/train/dt_cpu1h
-  steps: 1600
+  steps: 1200
   batch_size: 16
   lr: 0.0003
   lyapunov_gamma: 0.1

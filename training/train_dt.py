@@ -31,6 +31,7 @@ import numpy as np
 import torch
 
 from plant.observation import features
+from training.checkpoint import load_for_resume, save_checkpoint
 from training.dataset import Dataset, load_dataset
 from training.dt import DecisionTransformer, DTConfig
 from training.lyapunov import LyapunovConfig, LyapunovNet, OneStepModel, export_lyapunov_onnx, train_lyapunov
@@ -126,11 +127,6 @@ def burn_in_steps(cfg: TrainDTConfig) -> int:
     return -(-m.n_layer * (3 * m.context_steps - 1) // 3)
 
 
-def _resumable(config: dict) -> dict:
-    """What must match to resume: everything but the step budget and where it runs."""
-    return {k: v for k, v in config.items() if k not in ("steps", "checkpoint_every", "device")}
-
-
 def _batch(p: Prepared, ds: Dataset, rng: np.random.Generator, bsz: int, k: int, device: str,
            start_fraction: float):
     n_first = int(round(start_fraction * bsz))
@@ -160,10 +156,8 @@ def train(dataset_dir: str | Path, out_dir: str | Path, cfg: TrainDTConfig, log=
     V = g = None
     step = 0
     rng = np.random.default_rng(cfg.seed)
-    if ckpt_path.exists():
-        ck = torch.load(ckpt_path, map_location=device, weights_only=False)
-        if ck["dataset_sha256"] != ds.sha256 or _resumable(ck["config"]) != _resumable(cfg_dict):
-            raise ValueError(f"{ckpt_path} was made from another dataset or configuration; use another --out")
+    ck = load_for_resume(ckpt_path, device, ds.sha256, cfg_dict)
+    if ck is not None:
         model.load_state_dict(ck["model"])
         opt.load_state_dict(ck["optimizer"])
         step = ck["step"]
@@ -185,9 +179,7 @@ def train(dataset_dir: str | Path, out_dir: str | Path, cfg: TrainDTConfig, log=
               "dataset_dir": str(dataset_dir), "obs_mean": p.mean, "obs_std": p.std, "target_rtg": p.target_rtg,
               "rng": rng.bit_generator.state,
               "lyapunov": {"V": V.state_dict(), "g": g.state_dict()} if V is not None else None}
-        tmp = ckpt_path.with_suffix(".tmp")
-        torch.save(ck, tmp)
-        tmp.replace(ckpt_path)
+        save_checkpoint(ck, ckpt_path)
 
     k = cfg.model.context_steps
     aw = torch.from_numpy(p.action_weights).to(device)

@@ -38,6 +38,7 @@ import numpy as np
 import torch
 
 from plant.observation import features
+from training.checkpoint import load_for_resume, resumable, save_checkpoint
 from training.dataset import Dataset, load_dataset
 from training.lstm import LSTMConfig, LSTMStudent
 from training.mlp import MLPConfig, MLPStudent
@@ -137,8 +138,7 @@ def prepare(ds: Dataset, cfg: TrainStudentConfig) -> Prepared:
 
 def _resumable(config: dict) -> dict:
     """What must match to resume: everything but the step budget, where it runs, other kinds' sizes."""
-    drop = {"steps", "checkpoint_every", "device"} | (set(MODELS) - {config["kind"]})
-    return {k: v for k, v in config.items() if k not in drop}
+    return resumable(config, set(MODELS) - {config["kind"]})
 
 
 def _batch(p: Prepared, ds: Dataset, rng: np.random.Generator, bsz: int, device: str):
@@ -163,11 +163,8 @@ def train(dataset_dir: str | Path, out_dir: str | Path, cfg: TrainStudentConfig,
     opt = torch.optim.AdamW(model.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay)
     step = 0
     rng = np.random.default_rng(cfg.seed)
-    if ckpt_path.exists():
-        ck = torch.load(ckpt_path, map_location=device, weights_only=False)
-        if (ck["dataset_sha256"] != ds.sha256 or ck.get("kind") != cfg.kind
-                or _resumable(ck["config"]) != _resumable(cfg_dict)):
-            raise ValueError(f"{ckpt_path} was made from another dataset or configuration; use another --out")
+    ck = load_for_resume(ckpt_path, device, ds.sha256, cfg_dict, key=_resumable)
+    if ck is not None:
         model.load_state_dict(ck["model"])
         opt.load_state_dict(ck["optimizer"])
         step = ck["step"]
@@ -179,9 +176,7 @@ def train(dataset_dir: str | Path, out_dir: str | Path, cfg: TrainStudentConfig,
               "model_args": asdict(cfg.model), "config": cfg_dict, "dataset_sha256": ds.sha256,
               "dataset_dir": str(dataset_dir), "obs_mean": p.mean, "obs_std": p.std,
               "burn_in_steps": p.burn_in, "window_steps": p.window, "rng": rng.bit_generator.state}
-        tmp = ckpt_path.with_suffix(".tmp")
-        torch.save(ck, tmp)
-        tmp.replace(ckpt_path)
+        save_checkpoint(ck, ckpt_path)
 
     log(f"{cfg.kind}: {model.num_parameters()} parameters, windows {p.burn_in} + {p.window} steps, "
         f"{len(p.window_starts)} window starts")

@@ -4,7 +4,8 @@ They do not come from fmu_controller (another package, built separately): the po
 co-simulation master's behaviour with FMUs that fail in controlled ways, not the controller. Each
 FMU commands constant surfaces (aileron, elevator, rudder 0, throttle 0.5) and, from step
 ``fail_after`` on, fails as ``mode`` says: ``status`` (fmi2DoStep returns fmi2Error), ``nan``
-(fmi2GetReal returns NaN) or ``segfault`` (the process dies inside fmi2DoStep).
+(fmi2GetReal returns NaN), ``segfault`` (the process dies inside fmi2DoStep) or ``hang``
+(fmi2DoStep never returns, and no Python signal handler can make it).
 """
 
 from __future__ import annotations
@@ -19,7 +20,7 @@ import fmpy
 
 from plant.signals import ACTION_NAMES, CONTROLLER_INPUT_NAMES
 
-MODES = ("none", "status", "nan", "segfault")
+MODES = ("none", "status", "nan", "segfault", "hang")
 FMI_HEADERS = Path(fmpy.__file__).resolve().parent / "c-code"
 
 C_SOURCE = r"""
@@ -27,12 +28,13 @@ C_SOURCE = r"""
 #include <signal.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 #include "fmi2Functions.h"
 
 #define N_IN %(n_in)d
 #define N_OUT %(n_out)d
 #define FAIL_AFTER %(fail_after)d
-#define MODE %(mode)d  /* 0 none, 1 status, 2 nan, 3 segfault */
+#define MODE %(mode)d  /* 0 none, 1 status, 2 nan, 3 segfault, 4 hang */
 
 typedef struct { double u[N_IN]; double y[N_OUT]; long steps; } Inst;
 
@@ -77,6 +79,7 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean noSet
     Inst *m = c;
     if (MODE == 1 && failing(m)) return fmi2Error;
     if (MODE == 3 && failing(m)) raise(SIGSEGV);
+    if (MODE == 4 && failing(m)) for (;;) pause();  /* a caught signal returns from pause: still stuck */
     m->steps++;
     return fmi2OK;
 }

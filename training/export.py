@@ -309,9 +309,14 @@ def _dt_attention(
     cache_k: str | None,
     cache_v: str | None,
     allowed: str,
-    bias: np.ndarray,
-) -> tuple[str, str, str]:
-    """Multi-head attention of n_query new tokens h [n_query, D] over (cache, new); returns (out, K_all, V_all)."""
+    bias: np.ndarray | str,
+) -> tuple[str, str, str, str]:
+    """Multi-head attention of n_query new tokens h [n_query, D] over (cache, new).
+
+    bias: the ALiBi biases (H, n_query, C + n), as a constant or the name of a tensor in the graph.
+    Returns (out, K_all, V_all, probs): probs (H, n_query, C + n) are the attention probabilities, which
+    training/attention.py reads out for the report's attention maps.
+    """
     d, n_head, dh = dims.d_model, dims.n_head, dims.head_dim
     qkv = g.linear(h, w[f"{prefix}.qkv.weight"], w[f"{prefix}.qkv.bias"], "qkv")  # (n, 3D)
 
@@ -324,13 +329,13 @@ def _dt_attention(
     v_all = v if cache_v is None else g.op("Concat", [cache_v, v], "v_all", axis=1)
     k_t = g.op("Transpose", [k_all], perm=[0, 2, 1])  # (H, dh, C + n)
     scores = g.op("Mul", [g.op("MatMul", [q, k_t]), g.const(np.float32(1.0 / math.sqrt(dh)))])  # (H, n, C + n)
-    scores = g.op("Add", [scores, g.const(bias, "alibi")])
+    scores = g.op("Add", [scores, bias if isinstance(bias, str) else g.const(bias, "alibi")])
     scores = g.op("Where", [allowed, scores, g.const(np.float32(-np.inf))], "masked_scores")
     probs = g.op("Softmax", [scores], axis=-1)
     att = g.op("MatMul", [probs, v_all])  # (H, n, dh)
     att = g.reshape(g.op("Transpose", [att], perm=[1, 0, 2]), [n_query, d])
     out = g.linear(att, w[f"{prefix}.proj.weight"], w[f"{prefix}.proj.bias"], "attn_proj")
-    return out, k_all, v_all
+    return out, k_all, v_all, probs
 
 
 def _dt_step_attention(
@@ -511,7 +516,7 @@ def dt_window_onnx(
     for i in range(dims.n_layer):
         p = f"blocks.{i}"
         h = g.layer_norm(x, w[f"{p}.ln1.weight"], w[f"{p}.ln1.bias"])
-        att, _, _ = _dt_attention(g, w, f"{p}.attn", h, n_tok, dims, None, None, allowed, bias)
+        att, _, _, _ = _dt_attention(g, w, f"{p}.attn", h, n_tok, dims, None, None, allowed, bias)
         x = _dt_block_tail(g, w, p, g.op("Add", [x, att]))
     s_out = g.layer_norm(g.slice(x, n_tok - 1, n_tok, 0), w["ln_f.weight"], w["ln_f.bias"])
     g.op("Identity", [g.squash_action(g.linear(s_out, w["head.weight"], w["head.bias"], "head"))], output="action")

@@ -19,6 +19,7 @@ from plant.envelope import H_MAX_FT, H_MIN_FT, VT_MAX_FPS, VT_MIN_FPS
 from plant.faults import get_scenario
 from plant.observation import wrap_pi
 from plant.schedule import Event
+from plant.signals import CONTROLLER_INPUT_NAMES
 from plant.sim import S
 from workflows.controllers import Controller
 from workflows.errors import FmuCallError
@@ -96,6 +97,10 @@ TRAJECTORY_COLUMNS = (
     ("alpha_rad", "alpha_rad"), ("beta_rad", "beta_rad"), ("phi_rad", "phi_rad"), ("theta_rad", "theta_rad"),
     ("p_rad_s", "p_rad_s"), ("q_rad_s", "q_rad_s"), ("r_rad_s", "r_rad_s"), ("nz_g", "nz_g"),
 )
+INPUT_COLUMNS = tuple(f"in.{n}" for n in CONTROLLER_INPUT_NAMES)
+"""The 19 controller inputs (set-points, noisy measurements) as the controller read them: row i holds
+the inputs of the step whose command is in row i, so a probe can replay the flight (report.py).
+NaN in the row of a crash, which no controller step reads."""
 
 
 def make_env(spec: EpisodeSpec) -> FtUavEnv:
@@ -122,7 +127,8 @@ def run_episode(spec: EpisodeSpec, controller: Controller) -> EpisodeResult:
             lost = f"controller_error: {e}"
         cols = {k: np.full(n + 1, np.nan) for k, _ in TRAJECTORY_COLUMNS}
         for k in ("h_ref_ft", "psi_ref_rad", "vt_ref_fps", "reward", "fault_active",
-                  "aileron_cmd_norm", "elevator_cmd_norm", "rudder_cmd_norm", "throttle_cmd_norm"):
+                  "aileron_cmd_norm", "elevator_cmd_norm", "rudder_cmd_norm", "throttle_cmd_norm",
+                  *INPUT_COLUMNS):
             cols[k] = np.full(n + 1, np.nan)
 
         def record(i: int, info: dict, action: np.ndarray | None, r: float) -> None:
@@ -133,6 +139,9 @@ def run_episode(spec: EpisodeSpec, controller: Controller) -> EpisodeResult:
             cols["h_ref_ft"][i], cols["psi_ref_rad"][i], cols["vt_ref_fps"][i] = sp.h_ft, sp.psi_rad, sp.vt_fps
             cols["reward"][i] = r
             cols["fault_active"][i] = float(info["fault"] != "nominal")
+            if not info["crashed"]:  # a crash's inputs are the last ones read, already in row i - 1
+                for k, v in zip(INPUT_COLUMNS, info["controller_inputs"], strict=True):
+                    cols[k][i] = v
             if action is not None:
                 for j, name in enumerate(("aileron_cmd_norm", "elevator_cmd_norm", "rudder_cmd_norm",
                                           "throttle_cmd_norm")):

@@ -158,16 +158,191 @@ def _lyapunov_figure(out: Path, wf: Workflow, scenario: str, V) -> bytes | None:
     return buf.getvalue()
 
 
+def _find(rel: str, wf_dir: Path | None) -> Path | None:
+    """A workflow's file path, relative to the workflow file's folder, the working folder or the project."""
+    for base in ([wf_dir] if wf_dir else []) + [Path.cwd(), Path(__file__).resolve().parents[1]]:
+        p = base / rel
+        if p.is_file():
+            return p
+    return None
+
+
 def _lyapunov_session(wf: Workflow, wf_dir: Path | None):
     if not wf.lyapunov_onnx:
         return None
     import onnxruntime as ort
 
-    for base in ([wf_dir] if wf_dir else []) + [Path.cwd(), Path(__file__).resolve().parents[1]]:
-        p = base / wf.lyapunov_onnx
-        if p.is_file():
-            return ort.InferenceSession(str(p), providers=["CPUExecutionProvider"])
-    return None
+    p = _find(wf.lyapunov_onnx, wf_dir)
+    return None if p is None else ort.InferenceSession(str(p), providers=["CPUExecutionProvider"])
+
+
+# ----------------------------------------------------------------- DT attention before and after the fault
+
+ATTENTION_AFTER_S = 5.0
+"""The "after" window ends this long after the fault onset: well into the transient the controller
+is reacting to, and inside the first 10 s that decide most losses of control."""
+REPLAY_ATOL = 1e-3
+"""Largest |probe command - flown command| for which the probe is taken to replay the controller (a DT
+FMU and its own probe agree to about 1e-6; float32 arithmetic in another order)."""
+
+
+def attention_window_ends(time_s: np.ndarray, n_flown: int, fault_time_s: float,
+                          after_s: float = ATTENTION_AFTER_S) -> dict[str, int | str]:
+    """Rows where the "before" and "after" windows end, or why there is none.
+
+    before: the last step read before the fault onset; after: the first step at least ``after_s``
+    later. n_flown: the steps the controller flew (rows 0 .. n_flown - 1 have a command).
+    """
+    t = np.asarray(time_s, dtype=float)
+    out: dict[str, int | str] = {}
+    for name, hits in (("before", np.flatnonzero(t < fault_time_s - 1e-9)[-1:]),
+                       ("after", np.flatnonzero(t >= fault_time_s + after_s - 1e-9)[:1])):
+        if len(hits) == 0 and name == "before":
+            out[name] = f"no step before the fault onset at {fault_time_s:g} s"
+        elif len(hits) == 0 or hits[0] >= n_flown:
+            end = t[n_flown - 1] if n_flown else 0.0
+            want = fault_time_s + after_s if name == "after" else t[hits[0]]
+            out[name] = f"the flight ended at {end:.1f} s, before the window's end at {want:.1f} s"
+        else:
+            out[name] = int(hits[0])
+    return out
+
+
+def attention_maps(probe, traj: dict, end: int) -> tuple[np.ndarray, float]:
+    """The probe (an onnxruntime session of training/attention.py) on the window ending at row ``end``
+    of a trajectory: (attention (L, H, 3K), |probe command - flown command| at that step)."""
+    from plant.signals import ACTION_NAMES
+    from training.attention import window_inputs
+    from workflows.episode import INPUT_COLUMNS
+
+    inputs = np.stack([np.asarray(traj[k], dtype=np.float64) for k in INPUT_COLUMNS], axis=1)
+    actions = np.stack([np.asarray(traj[k], dtype=np.float64) for k in ACTION_NAMES], axis=1)
+    n_steps = probe.get_inputs()[0].shape[0]
+    obs, act, valid = window_inputs(inputs, actions, end, n_steps)
+    att, action = probe.run(["attention", "action"], {"obs": obs, "actions": act, "valid_steps": valid})
+    return att, float(np.max(np.abs(action[0] - actions[end])))
+
+
+def _attention_figure(maps: dict[str, np.ndarray], titles: dict[str, str], suptitle: str) -> bytes:
+    """Heatmaps side by side: rows layer x token type (R, s, a), columns steps back, mean over heads."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.colors import LogNorm
+
+    from training.attention import TOKEN_NAMES, key_layout
+
+    n_layer, _, n_keys = next(iter(maps.values())).shape
+    k = n_keys // 3
+    types, back = key_layout(k)
+    grids = {}
+    for name, att in maps.items():
+        g = np.full((3 * n_layer, k + 1), np.nan)  # R, s from 0 to K-1 back, a from 1 to K
+        mean = att.mean(axis=1)  # (L, 3K)
+        for layer in range(n_layer):
+            g[3 * layer + types, k - back] = mean[layer]
+        grids[name] = np.where(g > 0, g, np.nan)  # keys before the flight (probability 0) drawn blank
+    values = np.concatenate([g[np.isfinite(g)] for g in grids.values()])
+    vmax = float(values.max()) if values.size else 1.0
+    norm = LogNorm(vmin=max(vmax * 1e-4, float(values.min()) if values.size else 1e-4), vmax=vmax)
+    cmap = matplotlib.colormaps["viridis"].with_extremes(bad="#e8e8e8")
+    fig, axes = plt.subplots(1, len(grids), figsize=(5.2 * len(grids) + 1, 1.2 + 0.32 * 3 * n_layer), squeeze=False)
+    ticks = np.unique(np.linspace(0, k, min(k, 6) + 1).round().astype(int))
+    for ax, (name, g) in zip(axes[0], grids.items(), strict=True):
+        im = ax.imshow(g, aspect="auto", interpolation="nearest", cmap=cmap, norm=norm)
+        ax.set_yticks(range(3 * n_layer), [f"L{i // 3 + 1} {TOKEN_NAMES[i % 3]}" for i in range(3 * n_layer)],
+                      fontsize=7)
+        for layer in range(1, n_layer):
+            ax.axhline(3 * layer - 0.5, color="w", lw=1.5)
+        ax.set_xticks(k - ticks, [str(t) for t in ticks])
+        ax.set_xlabel("steps back (0.1 s each)")
+        ax.set_title(titles[name], fontsize=9)
+    fig.colorbar(im, ax=axes[0].tolist(), label="attention of s_t (mean over heads)", fraction=0.04)
+    fig.suptitle(suptitle, fontsize=10, y=1.04)
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=80, bbox_inches="tight")
+    plt.close(fig)
+    return buf.getvalue()
+
+
+def _attention_probe(wf: Workflow, wf_dir: Path | None):
+    """(onnxruntime session of the probe, None) or (None, why there is none)."""
+    if not wf.attention_onnx:
+        return None, "the workflow sets no `attention_onnx` (training/attention.py probe), so no maps"
+    p = _find(wf.attention_onnx, wf_dir)
+    if p is None:
+        return None, f"attention probe `{wf.attention_onnx}` not found, so no maps"
+    import onnxruntime as ort
+
+    from training.attention import PROBE_KIND
+
+    session = ort.InferenceSession(str(p), providers=["CPUExecutionProvider"])
+    if session.get_modelmeta().custom_metadata_map.get("kind") != PROBE_KIND:
+        return None, f"`{wf.attention_onnx}` is not a DT attention probe (training/attention.py), so no maps"
+    return session, None
+
+
+def _attention_section(out: Path, wf: Workflow, wf_dir: Path | None) -> tuple[list[str], list[str]]:
+    """report.md lines and report.html fragments of the attention maps (PNG files under attention/)."""
+    import pyarrow.parquet as pq
+
+    from plant.signals import ACTION_NAMES
+    from workflows.episode import INPUT_COLUMNS
+
+    md, page = ["## DT attention before and after the fault", ""], []
+    probe, why = _attention_probe(wf, wf_dir)
+    if probe is None:
+        return md + [f"No attention maps: {why}.", ""], [f"<p>No attention maps: {html.escape(why)}.</p>"]
+    cid = wf.attention_controller
+    n_steps = probe.get_inputs()[0].shape[0]
+    intro = (f"Probe `{wf.attention_onnx}` on controller `{cid}`, first seed ({wf.seed}) of each fault scenario: "
+             f"the attention of s_t, the token that predicts the command, over its keys (a {n_steps}-step window "
+             "replayed from the recorded controller inputs and commands), mean over heads, one row per layer and "
+             "token type (R return-to-go, s observation, a command), grey: no key. Windows end at the last step "
+             f"before the fault onset and {ATTENTION_AFTER_S:g} s after it; the replay check is the largest "
+             "|probe command - flown command| at the window's last step.")
+    md += [intro, ""]
+    page.append(f"<p>{html.escape(intro)}</p>")
+    for s in wf.scenarios:
+        if s == "nominal":
+            continue
+        f = out / "trajectories" / f"{s}__{cid}__seed{wf.seed:05d}.parquet"
+        traj = pq.read_table(f).to_pydict() if f.exists() else {}
+        if not traj.get("time_s"):
+            notes = [f"no trajectory of `{cid}` (seed {wf.seed})"]
+        elif any(k not in traj for k in INPUT_COLUMNS):
+            notes = ["the trajectory has no controller inputs (`in.*` columns: a run made before they were "
+                     "recorded)"]
+        else:
+            flown = int(np.sum(np.isfinite(np.asarray(traj[ACTION_NAMES[0]], dtype=float))))
+            ends = attention_window_ends(traj["time_s"], flown, wf.fault_time_s)
+            maps, titles, notes = {}, {}, []
+            for name, end in ends.items():
+                if isinstance(end, str):
+                    notes.append(f"{name}: skipped, {end}")
+                    continue
+                maps[name], err = attention_maps(probe, traj, end)
+                titles[name] = f"{name}: window ends at {traj['time_s'][end]:.1f} s"
+                notes.append(f"{name}: window ends at {traj['time_s'][end]:.1f} s, replay |Δa| = {err:.1e}"
+                             + ("" if err <= REPLAY_ATOL else
+                                f" (> {REPLAY_ATOL:g}: the probe does not replay `{cid}`; the map is what the "
+                                "DT would attend to on this flight)"))
+            if maps:
+                png = _attention_figure(maps, titles, f"{s}: {cid} attention of s_t, seed {wf.seed} "
+                                                      f"(fault at {wf.fault_time_s:g} s)")
+                rel = f"attention/{s}__{cid}.png"
+                _atomic_write_bytes(out / rel, png)
+                md += [f"### {s}", "", f"![{s}: {cid} attention before and after the fault]({rel})", ""]
+                page.append(f'<h3>{html.escape(s)}: attention</h3><img alt="{html.escape(s)} attention" '
+                            f'src="data:image/png;base64,{base64.b64encode(png).decode()}">')
+                md += [f"- {n}" for n in notes] + [""]
+                page.append("<ul>" + "".join(f"<li>{html.escape(n)}</li>" for n in notes) + "</ul>")
+                continue
+        md += [f"### {s}", ""] + [f"- {n}" for n in notes] + [""]
+        page.append(f"<h3>{html.escape(s)}: attention</h3><ul>"
+                    + "".join(f"<li>{html.escape(n)}</li>" for n in notes) + "</ul>")
+    return md, page
 
 
 def write_report(out: Path, wf: Workflow, summary: dict, reqs: list[dict], wf_dir: Path | None = None) -> None:
@@ -184,8 +359,9 @@ def write_report(out: Path, wf: Workflow, summary: dict, reqs: list[dict], wf_di
           "to a crash.", "",
           "## Comparison (return mean ± std, crash rate)", "", _md_table(ch, cr), "",
           "## Tracking error", "", _md_table(th, tr), "",
-          "## Requirements", "", _md_table(rh, rr), "",
-          "Trajectories: `trajectories/*.parquet`; evidence: `evidence/`.", ""]
+          "## Requirements", "", _md_table(rh, rr), ""]
+    attention_md, attention_html = _attention_section(out, wf, wf_dir)
+    md += attention_md + ["Trajectories: `trajectories/*.parquet`; evidence: `evidence/`.", ""]
     _atomic_write_bytes(out / "report.md", "\n".join(md).encode())
 
     figs = []
@@ -204,6 +380,7 @@ td,th{{border:1px solid #999;padding:3px 8px;font-size:13px}}</style></head><bod
 <h2>Tracking error</h2>{_html_table(th, tr)}
 <h2>Requirements</h2>{_html_table(rh, rr)}
 <h2>Trajectories (h, psi, V_T with set-points; body rates after the fault) and Lyapunov energy V(s)</h2>{''.join(figs)}
+<h2>DT attention before and after the fault</h2>{''.join(attention_html)}
 </body></html>"""
     _atomic_write_bytes(out / "report.html", page.encode())
 

@@ -66,9 +66,18 @@ class Workflow:
     setpoint_time_s: float = 20.0
     gusts: bool = True
     sensor_noise: bool = True
+    episode_timeout_s: float = 300.0
+    """wall time an episode may take in its worker before the worker is killed and the episode recorded
+    as a controller error (a controller FMU that hangs); 1000-step episodes take seconds
+    (``python benchmarks/fault_matrix.py`` measures them), so the default only catches hangs"""
     requirements: list[Requirement] = field(default_factory=list)
     lyapunov_onnx: str | None = None
     """neural Lyapunov function V(s) (training/lyapunov.py) for the report's energy plots"""
+    attention_onnx: str | None = None
+    """DT attention probe (training/attention.py, ``dt_attention.onnx`` next to the step model) for the
+    report's attention maps before and after the fault; needs ``attention_controller``"""
+    attention_controller: str | None = None
+    """id of the controller whose flights the probe explains (the DT FMU it was exported with)"""
 
 
 # --------------------------------------------------------------------------------- loading
@@ -155,6 +164,8 @@ def _check_semantics(path: Path, wf: Workflow) -> None:
     for name, v, lo in (("episodes", wf.episodes, 1), ("steps", wf.steps, 1), ("seed", wf.seed, 0)):
         if v < lo:
             raise UsageError(f"{path}: {name}: {v} must be >= {lo}")
+    if not wf.episode_timeout_s > 0:
+        raise UsageError(f"{path}: episode_timeout_s: {wf.episode_timeout_s} must be > 0")
     for i, r in enumerate(wf.requirements):
         where = f"{path}: requirements[{i}] ({r.id})"
         if r.metric not in METRICS:
@@ -165,6 +176,14 @@ def _check_semantics(path: Path, wf: Workflow) -> None:
             raise UsageError(f"{where}.controller: {r.controller!r} is not among the workflow's controllers")
         if r.max is None and r.min is None:
             raise UsageError(f"{where}: needs a max or a min threshold")
+    if wf.attention_onnx and wf.attention_controller is None:
+        raise UsageError(f"{path}: attention_controller: attention_onnx needs the id of the controller it explains")
+    if wf.attention_controller is not None:
+        if not wf.attention_onnx:
+            raise UsageError(f"{path}: attention_controller: has no effect without attention_onnx")
+        if wf.attention_controller not in ids:
+            raise UsageError(f"{path}: attention_controller: {wf.attention_controller!r} is not among the "
+                             f"workflow's controllers")
 
 
 def load_workflow(name: str) -> tuple[Workflow, Path, str]:
@@ -188,6 +207,8 @@ def load_workflow(name: str) -> tuple[Workflow, Path, str]:
         pl = _convert(path, root, Pipeline, "")
         if pl.train.model not in ("dt", "lstm", "tcn", "mlp"):
             raise UsageError(f"{path}: train.model: {pl.train.model!r} is not one of dt, lstm, tcn, mlp")
+        if pl.export.attention_onnx and pl.train.model != "dt":
+            raise UsageError(f"{path}: export.attention_onnx: only a DT (train.model: dt) has attention maps")
         for name, v in (("dataset.episodes", pl.dataset.episodes), ("dataset.steps", pl.dataset.steps),
                         ("train.steps", pl.train.steps), ("train.batch_size", pl.train.batch_size)):
             if v < 1:

@@ -15,6 +15,9 @@ steps: 1000
 fault_time_s: 10.0
 setpoint_time_s: 20.0
 scenarios: [nominal, damaged_wing]
+# the report's DT attention maps before and after the fault (training/attention.py probe, made with the FMU)
+attention_onnx: artifacts/dt_attention.onnx
+attention_controller: dt
 controllers:
   - id: dt
     kind: fmu

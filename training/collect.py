@@ -38,6 +38,7 @@ from training.dataset import (
     DatasetError,
     arrow_schema,
     dataset_hash,
+    sha256_file,
     write_shard,
 )
 from training.teacher import LqrTeacher
@@ -60,6 +61,57 @@ class CollectConfig:
         return hashlib.sha256(json.dumps(asdict(self), sort_keys=True).encode()).hexdigest()
 
 
+@dataclass(frozen=True)
+class DaggerConfig(CollectConfig):
+    """A DAgger round: the student flies (its ONNX step model in the loop), the teacher labels.
+
+    Each step is flown by the teacher with probability ``teacher_fraction`` (beta of DAgger's mixture
+    policy) and by the student otherwise; the label is always the teacher's clean action, so the data
+    covers the states the student itself reaches, recoveries from its own mistakes included. The
+    student's file is pinned by its sha256 (part of the configuration's identity).
+    """
+
+    student_onnx: str = ""
+    student_sha256: str = ""
+    teacher_fraction: float = 0.5
+    noisy_fraction: float = 0.0
+    nominal_fraction: float = 0.25
+    """fraction of episodes flown with the airframe as designed (no randomization): the evaluation's
+    airframe sits at a corner of the paper's ranges, which uniform draws almost never visit"""
+
+
+def check_student(path: str, sha256: str) -> None:
+    """The DAgger student exists and is the file the configuration pins."""
+    if not Path(path).is_file():
+        raise DatasetError(f"student {path!r}: no such ONNX file")
+    if sha256_file(Path(path)) != sha256:
+        raise DatasetError(f"student {path}: sha256 differs from the DAgger configuration's ({sha256[:12]}...)")
+
+
+class _Student:
+    """The student's ONNX step model (training/export.py contract: obs (1, 19), state -> action, state)."""
+
+    _cache: dict[str, object] = {}
+
+    def __init__(self, path: str, sha256: str):
+        import onnxruntime as ort
+
+        key = f"{path}:{sha256}"
+        if key not in self._cache:
+            check_student(path, sha256)
+            so = ort.SessionOptions()
+            so.intra_op_num_threads = so.inter_op_num_threads = 1
+            self._cache[key] = ort.InferenceSession(path, so, providers=["CPUExecutionProvider"])
+        self.session = self._cache[key]
+        shape = self.session.get_inputs()[1].shape
+        self.state = np.zeros((1, int(shape[-1])), np.float32)
+
+    def act(self, controller_inputs: np.ndarray) -> np.ndarray:
+        action, self.state = self.session.run(None, {"obs": controller_inputs.astype(np.float32)[None],
+                                                     "state": self.state})
+        return action[0].astype(np.float64)
+
+
 def _row_block(n: int) -> dict[str, np.ndarray]:
     cols = {f.name: np.zeros(n, dtype=np.float32) for f in arrow_schema()}
     for c in ("episode", "step"):
@@ -74,7 +126,8 @@ def collect_episode(cfg: CollectConfig, index: int) -> dict[str, np.ndarray] | N
     seed = cfg.seed + index
     rng = np.random.default_rng([seed, 104729])
     noisy = rng.random() < cfg.noisy_fraction
-    env = FtUavEnv(EnvConfig(episode_steps=cfg.episode_steps, randomize=True))
+    randomize = not (isinstance(cfg, DaggerConfig) and rng.random() < cfg.nominal_fraction)
+    env = FtUavEnv(EnvConfig(episode_steps=cfg.episode_steps, randomize=randomize))
     try:
         try:
             obs, info = env.reset(seed=seed)
@@ -82,12 +135,17 @@ def collect_episode(cfg: CollectConfig, index: int) -> dict[str, np.ndarray] | N
             return None
         teacher = LqrTeacher()
         teacher.reset(env.trim_point, env.params)
+        student = _Student(cfg.student_onnx, cfg.student_sha256) if isinstance(cfg, DaggerConfig) else None
         n = cfg.episode_steps
         cols = _row_block(n)
         k = 0
         for k in range(n):
             label = teacher.act(info["state"], info["setpoints"], env.params)
             flown = label + (rng.normal(0.0, cfg.action_noise_std, 4) if noisy else 0.0)
+            if student is not None:
+                by_student = student.act(info["controller_inputs"])  # stepped every step: its memory stays whole
+                if rng.random() >= cfg.teacher_fraction:
+                    flown = by_student
             flown = np.clip(flown, [-1, -1, -1, 0], [1, 1, 1, 1])
             st, sp = info["state"], info["setpoints"]
             cols["episode"][k], cols["step"][k] = index, k
@@ -148,6 +206,8 @@ def _write_manifest(folder: Path, manifest: dict) -> None:
 def collect(cfg: CollectConfig, folder: str | Path, workers: int | None = None, progress: bool = True,
             command: str | None = None) -> dict:
     folder = Path(folder)
+    if isinstance(cfg, DaggerConfig):
+        check_student(cfg.student_onnx, cfg.student_sha256)
     folder.mkdir(parents=True, exist_ok=True)
     mpath = folder / "manifest.json"
     if mpath.exists():

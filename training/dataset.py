@@ -98,6 +98,12 @@ class Dataset:
     starts: np.ndarray  # (E + 1,) row offsets of episodes, last = N
     manifest: dict
     sha256: str
+    part_offsets: np.ndarray | None = None
+    """row offsets of the aggregated parts, last = N (one part: [0, N])"""
+
+    def __post_init__(self) -> None:
+        if self.part_offsets is None:
+            self.part_offsets = np.array([0, len(self.inputs)])
 
     @property
     def n_steps(self) -> int:
@@ -119,6 +125,31 @@ def load_manifest(folder: Path) -> dict:
     if m.get("format") != FORMAT_VERSION:
         raise DatasetError(f"{mpath}: format {m.get('format')!r}, expected {FORMAT_VERSION!r}")
     return m
+
+
+def load_datasets(folders, verify: bool = True) -> Dataset:
+    """One dataset or several aggregated (the expert data plus DAgger rounds), episodes kept apart.
+
+    ``folders``: a folder or a list of folders. The identity of an aggregate is the sha256 of its
+    parts' identities in the given order; ``manifest`` is ``{"parts": [manifest, ...]}``.
+    """
+    if isinstance(folders, (str, Path)):
+        return load_dataset(folders, verify)
+    parts = [load_dataset(f, verify) for f in folders]
+    if not parts:
+        raise DatasetError("no dataset folder given")
+    if len(parts) == 1:
+        return parts[0]
+    offsets = np.cumsum([0] + [p.n_steps for p in parts])
+    ep_offsets = np.cumsum([0] + [int(p.episode.max()) + 1 for p in parts])
+    h = hashlib.sha256("\n".join(p.sha256 for p in parts).encode()).hexdigest()
+    cat = lambda name: np.concatenate([getattr(p, name) for p in parts])  # noqa: E731
+    return Dataset(
+        inputs=cat("inputs"), labels=cat("labels"), executed=cat("executed"), rewards=cat("rewards"),
+        lyap=cat("lyap"), episode=np.concatenate([p.episode + o for p, o in zip(parts, ep_offsets, strict=False)]),
+        starts=np.concatenate([p.starts[:-1] + o for p, o in zip(parts, offsets, strict=False)] + [offsets[-1:]]),
+        manifest={"parts": [p.manifest for p in parts]}, sha256=h, part_offsets=offsets,
+    )
 
 
 def load_dataset(folder: str | Path, verify: bool = True) -> Dataset:

@@ -44,6 +44,11 @@ class DTConfig:
     """K: control steps in the attention window (3K tokens)."""
     dropout: float = 0.0
     """Dropout in training; the step form and export run without."""
+    action_tokens: bool = True
+    """Feed the flown commands as the a-tokens' content. False keeps the three-token layout but the
+    a-tokens carry only a learned constant (embed_action.weight fixed at zero): the student then
+    cannot copy its own last command, the shortcut that makes behaviour cloning with action history
+    drift in closed loop (teacher-forced error 0.02, closed loop diverged within 35 s)."""
 
     @property
     def dims(self) -> DTDims:
@@ -106,6 +111,10 @@ class DecisionTransformer(nn.Module):
         self.embed_rtg = nn.Linear(1, d)
         self.embed_obs = nn.Linear(cfg.obs_dim, d)
         self.embed_action = nn.Linear(cfg.act_dim, d)
+        if not cfg.action_tokens:
+            with torch.no_grad():
+                self.embed_action.weight.zero_()
+            self.embed_action.weight.requires_grad_(False)
         self.type_embedding = nn.Parameter(torch.zeros(TOKENS_PER_STEP, d))  # rows: R, s, a
         self.embed_ln = nn.LayerNorm(d)
         self.blocks = nn.ModuleList(Block(cfg) for _ in range(cfg.n_layer))

@@ -32,7 +32,7 @@ import torch
 
 from plant.observation import features
 from training.checkpoint import load_for_resume, save_checkpoint
-from training.dataset import Dataset, load_dataset
+from training.dataset import Dataset, load_datasets
 from training.dt import DecisionTransformer, DTConfig
 from training.lyapunov import LyapunovConfig, LyapunovNet, OneStepModel, export_lyapunov_onnx, train_lyapunov
 
@@ -62,6 +62,13 @@ class TrainDTConfig:
     start_fraction: float = 0.25
     """fraction of each batch drawn as windows that open at an episode's first step, scored over
     their whole length: the short-context start of every flight (exact too, nothing precedes it)"""
+    start_windows: str = "all"
+    """episodes that start windows: all (a crashed flight shorter than a window too, scored to its
+    end: DAgger's student crashes are what it must learn from) or long (only flights of at least
+    burn-in + K steps, as the first runs did)"""
+    balance_parts: bool = True
+    """with several datasets (expert data + DAgger rounds) draw mid-flight windows from each part
+    equally often, so a fine-tuning round of a few hundred steps sees the newest data"""
     checkpoint_every: int = 200
     seed: int = 0
     device: str = "auto"
@@ -93,21 +100,43 @@ class Prepared:
     target_rtg: float
     window_starts: np.ndarray  # valid first rows of (burn-in + K)-step windows
     burn_in: int
-    episode_starts: np.ndarray  # first rows of episodes at least burn-in + K long
+    episode_starts: np.ndarray  # first rows of all episodes (start windows)
+    episode_lengths: np.ndarray  # their lengths: a start window longer than its episode is scored to its end
     action_weights: np.ndarray  # (4,) per-command loss weights, mean 1
+    window_p: np.ndarray | None = None  # sampling probabilities of window_starts (None: uniform)
 
 
-def prepare(ds: Dataset, cfg: TrainDTConfig) -> Prepared:
+def prepare(ds: Dataset, cfg: TrainDTConfig, normalization: tuple[np.ndarray, np.ndarray, float] | None = None
+            ) -> Prepared:
+    """Normalized features, return-to-go and window tables; ``normalization`` = (mean, std, target_rtg)
+    of the run being fine-tuned (DAgger rounds keep the first round's, so the weights stay valid)."""
     f = features(ds.inputs.astype(np.float64))
-    mean = f.mean(axis=0)
-    std = np.maximum(f.std(axis=0), 1e-3)
+    if normalization is None:
+        mean, std = f.mean(axis=0), np.maximum(f.std(axis=0), 1e-3)
+    else:
+        mean, std = (np.asarray(a, dtype=np.float64) for a in normalization[:2])
     rtg = returns_to_go(ds.rewards, ds.starts, cfg.rtg_horizon)
+    target = float(np.quantile(rtg, cfg.target_rtg_quantile)) if normalization is None else float(normalization[2])
     burn = burn_in_steps(cfg)
     n = burn + cfg.model.context_steps
-    ws = [np.arange(a, b - n + 1) for a, b in zip(ds.starts[:-1], ds.starts[1:], strict=True) if b - a >= n]
+    bounds = list(zip(ds.starts[:-1], ds.starts[1:], strict=True))
+    ws = [np.arange(a, b - n + 1) for a, b in bounds if b - a >= n]
     if not ws:
         raise ValueError(f"no episode in the dataset is as long as burn-in + context ({n} steps)")
-    firsts = np.array([a for a, b in zip(ds.starts[:-1], ds.starts[1:], strict=True) if b - a >= n])
+    window_starts = np.concatenate(ws)
+    window_p = None
+    if cfg.balance_parts and len(ds.part_offsets) > 2:
+        part = np.searchsorted(ds.part_offsets, window_starts, side="right") - 1
+        count = np.bincount(part, minlength=len(ds.part_offsets) - 1).astype(np.float64)
+        window_p = 1.0 / count[part]
+        window_p /= window_p.sum()
+    if cfg.start_windows == "all":
+        first_rows, first_len = ds.starts[:-1].copy(), np.diff(ds.starts)
+    elif cfg.start_windows == "long":
+        keep = np.diff(ds.starts) >= n
+        first_rows, first_len = ds.starts[:-1][keep], np.full(int(keep.sum()), n)
+    else:
+        raise ValueError(f"start_windows {cfg.start_windows!r} is not all or long")
     if cfg.action_weighting == "inverse_variance":
         w = 1.0 / np.maximum(ds.labels.astype(np.float64).var(axis=0), 1e-6)
         w = w / w.mean()
@@ -116,8 +145,7 @@ def prepare(ds: Dataset, cfg: TrainDTConfig) -> Prepared:
     else:
         raise ValueError(f"action_weighting {cfg.action_weighting!r} is not inverse_variance or uniform")
     return Prepared(((f - mean) / std).astype(np.float32), mean.astype(np.float32), std.astype(np.float32), rtg,
-                    float(np.quantile(rtg, cfg.target_rtg_quantile)), np.concatenate(ws), burn, firsts,
-                    w.astype(np.float32))
+                    target, window_starts, burn, first_rows, first_len, w.astype(np.float32), window_p)
 
 
 def burn_in_steps(cfg: TrainDTConfig) -> int:
@@ -130,24 +158,40 @@ def burn_in_steps(cfg: TrainDTConfig) -> int:
 def _batch(p: Prepared, ds: Dataset, rng: np.random.Generator, bsz: int, k: int, device: str,
            start_fraction: float):
     n_first = int(round(start_fraction * bsz))
-    s = np.concatenate([rng.choice(p.episode_starts, size=n_first), rng.choice(p.window_starts, size=bsz - n_first)])
+    first = rng.choice(len(p.episode_starts), size=n_first)
+    s = np.concatenate([p.episode_starts[first], rng.choice(p.window_starts, size=bsz - n_first, p=p.window_p)])
     n = p.burn_in + k
-    idx = s[:, None] + np.arange(n)[None, :]  # (B, burn-in + K)
+    steps = np.arange(n)[None, :]
     scored = np.zeros((bsz, n), dtype=np.float32)
     scored[:, p.burn_in:] = 1.0
-    scored[:n_first] = 1.0  # a window opening a flight is exact from its first step
+    # a window opening a flight is exact from its first step; past the end of a short (crashed)
+    # flight it repeats the last row, unscored and unseen by the scored steps (causal)
+    length = np.full(bsz, n)
+    length[:n_first] = np.minimum(p.episode_lengths[first], n)
+    scored[:n_first] = (steps < length[:n_first, None]).astype(np.float32)
+    idx = s[:, None] + np.minimum(steps, length[:, None] - 1)  # (B, burn-in + K)
     t = lambda a: torch.from_numpy(a[idx]).to(device)  # noqa: E731
     return (t(p.rtg)[..., None], t(p.feats), t(ds.executed), t(ds.labels), t(ds.lyap),
             torch.from_numpy(scored).to(device))
 
 
-def train(dataset_dir: str | Path, out_dir: str | Path, cfg: TrainDTConfig, log=print) -> dict:
+def train(dataset_dir: str | Path | list, out_dir: str | Path, cfg: TrainDTConfig, log=print,
+          init_checkpoint: str | Path | None = None) -> dict:
+    """Train (or resume) into ``out_dir``; ``dataset_dir`` may list several folders (aggregated).
+
+    ``init_checkpoint``: start from that run's weights, normalization, target return-to-go and
+    Lyapunov nets (a DAgger round fine-tuning the previous round's student); its optimizer is not
+    carried over. Ignored when ``out_dir`` already holds a checkpoint to resume.
+    """
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     device = resolve_device(cfg.device)
-    ds = load_dataset(dataset_dir)
-    p = prepare(ds, cfg)
+    ds = load_datasets(dataset_dir)
     ckpt_path = out / "checkpoint.pt"
+    init = None
+    if init_checkpoint is not None and not ckpt_path.exists():
+        init = torch.load(init_checkpoint, map_location=device, weights_only=False)
+    p = prepare(ds, cfg, None if init is None else (init["obs_mean"], init["obs_std"], init["target_rtg"]))
     cfg_dict = json.loads(json.dumps(asdict(cfg)))
 
     torch.manual_seed(cfg.seed)
@@ -157,6 +201,13 @@ def train(dataset_dir: str | Path, out_dir: str | Path, cfg: TrainDTConfig, log=
     step = 0
     rng = np.random.default_rng(cfg.seed)
     ck = load_for_resume(ckpt_path, device, ds.sha256, cfg_dict)
+    if ck is None and init is not None:
+        model.load_state_dict(init["model"])
+        if init.get("lyapunov"):
+            V, g = LyapunovNet().to(device), OneStepModel().to(device)
+            V.load_state_dict(init["lyapunov"]["V"])
+            g.load_state_dict(init["lyapunov"]["g"])
+        log(f"initialized from {init_checkpoint} (step {init['step']})")
     if ck is not None:
         model.load_state_dict(ck["model"])
         opt.load_state_dict(ck["optimizer"])
@@ -176,7 +227,9 @@ def train(dataset_dir: str | Path, out_dir: str | Path, cfg: TrainDTConfig, log=
     def save(final: bool = False) -> None:
         ck = {"model": model.state_dict(), "optimizer": opt.state_dict(), "step": step,
               "model_args": asdict(cfg.model), "config": cfg_dict, "dataset_sha256": ds.sha256,
-              "dataset_dir": str(dataset_dir), "obs_mean": p.mean, "obs_std": p.std, "target_rtg": p.target_rtg,
+              "dataset_dir": [str(d) for d in dataset_dir] if isinstance(dataset_dir, list) else str(dataset_dir),
+              "init_checkpoint": str(init_checkpoint) if init_checkpoint else None,
+              "obs_mean": p.mean, "obs_std": p.std, "target_rtg": p.target_rtg,
               "rng": rng.bit_generator.state,
               "lyapunov": {"V": V.state_dict(), "g": g.state_dict()} if V is not None else None}
         save_checkpoint(ck, ckpt_path)
@@ -220,8 +273,13 @@ def train(dataset_dir: str | Path, out_dir: str | Path, cfg: TrainDTConfig, log=
 
 
 def export(out_dir: str | Path, onnx_path: str | Path, lyapunov_onnx: str | Path | None = None,
-           controller_id: str = "dt") -> dict:
-    """Export the checkpoint's DT as the ONNX step model (and V as ONNX); returns provenance."""
+           controller_id: str = "dt", attention_onnx: str | Path | None = None) -> dict:
+    """Export the checkpoint's DT as the ONNX step model (and V as ONNX); returns provenance.
+
+    attention_onnx: also write the attention probe there (training/attention.py; by convention
+    ``dt_attention.onnx`` next to the step model), for the campaign report's attention maps.
+    """
+    from training.attention import export_dt_attention_onnx
     from training.export import export_dt_step_model
 
     ck = torch.load(Path(out_dir) / "checkpoint.pt", map_location="cpu", weights_only=False)
@@ -235,6 +293,8 @@ def export(out_dir: str | Path, onnx_path: str | Path, lyapunov_onnx: str | Path
         V = LyapunovNet()
         V.load_state_dict(ck["lyapunov"]["V"])
         export_lyapunov_onnx(V, str(lyapunov_onnx), prov)
+    if attention_onnx:
+        export_dt_attention_onnx(model, attention_onnx, ck["obs_mean"], ck["obs_std"], ck["target_rtg"], prov)
     return prov
 
 
@@ -248,11 +308,16 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--lyapunov-steps", type=int, default=LyapunovConfig.steps)
     ap.add_argument("--device", default="auto")
     ap.add_argument("--context-steps", type=int, default=DTConfig.context_steps)
+    ap.add_argument("--no-action-tokens", action="store_true",
+                    help="a-tokens carry no command (DTConfig.action_tokens)")
+    ap.add_argument("--burn-in-steps", type=int)
+    ap.add_argument("--lr", type=float, default=TrainDTConfig.lr)
     ap.add_argument("--export", help="write the ONNX step model here after training")
     a = ap.parse_args(argv)
-    cfg = TrainDTConfig(steps=a.steps, batch_size=a.batch_size, lyapunov_gamma=a.lyapunov_gamma,
+    cfg = TrainDTConfig(steps=a.steps, batch_size=a.batch_size, lr=a.lr, lyapunov_gamma=a.lyapunov_gamma,
                         lyapunov=LyapunovConfig(steps=a.lyapunov_steps), device=a.device,
-                        model=DTConfig(context_steps=a.context_steps))
+                        burn_in_steps=a.burn_in_steps,
+                        model=DTConfig(context_steps=a.context_steps, action_tokens=not a.no_action_tokens))
     res = train(a.dataset, a.out, cfg)
     if a.export:
         export(a.out, a.export, Path(a.export).with_name("lyapunov.onnx"))

@@ -42,7 +42,31 @@ class TrainStage:
     d_model: int = 128
     n_layer: int = 3
     n_head: int = 4
+    action_tokens: bool = True
+    """DT only: False gives the a-tokens no command content (training.dt.DTConfig.action_tokens)"""
+    start_windows: str = "all"
+    """DT only: which flights start windows, all or long (training.train_dt.TrainDTConfig)"""
     seed: int = 0
+
+
+@dataclass(frozen=True)
+class DaggerStage:
+    """DAgger rounds after the first training (DT only): round i exports the current student, flies it
+    with the teacher labelling (training.collect.DaggerConfig) and fine-tunes on all data so far."""
+
+    out: str
+    """folder of the rounds' datasets (round-1, round-2, ...); checkpoints go to <train.out>/round-i"""
+    rounds: int = 3
+    episodes: int = 150
+    """episodes per round"""
+    teacher_fraction: float = 0.5
+    """beta of round 1: probability that a step is flown by the teacher"""
+    teacher_fraction_decay: float = 0.5
+    """beta of round i = teacher_fraction * decay ** (i - 1)"""
+    steps: int = 300
+    """fine-tuning steps per round"""
+    seed: int = 100000
+    """episode seeds of round i start at seed + i * 10000 (apart from the expert data's)"""
 
 
 @dataclass(frozen=True)
@@ -51,6 +75,8 @@ class ExportStage:
     onnx: str
     fmu: str
     lyapunov_onnx: str | None = None
+    attention_onnx: str | None = None
+    """DT only: the attention probe (training/attention.py) for a campaign's ``attention_onnx``"""
 
 
 @dataclass(frozen=True)
@@ -62,6 +88,7 @@ class Pipeline:
     train: TrainStage
     export: ExportStage
     description: str = ""
+    dagger: DaggerStage | None = None
     manifest: str = "artifacts/MANIFEST.json"
     """manifest to add this pipeline's artifacts to"""
 
@@ -73,6 +100,50 @@ def _sha(path: Path) -> str:
 def _resolve(base: Path, p: str) -> Path:
     q = Path(p)
     return q if q.is_absolute() else (base / q)
+
+
+def _dagger_rounds(dg: DaggerStage, cfg, d: DatasetStage, expert_dir: Path, run_dir: Path, base: Path,
+                   wf_path: Path, log) -> tuple[Path, dict, list[dict]]:
+    """Round i: export the latest student, fly it with the teacher labelling, fine-tune on all data.
+
+    Every piece resumes: a round's student file is written once (atomically) and pinned by sha256 in
+    its dataset's configuration; collection skips finished shards; fine-tuning resumes its checkpoint.
+    Returns the last round's checkpoint folder, its training result and the rounds' datasets.
+    """
+    from dataclasses import replace
+
+    from training.collect import DaggerConfig, collect
+    from training.dataset import sha256_file
+    from training.train_dt import export, train
+
+    folders: list[Path] = [expert_dir]
+    parts: list[dict] = []
+    prev, res = run_dir, {}
+    for i in range(1, dg.rounds + 1):
+        rdir = run_dir / f"round-{i}"
+        rdir.mkdir(parents=True, exist_ok=True)
+        student = rdir / "student.onnx"
+        if not student.exists():
+            tmp = rdir / ".student.onnx.tmp"
+            export(prev, tmp, controller_id=f"dagger-round-{i}-student")
+            tmp.replace(student)
+        beta = dg.teacher_fraction * dg.teacher_fraction_decay ** (i - 1)
+        ds_i = _resolve(base, dg.out) / f"round-{i}"
+        log(f"  dagger round {i}/{dg.rounds}: {dg.episodes} episodes, teacher flies {beta:.0%} of steps -> {ds_i}")
+        m = collect(DaggerConfig(episodes=dg.episodes, episode_steps=d.steps, seed=dg.seed + 10000 * i,
+                                 episodes_per_shard=d.episodes_per_shard, student_onnx=str(student),
+                                 student_sha256=sha256_file(student), teacher_fraction=beta),
+                    ds_i, command=f"workflows run {wf_path}")
+        crashes = sum(s.get("crashes", 0) for s in m["shards"])
+        log(f"  dagger round {i}: {m['n_steps']} steps, {crashes} of {m['n_episodes']} episodes crashed")
+        parts.append({"round": i, "dataset_sha256": m["dataset_sha256"], "steps": m["n_steps"],
+                      "episodes": m["n_episodes"], "crashed_episodes": crashes, "teacher_fraction": beta})
+        folders.append(ds_i)
+        res = train(folders, rdir, replace(cfg, steps=dg.steps, warmup_steps=min(cfg.warmup_steps, 20),
+                                                start_windows="all"),
+                    log=lambda msg: log(f"  {msg}"), init_checkpoint=prev / "checkpoint.pt")
+        prev = rdir
+    return prev, res, parts
 
 
 def run_pipeline(pl: Pipeline, wf_path: Path, wf_sha: str, root: Path | None = None, log=print) -> dict:
@@ -98,17 +169,24 @@ def run_pipeline(pl: Pipeline, wf_path: Path, wf_sha: str, root: Path | None = N
     log(f"[2/4] train {t.model} -> {run_dir}")
     onnx_path, fmu_path = _resolve(base, e.onnx), _resolve(base, e.fmu)
     lyap_path = _resolve(base, e.lyapunov_onnx) if e.lyapunov_onnx else None
+    attn_path = _resolve(base, e.attention_onnx) if e.attention_onnx else None
+    dagger_parts: list[dict] = []
     if t.model == "dt":
         cfg = TrainDTConfig(steps=t.steps, batch_size=t.batch_size, lr=t.lr, weight_decay=t.weight_decay,
                             lyapunov_gamma=t.lyapunov_gamma, lyapunov=LyapunovConfig(steps=t.lyapunov_steps),
                             model=DTConfig(d_model=t.d_model, n_layer=t.n_layer, n_head=t.n_head,
-                                           context_steps=t.context_steps), seed=t.seed)
+                                           context_steps=t.context_steps, action_tokens=t.action_tokens),
+                            start_windows=t.start_windows, seed=t.seed)
         res = train(ds_dir, run_dir, cfg, log=lambda m: log(f"  {m}"))
+        if pl.dagger is not None:
+            run_dir, res, dagger_parts = _dagger_rounds(pl.dagger, cfg, d, ds_dir, run_dir, base, wf_path, log)
         log(f"[3/4] export -> {onnx_path}")
-        prov = export(run_dir, onnx_path, lyap_path, controller_id=e.controller_id)
+        prov = export(run_dir, onnx_path, lyap_path, controller_id=e.controller_id, attention_onnx=attn_path)
     elif t.model in ("lstm", "tcn", "mlp"):
         from training import train_student
 
+        if pl.dagger is not None:
+            raise UsageError(f"{wf_path}: dagger: rounds are implemented for the DT only (train.model: dt)")
         scfg = train_student.TrainStudentConfig(kind=t.model, steps=t.steps, batch_size=t.batch_size, lr=t.lr,
                                                 weight_decay=t.weight_decay, seed=t.seed)
         res = train_student.train(ds_dir, run_dir, scfg, log=lambda m: log(f"  {m}"))
@@ -122,17 +200,18 @@ def run_pipeline(pl: Pipeline, wf_path: Path, wf_sha: str, root: Path | None = N
 
     mpath = _resolve(base, pl.manifest)
     entries = json.loads(mpath.read_text()) if mpath.is_file() else {"artifacts": {}}
-    files = [onnx_path, fmu_path] + ([lyap_path] if lyap_path else [])
+    files = [onnx_path, fmu_path] + [f for f in (lyap_path, attn_path) if f]
     for f in files:
         entries["artifacts"][f.name] = {
             "sha256": _sha(f), "workflow": str(wf_path.name), "workflow_sha256": wf_sha,
             "command": f"workflows run {wf_path.name}", "code_commit": manifest.get("code_commit"),
             "dataset_sha256": manifest["dataset_sha256"], "dataset_steps": manifest["n_steps"],
             "training_steps": prov["training_step"], "controller_id": e.controller_id,
+            "dagger_rounds": dagger_parts,
         }
     mpath.parent.mkdir(parents=True, exist_ok=True)
     mpath.write_text(json.dumps(entries, indent=1, sort_keys=True) + "\n")
     summary = {"workflow": pl.workflow, "dataset_sha256": manifest["dataset_sha256"],
-               "dataset_steps": manifest["n_steps"],
+               "dataset_steps": manifest["n_steps"], "dagger_rounds": dagger_parts,
                "training": res, "artifacts": {f.name: _sha(f) for f in files}}
     return summary

@@ -16,10 +16,14 @@ def test_tiny_pipeline_end_to_end(tmp_path, monkeypatch, capsys):
     assert main(["run", "train_dt_tiny.yaml"]) == 0
     summary = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
     assert summary["dataset_steps"] == 80 and set(summary["artifacts"]) == {"dt_tiny.onnx", "dt_tiny.fmu",
-                                                                              "lyapunov_tiny.onnx"}
+                                                                              "lyapunov_tiny.onnx",
+                                                                              "dt_attention_tiny.onnx"}
     manifest = json.loads((tmp_path / "runs/tiny/MANIFEST.json").read_text())
     entry = manifest["artifacts"]["dt_tiny.fmu"]
     assert entry["dataset_sha256"] == summary["dataset_sha256"] and entry["workflow"] == "train_dt_tiny.yaml"
+    (rnd,) = entry["dagger_rounds"]  # one DAgger round: the student flew, the teacher labelled
+    assert rnd["round"] == 1 and 1 <= rnd["episodes"] <= 2 and rnd["steps"] >= 2 and rnd["teacher_fraction"] == 0.5
+    assert (tmp_path / "runs/tiny/train/round-1/checkpoint.pt").is_file()
     # the FMU it built flies an episode through the workflow master
     assert main(["episode", "--controller", str(tmp_path / "runs/tiny/dt_tiny.fmu"), "--scenario", "nominal",
                  "--steps", "20", "--json"]) == 0

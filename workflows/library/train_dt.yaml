@@ -28,3 +28,4 @@ export:
   onnx: artifacts/dt_controller.onnx
   fmu: artifacts/dt_controller.fmu
   lyapunov_onnx: artifacts/lyapunov.onnx
+  attention_onnx: artifacts/dt_attention.onnx

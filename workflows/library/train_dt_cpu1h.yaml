@@ -21,8 +21,18 @@ train:
   d_model: 128
   n_layer: 3
   n_head: 4
+  action_tokens: true
+  start_windows: long
+dagger:
+  out: runs/data/dagger_cpu1h
+  rounds: 4
+  episodes: 150
+  teacher_fraction: 0.5
+  teacher_fraction_decay: 0.5
+  steps: 300
 export:
   controller_id: dt
   onnx: artifacts/dt_controller.onnx
   fmu: artifacts/dt_controller.fmu
   lyapunov_onnx: artifacts/lyapunov.onnx
+  attention_onnx: artifacts/dt_attention.onnx

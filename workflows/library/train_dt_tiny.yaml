@@ -18,8 +18,15 @@ train:
   d_model: 32
   n_layer: 2
   n_head: 2
+  action_tokens: false
+dagger:
+  out: runs/tiny/dagger
+  rounds: 1
+  episodes: 2
+  steps: 2
 export:
   controller_id: dt_tiny
   onnx: runs/tiny/dt_tiny.onnx
   fmu: runs/tiny/dt_tiny.fmu
   lyapunov_onnx: runs/tiny/lyapunov_tiny.onnx
+  attention_onnx: runs/tiny/dt_attention_tiny.onnx

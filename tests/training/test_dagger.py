@@ -1,0 +1,160 @@
+"""DAgger rounds and what they need: the student in the collection loop, aggregated datasets,
+fine-tuning from a previous round, start windows of short (crashed) flights, and a DT whose
+action tokens carry no command."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pyarrow.parquet as pq
+import pytest
+
+torch = pytest.importorskip("torch")
+
+from training.collect import CollectConfig, DaggerConfig, collect  # noqa: E402
+from training.dataset import DatasetError, load_dataset, load_datasets, sha256_file  # noqa: E402
+from training.dt import DecisionTransformer, DTConfig  # noqa: E402
+from training.lyapunov import LyapunovConfig  # noqa: E402
+from training.train_dt import Prepared, TrainDTConfig, _batch, export, train  # noqa: E402
+
+TINY_DT = DTConfig(d_model=32, n_layer=2, n_head=2, context_steps=5, action_tokens=False)
+
+
+@pytest.fixture(scope="module")
+def round0(tmp_path_factory):
+    """Expert data, a tiny student trained on it and its ONNX step model."""
+    root = tmp_path_factory.mktemp("dagger")
+    collect(CollectConfig(episodes=2, episode_steps=40, episodes_per_shard=2, seed=5), root / "expert", workers=1,
+            progress=False)
+    cfg = TrainDTConfig(steps=2, batch_size=4, warmup_steps=1, lyapunov_gamma=0.1, model=TINY_DT,
+                        lyapunov=LyapunovConfig(steps=3, batch_size=32))
+    train(root / "expert", root / "run0", cfg, log=lambda *_: None)
+    export(root / "run0", root / "student.onnx")
+    return root, cfg
+
+
+def _dagger(root, **kw) -> DaggerConfig:
+    onnx = root / "student.onnx"
+    base = dict(episodes=2, episode_steps=30, episodes_per_shard=2, seed=1000, student_onnx=str(onnx),
+                student_sha256=sha256_file(onnx))
+    return DaggerConfig(**{**base, **kw})
+
+
+def test_student_flies_and_teacher_labels(round0, tmp_path):
+    root, _ = round0
+    collect(_dagger(root, teacher_fraction=0.0), tmp_path / "d0", workers=1, progress=False)
+    ds = load_dataset(tmp_path / "d0")
+    # every step flown by the (barely trained) student: flown and labelled actions differ
+    assert np.mean(np.abs(ds.executed - ds.labels).max(axis=1) > 1e-4) > 0.9
+    m = json.loads((tmp_path / "d0" / "manifest.json").read_text())
+    assert m["config"]["student_sha256"] == sha256_file(root / "student.onnx")
+    collect(_dagger(root, teacher_fraction=1.0), tmp_path / "d1", workers=1, progress=False)
+    ds1 = load_dataset(tmp_path / "d1")
+    np.testing.assert_array_equal(ds1.executed, ds1.labels)  # beta = 1: the teacher alone, no noise
+
+
+def test_a_student_other_than_the_pinned_one_is_refused(round0, tmp_path):
+    root, _ = round0
+    with pytest.raises(DatasetError, match="sha256 differs"):
+        collect(_dagger(root, student_sha256="0" * 64), tmp_path / "bad", workers=1, progress=False)
+
+
+def test_aggregated_datasets_keep_episodes_apart(round0, tmp_path):
+    root, _ = round0
+    collect(_dagger(root), tmp_path / "d", workers=1, progress=False)
+    a, b = load_dataset(root / "expert"), load_dataset(tmp_path / "d")
+    ab = load_datasets([root / "expert", tmp_path / "d"])
+    assert ab.n_steps == a.n_steps + b.n_steps and ab.n_episodes == a.n_episodes + b.n_episodes
+    np.testing.assert_array_equal(ab.starts, np.r_[a.starts[:-1], b.starts + a.n_steps])
+    assert len(np.unique(ab.episode)) == ab.n_episodes  # episode ids no longer collide
+    assert ab.sha256 not in (a.sha256, b.sha256)
+    assert load_datasets([tmp_path / "d", root / "expert"]).sha256 != ab.sha256
+
+
+def test_fine_tuning_keeps_the_first_rounds_normalization(round0, tmp_path):
+    root, cfg = round0
+    collect(_dagger(root), tmp_path / "d", workers=1, progress=False)
+    init = torch.load(root / "run0" / "checkpoint.pt", weights_only=False)
+    train([root / "expert", tmp_path / "d"], tmp_path / "run1", TrainDTConfig(**{**cfg.__dict__, "steps": 1}),
+          log=lambda *_: None, init_checkpoint=root / "run0" / "checkpoint.pt")
+    ck = torch.load(tmp_path / "run1" / "checkpoint.pt", weights_only=False)
+    np.testing.assert_array_equal(ck["obs_mean"], init["obs_mean"])
+    assert ck["target_rtg"] == init["target_rtg"]
+    assert torch.equal(ck["lyapunov"]["V"]["mlp.0.weight"], init["lyapunov"]["V"]["mlp.0.weight"])
+    moved = [k for k in init["model"] if not torch.equal(init["model"][k], ck["model"][k])]
+    assert moved  # one step from the initial weights, not from scratch
+    assert ck["step"] == 1
+
+
+def test_start_windows_of_short_flights_are_scored_to_their_end():
+    n_obs = 30
+    feats = np.arange(n_obs, dtype=np.float32)[:, None].repeat(17, axis=1)
+    p = Prepared(feats=feats, mean=np.zeros(17, np.float32), std=np.ones(17, np.float32),
+                 rtg=np.zeros(n_obs, np.float32), target_rtg=0.0, window_starts=np.array([10]), burn_in=4,
+                 episode_starts=np.array([0, 10]), episode_lengths=np.array([3, 20]),
+                 action_weights=np.ones(4, np.float32))
+
+    class DS:
+        executed = labels = np.zeros((n_obs, 4), np.float32)
+        lyap = np.zeros((n_obs, 7), np.float32)
+
+    rng = np.random.default_rng(0)
+    seen = set()
+    for _ in range(20):
+        _, obs, *_, scored = _batch(p, DS, rng, 4, 5, "cpu", start_fraction=0.5)
+        for i in range(2):  # start windows
+            first = int(obs[i, 0, 0])
+            seen.add(first)
+            length = 3 if first == 0 else 9
+            assert scored[i].tolist() == [1.0] * length + [0.0] * (9 - length)
+            assert float(obs[i, -1, 0]) == first + length - 1  # past the end: the last row again
+        assert scored[2:, :4].sum() == 0 and scored[2:, 4:].min() == 1.0
+    assert seen == {0, 10}
+
+
+def test_without_action_tokens_the_commands_do_not_reach_the_model():
+    torch.manual_seed(0)
+    m = DecisionTransformer(TINY_DT)
+    rtg, obs = torch.zeros(2, 7, 1), torch.randn(2, 7, 17)
+    a = m(rtg, obs, torch.rand(2, 7, 4))
+    b = m(rtg, obs, torch.zeros(2, 7, 4))
+    torch.testing.assert_close(a, b)
+    assert not m.embed_action.weight.requires_grad and torch.count_nonzero(m.embed_action.weight) == 0
+    with_tokens = DecisionTransformer(DTConfig(d_model=32, n_layer=2, n_head=2, context_steps=5))
+    assert not torch.allclose(with_tokens(rtg, obs, torch.rand(2, 7, 4)), with_tokens(rtg, obs, torch.zeros(2, 7, 4)))
+
+
+def test_balanced_parts_draw_each_dataset_equally_often(round0, tmp_path):
+    from training.train_dt import prepare
+
+    root, cfg = round0
+    collect(_dagger(root, episode_steps=60), tmp_path / "d", workers=1, progress=False)
+    ds = load_datasets([root / "expert", tmp_path / "d"])
+    p = prepare(ds, cfg)
+    part = np.searchsorted(ds.part_offsets, p.window_starts, side="right") - 1
+    np.testing.assert_allclose([p.window_p[part == i].sum() for i in (0, 1)], [0.5, 0.5])
+    assert prepare(ds, TrainDTConfig(**{**cfg.__dict__, "balance_parts": False})).window_p is None
+    assert prepare(load_dataset(root / "expert"), cfg).window_p is None  # one part: uniform
+
+
+def test_long_start_windows_skip_flights_shorter_than_a_window(round0):
+    from training.train_dt import burn_in_steps, prepare
+
+    root, cfg = round0
+    ds = load_dataset(root / "expert")
+    n = burn_in_steps(cfg) + cfg.model.context_steps
+    long = prepare(ds, TrainDTConfig(**{**cfg.__dict__, "start_windows": "long"}))
+    assert set(long.episode_starts) == {a for a, b in zip(ds.starts[:-1], ds.starts[1:], strict=True) if b - a >= n}
+    with pytest.raises(ValueError, match="start_windows 'some'"):
+        prepare(ds, TrainDTConfig(**{**cfg.__dict__, "start_windows": "some"}))
+
+
+def test_dagger_flies_some_episodes_with_the_airframe_as_designed(round0, tmp_path):
+    root, _ = round0
+    collect(_dagger(root, episodes=6, episodes_per_shard=6, episode_steps=5, nominal_fraction=0.5), tmp_path / "d",
+            workers=1, progress=False)
+    t = pq.read_table(tmp_path / "d" / "shard-00000.parquet").to_pandas()
+    first = t[t.step == 0]
+    designed = (first.filter(like="priv.scale.").sub(1.0).abs().max(axis=1) < 1e-6)
+    assert 0 < designed.sum() < len(first)  # some flights nominal, the rest randomized

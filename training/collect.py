@@ -186,12 +186,22 @@ def _collect_shard(args: tuple[CollectConfig, int, str]) -> dict:
     return entry
 
 
-def _git_commit() -> str | None:
+def _git(*args: str) -> str | None:
     try:
-        return subprocess.run(["git", "-C", str(Path(__file__).resolve().parents[1]), "rev-parse", "HEAD"],
+        return subprocess.run(["git", "-C", str(Path(__file__).resolve().parents[1]), *args],
                               capture_output=True, text=True, timeout=10, check=True).stdout.strip()
     except (OSError, subprocess.SubprocessError):
         return None
+
+
+def _git_commit() -> str | None:
+    return _git("rev-parse", "HEAD")
+
+
+def code_state() -> dict:
+    """The code commit and whether tracked files differ from it (a dirty tree is not that commit)."""
+    status = _git("status", "--porcelain", "--untracked-files=no")
+    return {"commit": _git_commit(), "dirty": None if status is None else bool(status)}
 
 
 def _write_manifest(folder: Path, manifest: dict) -> None:

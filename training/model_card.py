@@ -56,6 +56,20 @@ def render(manifest: dict, summary: dict, summary_path: str) -> str:
         "the episodes (training/collect.py). Full provenance: `artifacts/MANIFEST.json` and the dataset's",
         "own manifest.",
         "",
+    ]
+    rounds = dt.get("dagger_rounds") or []
+    if rounds:
+        lines += [
+            "DAgger rounds after the first training (the student flies, the teacher labels; the student's",
+            "crashes are the states it had to learn to recover from):",
+            "",
+            "| round | teacher flies | episodes | of which the student crashed | steps | dataset sha256 |",
+            "|---|---|---|---|---|---|",
+        ]
+        lines += [f"| {r['round']} | {100 * r['teacher_fraction']:.1f} % | {r['episodes']} | {r['crashed_episodes']} | "
+                  f"{r['steps']:,} | `{r['dataset_sha256'][:16]}…` |" for r in rounds]
+        lines.append("")
+    lines += [
         "## Training configuration",
         "",
         f"Workflow `{dt['workflow']}` (sha256 `{dt['workflow_sha256'][:16]}…`), command `{dt['command']}`.",

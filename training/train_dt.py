@@ -69,6 +69,10 @@ class TrainDTConfig:
     balance_parts: bool = True
     """with several datasets (expert data + DAgger rounds) draw mid-flight windows from each part
     equally often, so a fine-tuning round of a few hundred steps sees the newest data"""
+    burn_in_weight: float = 0.0
+    """loss weight of the burn-in steps of a mid-flight window, whose context is cut short. 0 scores
+    only the exact steps; > 0 also teaches flying on a shorter history (as at a flight's start) and
+    gives each window up to 4x the scored steps at the same compute"""
     checkpoint_every: int = 200
     seed: int = 0
     device: str = "auto"
@@ -156,13 +160,13 @@ def burn_in_steps(cfg: TrainDTConfig) -> int:
 
 
 def _batch(p: Prepared, ds: Dataset, rng: np.random.Generator, bsz: int, k: int, device: str,
-           start_fraction: float):
+           start_fraction: float, burn_in_weight: float = 0.0):
     n_first = int(round(start_fraction * bsz))
     first = rng.choice(len(p.episode_starts), size=n_first)
     s = np.concatenate([p.episode_starts[first], rng.choice(p.window_starts, size=bsz - n_first, p=p.window_p)])
     n = p.burn_in + k
     steps = np.arange(n)[None, :]
-    scored = np.zeros((bsz, n), dtype=np.float32)
+    scored = np.full((bsz, n), burn_in_weight, dtype=np.float32)
     scored[:, p.burn_in:] = 1.0
     # a window opening a flight is exact from its first step; past the end of a short (crashed)
     # flight it repeats the last row, unscored and unseen by the scored steps (causal)
@@ -244,7 +248,8 @@ def train(dataset_dir: str | Path | list, out_dir: str | Path, cfg: TrainDTConfi
         lr = cfg.lr * min(1.0, (step + 1) / max(1, cfg.warmup_steps))
         for group in opt.param_groups:
             group["lr"] = lr
-        rtg, obs, act, label, lyap, scored = _batch(p, ds, rng, cfg.batch_size, k, device, cfg.start_fraction)
+        rtg, obs, act, label, lyap, scored = _batch(p, ds, rng, cfg.batch_size, k, device, cfg.start_fraction,
+                                                        cfg.burn_in_weight)
         pred = model(rtg, obs, act)  # (B, burn-in + K, 4); only the scored (exact) positions count
         w = scored / scored.sum()
         loss_dt = torch.sum(w * torch.mean(aw * (pred - label) ** 2, dim=-1))

@@ -65,6 +65,10 @@ class DaggerStage:
     """beta of round i = teacher_fraction * decay ** (i - 1)"""
     steps: int = 300
     """fine-tuning steps per round"""
+    nominal_fraction: float = 0.25
+    """fraction of a round's flights with the airframe as designed (training.collect.DaggerConfig)"""
+    burn_in_weight: float = 0.0
+    """loss weight of the cut-context burn-in steps while fine-tuning (training.train_dt.TrainDTConfig)"""
     seed: int = 100000
     """episode seeds of round i start at seed + i * 10000 (apart from the expert data's)"""
 
@@ -132,7 +136,8 @@ def _dagger_rounds(dg: DaggerStage, cfg, d: DatasetStage, expert_dir: Path, run_
         log(f"  dagger round {i}/{dg.rounds}: {dg.episodes} episodes, teacher flies {beta:.0%} of steps -> {ds_i}")
         m = collect(DaggerConfig(episodes=dg.episodes, episode_steps=d.steps, seed=dg.seed + 10000 * i,
                                  episodes_per_shard=d.episodes_per_shard, student_onnx=str(student),
-                                 student_sha256=sha256_file(student), teacher_fraction=beta),
+                                 student_sha256=sha256_file(student), teacher_fraction=beta,
+                                 nominal_fraction=dg.nominal_fraction),
                     ds_i, command=f"workflows run {wf_path}")
         crashes = sum(s.get("crashes", 0) for s in m["shards"])
         log(f"  dagger round {i}: {m['n_steps']} steps, {crashes} of {m['n_episodes']} episodes crashed")
@@ -140,7 +145,7 @@ def _dagger_rounds(dg: DaggerStage, cfg, d: DatasetStage, expert_dir: Path, run_
                       "episodes": m["n_episodes"], "crashed_episodes": crashes, "teacher_fraction": beta})
         folders.append(ds_i)
         res = train(folders, rdir, replace(cfg, steps=dg.steps, warmup_steps=min(cfg.warmup_steps, 20),
-                                                start_windows="all"),
+                                                start_windows="all", burn_in_weight=dg.burn_in_weight),
                     log=lambda msg: log(f"  {msg}"), init_checkpoint=prev / "checkpoint.pt")
         prev = rdir
     return prev, res, parts
@@ -198,13 +203,17 @@ def run_pipeline(pl: Pipeline, wf_path: Path, wf_sha: str, root: Path | None = N
     log(f"[4/4] FMU -> {fmu_path}")
     build_fmu(onnx_path, fmu_path)
 
+    from training.collect import code_state
+
     mpath = _resolve(base, pl.manifest)
     entries = json.loads(mpath.read_text()) if mpath.is_file() else {"artifacts": {}}
+    code = code_state()
     files = [onnx_path, fmu_path] + [f for f in (lyap_path, attn_path) if f]
     for f in files:
         entries["artifacts"][f.name] = {
             "sha256": _sha(f), "workflow": str(wf_path.name), "workflow_sha256": wf_sha,
-            "command": f"workflows run {wf_path.name}", "code_commit": manifest.get("code_commit"),
+            "command": f"workflows run {wf_path.name}", "code_commit": code["commit"], "code_dirty": code["dirty"],
+            "dataset_code_commit": manifest.get("code_commit"),
             "dataset_sha256": manifest["dataset_sha256"], "dataset_steps": manifest["n_steps"],
             "training_steps": prov["training_step"], "controller_id": e.controller_id,
             "dagger_rounds": dagger_parts,

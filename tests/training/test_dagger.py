@@ -158,3 +158,19 @@ def test_dagger_flies_some_episodes_with_the_airframe_as_designed(round0, tmp_pa
     first = t[t.step == 0]
     designed = (first.filter(like="priv.scale.").sub(1.0).abs().max(axis=1) < 1e-6)
     assert 0 < designed.sum() < len(first)  # some flights nominal, the rest randomized
+
+
+def test_burn_in_weight_scores_the_cut_context_steps_of_mid_flight_windows():
+    n_obs = 40
+    p = Prepared(feats=np.zeros((n_obs, 17), np.float32), mean=np.zeros(17, np.float32),
+                 std=np.ones(17, np.float32), rtg=np.zeros(n_obs, np.float32), target_rtg=0.0,
+                 window_starts=np.array([5, 20]), burn_in=4, episode_starts=np.array([0]),
+                 episode_lengths=np.array([40]), action_weights=np.ones(4, np.float32))
+
+    class DS:
+        executed = labels = np.zeros((n_obs, 4), np.float32)
+        lyap = np.zeros((n_obs, 7), np.float32)
+
+    *_, scored = _batch(p, DS, np.random.default_rng(0), 4, 5, "cpu", start_fraction=0.25, burn_in_weight=0.5)
+    assert scored[0].tolist() == [1.0] * 9  # the start window: exact throughout
+    assert scored[1:].tolist() == [[0.5] * 4 + [1.0] * 5] * 3

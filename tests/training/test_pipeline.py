@@ -41,7 +41,9 @@ def test_model_card_carries_the_manifest_and_the_results():
     manifest = {"artifacts": {"dt_controller.fmu": {
         "sha256": "ab" * 32, "workflow": "train_dt.yaml", "workflow_sha256": "cd" * 32,
         "command": "workflows run train_dt.yaml", "code_commit": "0123456789abcdef", "dataset_sha256": "ef" * 32,
-        "dataset_steps": 2000000, "training_steps": 3000, "controller_id": "dt"}}}
+        "dataset_steps": 2000000, "training_steps": 3000, "controller_id": "dt",
+        "dagger_rounds": [{"round": 1, "teacher_fraction": 0.5, "episodes": 150, "crashed_episodes": 116,
+                           "steps": 87809, "dataset_sha256": "12" * 32}]}}}
     summary = {"episodes_per_cell": 20, "scenarios": {
         "nominal": {"dt": {"return_mean": -120.0, "return_std": 10.0, "crash_rate": 0.0},
                     "fcs": {"return_mean": -150.0, "return_std": 17.5, "crash_rate": 0.05}}}}
@@ -49,6 +51,7 @@ def test_model_card_carries_the_manifest_and_the_results():
     assert "`abababababababab…`" in card and "2,000,000" in card and "3,000" in card
     assert "| nominal | -120.0 ± 10.0 (0 %) | -150.0 ± 17.5 (5 %) |" in card
     assert "## Known limits" in card and "## Intended use" in card
+    assert "| 1 | 50.0 % | 150 | 116 | 87,809 | `1212121212121212…` |" in card
 
 
 def test_student_pipeline_mlp(tmp_path, monkeypatch, capsys):

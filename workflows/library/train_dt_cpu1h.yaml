@@ -12,7 +12,7 @@ dataset:
   seed: 0
 train:
   out: runs/train/dt_cpu1h
-  steps: 1200
+  steps: 500
   batch_size: 16
   lr: 0.0003
   lyapunov_gamma: 0.1
@@ -21,7 +21,7 @@ train:
   d_model: 128
   n_layer: 3
   n_head: 4
-  action_tokens: true
+  action_tokens: false
   start_windows: long
 dagger:
   out: runs/data/dagger_cpu1h
@@ -29,7 +29,9 @@ dagger:
   episodes: 150
   teacher_fraction: 0.5
   teacher_fraction_decay: 0.5
-  steps: 300
+  steps: 400
+  nominal_fraction: 0.5
+  burn_in_weight: 1.0
 export:
   controller_id: dt
   onnx: artifacts/dt_controller.onnx

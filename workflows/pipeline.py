@@ -101,6 +101,13 @@ def _sha(path: Path) -> str:
     return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
+def _relative(path: Path, base: Path) -> str:
+    try:
+        return str(path.resolve().relative_to(base.resolve()))
+    except ValueError:
+        return str(path)
+
+
 def _resolve(base: Path, p: str) -> Path:
     q = Path(p)
     return q if q.is_absolute() else (base / q)
@@ -211,7 +218,7 @@ def run_pipeline(pl: Pipeline, wf_path: Path, wf_sha: str, root: Path | None = N
     files = [onnx_path, fmu_path] + [f for f in (lyap_path, attn_path) if f]
     for f in files:
         entries["artifacts"][f.name] = {
-            "sha256": _sha(f), "workflow": str(wf_path.name), "workflow_sha256": wf_sha,
+            "sha256": _sha(f), "path": _relative(f, base), "workflow": str(wf_path.name), "workflow_sha256": wf_sha,
             "command": f"workflows run {wf_path.name}", "code_commit": code["commit"], "code_dirty": code["dirty"],
             "dataset_code_commit": manifest.get("code_commit"),
             "dataset_sha256": manifest["dataset_sha256"], "dataset_steps": manifest["n_steps"],

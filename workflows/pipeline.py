@@ -69,6 +69,12 @@ class DaggerStage:
     """fraction of a round's flights with the airframe as designed (training.collect.DaggerConfig)"""
     burn_in_weight: float = 0.0
     """loss weight of the cut-context burn-in steps while fine-tuning (training.train_dt.TrainDTConfig)"""
+    validation_episodes: int = 0
+    """> 0: fly the first training's student and every round's on that many validation cases per
+    scenario (training/validate.py; seeds apart from any campaign's) and ship the best; 0: ship the
+    last round's"""
+    validation_steps: int = 1000
+    """length of a validation case"""
     seed: int = 100000
     """episode seeds of round i start at seed + i * 10000 (apart from the expert data's)"""
 
@@ -114,12 +120,13 @@ def _resolve(base: Path, p: str) -> Path:
 
 
 def _dagger_rounds(dg: DaggerStage, cfg, d: DatasetStage, expert_dir: Path, run_dir: Path, base: Path,
-                   wf_path: Path, log) -> tuple[Path, dict, list[dict]]:
+                   wf_path: Path, log) -> tuple[Path, dict, list[dict], int]:
     """Round i: export the latest student, fly it with the teacher labelling, fine-tune on all data.
 
     Every piece resumes: a round's student file is written once (atomically) and pinned by sha256 in
     its dataset's configuration; collection skips finished shards; fine-tuning resumes its checkpoint.
-    Returns the last round's checkpoint folder, its training result and the rounds' datasets.
+    Returns the shipped checkpoint folder (the last round's, or the best on validation), the last
+    training result, the rounds' datasets and the number of the shipped round (0: the first training).
     """
     from dataclasses import replace
 
@@ -155,7 +162,47 @@ def _dagger_rounds(dg: DaggerStage, cfg, d: DatasetStage, expert_dir: Path, run_
                                                 start_windows="all", burn_in_weight=dg.burn_in_weight),
                     log=lambda msg: log(f"  {msg}"), init_checkpoint=prev / "checkpoint.pt")
         prev = rdir
-    return prev, res, parts
+    shipped = dg.rounds
+    if dg.validation_episodes > 0:
+        prev, shipped = _select_round(dg, run_dir, prev, parts, log)
+    return prev, res, parts, shipped
+
+
+def _select_round(dg: DaggerStage, run_dir: Path, last: Path, parts: list[dict], log) -> tuple[Path, int]:
+    """The checkpoint folder whose student flies the validation cases best (fewest crashes, then the
+    highest mean return). Each student's result is kept in ``run_dir/validation.json`` by sha256."""
+    from training.dataset import sha256_file
+    from training.train_dt import export
+    from training.validate import validate_student
+
+    final = last / "student_out.onnx"  # the last round's own student (the others were flown in the next round)
+    if not final.exists():
+        tmp = last / ".student_out.onnx.tmp"
+        export(last, tmp, controller_id="dagger-final-student")
+        tmp.replace(final)
+    candidates = [(run_dir, run_dir / "round-1" / "student.onnx")]
+    candidates += [(run_dir / f"round-{i}", run_dir / f"round-{i + 1}" / "student.onnx") for i in range(1, dg.rounds)]
+    candidates.append((last, final))
+    cache_path = run_dir / "validation.json"
+    cache = json.loads(cache_path.read_text()) if cache_path.is_file() else {}
+    rows = []
+    for i, (folder, onnx_file) in enumerate(candidates):
+        sha = sha256_file(onnx_file)
+        key = f"{sha}:{dg.validation_episodes}x{dg.validation_steps}"
+        if key not in cache:
+            cache[key] = validate_student(onnx_file, dg.validation_episodes, steps=dg.validation_steps).as_dict()
+            cache_path.write_text(json.dumps(cache, indent=1, sort_keys=True))
+        v = cache[key]
+        rows.append((v["crash_rate"], -v["return_mean"], i, folder))
+        log(f"  validation of round {i} ({'first training' if i == 0 else f'after DAgger round {i}'}): "
+            f"crash {100 * v['crash_rate']:.0f} %, return {v['return_mean']:.1f} over {v['episodes']} cases")
+        if i > 0:
+            parts[i - 1]["validation"] = v
+    best = min(rows)
+    log(f"  shipping round {best[2]} ({best[3]})")
+    for p in parts:
+        p["shipped"] = p["round"] == best[2]
+    return best[3], best[2]
 
 
 def run_pipeline(pl: Pipeline, wf_path: Path, wf_sha: str, root: Path | None = None, log=print) -> dict:
@@ -183,6 +230,7 @@ def run_pipeline(pl: Pipeline, wf_path: Path, wf_sha: str, root: Path | None = N
     lyap_path = _resolve(base, e.lyapunov_onnx) if e.lyapunov_onnx else None
     attn_path = _resolve(base, e.attention_onnx) if e.attention_onnx else None
     dagger_parts: list[dict] = []
+    total_steps = t.steps
     if t.model == "dt":
         cfg = TrainDTConfig(steps=t.steps, batch_size=t.batch_size, lr=t.lr, weight_decay=t.weight_decay,
                             lyapunov_gamma=t.lyapunov_gamma, lyapunov=LyapunovConfig(steps=t.lyapunov_steps),
@@ -191,7 +239,9 @@ def run_pipeline(pl: Pipeline, wf_path: Path, wf_sha: str, root: Path | None = N
                             start_windows=t.start_windows, seed=t.seed)
         res = train(ds_dir, run_dir, cfg, log=lambda m: log(f"  {m}"))
         if pl.dagger is not None:
-            run_dir, res, dagger_parts = _dagger_rounds(pl.dagger, cfg, d, ds_dir, run_dir, base, wf_path, log)
+            run_dir, res, dagger_parts, shipped = _dagger_rounds(pl.dagger, cfg, d, ds_dir, run_dir, base, wf_path,
+                                                                 log)
+            total_steps = t.steps + shipped * pl.dagger.steps
         log(f"[3/4] export -> {onnx_path}")
         prov = export(run_dir, onnx_path, lyap_path, controller_id=e.controller_id, attention_onnx=attn_path)
     elif t.model in ("lstm", "tcn", "mlp"):
@@ -204,6 +254,7 @@ def run_pipeline(pl: Pipeline, wf_path: Path, wf_sha: str, root: Path | None = N
         res = train_student.train(ds_dir, run_dir, scfg, log=lambda m: log(f"  {m}"))
         log(f"[3/4] export -> {onnx_path}")
         prov = train_student.export(run_dir, onnx_path, controller_id=e.controller_id)
+        total_steps = prov["training_step"]
         lyap_path = None
     else:
         raise UsageError(f"{wf_path}: train.model: {t.model!r} is not one of dt, lstm, tcn, mlp")
@@ -222,7 +273,7 @@ def run_pipeline(pl: Pipeline, wf_path: Path, wf_sha: str, root: Path | None = N
             "command": f"workflows run {wf_path.name}", "code_commit": code["commit"], "code_dirty": code["dirty"],
             "dataset_code_commit": manifest.get("code_commit"),
             "dataset_sha256": manifest["dataset_sha256"], "dataset_steps": manifest["n_steps"],
-            "training_steps": prov["training_step"], "controller_id": e.controller_id,
+            "training_steps": total_steps, "controller_id": e.controller_id,
             "dagger_rounds": dagger_parts,
         }
     mpath.parent.mkdir(parents=True, exist_ok=True)

@@ -24,6 +24,11 @@ def test_tiny_pipeline_end_to_end(tmp_path, monkeypatch, capsys):
     (rnd,) = entry["dagger_rounds"]  # one DAgger round: the student flew, the teacher labelled
     assert rnd["round"] == 1 and 1 <= rnd["episodes"] <= 2 and rnd["steps"] >= 2 and rnd["teacher_fraction"] == 0.5
     assert (tmp_path / "runs/tiny/train/round-1/checkpoint.pt").is_file()
+    # both candidates (first training, round 1) flew the 8 validation cases; the better one shipped
+    assert rnd["validation"]["episodes"] == 8 and 0.0 <= rnd["validation"]["crash_rate"] <= 1.0
+    assert isinstance(rnd["shipped"], bool)
+    assert entry["training_steps"] == 4 + (2 if rnd["shipped"] else 0)
+    assert len(json.loads((tmp_path / "runs/tiny/train/validation.json").read_text())) == 2
     # the FMU it built flies an episode through the workflow master
     assert main(["episode", "--controller", str(tmp_path / "runs/tiny/dt_tiny.fmu"), "--scenario", "nominal",
                  "--steps", "20", "--json"]) == 0

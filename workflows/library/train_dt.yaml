@@ -36,6 +36,7 @@ dagger:
   steps: 400
   nominal_fraction: 0.5
   burn_in_weight: 1.0
+  validation_episodes: 2
 export:
   controller_id: dt
   onnx: artifacts/dt_controller.onnx

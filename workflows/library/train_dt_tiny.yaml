@@ -24,6 +24,8 @@ dagger:
   rounds: 1
   episodes: 2
   steps: 2
+  validation_episodes: 1
+  validation_steps: 20
 export:
   controller_id: dt_tiny
   onnx: runs/tiny/dt_tiny.onnx

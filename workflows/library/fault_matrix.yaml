@@ -1,8 +1,9 @@
 # The paper's comparison study as a model-in-the-loop campaign: nominal plus the seven faults,
 # fault at 10 s, one set-point change at 20 s, 100 s episodes, gusts and sensor noise on.
 # `workflows run fault_matrix.yaml --episodes 100` gives the paper's scale.
-# Controllers: the baseline FCS and the privileged teacher (it reads the true state and the
-# physical parameters: the upper bound a student can reach).
+# Controllers: the Decision Transformer student as its shipped FMU (artifacts/dt_controller.fmu,
+# made by train_dt_cpu1h.yaml), the baseline FCS and the privileged teacher (it reads the true state
+# and the physical parameters: the upper bound a student can reach).
 workflow: fault_matrix
 description: >-
   Nominal and the seven fault scenarios of Giral et al., each flown by every controller from the
@@ -14,12 +15,37 @@ fault_time_s: 10.0
 setpoint_time_s: 20.0
 scenarios: [nominal, jammed_rudder, broken_aileron, saturated_elevator, landing_gear, shifted_cg,
             damaged_tail, damaged_wing]
+# the report's DT attention maps before and after the fault, and its Lyapunov energy V(s)
+attention_onnx: artifacts/dt_attention.onnx
+attention_controller: dt
+lyapunov_onnx: artifacts/lyapunov.onnx
 controllers:
+  - id: dt
+    kind: fmu
+    path: artifacts/dt_controller.fmu
   - id: fcs
     kind: fcs
   - id: teacher
     kind: teacher
 requirements:
+  - id: REQ-DT-001
+    text: The Decision Transformer student flies the nominal test cases without loss of control.
+    metric: crash_rate
+    scenario: nominal
+    controller: dt
+    max: 0.0
+  - id: REQ-DT-002
+    text: No loss of control after semi-wing damage (Decision Transformer student).
+    metric: crash_rate
+    scenario: damaged_wing
+    controller: dt
+    max: 0.0
+  - id: REQ-DT-003
+    text: After a jammed rudder the Decision Transformer student keeps the RMS heading error below 30 deg.
+    metric: rms_psi_deg
+    scenario: jammed_rudder
+    controller: dt
+    max: 30.0
   - id: REQ-FCS-001
     text: The baseline FCS flies the nominal test cases without loss of control.
     metric: crash_rate

@@ -1,10 +1,12 @@
-# The budget that made the shipped artifacts/dt_controller.fmu in one CPU hour on the 2-core
-# development machine: 600 teacher episodes (545k steps, not the paper's 2M) and 1,200 steps at
-# batch 16 (not 3,000 at 256) of the paper-size DT with the Lyapunov loss. Same code path as
-# train_dt.yaml (the default, sized to 3 hours on this machine).
+# The budget that made the shipped artifacts/dt_controller.fmu on the 2-core development machine,
+# about 75 minutes in all: 600 teacher episodes (545k steps, not the paper's 2M; 9 min), 500 steps at
+# batch 16 (not 3,000 at 256) of the paper-size DT with the Lyapunov loss and without action-token
+# content (15 min), then four DAgger rounds of 150 student flights and 400 fine-tuning steps each
+# (about 12 min a round), and a closed-loop validation of every round that ships the best (here
+# the last). Same code path as train_dt.yaml (the default, sized to 3 hours on this machine).
 workflow: train_dt_cpu1h
 kind: pipeline
-description: Reduced-budget DT pipeline (one CPU hour) that made the shipped DT artifacts.
+description: Reduced-budget DT pipeline (about 75 CPU minutes) that made the shipped DT artifacts.
 dataset:
   out: runs/data/expert_600
   episodes: 600

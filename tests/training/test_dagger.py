@@ -154,10 +154,11 @@ def test_dagger_flies_some_episodes_with_the_airframe_as_designed(round0, tmp_pa
     root, _ = round0
     collect(_dagger(root, episodes=6, episodes_per_shard=6, episode_steps=5, nominal_fraction=0.5), tmp_path / "d",
             workers=1, progress=False)
-    t = pq.read_table(tmp_path / "d" / "shard-00000.parquet").to_pandas()
-    first = t[t.step == 0]
-    designed = (first.filter(like="priv.scale.").sub(1.0).abs().max(axis=1) < 1e-6)
-    assert 0 < designed.sum() < len(first)  # some flights nominal, the rest randomized
+    t = pq.read_table(tmp_path / "d" / "shard-00000.parquet")
+    first = t.column("step").to_numpy() == 0
+    scales = np.stack([t.column(c).to_numpy()[first] for c in t.column_names if c.startswith("priv.scale.")], axis=1)
+    designed = np.abs(scales - 1.0).max(axis=1) < 1e-6
+    assert 0 < designed.sum() < first.sum()  # some flights nominal, the rest randomized
 
 
 def test_burn_in_weight_scores_the_cut_context_steps_of_mid_flight_windows():

@@ -342,15 +342,20 @@ def test_shipped_workflow_validates(name, capsys):
     assert ("valid pipeline" if name.startswith("train_") else "valid workflow") in out
 
 
-def test_student_comparison_names_the_missing_fmus(tmp_path, capsys):
+def test_student_comparison_runs_or_names_the_missing_fmus(tmp_path, capsys):
     wf, path, _ = load_workflow("student_comparison.yaml")
     assert {c.id for c in wf.controllers} == {"dt", "lstm", "tcn", "mlp", "fcs"}
     assert wf.scenarios == ["nominal", "damaged_wing"]
     root = Path(__file__).resolve().parents[2]
     missing = [c.path for c in wf.controllers if c.kind == "fmu" and not (root / c.path).is_file()]
-    if not missing:
-        pytest.skip("every student FMU exists: run is possible")
     out = tmp_path / "out"
+    if not missing:  # the shipped student FMUs fly it at tiny size
+        assert main(["run", "student_comparison.yaml", "--out", str(out), "--episodes", "1", "--steps", "30",
+                     "--workers", "2"]) == 0
+        summary = json.loads((out / "summary.json").read_text())
+        assert set(summary["scenarios"]["nominal"]) == {"dt", "lstm", "tcn", "mlp", "fcs"}
+        assert (out / "attention").is_dir() or "attention" in (out / "report.md").read_text()
+        return
     rc, err = _err_run(capsys, "student_comparison.yaml", "--out", str(out))
     assert rc == 2 and all(f"FMU {m!r}" in err for m in missing) and "not found" in err, err
     assert not out.exists()

@@ -44,6 +44,17 @@ class TeacherConfig:
     turn_rate_rad_s: float = math.radians(3.0)
     accel_fps2: float = 2.0
     """reference shaping: ramp rates of the shaped set-points"""
+    shaping: str = "ramp"
+    """ramp: the shaped set-points ramp from where they were (teacher memory the student cannot
+    see); anchored: recomputed every step from the true state, at most ``lead_s`` of ramp ahead of
+    it toward the set-point, so the action is a function of state, set-points, parameters and the
+    design point (gain schedule) alone: the label a teacher taking over at that state would give
+    (DAgger), and one a student can imitate"""
+    lead_s: float = 5.0
+    """anchored shaping: how far ahead of the state the shaped set-points may lead, in ramp seconds"""
+    integral: bool = True
+    """integral action on the tracking errors (False: none, the trim of the true configuration alone
+    removes steady errors; with anchored shaping the teacher then keeps no memory but its design point)"""
     redesign_dh_ft: float = 1500.0
     redesign_dv_fps: float = 15.0
     """move of the operating point that triggers a re-trim"""
@@ -145,8 +156,22 @@ class LqrTeacher:
         )
         self.debug.shaped = self._shaped
 
+    def _anchor(self, state: np.ndarray, sp: Setpoints) -> None:
+        c, lead = self.config, self.config.lead_s
+        h, psi, v = float(state[S["h_ft"]]), float(state[S["psi_rad"]]), float(state[S["vt_fps"]])
+        toward = lambda cur, tgt, rate: cur + float(np.clip(tgt - cur, -rate * lead, rate * lead))  # noqa: E731
+        dpsi = float(np.clip(wrap_pi(sp.psi_rad - psi), -c.turn_rate_rad_s * lead, c.turn_rate_rad_s * lead))
+        self._shaped = Setpoints(toward(h, sp.h_ft, c.climb_rate_fps), float(wrap_pi(psi + dpsi)),
+                                 toward(v, sp.vt_fps, c.accel_fps2))
+        self.debug.shaped = self._shaped
+
     def act(self, state: np.ndarray, setpoints: Setpoints, params: Mapping[str, float]) -> np.ndarray:
-        self._shape(setpoints)
+        if self.config.shaping == "anchored":
+            self._anchor(state, setpoints)
+        elif self.config.shaping == "ramp":
+            self._shape(setpoints)
+        else:
+            raise ValueError(f"teacher shaping {self.config.shaping!r} is not ramp or anchored")
         self._maybe_redesign(params)
         sh = self._shaped
         x = np.array([state[S[n]] for n in _LIN])
@@ -158,7 +183,8 @@ class LqrTeacher:
         dv = state[S["vt_fps"]] - sh.vt_fps
         dt = CONTROL_PERIOD_S
         lim = np.array(self.config.max_int) * 3.0
-        self._z = np.clip(self._z + np.array([dx[9], dx[8], dv]) * dt, -lim, lim)
+        if self.config.integral:
+            self._z = np.clip(self._z + np.array([dx[9], dx[8], dv]) * dt, -lim, lim)
         u = self._u_trim - self._K @ np.concatenate([dx, self._z])
         return np.clip(u, [-1, -1, -1, 0], [1, 1, 1, 1])
 

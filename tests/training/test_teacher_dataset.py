@@ -10,7 +10,7 @@ import pytest
 
 from training.collect import CollectConfig, collect
 from training.dataset import DatasetError, load_dataset
-from training.teacher import TeacherController, discrete_lqr
+from training.teacher import LqrTeacher, TeacherConfig, TeacherController, discrete_lqr
 from workflows.controllers import FcsController
 from workflows.episode import run_episode, spec_from_seed
 
@@ -31,6 +31,36 @@ def test_teacher_flies_and_beats_fcs(scenario):
     f = run_episode(spec, FcsController())
     assert not t.crashed, t.crash_reason
     assert t.ret > f.ret
+
+
+def test_anchored_teacher_has_no_memory_and_flies():
+    """With anchored shaping and no integral action the label is a function of the state, the
+    set-points, the parameters and the design point alone: the same after any history."""
+    from plant.env import EnvConfig, FtUavEnv
+    from plant.schedule import Setpoints
+
+    cfg = TeacherConfig(shaping="anchored", integral=False)
+    env = FtUavEnv(EnvConfig(episode_steps=50, randomize=False))
+    try:
+        _, info = env.reset(seed=3)
+        fresh, used = LqrTeacher(cfg), LqrTeacher(cfg)
+        fresh.reset(env.trim_point, env.params)
+        used.reset(env.trim_point, env.params)
+        sp = info["setpoints"]
+        far = Setpoints(sp.h_ft + 900.0, sp.psi_rad + 1.0, sp.vt_fps)
+        for _ in range(30):  # a history of other set-points and steps
+            used.act(info["state"], far, env.params)
+            _, _, _, _, info = env.step(used.act(info["state"], far, env.params))
+        st = info["state"]
+        assert used.debug.redesigns == fresh.debug.redesigns  # same design point (the gain schedule)
+        np.testing.assert_array_equal(used.act(st, far, env.params), fresh.act(st, far, env.params))
+        ramp = LqrTeacher(TeacherConfig())
+        ramp.reset(env.trim_point, env.params)
+        assert not np.allclose(ramp.act(info["state"], far, env.params), fresh.act(info["state"], far, env.params))
+    finally:
+        env.close()
+    r = run_episode(spec_from_seed("nominal", 1, steps=400), TeacherController(cfg))
+    assert not r.crashed, r.crash_reason
 
 
 @pytest.fixture(scope="module")

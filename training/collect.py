@@ -88,7 +88,7 @@ def check_student(path: str, sha256: str) -> None:
         raise DatasetError(f"student {path}: sha256 differs from the DAgger configuration's ({sha256[:12]}...)")
 
 
-class _Student:
+class StudentStepModel:
     """The student's ONNX step model (training/export.py contract: obs (1, 19), state -> action, state)."""
 
     _cache: dict[str, object] = {}
@@ -135,7 +135,7 @@ def collect_episode(cfg: CollectConfig, index: int) -> dict[str, np.ndarray] | N
             return None
         teacher = LqrTeacher()
         teacher.reset(env.trim_point, env.params)
-        student = _Student(cfg.student_onnx, cfg.student_sha256) if isinstance(cfg, DaggerConfig) else None
+        student = StudentStepModel(cfg.student_onnx, cfg.student_sha256) if isinstance(cfg, DaggerConfig) else None
         n = cfg.episode_steps
         cols = _row_block(n)
         k = 0

@@ -32,9 +32,9 @@ class OnnxStudent:
         self.path, self.sha256, self.name = str(path), sha256, name
 
     def reset(self, trim) -> None:
-        from training.collect import _Student
+        from training.collect import StudentStepModel
 
-        self._student = _Student(self.path, self.sha256)
+        self._student = StudentStepModel(self.path, self.sha256)
 
     def step(self, inputs: np.ndarray, plant_info: dict) -> np.ndarray:
         return self._student.act(np.asarray(inputs, dtype=np.float64))

@@ -50,6 +50,7 @@ from training.export import (
     alibi_slopes,
     controller_features,
     normalize,
+    state_dict_arrays,
 )
 
 TOKEN_NAMES = ("R", "s", "a")
@@ -194,9 +195,7 @@ def export_dt_attention_onnx(
     Same arguments as export_dt_step_model. `verify`: check the probe's action against the module's
     forward over a random window, whole and opening at a flight's first step, with onnxruntime.
     """
-    import torch
-
-    weights = {k: v.detach().cpu().to(torch.float32).numpy() for k, v in model.state_dict().items()}
+    weights = state_dict_arrays(model)
     cfg = model.config
     probe = dt_attention_onnx(weights, n_head=cfg.n_head, context_steps=cfg.context_steps, obs_mean=obs_mean,
                               obs_std=obs_std, target_rtg=target_rtg, provenance=provenance)

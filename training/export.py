@@ -536,6 +536,13 @@ def dt_window_onnx(
     return model
 
 
+def state_dict_arrays(model: Any) -> dict[str, np.ndarray]:
+    """A torch module's weights as float32 numpy arrays, by state_dict name (what the graph builders take)."""
+    import torch
+
+    return {k: v.detach().cpu().to(torch.float32).numpy() for k, v in model.state_dict().items()}
+
+
 def export_dt_step_model(
     model: Any,
     path: str | os.PathLike,
@@ -552,9 +559,7 @@ def export_dt_step_model(
     constant return-to-go token. The export is checked against the module's own `step` for
     `verify_steps` random steps with onnxruntime (0 to skip).
     """
-    import torch
-
-    weights = {k: v.detach().cpu().to(torch.float32).numpy() for k, v in model.state_dict().items()}
+    weights = state_dict_arrays(model)
     cfg = model.config
     onnx_model = dt_step_onnx(
         weights,

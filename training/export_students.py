@@ -27,7 +27,7 @@ import numpy as np
 import onnx
 
 from plant.signals import N_ACTION, N_CONTROLLER_INPUTS
-from training.export import GraphBuilder, controller_features, controller_model, normalize
+from training.export import GraphBuilder, controller_features, controller_model, normalize, state_dict_arrays
 
 STUDENT_KINDS = ("lstm", "tcn", "mlp")
 VERIFY_ATOL = 1e-5
@@ -208,10 +208,8 @@ def export_student_step_model(
     defaults to the kind. The export is checked against the module's own `step` for `verify_steps`
     random steps with onnxruntime, action and state within VERIFY_ATOL (0 to skip).
     """
-    import torch
-
     kind = student_kind(model)
-    weights = {k: v.detach().cpu().to(torch.float32).numpy() for k, v in model.state_dict().items()}
+    weights = state_dict_arrays(model)
     onnx_model = STEP_ONNX[kind](weights, obs_mean=obs_mean, obs_std=obs_std, provenance=provenance,
                                  controller_id=controller_id or kind)
     path = Path(path)

@@ -19,7 +19,8 @@ import multiprocessing as mp
 import os
 import subprocess
 import sys
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, fields
+from typing import ClassVar
 from pathlib import Path
 
 import numpy as np
@@ -41,7 +42,7 @@ from training.dataset import (
     sha256_file,
     write_shard,
 )
-from training.teacher import LqrTeacher
+from training.teacher import LqrTeacher, teacher_preset
 
 
 @dataclass(frozen=True)
@@ -56,9 +57,25 @@ class CollectConfig:
     """std of the Gaussian noise added to the flown (not the labelled) action, normalized units"""
     noisy_fraction: float = 0.5
     """fraction of episodes flown with injected action noise"""
+    teacher: str = "ramp"
+    """the teacher that flies and labels: a name in training.teacher.TEACHER_PRESETS (ramp, anchored)"""
+
+    LATER_FIELDS: ClassVar[tuple[str, ...]] = ("teacher",)
+    """fields added after datasets were collected: hashed only when they differ from their default,
+    so a dataset collected before a field existed keeps its identity"""
+
+    def __post_init__(self) -> None:
+        try:
+            teacher_preset(self.teacher)
+        except ValueError as e:
+            raise DatasetError(f"collection config: teacher: {e}") from None
 
     def config_sha256(self) -> str:
-        return hashlib.sha256(json.dumps(asdict(self), sort_keys=True).encode()).hexdigest()
+        d = asdict(self)
+        for f in fields(self):
+            if f.name in self.LATER_FIELDS and d[f.name] == f.default:
+                del d[f.name]
+        return hashlib.sha256(json.dumps(d, sort_keys=True).encode()).hexdigest()
 
 
 @dataclass(frozen=True)
@@ -133,7 +150,7 @@ def collect_episode(cfg: CollectConfig, index: int) -> dict[str, np.ndarray] | N
             obs, info = env.reset(seed=seed)
         except TrimError:
             return None
-        teacher = LqrTeacher()
+        teacher = LqrTeacher(teacher_preset(cfg.teacher))
         teacher.reset(env.trim_point, env.params)
         student = StudentStepModel(cfg.student_onnx, cfg.student_sha256) if isinstance(cfg, DaggerConfig) else None
         n = cfg.episode_steps
@@ -226,7 +243,8 @@ def collect(cfg: CollectConfig, folder: str | Path, workers: int | None = None, 
             raise DatasetError(f"{folder} holds a dataset of another configuration; use another folder")
     else:
         manifest = {"format": FORMAT_VERSION, "config": asdict(cfg), "config_sha256": cfg.config_sha256(),
-                    "seed": cfg.seed, "teacher": "training.teacher.LqrTeacher", "code_commit": _git_commit(),
+                    "seed": cfg.seed, "teacher": "training.teacher.LqrTeacher",
+                    "teacher_config": asdict(teacher_preset(cfg.teacher)), "code_commit": _git_commit(),
                     "command": command or " ".join(sys.argv), "schema": [f.name for f in arrow_schema()],
                     "shards": []}
     done = {s["file"] for s in manifest["shards"]}
@@ -263,8 +281,10 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--steps", type=int, default=CollectConfig.episode_steps)
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--workers", type=int)
+    p.add_argument("--teacher", default=CollectConfig.teacher, help="teacher preset: ramp (default) or anchored")
     a = p.parse_args(argv)
-    m = collect(CollectConfig(episodes=a.episodes, episode_steps=a.steps, seed=a.seed), a.out, a.workers,
+    m = collect(CollectConfig(episodes=a.episodes, episode_steps=a.steps, seed=a.seed, teacher=a.teacher), a.out,
+                a.workers,
                 command="python -m training.collect " + " ".join(argv or sys.argv[1:]))
     print(json.dumps({"n_steps": m["n_steps"], "n_episodes": m["n_episodes"], "dataset_sha256": m["dataset_sha256"]}))
     return 0

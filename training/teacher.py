@@ -60,6 +60,23 @@ class TeacherConfig:
     """move of the operating point that triggers a re-trim"""
 
 
+TEACHER_PRESETS: dict[str, TeacherConfig] = {
+    "ramp": TeacherConfig(),
+    "anchored": TeacherConfig(shaping="anchored", integral=False, lead_s=3.0),
+}
+"""Named teachers for collection configs and campaigns. ramp: the default expert (ramped set-points
+and integral action, both memory of its own flight). anchored: no integrators and set-points shaped
+from the true state, so its label at a state does not depend on who flew there: the DAgger
+labeller whose actions a student can imitate."""
+
+
+def teacher_preset(name: str) -> TeacherConfig:
+    try:
+        return TEACHER_PRESETS[name]
+    except KeyError:
+        raise ValueError(f"teacher {name!r} is not one of {', '.join(TEACHER_PRESETS)}") from None
+
+
 @dataclass
 class TeacherDebug:
     shaped: Setpoints | None = None
@@ -195,7 +212,8 @@ class TeacherController:
 
     name = "teacher"
 
-    def __init__(self, config: TeacherConfig | None = None):
+    def __init__(self, config: TeacherConfig | None = None, name: str = "teacher"):
+        self.name = name
         self._teacher = LqrTeacher(config or TeacherConfig())
         self._trim: TrimResult | None = None
 

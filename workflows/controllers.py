@@ -21,7 +21,7 @@ from plant.signals import ACTION_NAMES, CONTROL_PERIOD_S, CONTROLLER_INPUT_NAMES
 from plant.trim import TrimResult
 from workflows.errors import FmuCallError, UsageError
 
-BUILTIN_CONTROLLERS = ("fcs", "teacher")
+BUILTIN_CONTROLLERS = ("fcs", "teacher", "teacher_anchored")
 
 
 class Controller(Protocol):
@@ -168,18 +168,19 @@ class FmuController:
 
 
 def make_builtin(kind: str) -> Controller:
-    """A built-in controller: ``fcs`` (baseline) or ``teacher`` (privileged LQR, training.teacher)."""
+    """A built-in controller: ``fcs`` (baseline), ``teacher`` (privileged LQR, training.teacher) or
+    ``teacher_anchored`` (the same LQR without memory of its own flight: the DAgger labeller)."""
     if kind == "fcs":
         return FcsController()
-    if kind == "teacher":
-        from training.teacher import TeacherController
+    if kind in ("teacher", "teacher_anchored"):
+        from training.teacher import TeacherController, teacher_preset
 
-        return TeacherController()
+        return TeacherController(teacher_preset("anchored" if kind == "teacher_anchored" else "ramp"), kind)
     raise UsageError(f"unknown built-in controller {kind!r}: use one of {', '.join(BUILTIN_CONTROLLERS)}")
 
 
 def make_controller(spec: str) -> Controller:
-    """``fcs``, ``teacher`` or a path to a controller FMU."""
+    """``fcs``, ``teacher``, ``teacher_anchored`` or a path to a controller FMU."""
     if spec in BUILTIN_CONTROLLERS:
         return make_builtin(spec)
     if spec.endswith(".fmu") or Path(spec).suffix == ".fmu":

@@ -24,6 +24,9 @@ class DatasetStage:
     steps: int = 1000
     seed: int = 0
     episodes_per_shard: int = 20
+    teacher: str = "ramp"
+    """the teacher that flies the expert data and labels every DAgger round: ramp (the default expert)
+    or anchored (no memory of its own flight; training.teacher.TEACHER_PRESETS)"""
 
 
 @dataclass(frozen=True)
@@ -151,7 +154,7 @@ def _dagger_rounds(dg: DaggerStage, cfg, d: DatasetStage, expert_dir: Path, run_
         m = collect(DaggerConfig(episodes=dg.episodes, episode_steps=d.steps, seed=dg.seed + 10000 * i,
                                  episodes_per_shard=d.episodes_per_shard, student_onnx=str(student),
                                  student_sha256=sha256_file(student), teacher_fraction=beta,
-                                 nominal_fraction=dg.nominal_fraction),
+                                 nominal_fraction=dg.nominal_fraction, teacher=d.teacher),
                     ds_i, command=f"workflows run {wf_path}")
         crashes = sum(s.get("crashes", 0) for s in m["shards"])
         log(f"  dagger round {i}: {m['n_steps']} steps, {crashes} of {m['n_episodes']} episodes crashed")
@@ -217,12 +220,16 @@ def run_pipeline(pl: Pipeline, wf_path: Path, wf_sha: str, root: Path | None = N
     from training.lyapunov import LyapunovConfig
     from training.train_dt import TrainDTConfig, export, train
 
+    from training.teacher import TEACHER_PRESETS
+
     base = root or Path.cwd()
     d, t, e = pl.dataset, pl.train, pl.export
+    if d.teacher not in TEACHER_PRESETS:
+        raise UsageError(f"{wf_path}: dataset.teacher: {d.teacher!r} is not one of {', '.join(TEACHER_PRESETS)}")
     ds_dir = _resolve(base, d.out)
     log(f"[1/4] dataset -> {ds_dir}")
     manifest = collect(CollectConfig(episodes=d.episodes, episode_steps=d.steps, seed=d.seed,
-                                     episodes_per_shard=d.episodes_per_shard), ds_dir,
+                                     episodes_per_shard=d.episodes_per_shard, teacher=d.teacher), ds_dir,
                        command=f"workflows run {wf_path}")
     run_dir = _resolve(base, t.out)
     log(f"[2/4] train {t.model} -> {run_dir}")

@@ -20,7 +20,7 @@ from plant.faults import SCENARIO_NAMES
 from workflows.errors import UsageError
 
 LIBRARY = Path(__file__).resolve().parent / "library"
-CONTROLLER_KINDS = ("fcs", "teacher", "fmu")
+CONTROLLER_KINDS = ("fcs", "teacher", "teacher_anchored", "fmu")
 METRICS = ("crash_rate", "return_mean", "rms_h_ft", "rms_psi_deg", "rms_vt_fps")
 
 
@@ -29,7 +29,8 @@ class ControllerSpec:
     id: str
     """controller id in results (dt, lstm, tcn, mlp, fcs, ...)"""
     kind: str
-    """fcs (the baseline cascaded PID), teacher (the privileged LQR expert) or fmu (a controller FMU at ``path``)"""
+    """fcs (the baseline cascaded PID), teacher (the privileged LQR expert), teacher_anchored (the same
+    expert without memory of its own flight: the DAgger labeller) or fmu (a controller FMU at ``path``)"""
     path: str | None = None
     """FMU path, relative to the workflow file's folder or the project root"""
 

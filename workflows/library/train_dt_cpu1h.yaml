@@ -8,12 +8,13 @@ workflow: train_dt_cpu1h
 kind: pipeline
 description: Reduced-budget DT pipeline (about 75 CPU minutes) that made the shipped DT artifacts.
 dataset:
-  out: runs/data/expert_600
+  out: runs/data/expert_600_anchored
   episodes: 600
   steps: 1000
   seed: 0
+  teacher: anchored
 train:
-  out: runs/train/dt_cpu1h
+  out: runs/train/dt_cpu1h_anchored
   steps: 500
   batch_size: 16
   lr: 0.0003
@@ -26,15 +27,15 @@ train:
   action_tokens: false
   start_windows: long
 dagger:
-  out: runs/data/dagger_cpu1h
-  rounds: 4
+  out: runs/data/dagger_cpu1h_anchored
+  rounds: 6
   episodes: 150
   teacher_fraction: 0.5
   teacher_fraction_decay: 0.5
   steps: 400
   nominal_fraction: 0.5
   burn_in_weight: 1.0
-  validation_episodes: 2
+  validation_episodes: 4
 export:
   controller_id: dt
   onnx: artifacts/dt_controller.onnx

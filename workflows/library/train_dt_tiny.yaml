@@ -9,6 +9,7 @@ dataset:
   steps: 40
   episodes_per_shard: 2
   seed: 3
+  teacher: anchored
 train:
   out: runs/tiny/train
   steps: 4

@@ -29,6 +29,10 @@ def test_tiny_pipeline_end_to_end(tmp_path, monkeypatch, capsys):
     assert isinstance(rnd["shipped"], bool)
     assert entry["training_steps"] == 4 + (2 if rnd["shipped"] else 0)
     assert len(json.loads((tmp_path / "runs/tiny/train/validation.json").read_text())) == 2
+    # the anchored teacher flew the expert data and labelled the DAgger round
+    for data in ("runs/tiny/data", "runs/tiny/dagger/round-1"):
+        m = json.loads((tmp_path / data / "manifest.json").read_text())
+        assert m["config"]["teacher"] == "anchored" and m["teacher_config"]["integral"] is False
     # the FMU it built flies an episode through the workflow master
     assert main(["episode", "--controller", str(tmp_path / "runs/tiny/dt_tiny.fmu"), "--scenario", "nominal",
                  "--steps", "20", "--json"]) == 0
@@ -38,6 +42,17 @@ def test_tiny_pipeline_end_to_end(tmp_path, monkeypatch, capsys):
     assert main(["run", "train_dt_tiny.yaml"]) == 0
     again = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
     assert again["dataset_sha256"] == summary["dataset_sha256"]
+
+
+def test_pipeline_refuses_an_unknown_teacher(tmp_path, monkeypatch, capsys):
+    from workflows.schema import LIBRARY
+
+    monkeypatch.chdir(tmp_path)
+    bad = tmp_path / "bad.yaml"
+    bad.write_text((LIBRARY / "train_dt_tiny.yaml").read_text().replace("teacher: anchored", "teacher: dreamer"))
+    assert main(["run", str(bad)]) == 2
+    assert "dataset.teacher: 'dreamer' is not one of ramp, anchored" in capsys.readouterr().err
+    assert not (tmp_path / "runs").exists()  # refused before anything was written
 
 
 def test_model_card_carries_the_manifest_and_the_results():
@@ -69,6 +84,7 @@ def test_student_pipeline_mlp(tmp_path, monkeypatch, capsys):
     assert main(["run", "p.yaml"]) == 0
     summary = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
     assert set(summary["artifacts"]) == {"mlp.onnx", "mlp.fmu"}
+    monkeypatch.chdir(tmp_path)
     bad = tmp_path / "bad.yaml"
     bad.write_text((tmp_path / "p.yaml").read_text().replace("model: mlp", "model: gru"))
     assert main(["run", str(bad)]) == 2

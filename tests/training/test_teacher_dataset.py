@@ -63,6 +63,42 @@ def test_anchored_teacher_has_no_memory_and_flies():
     assert not r.crashed, r.crash_reason
 
 
+def test_anchored_preset_flies_the_case_a_long_lead_crashed():
+    """jammed_rudder seed 2 with an 84 deg turn at 20 s: with 5 s of lead the anchored teacher pulled
+    -3 g at 20.5 s; the preset's 3 s lead flies it."""
+    from workflows.controllers import make_builtin
+
+    ctl = make_builtin("teacher_anchored")
+    assert ctl.name == "teacher_anchored"
+    r = run_episode(spec_from_seed("jammed_rudder", 2, steps=300, fault_time_s=10.0, setpoint_time_s=20.0), ctl)
+    assert not r.crashed, r.crash_reason
+
+
+def test_collection_config_names_its_teacher(tmp_path):
+    from training.collect import DaggerConfig
+    from training.teacher import TEACHER_PRESETS
+
+    with pytest.raises(DatasetError, match="teacher: teacher 'pid' is not one of ramp, anchored"):
+        CollectConfig(teacher="pid")
+    # a field added later does not change the identity of datasets collected before it existed
+    assert CollectConfig(episodes=600, episode_steps=1000, seed=0).config_sha256() == (
+        "8404f85a45143e089c105e5f45ffe5208a3ead7942a789fe4ff8c6351c8c8d7f")
+    assert CollectConfig(teacher="anchored").config_sha256() != CollectConfig().config_sha256()
+    assert DaggerConfig(teacher="anchored").config_sha256() != DaggerConfig().config_sha256()
+    cols = {}
+    for name in ("ramp", "anchored"):
+        folder = tmp_path / name
+        collect(CollectConfig(episodes=1, episode_steps=30, episodes_per_shard=1, seed=7, teacher=name), folder,
+                workers=1, progress=False)
+        m = json.loads((folder / "manifest.json").read_text())
+        assert m["config"]["teacher"] == name
+        assert m["teacher_config"]["shaping"] == TEACHER_PRESETS[name].shaping
+        cols[name] = load_dataset(folder)
+    # same episode (seed): same start, other labels
+    np.testing.assert_array_equal(cols["ramp"].inputs[0], cols["anchored"].inputs[0])
+    assert not np.allclose(cols["ramp"].labels, cols["anchored"].labels)
+
+
 @pytest.fixture(scope="module")
 def tiny_dataset(tmp_path_factory):
     folder = tmp_path_factory.mktemp("ds") / "tiny"

@@ -23,7 +23,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
@@ -34,6 +33,7 @@ from plant.observation import features
 from training.checkpoint import load_for_resume, save_checkpoint
 from training.dataset import Dataset, load_datasets
 from training.dt import DecisionTransformer, DTConfig
+from training.loop import optimize
 from training.lyapunov import LyapunovConfig, LyapunovNet, OneStepModel, export_lyapunov_onnx, train_lyapunov
 
 
@@ -228,7 +228,7 @@ def train(dataset_dir: str | Path | list, out_dir: str | Path, cfg: TrainDTConfi
         for net in (V, g):
             net.requires_grad_(False)
 
-    def save(final: bool = False) -> None:
+    def save(step: int) -> None:
         ck = {"model": model.state_dict(), "optimizer": opt.state_dict(), "step": step,
               "model_args": asdict(cfg.model), "config": cfg_dict, "dataset_sha256": ds.sha256,
               "dataset_dir": [str(d) for d in dataset_dir] if isinstance(dataset_dir, list) else str(dataset_dir),
@@ -241,13 +241,8 @@ def train(dataset_dir: str | Path | list, out_dir: str | Path, cfg: TrainDTConfi
     k = cfg.model.context_steps
     aw = torch.from_numpy(p.action_weights).to(device)
     log(f"action loss weights {p.action_weights.round(3).tolist()}")
-    t0 = time.perf_counter()
-    stats: dict = {}
-    model.train()
-    while step < cfg.steps:
-        lr = cfg.lr * min(1.0, (step + 1) / max(1, cfg.warmup_steps))
-        for group in opt.param_groups:
-            group["lr"] = lr
+
+    def loss_fn() -> tuple[torch.Tensor, dict]:
         rtg, obs, act, label, lyap, scored = _batch(p, ds, rng, cfg.batch_size, k, device, cfg.start_fraction,
                                                         cfg.burn_in_weight)
         pred = model(rtg, obs, act)  # (B, burn-in + K, 4); only the scored (exact) positions count
@@ -261,19 +256,10 @@ def train(dataset_dir: str | Path | list, out_dir: str | Path, cfg: TrainDTConfi
             hinge = torch.relu(V(s1) - V(s0) + cfg.lyapunov_margin)
             loss_lyap = torch.sum(w.reshape(-1) * hinge)
             loss = loss + cfg.lyapunov_gamma * loss_lyap
-        opt.zero_grad(set_to_none=True)
-        loss.backward()
-        torch.nn.utils.clip_grad_norm_(model.parameters(), 1.0)
-        opt.step()
-        step += 1
-        if step % 50 == 0 or step == cfg.steps:
-            stats = {"step": step, "loss_dt": float(loss_dt), "loss_lyapunov": float(loss_lyap), "lr": lr,
-                     "s_per_step": (time.perf_counter() - t0) / 50}
-            t0 = time.perf_counter()
-            log(json.dumps(stats))
-        if step % cfg.checkpoint_every == 0:
-            save()
-    save(final=True)
+        return loss, {"loss_dt": loss_dt.detach(), "loss_lyapunov": loss_lyap.detach()}
+
+    stats = optimize(model, opt, lr=cfg.lr, warmup_steps=cfg.warmup_steps, start=step, steps=cfg.steps,
+                     checkpoint_every=cfg.checkpoint_every, loss_fn=loss_fn, save=save, log=log)
     return {"checkpoint": str(ckpt_path), "dataset_sha256": ds.sha256, "target_rtg": p.target_rtg, **stats}
 
 

@@ -30,7 +30,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
@@ -39,7 +38,8 @@ import torch
 
 from plant.observation import features
 from training.checkpoint import load_for_resume, resumable, save_checkpoint
-from training.dataset import Dataset, load_dataset
+from training.dataset import Dataset, load_datasets
+from training.loop import optimize
 from training.lstm import LSTMConfig, LSTMStudent
 from training.mlp import MLPConfig, MLPStudent
 from training.tcn import TCNConfig, TCNStudent
@@ -149,11 +149,13 @@ def _batch(p: Prepared, ds: Dataset, rng: np.random.Generator, bsz: int, device:
     return t(p.feats), t(p.prev_actions), t(ds.labels), torch.from_numpy(scored).to(device)
 
 
-def train(dataset_dir: str | Path, out_dir: str | Path, cfg: TrainStudentConfig, log=print) -> dict:
+def train(dataset_dir: str | Path | list, out_dir: str | Path, cfg: TrainStudentConfig, log=print) -> dict:
+    """``dataset_dir``: one dataset folder, or several aggregated (training.dataset.load_datasets), for
+    example the DT's expert data and its DAgger rounds, so a baseline learns from the same data."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     device = resolve_device(cfg.device)
-    ds = load_dataset(dataset_dir)
+    ds = load_datasets(dataset_dir)
     p = prepare(ds, cfg)
     ckpt_path = out / "checkpoint.pt"
     cfg_dict = json.loads(json.dumps(asdict(cfg)))
@@ -171,39 +173,26 @@ def train(dataset_dir: str | Path, out_dir: str | Path, cfg: TrainStudentConfig,
         rng.bit_generator.state = ck["rng"]
         log(f"resumed from {ckpt_path} at step {step}")
 
-    def save() -> None:
+    def save(step: int) -> None:
         ck = {"model": model.state_dict(), "optimizer": opt.state_dict(), "step": step, "kind": cfg.kind,
               "model_args": asdict(cfg.model), "config": cfg_dict, "dataset_sha256": ds.sha256,
-              "dataset_dir": str(dataset_dir), "obs_mean": p.mean, "obs_std": p.std,
+              "dataset_dir": [str(d) for d in dataset_dir] if isinstance(dataset_dir, list) else str(dataset_dir),
+              "obs_mean": p.mean, "obs_std": p.std,
               "burn_in_steps": p.burn_in, "window_steps": p.window, "rng": rng.bit_generator.state}
         save_checkpoint(ck, ckpt_path)
 
     log(f"{cfg.kind}: {model.num_parameters()} parameters, windows {p.burn_in} + {p.window} steps, "
         f"{len(p.window_starts)} window starts")
-    t0 = time.perf_counter()
-    stats: dict = {}
-    model.train()
-    while step < cfg.steps:
-        lr = cfg.lr * min(1.0, (step + 1) / max(1, cfg.warmup_steps))
-        for group in opt.param_groups:
-            group["lr"] = lr
+
+    def loss_fn() -> tuple[torch.Tensor, dict]:
         obs, prev, label, scored = _batch(p, ds, rng, cfg.batch_size, device)
         pred = model(obs, prev)  # (B, burn-in + K, 4)
         err = ((pred - label) ** 2).mean(dim=-1)  # (B, burn-in + K)
         loss = (err * scored).sum() / scored.sum()
-        opt.zero_grad(set_to_none=True)
-        loss.backward()
-        torch.nn.utils.clip_grad_norm_(model.parameters(), 1.0)
-        opt.step()
-        step += 1
-        if step % 50 == 0 or step == cfg.steps:
-            stats = {"step": step, "loss_bc": float(loss.detach()), "lr": lr,
-                     "s_per_step": (time.perf_counter() - t0) / 50}
-            t0 = time.perf_counter()
-            log(json.dumps(stats))
-        if step % cfg.checkpoint_every == 0:
-            save()
-    save()
+        return loss, {"loss_bc": loss.detach()}
+
+    stats = optimize(model, opt, lr=cfg.lr, warmup_steps=cfg.warmup_steps, start=step, steps=cfg.steps,
+                     checkpoint_every=cfg.checkpoint_every, loss_fn=loss_fn, save=save, log=log)
     return {"checkpoint": str(ckpt_path), "kind": cfg.kind, "dataset_sha256": ds.sha256,
             "parameters": model.num_parameters(), **stats}
 
@@ -231,7 +220,7 @@ def export(out_dir: str | Path, onnx_path: str | Path, controller_id: str | None
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description="train an LSTM / TCN / MLP student (the paper's baselines)")
     ap.add_argument("--kind", required=True, choices=sorted(MODELS))
-    ap.add_argument("--dataset", required=True)
+    ap.add_argument("--dataset", required=True, nargs="+", help="dataset folder(s); several are aggregated")
     ap.add_argument("--out", required=True)
     ap.add_argument("--steps", type=int, default=TrainStudentConfig.steps)
     ap.add_argument("--batch-size", type=int, default=TrainStudentConfig.batch_size)
@@ -243,7 +232,7 @@ def main(argv: list[str] | None = None) -> int:
     a = ap.parse_args(argv)
     cfg = TrainStudentConfig(kind=a.kind, steps=a.steps, batch_size=a.batch_size, lr=a.lr,
                              window_steps=a.window_steps, burn_in_steps=a.burn_in_steps, device=a.device)
-    res = train(a.dataset, a.out, cfg)
+    res = train(a.dataset if len(a.dataset) > 1 else a.dataset[0], a.out, cfg)
     if a.export:
         res["export"] = export(a.out, a.export)
     print(json.dumps(res))

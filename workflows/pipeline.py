@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import hashlib
 import json
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from workflows.errors import UsageError
@@ -49,6 +49,10 @@ class TrainStage:
     """DT only: False gives the a-tokens no command content (training.dt.DTConfig.action_tokens)"""
     start_windows: str = "all"
     """DT only: which flights start windows, all or long (training.train_dt.TrainDTConfig)"""
+    include: list[str] = field(default_factory=list)
+    """students only: dataset folders already collected (each checked against its manifest) that are
+    aggregated after the pipeline's own, e.g. the DAgger rounds of the shipped DT, so that a baseline
+    learns from the same data as the DT"""
     seed: int = 0
 
 
@@ -218,14 +222,19 @@ def run_pipeline(pl: Pipeline, wf_path: Path, wf_sha: str, root: Path | None = N
     from training.collect import CollectConfig, collect
     from training.dt import DTConfig
     from training.lyapunov import LyapunovConfig
-    from training.train_dt import TrainDTConfig, export, train
-
     from training.teacher import TEACHER_PRESETS
+    from training.train_dt import TrainDTConfig, export, train
 
     base = root or Path.cwd()
     d, t, e = pl.dataset, pl.train, pl.export
     if d.teacher not in TEACHER_PRESETS:
         raise UsageError(f"{wf_path}: dataset.teacher: {d.teacher!r} is not one of {', '.join(TEACHER_PRESETS)}")
+    if t.include and t.model == "dt":
+        raise UsageError(f"{wf_path}: train.include: extra datasets are for the students (lstm, tcn, mlp); "
+                         "the DT's own rounds come from dagger:")
+    for f in t.include:
+        if not (_resolve(base, f) / "manifest.json").is_file():
+            raise UsageError(f"{wf_path}: train.include: {f}: no dataset there (no manifest.json)")
     ds_dir = _resolve(base, d.out)
     log(f"[1/4] dataset -> {ds_dir}")
     manifest = collect(CollectConfig(episodes=d.episodes, episode_steps=d.steps, seed=d.seed,
@@ -258,7 +267,8 @@ def run_pipeline(pl: Pipeline, wf_path: Path, wf_sha: str, root: Path | None = N
             raise UsageError(f"{wf_path}: dagger: rounds are implemented for the DT only (train.model: dt)")
         scfg = train_student.TrainStudentConfig(kind=t.model, steps=t.steps, batch_size=t.batch_size, lr=t.lr,
                                                 weight_decay=t.weight_decay, seed=t.seed)
-        res = train_student.train(ds_dir, run_dir, scfg, log=lambda m: log(f"  {m}"))
+        folders = [ds_dir] + [_resolve(base, f) for f in t.include]
+        res = train_student.train(folders if t.include else ds_dir, run_dir, scfg, log=lambda m: log(f"  {m}"))
         log(f"[3/4] export -> {onnx_path}")
         prov = train_student.export(run_dir, onnx_path, controller_id=e.controller_id)
         total_steps = prov["training_step"]
@@ -282,6 +292,8 @@ def run_pipeline(pl: Pipeline, wf_path: Path, wf_sha: str, root: Path | None = N
             "dataset_sha256": manifest["dataset_sha256"], "dataset_steps": manifest["n_steps"],
             "training_steps": total_steps, "controller_id": e.controller_id,
             "dagger_rounds": dagger_parts,
+            "training_dataset_sha256": res["dataset_sha256"],
+            "included_datasets": [_relative(_resolve(base, f), base) for f in t.include],
         }
     mpath.parent.mkdir(parents=True, exist_ok=True)
     mpath.write_text(json.dumps(entries, indent=1, sort_keys=True) + "\n")

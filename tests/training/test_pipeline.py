@@ -6,7 +6,7 @@ import json
 
 import pytest
 
-pytest.importorskip("torch")
+torch = pytest.importorskip("torch")
 
 from workflows.cli import main  # noqa: E402
 
@@ -84,7 +84,26 @@ def test_student_pipeline_mlp(tmp_path, monkeypatch, capsys):
     assert main(["run", "p.yaml"]) == 0
     summary = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
     assert set(summary["artifacts"]) == {"mlp.onnx", "mlp.fmu"}
-    monkeypatch.chdir(tmp_path)
+    # a baseline on the same data as a DT: its own dataset plus folders already collected
+    (tmp_path / "p2.yaml").write_text(
+        "workflow: mlp_more\nkind: pipeline\nmanifest: runs/M.json\n"
+        "dataset: {out: runs/d2, episodes: 2, steps: 30, episodes_per_shard: 2, seed: 9}\n"
+        "train: {out: runs/t2, model: mlp, steps: 2, batch_size: 4, include: [runs/d]}\n"
+        "export: {controller_id: mlp2, onnx: runs/mlp2.onnx, fmu: runs/mlp2.fmu}\n")
+    assert main(["run", "p2.yaml"]) == 0
+    capsys.readouterr()
+    entry = json.loads((tmp_path / "runs/M.json").read_text())["artifacts"]["mlp2.fmu"]
+    assert entry["included_datasets"] == ["runs/d"]
+    assert entry["training_dataset_sha256"] != entry["dataset_sha256"]
+    ck = torch.load(tmp_path / "runs/t2/checkpoint.pt", weights_only=False)
+    assert ck["dataset_sha256"] == entry["training_dataset_sha256"] and len(ck["dataset_dir"]) == 2
+    p2 = (tmp_path / "p2.yaml").read_text()
+    for model, folder, err in (("mlp", "runs/nowhere", "train.include: runs/nowhere: no dataset there"),
+                               ("dt", "runs/d", "train.include: extra datasets are for the students")):
+        (tmp_path / "p3.yaml").write_text(p2.replace("model: mlp", f"model: {model}")
+                                          .replace("include: [runs/d]", f"include: [{folder}]"))
+        assert main(["run", "p3.yaml"]) == 2
+        assert err in capsys.readouterr().err
     bad = tmp_path / "bad.yaml"
     bad.write_text((tmp_path / "p.yaml").read_text().replace("model: mlp", "model: gru"))
     assert main(["run", str(bad)]) == 2

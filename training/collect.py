@@ -20,8 +20,8 @@ import os
 import subprocess
 import sys
 from dataclasses import asdict, dataclass, fields
-from typing import ClassVar
 from pathlib import Path
+from typing import ClassVar
 
 import numpy as np
 from tqdm import tqdm

@@ -28,14 +28,14 @@ train:
   start_windows: long
 dagger:
   out: runs/data/dagger_cpu1h_anchored
-  rounds: 6
-  episodes: 150
+  rounds: 4
+  episodes: 100
   teacher_fraction: 0.5
   teacher_fraction_decay: 0.5
-  steps: 400
+  steps: 300
   nominal_fraction: 0.5
   burn_in_weight: 1.0
-  validation_episodes: 4
+  validation_episodes: 3
 export:
   controller_id: dt
   onnx: artifacts/dt_controller.onnx

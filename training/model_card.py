@@ -49,9 +49,12 @@ def render(manifest: dict, summary: dict, summary_path: str) -> str:
     for name, a in sorted(arts.items()):
         lines.append(f"| `{name}` | `{a['sha256'][:16]}…` | `{a['workflow']}` | `{a['dataset_sha256'][:16]}…` | "
                      f"{a['dataset_steps']:,} | {a['training_steps']:,} | `{(a.get('code_commit') or '-')[:10]}` |")
+    teacher = dt.get("teacher", "ramp")
+    how = ("no integrators, set-points shaped from the true state: no memory of its own flight"
+           if teacher == "anchored" else "ramped set-points and integral action")
     lines += [
         "",
-        "The dataset: privileged-teacher (gain-scheduled LQR) episodes under the paper's domain",
+        f"The dataset: privileged-teacher (gain-scheduled LQR, preset `{teacher}`: {how}) episodes under the paper's domain",
         "randomization, gusts N(0, 2 ft/s) and 2 % sensor noise, with action-noise injection in half of",
         "the episodes (training/collect.py). Full provenance: `artifacts/MANIFEST.json` and the dataset's",
         "own manifest.",
@@ -63,11 +66,22 @@ def render(manifest: dict, summary: dict, summary_path: str) -> str:
             "DAgger rounds after the first training (the student flies, the teacher labels; the student's",
             "crashes are the states it had to learn to recover from):",
             "",
-            "| round | teacher flies | episodes | of which the student crashed | steps | dataset sha256 |",
-            "|---|---|---|---|---|---|",
+            "| round | teacher flies | episodes | of which the student crashed | steps | dataset sha256 |"
+            " validation after the round | shipped |",
+            "|---|---|---|---|---|---|---|---|",
         ]
+        val = lambda v: "-" if not v else f"crash {100 * v['crash_rate']:.0f} %, return {v['return_mean']:.1f}"  # noqa: E731
+        first = dt.get("first_training_validation")
+        if first:
+            shipped = not any(r.get("shipped") for r in rounds)
+            lines.append(f"| 0 (first training) | - | - | - | - | - | {val(first)} | {'yes' if shipped else ''} |")
         lines += [f"| {r['round']} | {100 * r['teacher_fraction']:.1f} % | {r['episodes']} | {r['crashed_episodes']} | "
-                  f"{r['steps']:,} | `{r['dataset_sha256'][:16]}…` |" for r in rounds]
+                  f"{r['steps']:,} | `{r['dataset_sha256'][:16]}…` | {val(r.get('validation'))} | "
+                  f"{'yes' if r.get('shipped') else ''} |" for r in rounds]
+        if first:
+            n = first["episodes"]
+            lines += ["", f"Validation: {n} cases (all scenarios, seeds from 100,000, apart from any campaign's), "
+                      "training/validate.py; the candidate with the fewest crashes, then the best return, ships."]
         lines.append("")
     lines += [
         "## Training configuration",

@@ -133,7 +133,8 @@ def _dagger_rounds(dg: DaggerStage, cfg, d: DatasetStage, expert_dir: Path, run_
     Every piece resumes: a round's student file is written once (atomically) and pinned by sha256 in
     its dataset's configuration; collection skips finished shards; fine-tuning resumes its checkpoint.
     Returns the shipped checkpoint folder (the last round's, or the best on validation), the last
-    training result, the rounds' datasets and the number of the shipped round (0: the first training).
+    training result, the rounds' datasets, the number of the shipped round (0: the first training)
+    and the first training's validation (None without validation).
     """
     from dataclasses import replace
 
@@ -169,15 +170,16 @@ def _dagger_rounds(dg: DaggerStage, cfg, d: DatasetStage, expert_dir: Path, run_
                                                 start_windows="all", burn_in_weight=dg.burn_in_weight),
                     log=lambda msg: log(f"  {msg}"), init_checkpoint=prev / "checkpoint.pt")
         prev = rdir
-    shipped = dg.rounds
+    shipped, first = dg.rounds, None
     if dg.validation_episodes > 0:
-        prev, shipped = _select_round(dg, run_dir, prev, parts, log)
-    return prev, res, parts, shipped
+        prev, shipped, first = _select_round(dg, run_dir, prev, parts, log)
+    return prev, res, parts, shipped, first
 
 
-def _select_round(dg: DaggerStage, run_dir: Path, last: Path, parts: list[dict], log) -> tuple[Path, int]:
+def _select_round(dg: DaggerStage, run_dir: Path, last: Path, parts: list[dict], log) -> tuple[Path, int, dict]:
     """The checkpoint folder whose student flies the validation cases best (fewest crashes, then the
-    highest mean return). Each student's result is kept in ``run_dir/validation.json`` by sha256."""
+    highest mean return), its round and the first training's validation. Each student's result is
+    kept in ``run_dir/validation.json`` by sha256; each round's goes into its ``parts`` entry."""
     from training.dataset import sha256_file
     from training.train_dt import export
     from training.validate import validate_student
@@ -205,11 +207,13 @@ def _select_round(dg: DaggerStage, run_dir: Path, last: Path, parts: list[dict],
             f"crash {100 * v['crash_rate']:.0f} %, return {v['return_mean']:.1f} over {v['episodes']} cases")
         if i > 0:
             parts[i - 1]["validation"] = v
+        else:
+            first = v
     best = min(rows)
     log(f"  shipping round {best[2]} ({best[3]})")
     for p in parts:
         p["shipped"] = p["round"] == best[2]
-    return best[3], best[2]
+    return best[3], best[2], first
 
 
 def run_pipeline(pl: Pipeline, wf_path: Path, wf_sha: str, root: Path | None = None, log=print) -> dict:
@@ -246,6 +250,7 @@ def run_pipeline(pl: Pipeline, wf_path: Path, wf_sha: str, root: Path | None = N
     lyap_path = _resolve(base, e.lyapunov_onnx) if e.lyapunov_onnx else None
     attn_path = _resolve(base, e.attention_onnx) if e.attention_onnx else None
     dagger_parts: list[dict] = []
+    first_validation = None
     total_steps = t.steps
     if t.model == "dt":
         cfg = TrainDTConfig(steps=t.steps, batch_size=t.batch_size, lr=t.lr, weight_decay=t.weight_decay,
@@ -255,8 +260,8 @@ def run_pipeline(pl: Pipeline, wf_path: Path, wf_sha: str, root: Path | None = N
                             start_windows=t.start_windows, seed=t.seed)
         res = train(ds_dir, run_dir, cfg, log=lambda m: log(f"  {m}"))
         if pl.dagger is not None:
-            run_dir, res, dagger_parts, shipped = _dagger_rounds(pl.dagger, cfg, d, ds_dir, run_dir, base, wf_path,
-                                                                 log)
+            run_dir, res, dagger_parts, shipped, first_validation = _dagger_rounds(
+                pl.dagger, cfg, d, ds_dir, run_dir, base, wf_path, log)
             total_steps = t.steps + shipped * pl.dagger.steps
         log(f"[3/4] export -> {onnx_path}")
         prov = export(run_dir, onnx_path, lyap_path, controller_id=e.controller_id, attention_onnx=attn_path)
@@ -291,7 +296,7 @@ def run_pipeline(pl: Pipeline, wf_path: Path, wf_sha: str, root: Path | None = N
             "dataset_code_commit": manifest.get("code_commit"),
             "dataset_sha256": manifest["dataset_sha256"], "dataset_steps": manifest["n_steps"],
             "training_steps": total_steps, "controller_id": e.controller_id,
-            "dagger_rounds": dagger_parts,
+            "dagger_rounds": dagger_parts, "first_training_validation": first_validation, "teacher": d.teacher,
             "training_dataset_sha256": res["dataset_sha256"],
             "included_datasets": [_relative(_resolve(base, f), base) for f in t.include],
         }

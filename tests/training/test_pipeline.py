@@ -33,6 +33,7 @@ def test_tiny_pipeline_end_to_end(tmp_path, monkeypatch, capsys):
     for data in ("runs/tiny/data", "runs/tiny/dagger/round-1"):
         m = json.loads((tmp_path / data / "manifest.json").read_text())
         assert m["config"]["teacher"] == "anchored" and m["teacher_config"]["integral"] is False
+    assert entry["teacher"] == "anchored" and entry["first_training_validation"]["episodes"] == 8
     # the FMU it built flies an episode through the workflow master
     assert main(["episode", "--controller", str(tmp_path / "runs/tiny/dt_tiny.fmu"), "--scenario", "nominal",
                  "--steps", "20", "--json"]) == 0
@@ -62,8 +63,11 @@ def test_model_card_carries_the_manifest_and_the_results():
         "sha256": "ab" * 32, "workflow": "train_dt.yaml", "workflow_sha256": "cd" * 32,
         "command": "workflows run train_dt.yaml", "code_commit": "0123456789abcdef", "dataset_sha256": "ef" * 32,
         "dataset_steps": 2000000, "training_steps": 3000, "controller_id": "dt",
+        "teacher": "anchored",
+        "first_training_validation": {"crash_rate": 1.0, "return_mean": -900.0, "episodes": 24},
         "dagger_rounds": [{"round": 1, "teacher_fraction": 0.5, "episodes": 150, "crashed_episodes": 116,
-                           "steps": 87809, "dataset_sha256": "12" * 32}]}}}
+                           "steps": 87809, "dataset_sha256": "12" * 32, "shipped": True,
+                           "validation": {"crash_rate": 0.125, "return_mean": -300.04, "episodes": 24}}]}}}
     summary = {"episodes_per_cell": 20, "scenarios": {
         "nominal": {"dt": {"return_mean": -120.0, "return_std": 10.0, "crash_rate": 0.0},
                     "fcs": {"return_mean": -150.0, "return_std": 17.5, "crash_rate": 0.05}}}}
@@ -71,7 +75,9 @@ def test_model_card_carries_the_manifest_and_the_results():
     assert "`abababababababab…`" in card and "2,000,000" in card and "3,000" in card
     assert "| nominal | -120.0 ± 10.0 (0 %) | -150.0 ± 17.5 (5 %) |" in card
     assert "## Known limits" in card and "## Intended use" in card
-    assert "| 1 | 50.0 % | 150 | 116 | 87,809 | `1212121212121212…` |" in card
+    assert "| 1 | 50.0 % | 150 | 116 | 87,809 | `1212121212121212…` | crash 12 %, return -300.0 | yes |" in card
+    assert "| 0 (first training) | - | - | - | - | - | crash 100 %, return -900.0 |  |" in card
+    assert "preset `anchored`" in card and "Validation: 24 cases" in card
 
 
 def test_student_pipeline_mlp(tmp_path, monkeypatch, capsys):

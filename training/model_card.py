@@ -54,7 +54,8 @@ def render(manifest: dict, summary: dict, summary_path: str) -> str:
            if teacher == "anchored" else "ramped set-points and integral action")
     lines += [
         "",
-        f"The dataset: privileged-teacher (gain-scheduled LQR, preset `{teacher}`: {how}) episodes under the paper's domain",
+        f"The dataset: privileged-teacher (gain-scheduled LQR, preset `{teacher}`: {how}) episodes",
+        "under the paper's domain",
         "randomization, gusts N(0, 2 ft/s) and 2 % sensor noise, with action-noise injection in half of",
         "the episodes (training/collect.py). Full provenance: `artifacts/MANIFEST.json` and the dataset's",
         "own manifest.",

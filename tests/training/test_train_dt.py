@@ -84,3 +84,19 @@ def test_tiny_pipeline_trains_resumes_and_exports(tiny):
     assert np.all(np.isfinite(action)) and np.all(action[0, :3] >= -1) and 0 <= action[0, 3] <= 1
     v = ort.InferenceSession(str(root / "lyapunov.onnx")).run(None, {"s": np.zeros((1, 7), np.float32)})[0]
     assert abs(float(v.ravel()[0])) < 1e-6
+
+
+def test_lyapunov_ablation_trains_without_the_term(tiny):
+    """lyapunov_gamma 0 (train_dt_cpu1h_nolyap.yaml): no Lyapunov nets, the loss is the action loss
+    alone, and the same seed gives other weights than with the term."""
+    root, cfg = tiny
+    with_term = train(root / "ds", root / "abl_with", cfg, log=lambda *_: None)
+    without = train(root / "ds", root / "abl_without", TrainDTConfig(**{**cfg.__dict__, "lyapunov_gamma": 0.0}),
+                    log=lambda *_: None)
+    assert without["loss_lyapunov"] == 0.0 and with_term["loss_lyapunov"] > 0.0
+    a = torch.load(root / "abl_with" / "checkpoint.pt", weights_only=False)
+    b = torch.load(root / "abl_without" / "checkpoint.pt", weights_only=False)
+    assert b["lyapunov"] is None and a["lyapunov"] is not None
+    assert any(not torch.equal(a["model"][k], b["model"][k]) for k in a["model"])
+    export(root / "abl_without", root / "dt_nolyap.onnx")  # exports without V
+    assert (root / "dt_nolyap.onnx").stat().st_size > 0

@@ -216,8 +216,9 @@ def _git_commit() -> str | None:
 
 
 def code_state() -> dict:
-    """The code commit and whether tracked files differ from it (a dirty tree is not that commit)."""
-    status = _git("status", "--porcelain", "--untracked-files=no")
+    """The code commit and whether tracked files differ from it (a dirty tree is not that commit).
+    ``artifacts/`` is left out: it holds what pipelines write, and a pipeline has just written there."""
+    status = _git("status", "--porcelain", "--untracked-files=no", "--", ".", ":(exclude)artifacts")
     return {"commit": _git_commit(), "dirty": None if status is None else bool(status)}
 
 

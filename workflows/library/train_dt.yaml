@@ -1,8 +1,11 @@
-# The default training pipeline to the DT artifact, sized for 3 hours on the 2-core CPU machine:
-# expert dataset with the privileged teacher under domain randomization (the paper's 2 million
-# steps, about 30 min), the paper-size Decision Transformer with the neural Lyapunov loss (2,500
-# steps, about 70 min), four DAgger rounds (the student flies, the teacher labels, 400 fine-tuning
-# steps each: about 1 h), ONNX step-model export and the native FMU.
+# The default training pipeline to the DT artifact, sized for 3 hours on the 2-core CPU machine from
+# the stage times measured with train_dt_cpu1h.yaml (its recipe, longer): 1,000 episodes of the
+# anchored teacher under domain randomization (about 50 min; 1 M steps, half the paper's 2 M: the
+# anchored teacher re-trims more often than the ramp teacher and collects at about 300 steps/s),
+# the paper-size Decision Transformer with the neural Lyapunov loss (1,500 steps, about 45 min),
+# four DAgger rounds (the student flies, the anchored teacher labels; 100 flights and 300
+# fine-tuning steps each, about 16 min a round), closed-loop validation of every candidate, ONNX
+# step-model export and the native FMU. This full budget has not been run end to end yet.
 # Deviations from the paper: batch 16 at lr 3e-4 instead of 256 at 1e-4. Each window is 239 steps
 # (179 burn-in + 60 scored, so training is exactly the FMU's step model) and costs ~1.7 s per 16 on
 # this CPU; batch 256 would take ~27 s per step. On a GPU raise batch_size (device: auto). The
@@ -12,13 +15,14 @@ workflow: train_dt
 kind: pipeline
 description: Teacher dataset, DT student with Lyapunov loss, ONNX step model, FMU.
 dataset:
-  out: runs/data/expert
-  episodes: 2000
+  out: runs/data/expert_anchored
+  episodes: 1000
   steps: 1000
   seed: 0
+  teacher: anchored
 train:
   out: runs/train/dt
-  steps: 2500
+  steps: 1500
   batch_size: 16
   lr: 0.0003
   lyapunov_gamma: 0.1
@@ -28,15 +32,15 @@ train:
   n_head: 4
   action_tokens: false
 dagger:
-  out: runs/data/dagger
+  out: runs/data/dagger_anchored
   rounds: 4
-  episodes: 200
+  episodes: 100
   teacher_fraction: 0.5
   teacher_fraction_decay: 0.5
-  steps: 400
+  steps: 300
   nominal_fraction: 0.5
   burn_in_weight: 1.0
-  validation_episodes: 2
+  validation_episodes: 3
 export:
   controller_id: dt
   onnx: artifacts/dt_controller.onnx

@@ -4,10 +4,11 @@ workflow: train_lstm
 kind: pipeline
 description: The paper's lstm baseline on the teacher dataset, exported as an FMU.
 dataset:
-  out: runs/data/expert
-  episodes: 2000
+  out: runs/data/expert_anchored
+  episodes: 1000
   steps: 1000
   seed: 0
+  teacher: anchored
 train:
   out: runs/train/lstm
   model: lstm

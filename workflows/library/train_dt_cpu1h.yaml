@@ -1,12 +1,14 @@
 # The budget that made the shipped artifacts/dt_controller.fmu on the 2-core development machine,
-# about 75 minutes in all: 600 teacher episodes (545k steps, not the paper's 2M; 9 min), 500 steps at
-# batch 16 (not 3,000 at 256) of the paper-size DT with the Lyapunov loss and without action-token
-# content (15 min), then four DAgger rounds of 150 student flights and 400 fine-tuning steps each
-# (about 12 min a round), and a closed-loop validation of every round that ships the best (here
-# the last). Same code path as train_dt.yaml (the default, sized to 3 hours on this machine).
+# about 100 minutes in all (measured): 600 episodes of the anchored teacher (557k steps, not the
+# paper's 2M; 31 min: it re-trims more often than the ramp teacher), 500 steps at batch 16 (not
+# 3,000 at 256) of the paper-size DT with the Lyapunov loss and without action-token content
+# (16 min), then three DAgger rounds of 100 student flights labelled by the anchored teacher and
+# 300 fine-tuning steps each (about 16 min a round), and a closed-loop validation of the first
+# training and every round (3 cases per scenario) that ships the best. Same code path as
+# train_dt.yaml (the default, sized to 3 hours on this machine).
 workflow: train_dt_cpu1h
 kind: pipeline
-description: Reduced-budget DT pipeline (about 75 CPU minutes) that made the shipped DT artifacts.
+description: Reduced-budget DT pipeline (about 100 CPU minutes) that made the shipped DT artifacts.
 dataset:
   out: runs/data/expert_600_anchored
   episodes: 600
@@ -28,7 +30,7 @@ train:
   start_windows: long
 dagger:
   out: runs/data/dagger_cpu1h_anchored
-  rounds: 4
+  rounds: 3
   episodes: 100
   teacher_fraction: 0.5
   teacher_fraction_decay: 0.5

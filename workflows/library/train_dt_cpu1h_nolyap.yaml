@@ -28,7 +28,7 @@ train:
   start_windows: long
 dagger:
   out: runs/data/dagger_cpu1h_nolyap
-  rounds: 4
+  rounds: 3
   episodes: 100
   teacher_fraction: 0.5
   teacher_fraction_decay: 0.5

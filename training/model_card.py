@@ -101,10 +101,17 @@ def render(manifest: dict, summary: dict, summary_path: str) -> str:
     for s, cells in summary["scenarios"].items():
         row = [s] + [_cell(cells[c]) if c in cells else "-" for c in ctrls]
         lines.append("| " + " | ".join(row) + " |")
+    worse = [sc for sc, cells in summary["scenarios"].items()
+             if "dt" in cells and "fcs" in cells and cells["dt"]["return_mean"] < cells["fcs"]["return_mean"]]
     lines += [
         "",
         "## Known limits",
         "",
+    ]
+    if worse:
+        lines += [f"- Its mean return is below the baseline FCS's in {len(worse)} of {len(summary['scenarios'])} "
+                  f"scenarios of the table ({', '.join(worse)}): it is not yet a better controller than the FCS."]
+    lines += [
         "- Trained with a reduced budget when the workflow is `train_dt_cpu1h.yaml` (see its header): the",
         "  paper trains on 2 M steps at batch 256; the card's validation table is the measure of what",
         "  that budget gives. Any scenario with a crash rate above zero in the table is one the DT does",

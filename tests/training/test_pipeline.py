@@ -78,6 +78,9 @@ def test_model_card_carries_the_manifest_and_the_results():
     assert "| 1 | 50.0 % | 150 | 116 | 87,809 | `1212121212121212…` | crash 12 %, return -300.0 | yes |" in card
     assert "| 0 (first training) | - | - | - | - | - | crash 100 %, return -900.0 |  |" in card
     assert "preset `anchored`" in card and "Validation: 24 cases" in card
+    assert "below the baseline FCS" not in card  # the DT's return beats the FCS's here
+    summary["scenarios"]["nominal"]["dt"]["return_mean"] = -200.0
+    assert "below the baseline FCS's in 1 of 1 scenarios of the table (nominal)" in render(manifest, summary, "s")
 
 
 def test_student_pipeline_mlp(tmp_path, monkeypatch, capsys):

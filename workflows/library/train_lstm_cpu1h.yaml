@@ -1,23 +1,25 @@
-# The lstm baseline as shipped in artifacts/ (lstm_controller.fmu): the same expert dataset as the
-# shipped DT (train_dt_cpu1h.yaml, 600 teacher episodes; the shared folder resumes instead of
-# collecting again) at a CPU budget of about ten minutes on the 2-core machine (300 steps at
+# The lstm baseline as shipped in artifacts/ (lstm_controller.fmu): the same expert dataset as
+# the shipped DT (train_dt_cpu1h.yaml, 600 episodes of the anchored teacher; the shared folder
+# resumes instead of collecting again) at a CPU budget of about ten minutes on the 2-core
+# machine (300 steps at
 # batch 64). Plain behaviour cloning, no DAgger rounds (those exist for the DT only), so the
 # comparison with the DT also measures what DAgger adds. train_lstm.yaml is the 3-hour variant.
 workflow: train_lstm_cpu1h
 kind: pipeline
 description: The paper's lstm baseline at the shipped CPU budget, exported as an FMU.
 dataset:
-  out: runs/data/expert_600
+  out: runs/data/expert_600_anchored
   episodes: 600
   steps: 1000
   seed: 0
+  teacher: anchored
 train:
-  out: runs/train/lstm_cpu1h
+  out: runs/train/lstm_cpu1h_anchored
   model: lstm
   steps: 300
   batch_size: 64
   lr: 0.0003
 export:
   controller_id: lstm
-  onnx: runs/train/lstm_cpu1h/lstm_controller.onnx  # also inside the FMU (resources/); not kept in artifacts/
+  onnx: runs/train/lstm_cpu1h_anchored/lstm_controller.onnx  # also inside the FMU (resources/); not kept in artifacts/
   fmu: artifacts/lstm_controller.fmu

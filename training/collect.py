@@ -70,6 +70,17 @@ class CollectConfig:
         except ValueError as e:
             raise DatasetError(f"collection config: teacher: {e}") from None
 
+    def randomized(self, rng: np.random.Generator) -> bool:
+        """Whether this episode's airframe is randomized: every expert episode's is (draws nothing)."""
+        return True
+
+    def student(self) -> StudentStepModel | None:
+        """The policy that flies beside the teacher: none for expert data."""
+        return None
+
+    def check_inputs(self) -> None:
+        """Files the configuration names exist and are the ones it pins: none for expert data."""
+
     def config_sha256(self) -> str:
         d = asdict(self)
         for f in fields(self):
@@ -95,6 +106,15 @@ class DaggerConfig(CollectConfig):
     nominal_fraction: float = 0.25
     """fraction of episodes flown with the airframe as designed (no randomization): the evaluation's
     airframe sits at a corner of the paper's ranges, which uniform draws almost never visit"""
+
+    def randomized(self, rng: np.random.Generator) -> bool:
+        return not rng.random() < self.nominal_fraction
+
+    def student(self) -> StudentStepModel:
+        return StudentStepModel(self.student_onnx, self.student_sha256)
+
+    def check_inputs(self) -> None:
+        check_student(self.student_onnx, self.student_sha256)
 
 
 def check_student(path: str, sha256: str) -> None:
@@ -143,7 +163,7 @@ def collect_episode(cfg: CollectConfig, index: int) -> dict[str, np.ndarray] | N
     seed = cfg.seed + index
     rng = np.random.default_rng([seed, 104729])
     noisy = rng.random() < cfg.noisy_fraction
-    randomize = not (isinstance(cfg, DaggerConfig) and rng.random() < cfg.nominal_fraction)
+    randomize = cfg.randomized(rng)
     env = FtUavEnv(EnvConfig(episode_steps=cfg.episode_steps, randomize=randomize))
     try:
         try:
@@ -152,7 +172,7 @@ def collect_episode(cfg: CollectConfig, index: int) -> dict[str, np.ndarray] | N
             return None
         teacher = LqrTeacher(teacher_preset(cfg.teacher))
         teacher.reset(env.trim_point, env.params)
-        student = StudentStepModel(cfg.student_onnx, cfg.student_sha256) if isinstance(cfg, DaggerConfig) else None
+        student = cfg.student()
         n = cfg.episode_steps
         cols = _row_block(n)
         k = 0
@@ -234,8 +254,7 @@ def _write_manifest(folder: Path, manifest: dict) -> None:
 def collect(cfg: CollectConfig, folder: str | Path, workers: int | None = None, progress: bool = True,
             command: str | None = None) -> dict:
     folder = Path(folder)
-    if isinstance(cfg, DaggerConfig):
-        check_student(cfg.student_onnx, cfg.student_sha256)
+    cfg.check_inputs()
     folder.mkdir(parents=True, exist_ok=True)
     mpath = folder / "manifest.json"
     if mpath.exists():

@@ -165,7 +165,7 @@ def build_parser() -> argparse.ArgumentParser:
     t.set_defaults(func=cmd_trim)
 
     e = sub.add_parser("episode", help="fly one seeded test episode")
-    e.add_argument("--controller", required=True, help="fcs or PATH.fmu")
+    e.add_argument("--controller", required=True, help="fcs, teacher, teacher_anchored or PATH.fmu")
     e.add_argument("--scenario", required=True)
     e.add_argument("--seed", type=int, default=0)
     e.add_argument("--steps", type=int, default=1000, help="episode length in 0.1 s steps")

@@ -223,9 +223,12 @@ def _collect_shard(args: tuple[CollectConfig, int, str]) -> dict:
     return entry
 
 
-def _git(*args: str) -> str | None:
+PROJECT_ROOT = Path(__file__).resolve().parents[1]
+
+
+def _git(*args: str, root: Path = PROJECT_ROOT) -> str | None:
     try:
-        return subprocess.run(["git", "-C", str(Path(__file__).resolve().parents[1]), *args],
+        return subprocess.run(["git", "-C", str(root), *args],
                               capture_output=True, text=True, timeout=10, check=True).stdout.strip()
     except (OSError, subprocess.SubprocessError):
         return None
@@ -235,11 +238,11 @@ def _git_commit() -> str | None:
     return _git("rev-parse", "HEAD")
 
 
-def code_state() -> dict:
+def code_state(root: Path = PROJECT_ROOT) -> dict:
     """The code commit and whether tracked files differ from it (a dirty tree is not that commit).
     ``artifacts/`` is left out: it holds what pipelines write, and a pipeline has just written there."""
-    status = _git("status", "--porcelain", "--untracked-files=no", "--", ".", ":(exclude)artifacts")
-    return {"commit": _git_commit(), "dirty": None if status is None else bool(status)}
+    status = _git("status", "--porcelain", "--untracked-files=no", "--", ".", ":(exclude)artifacts", root=root)
+    return {"commit": _git("rev-parse", "HEAD", root=root), "dirty": None if status is None else bool(status)}
 
 
 def _write_manifest(folder: Path, manifest: dict) -> None:

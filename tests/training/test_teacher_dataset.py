@@ -154,3 +154,24 @@ def test_corrupt_shard_and_manifest_are_refused(tiny_dataset, tmp_path):
         load_dataset(bad)
     with pytest.raises(DatasetError, match="no manifest"):
         load_dataset(tmp_path / "nothing")
+
+
+def test_code_state_ignores_what_pipelines_write(tmp_path):
+    import subprocess
+
+    from training.collect import code_state
+
+    git = lambda *a: subprocess.run(["git", "-C", str(tmp_path), "-c", "user.name=t", "-c", "user.email=t@t", *a],  # noqa: E731
+                                    check=True, capture_output=True, text=True).stdout.strip()
+    (tmp_path / "artifacts").mkdir()
+    (tmp_path / "artifacts" / "dt.fmu").write_text("old")
+    (tmp_path / "code.py").write_text("x = 1\n")
+    git("init", "-q")
+    git("add", ".")
+    git("commit", "-qm", "c")
+    assert code_state(tmp_path) == {"commit": git("rev-parse", "HEAD"), "dirty": False}
+    (tmp_path / "artifacts" / "dt.fmu").write_text("new")  # a pipeline has just exported
+    assert code_state(tmp_path)["dirty"] is False
+    (tmp_path / "code.py").write_text("x = 2\n")
+    assert code_state(tmp_path)["dirty"] is True
+    assert code_state(tmp_path / "nowhere") == {"commit": None, "dirty": None}

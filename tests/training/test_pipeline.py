@@ -83,22 +83,22 @@ def test_model_card_carries_the_manifest_and_the_results():
     assert "below the baseline FCS's in 1 of 1 scenarios of the table (nominal)" in render(manifest, summary, "s")
 
 
+def _mlp_pipeline(name: str, tag: str, seed: int, train_extra: str) -> str:
+    """A tiny MLP pipeline writing runs/d<tag>, runs/t<tag>, runs/mlp<tag>.{onnx,fmu} (id mlp<tag>)."""
+    return (f"workflow: {name}\nkind: pipeline\nmanifest: runs/M.json\n"
+            f"dataset: {{out: runs/d{tag}, episodes: 2, steps: 30, episodes_per_shard: 2, seed: {seed}}}\n"
+            f"train: {{out: runs/t{tag}, model: mlp, steps: 2, batch_size: 4{train_extra}}}\n"
+            f"export: {{controller_id: mlp{tag}, onnx: runs/mlp{tag}.onnx, fmu: runs/mlp{tag}.fmu}}\n")
+
+
 def test_student_pipeline_mlp(tmp_path, monkeypatch, capsys):
     monkeypatch.chdir(tmp_path)
-    (tmp_path / "p.yaml").write_text(
-        "workflow: mlp_tiny\nkind: pipeline\nmanifest: runs/M.json\n"
-        "dataset: {out: runs/d, episodes: 2, steps: 30, episodes_per_shard: 2, seed: 4}\n"
-        "train: {out: runs/t, model: mlp, steps: 2, batch_size: 4}\n"
-        "export: {controller_id: mlp, onnx: runs/mlp.onnx, fmu: runs/mlp.fmu}\n")
+    (tmp_path / "p.yaml").write_text(_mlp_pipeline("mlp_tiny", "", 4, ""))
     assert main(["run", "p.yaml"]) == 0
     summary = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
     assert set(summary["artifacts"]) == {"mlp.onnx", "mlp.fmu"}
     # a baseline on the same data as a DT: its own dataset plus folders already collected
-    (tmp_path / "p2.yaml").write_text(
-        "workflow: mlp_more\nkind: pipeline\nmanifest: runs/M.json\n"
-        "dataset: {out: runs/d2, episodes: 2, steps: 30, episodes_per_shard: 2, seed: 9}\n"
-        "train: {out: runs/t2, model: mlp, steps: 2, batch_size: 4, include: [runs/d]}\n"
-        "export: {controller_id: mlp2, onnx: runs/mlp2.onnx, fmu: runs/mlp2.fmu}\n")
+    (tmp_path / "p2.yaml").write_text(_mlp_pipeline("mlp_more", "2", 9, ", include: [runs/d]"))
     assert main(["run", "p2.yaml"]) == 0
     capsys.readouterr()
     entry = json.loads((tmp_path / "runs/M.json").read_text())["artifacts"]["mlp2.fmu"]

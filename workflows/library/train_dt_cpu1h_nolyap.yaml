@@ -37,6 +37,6 @@ dagger:
   burn_in_weight: 1.0
   validation_episodes: 3
 export:
-  controller_id: dt_nolyap
-  onnx: runs/ablation/dt_nolyap_controller.onnx
-  fmu: runs/ablation/dt_nolyap_controller.fmu
+  controller_id: dt_no_lyapunov
+  onnx: runs/ablation/dt_no_lyapunov_controller.onnx
+  fmu: runs/ablation/dt_no_lyapunov_controller.fmu

@@ -112,9 +112,8 @@ def render(manifest: dict, summary: dict, summary_path: str) -> str:
         lines += [f"- Its mean return is below the baseline FCS's in {len(worse)} of {len(summary['scenarios'])} "
                   f"scenarios of the table ({', '.join(worse)}): it is not yet a better controller than the FCS."]
     lines += [
-        "- Trained with a reduced budget when the workflow is `train_dt_cpu1h.yaml` (see its header): the",
-        "  paper trains on 2 M steps at batch 256; the card's validation table is the measure of what",
-        "  that budget gives. Any scenario with a crash rate above zero in the table is one the DT does",
+        "- Trained on a CPU budget (the workflow's header gives it): the paper trains on 2 M steps at",
+        "  batch 256; the card's validation table is the measure of what that budget gives. Any scenario with a crash rate above zero in the table is one the DT does",
         "  not yet fly reliably: do not use it there.",
         "- The teacher it imitates sees the true physical parameters; the DT has to infer them in context",
         "  from the flight so far, and it starts every flight from the average airframe of the training",

@@ -331,8 +331,44 @@ SHIPPED = sorted(f.name for f in LIBRARY.glob("*.yaml"))
 
 
 def test_library_holds_the_shipped_workflows():
-    assert {"fault_matrix.yaml", "student_comparison.yaml", "train_dt.yaml", "train_dt_tiny.yaml",
-            "train_dt_cpu1h.yaml", "train_lstm.yaml", "train_tcn.yaml", "train_mlp.yaml"} <= set(SHIPPED)
+    assert {"fault_matrix.yaml", "student_comparison.yaml", "lyapunov_ablation.yaml", "train_dt.yaml",
+            "train_dt_tiny.yaml", "train_dt_cpu1h.yaml", "train_dt_cpu1h_nolyap.yaml", "train_lstm.yaml",
+            "train_tcn.yaml", "train_mlp.yaml"} <= set(SHIPPED)
+
+
+def test_shipped_dt_pipelines_share_their_work_and_differ_only_where_documented():
+    """train_dt.yaml (ships artifacts/) is train_dt_cpu1h.yaml with more DAgger rounds in the same
+    folders, so either resumes the other's stages; the ablation twin changes only the Lyapunov weight,
+    its own training folders and where it exports."""
+    from dataclasses import asdict
+
+    full, arm, abl = (asdict(load_workflow(n)[0]) for n in
+                      ("train_dt.yaml", "train_dt_cpu1h.yaml", "train_dt_cpu1h_nolyap.yaml"))
+    assert full["dataset"] == arm["dataset"] == abl["dataset"]
+    assert full["train"] == arm["train"]
+    assert {k: v for k, v in full["dagger"].items() if k != "rounds"} == \
+        {k: v for k, v in arm["dagger"].items() if k != "rounds"}
+    assert full["dagger"]["rounds"] > arm["dagger"]["rounds"] == abl["dagger"]["rounds"]
+    assert full["export"]["fmu"] == "artifacts/dt_controller.fmu" and full["manifest"] == "artifacts/MANIFEST.json"
+    assert arm["manifest"] == abl["manifest"] == "runs/ablation/MANIFEST.json"
+    assert arm["train"]["lyapunov_gamma"] > 0 and abl["train"]["lyapunov_gamma"] == 0
+    assert {k for k in arm["train"] if arm["train"][k] != abl["train"][k]} == {"lyapunov_gamma", "out"}
+    assert {k for k in arm["dagger"] if arm["dagger"][k] != abl["dagger"][k]} == {"out"}
+    assert abl["export"]["controller_id"] == "dt_no_lyapunov"
+
+
+def test_lyapunov_ablation_flies_the_two_arms_or_names_the_missing_fmus(tmp_path, capsys):
+    wf, _, _ = load_workflow("lyapunov_ablation.yaml")
+    arms = {c.id: c.path for c in wf.controllers if c.kind == "fmu"}
+    assert arms == {"dt": "runs/ablation/dt_controller.fmu",
+                    "dt_no_lyapunov": "runs/ablation/dt_no_lyapunov_controller.fmu"}
+    for arm, pipeline in (("dt", "train_dt_cpu1h.yaml"), ("dt_no_lyapunov", "train_dt_cpu1h_nolyap.yaml")):
+        assert load_workflow(pipeline)[0].export.fmu == arms[arm]
+    root = Path(__file__).resolve().parents[2]
+    missing = [p for p in arms.values() if not (root / p).is_file()]
+    if missing:
+        rc, err = _err_run(capsys, "lyapunov_ablation.yaml", "--out", str(tmp_path / "out"))
+        assert rc == 2 and all(f"FMU {m!r}" in err for m in missing) and "not found" in err, err
 
 
 @pytest.mark.parametrize("name", SHIPPED)

@@ -1,39 +1,43 @@
-# The default training pipeline to the DT artifact, sized for 3 hours on the 2-core CPU machine from
-# the stage times measured with train_dt_cpu1h.yaml (its recipe, longer): 1,000 episodes of the
-# anchored teacher under domain randomization (about 50 min; 1 M steps, half the paper's 2 M: the
-# anchored teacher re-trims more often than the ramp teacher and collects at about 300 steps/s),
-# the paper-size Decision Transformer with the neural Lyapunov loss (1,500 steps, about 45 min),
-# four DAgger rounds (the student flies, the anchored teacher labels; 100 flights and 300
-# fine-tuning steps each, about 16 min a round), closed-loop validation of every candidate, ONNX
-# step-model export and the native FMU. This full budget has not been run end to end yet.
-# Deviations from the paper: batch 16 at lr 3e-4 instead of 256 at 1e-4. Each window is 239 steps
-# (179 burn-in + 60 scored, so training is exactly the FMU's step model) and costs ~1.7 s per 16 on
-# this CPU; batch 256 would take ~27 s per step. On a GPU raise batch_size (device: auto). The
-# a-tokens carry no command (action_tokens: false): with them the student copied its own last
-# command and drifted in closed loop. DAgger rounds are ours: the paper distils teacher data only.
+# The default training pipeline, which made the shipped artifacts/dt_controller.fmu on the 2-core
+# CPU machine: 600 episodes of the anchored teacher under domain randomization (557k steps, not the
+# paper's 2M; 31 min: the anchored teacher re-trims more often than the ramp teacher and collects at
+# about 300 steps/s), the paper-size Decision Transformer with the neural Lyapunov loss (500 steps,
+# 16 min), five DAgger rounds (the student flies, the anchored teacher labels; 100 flights and 300
+# fine-tuning steps each, about 16 min a round), closed-loop validation of the first training and
+# every round (3 cases per scenario) that ships the best, ONNX step-model export and the native FMU.
+# About 2 h 15 min in all. It shares its folders with train_dt_cpu1h.yaml (the same recipe with
+# three rounds, the Lyapunov arm of the ablation): whichever runs second resumes the other's work.
+# Deviations from the paper: batch 16 at lr 3e-4 for 500 steps instead of 256 at 1e-4. Each window
+# is 239 steps (179 burn-in + 60 scored, so training is exactly the FMU's step model) and costs about
+# 1.7 s per 16 on this CPU; batch 256 would take about 27 s per step. On a GPU raise batch_size and
+# steps (device: auto). The a-tokens carry no command (action_tokens: false): with them the student
+# copied its own last command and drifted in closed loop. DAgger rounds are ours: the paper distils
+# teacher data only, and its student crashed here in every validation case without them.
 workflow: train_dt
 kind: pipeline
-description: Teacher dataset, DT student with Lyapunov loss, ONNX step model, FMU.
+description: Teacher dataset, DT student with Lyapunov loss, five DAgger rounds, ONNX step model, FMU (the shipped DT).
 dataset:
-  out: runs/data/expert_anchored
-  episodes: 1000
+  out: runs/data/expert_600_anchored
+  episodes: 600
   steps: 1000
   seed: 0
   teacher: anchored
 train:
-  out: runs/train/dt
-  steps: 1500
+  out: runs/train/dt_cpu1h_anchored
+  steps: 500
   batch_size: 16
   lr: 0.0003
   lyapunov_gamma: 0.1
+  lyapunov_steps: 1000
   context_steps: 60
   d_model: 128
   n_layer: 3
   n_head: 4
   action_tokens: false
+  start_windows: long
 dagger:
-  out: runs/data/dagger_anchored
-  rounds: 4
+  out: runs/data/dagger_cpu1h_anchored
+  rounds: 5
   episodes: 100
   teacher_fraction: 0.5
   teacher_fraction_decay: 0.5

@@ -1,14 +1,17 @@
-# The budget that made the shipped artifacts/dt_controller.fmu on the 2-core development machine,
-# about 100 minutes in all (measured): 600 episodes of the anchored teacher (557k steps, not the
-# paper's 2M; 31 min: it re-trims more often than the ramp teacher), 500 steps at batch 16 (not
-# 3,000 at 256) of the paper-size DT with the Lyapunov loss and without action-token content
-# (16 min), then three DAgger rounds of 100 student flights labelled by the anchored teacher and
-# 300 fine-tuning steps each (about 16 min a round), and a closed-loop validation of the first
-# training and every round (3 cases per scenario) that ships the best. Same code path as
-# train_dt.yaml (the default, sized to 3 hours on this machine).
+# The three-round DT recipe, kept as the Lyapunov arm of the ablation (its twin is
+# train_dt_cpu1h_nolyap.yaml, lyapunov_gamma 0; lyapunov_ablation.yaml flies both): 600 episodes of
+# the anchored teacher (557k steps, not the paper's 2M; 31 min: it re-trims more often than the ramp
+# teacher), 500 steps at batch 16 (not 3,000 at 256) of the paper-size DT with the Lyapunov loss and
+# without action-token content (16 min), then three DAgger rounds of 100 student flights labelled by
+# the anchored teacher and 300 fine-tuning steps each (about 16 min a round), and a closed-loop
+# validation of the first training and every round (3 cases per scenario) that keeps the best.
+# About 100 minutes in all, measured on the 2-core machine. train_dt.yaml (the default, which ships
+# artifacts/) is this recipe with two more DAgger rounds and shares its folders: whichever runs
+# second resumes the other's work. Exports under runs/ablation/, not artifacts/.
 workflow: train_dt_cpu1h
 kind: pipeline
-description: Reduced-budget DT pipeline (about 100 CPU minutes) that made the shipped DT artifacts.
+description: Three-round DT recipe (about 100 CPU minutes), the Lyapunov arm of the ablation, exported under runs/ablation.
+manifest: runs/ablation/MANIFEST.json
 dataset:
   out: runs/data/expert_600_anchored
   episodes: 600
@@ -40,7 +43,6 @@ dagger:
   validation_episodes: 3
 export:
   controller_id: dt
-  onnx: artifacts/dt_controller.onnx
-  fmu: artifacts/dt_controller.fmu
-  lyapunov_onnx: artifacts/lyapunov.onnx
-  attention_onnx: artifacts/dt_attention.onnx
+  onnx: runs/ablation/dt_controller.onnx
+  fmu: runs/ablation/dt_controller.fmu
+  lyapunov_onnx: runs/ablation/lyapunov.onnx

@@ -1,20 +1,25 @@
-# Student baseline pipeline (tcn) on the same expert dataset as train_dt.yaml (shared folder, so the
-# dataset stage resumes instead of collecting again), exported through the same ONNX contract.
+# The tcn baseline as shipped in artifacts/ (tcn_controller.fmu): the same expert dataset as
+# the shipped DT (train_dt.yaml, 600 episodes of the anchored teacher; the shared folder
+# resumes instead of collecting again) at a CPU budget of about ten minutes on the 2-core
+# machine (300 steps at
+# batch 64). Plain behaviour cloning, no DAgger rounds (those exist for the DT only), so the
+# comparison with the DT also measures what DAgger adds.
 workflow: train_tcn
 kind: pipeline
-description: The paper's tcn baseline on the teacher dataset, exported as an FMU.
+description: The paper's tcn baseline at the shipped CPU budget, exported as an FMU.
 dataset:
-  out: runs/data/expert_anchored
-  episodes: 1000
+  out: runs/data/expert_600_anchored
+  episodes: 600
   steps: 1000
   seed: 0
   teacher: anchored
 train:
   out: runs/train/tcn
   model: tcn
-  steps: 3000
-  batch_size: 256
+  steps: 300
+  batch_size: 64
+  lr: 0.0003
 export:
   controller_id: tcn
-  onnx: artifacts/tcn_controller.onnx
+  onnx: runs/train/tcn/tcn_controller.onnx  # also inside the FMU (resources/); not kept in artifacts/
   fmu: artifacts/tcn_controller.fmu

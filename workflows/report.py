@@ -116,21 +116,53 @@ def lyapunov_energy(traj: dict, V) -> np.ndarray:
     return np.array([float(V.run(None, {name: row[None]})[0].ravel()[0]) for row in s])
 
 
-def _lyapunov_figure(out: Path, wf: Workflow, scenario: str, V) -> bytes | None:
+def _energies(out: Path, wf: Workflow, scenario: str, V) -> dict[str, list[tuple[np.ndarray, np.ndarray]]]:
+    """(time_s, V(s_t)) along every stored trajectory of ``scenario``, per controller id, in seed order."""
+    import pyarrow.parquet as pq
+
+    runs: dict[str, list[tuple[np.ndarray, np.ndarray]]] = {}
+    for c in wf.controllers:
+        for i in range(wf.episodes):
+            f = out / "trajectories" / f"{scenario}__{c.id}__seed{wf.seed + i:05d}.parquet"
+            if f.exists():
+                traj = pq.read_table(f).to_pydict()
+                runs.setdefault(c.id, []).append((np.asarray(traj["time_s"]), lyapunov_energy(traj, V)))
+    return runs
+
+
+def energy_after_fault(time_s: np.ndarray, energy: np.ndarray, fault_time_s: float) -> tuple[float, float] | None:
+    """(mean V(s_t), share of steps with V(s_{t+1}) <= V(s_t)) from the fault onset to the flight's end;
+    None when fewer than two samples follow the onset (a flight lost before the fault)."""
+    after = np.asarray(energy, dtype=float)[np.asarray(time_s, dtype=float) >= fault_time_s - 1e-9]
+    if len(after) < 2:
+        return None
+    return float(after.mean()), float(np.mean(np.diff(after) <= 0.0))
+
+
+def _energy_rows(wf: Workflow, energies: dict) -> tuple[list[str], list[list[str]]]:
+    head = ["scenario", "controller", "flights", "mean V after the fault", "steps with V not increasing"]
+    rows = []
+    for s in wf.scenarios:
+        for c in wf.controllers:
+            stats = [x for t, e in energies.get(s, {}).get(c.id, [])
+                     if (x := energy_after_fault(t, e, wf.fault_time_s)) is not None]
+            if stats:
+                m = np.array(stats)
+                rows.append([s, c.id, str(len(stats)), format(m[:, 0].mean(), ".4g"), f"{100 * m[:, 1].mean():.1f} %"])
+    return head, rows
+
+
+def _lyapunov_figure(wf: Workflow, scenario: str, energies: dict[str, list[tuple[np.ndarray, np.ndarray]]]
+                     ) -> bytes | None:
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    import pyarrow.parquet as pq
 
     fig, ax = plt.subplots(figsize=(8, 3))
     drawn = False
     for c in wf.controllers:
-        runs = []
-        for i in range(wf.episodes):
-            f = out / "trajectories" / f"{scenario}__{c.id}__seed{wf.seed + i:05d}.parquet"
-            if f.exists():
-                runs.append(lyapunov_energy(pq.read_table(f).to_pydict(), V))
+        runs = [e for _, e in energies.get(c.id, [])]
         if not runs:
             continue
         n = max(len(r) for r in runs)
@@ -360,15 +392,23 @@ def write_report(out: Path, wf: Workflow, summary: dict, reqs: list[dict], wf_di
           "## Comparison (return mean ± std, crash rate)", "", _md_table(ch, cr), "",
           "## Tracking error", "", _md_table(th, tr), "",
           "## Requirements", "", _md_table(rh, rr), ""]
+    V = _lyapunov_session(wf, wf_dir)
+    energies = {sc: _energies(out, wf, sc, V) for sc in wf.scenarios} if V is not None else {}
+    eh, er = _energy_rows(wf, energies)
+    energy_html = ""
+    if er:
+        md += ["## Lyapunov energy after the fault", "",
+               f"V(s) of `{wf.lyapunov_onnx}` along every flight from the fault onset to its end; means over "
+               "the flights.", "", _md_table(eh, er), ""]
+        energy_html = f"<h2>Lyapunov energy after the fault</h2>{_html_table(eh, er)}"
     attention_md, attention_html = _attention_section(out, wf, wf_dir)
     md += attention_md + ["Trajectories: `trajectories/*.parquet`; evidence: `evidence/`.", ""]
     _atomic_write_bytes(out / "report.md", "\n".join(md).encode())
 
     figs = []
-    V = _lyapunov_session(wf, wf_dir)
     for s in wf.scenarios:
         for png, what in ((_trajectory_figure(out, wf, s), "trajectories"),
-                          (_lyapunov_figure(out, wf, s, V) if V is not None else None, "Lyapunov energy")):
+                          (_lyapunov_figure(wf, s, energies[s]) if V is not None else None, "Lyapunov energy")):
             if png:
                 figs.append(f'<h3>{html.escape(s)}: {what}</h3><img alt="{html.escape(s)} {what}" '
                             f'src="data:image/png;base64,{base64.b64encode(png).decode()}">')
@@ -379,6 +419,7 @@ td,th{{border:1px solid #999;padding:3px 8px;font-size:13px}}</style></head><bod
 <h2>Comparison (return mean ± std, crash rate)</h2>{_html_table(ch, cr)}
 <h2>Tracking error</h2>{_html_table(th, tr)}
 <h2>Requirements</h2>{_html_table(rh, rr)}
+{energy_html}
 <h2>Trajectories (h, psi, V_T with set-points; body rates after the fault) and Lyapunov energy V(s)</h2>{''.join(figs)}
 <h2>DT attention before and after the fault</h2>{''.join(attention_html)}
 </body></html>"""

@@ -460,11 +460,24 @@ def test_report_plots_lyapunov_energy(tmp_path):
                           [helper.make_tensor_value_info("s", TensorProto.FLOAT, [1, 7])],
                           [helper.make_tensor_value_info("V", TensorProto.FLOAT, [1])])
     onnx.save(helper.make_model(g, opset_imports=[helper.make_opsetid("", 13)]), tmp_path / "V.onnx")
-    p = _write(tmp_path, GOOD + "lyapunov_onnx: V.onnx\n")
+    p = _write(tmp_path, GOOD + "lyapunov_onnx: V.onnx\nfault_time_s: 2.0\nsetpoint_time_s: 3.0\n")
     out = tmp_path / "out"
     assert main(["run", str(p), "--out", str(out), "--workers", "1"]) == 0
     page = (out / "report.html").read_text()
     assert page.count("Lyapunov energy</h3>") == 2  # one per scenario
+    md = (out / "report.md").read_text()
+    table = md[md.index("## Lyapunov energy after the fault"):].split("\n\n")[2].splitlines()[2:]
+    assert len(table) == 2  # a row per scenario and controller (one controller here)
+    assert all(float(row.split("|")[4]) > 0 and row.split("|")[5].strip().endswith("%") for row in table)
+
+
+def test_energy_after_the_fault():
+    from workflows.report import energy_after_fault
+
+    t = np.arange(6) * 0.1
+    mean, share = energy_after_fault(t, np.array([9.0, 9.0, 4.0, 3.0, 5.0, 1.0]), fault_time_s=0.2)
+    assert mean == pytest.approx(13.0 / 4) and share == pytest.approx(2 / 3)  # 4 -> 3 -> 5 -> 1
+    assert energy_after_fault(t[:2], np.array([1.0, 2.0]), fault_time_s=0.2) is None  # lost before the fault
 
 
 def test_lyapunov_energy_along_a_trajectory():

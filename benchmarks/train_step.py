@@ -3,6 +3,9 @@
 Prints one JSON object. Reference in the same run: the same model and batch with plain 60-step
 windows (no burn-in), i.e. what a trainer that ignores the step model's receptive field would pay;
 the shipped trainer scores the last 60 steps of 239-step windows (see training/train_dt.py).
+A second reference is the same exact windows with the whole window's attention in one chunk (every
+query against every key, masked to the band: what training/dt.py computed before its chunked
+banded attention).
 """
 
 from __future__ import annotations
@@ -13,6 +16,7 @@ import time
 
 import torch
 
+import training.dt as dt_module
 from training.dt import DecisionTransformer, DTConfig
 from training.train_dt import TrainDTConfig, burn_in_steps
 
@@ -45,12 +49,19 @@ def main() -> None:
     k, burn = cfg.model.context_steps, burn_in_steps(cfg)
     t_exact = _time(model, opt, a.batch_size, burn + k, k, a.reps)
     t_plain = _time(model, opt, a.batch_size, k, k, a.reps)
+    chunk, dt_module.QUERY_CHUNK_TOKENS = dt_module.QUERY_CHUNK_TOKENS, 10**9
+    try:
+        t_dense = _time(model, opt, a.batch_size, burn + k, k, a.reps)
+    finally:
+        dt_module.QUERY_CHUNK_TOKENS = chunk
     print(json.dumps({
         "benchmark": "train_step", "parameters": model.num_parameters(), "batch_size": a.batch_size,
         "threads": torch.get_num_threads(), "window_steps": burn + k, "scored_steps": k,
         "s_per_step": round(t_exact, 3), "steps_per_s": round(1 / t_exact, 3),
         "reference": "same model and batch, plain 60-step windows",
         "reference_s_per_step": round(t_plain, 3), "ratio": round(t_exact / t_plain, 2),
+        "query_chunk_tokens": chunk, "reference_dense_attention_s_per_step": round(t_dense, 3),
+        "speedup_vs_dense_attention": round(t_dense / t_exact, 2),
         "paper_budget_3000_steps_at_this_batch_h": round(3000 * t_exact / 3600, 2),
     }))
 

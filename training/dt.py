@@ -24,6 +24,10 @@ from torch import nn
 
 from training.export import TOKENS_PER_STEP, DTDims, alibi_slopes
 
+QUERY_CHUNK_TOKENS = 60
+"""queries per chunk of the training forward's banded attention (20 control steps): with the
+paper's 180-token window a chunk scores 60 x 239 keys instead of a whole 717-token window's row"""
+
 
 @dataclass(frozen=True)
 class DTConfig:
@@ -83,6 +87,27 @@ class CausalSelfAttention(nn.Module):
         scores = scores.masked_fill(~allowed, float("-inf"))
         att = self.dropout(torch.softmax(scores, dim=-1)) @ v  # (B, H, n, dh)
         b, _, n, _ = att.shape
+        return self.proj(att.transpose(1, 2).reshape(b, n, self.n_head * self.head_dim))
+
+
+    def attend_banded(self, q, k, v, w: int, q_len: int, bias: torch.Tensor) -> torch.Tensor:
+        """Banded causal attention over a whole sequence, q, k, v (B, H, N, dh): each chunk of q_len
+        queries attends to its own span of q_len + w - 1 keys only, so the cost grows with N * (q_len + w)
+        instead of N^2; the same function as ``attend`` under the band mask (masked keys weigh 0 in
+        both). Keys before the sequence start are zero padding, masked out; bias from ``_chunk_bias``."""
+        b, h, n, dh = q.shape
+        n_chunks = -(-n // q_len)
+        pad_q = n_chunks * q_len - n
+        q = nn.functional.pad(q, (0, 0, 0, pad_q)).view(b, h, n_chunks, q_len, dh)
+        span = q_len + w - 1
+        k = nn.functional.pad(k, (0, 0, w - 1, pad_q)).unfold(2, span, q_len)  # (B, H, chunks, dh, span)
+        v = nn.functional.pad(v, (0, 0, w - 1, pad_q)).unfold(2, span, q_len)
+        start = torch.arange(n_chunks, device=q.device)[:, None] * q_len - (w - 1)
+        before = (start + torch.arange(span, device=q.device)[None, :]) < 0  # (chunks, span) padding keys
+        scores = (q @ k) * (1.0 / math.sqrt(self.head_dim)) + bias[:, None]  # (B, H, chunks, q_len, span)
+        scores = scores.masked_fill(before[:, None, :], float("-inf"))
+        att = self.dropout(torch.softmax(scores, dim=-1)) @ v.transpose(-2, -1)  # (B, H, chunks, q_len, dh)
+        att = att.reshape(b, h, n_chunks * q_len, dh)[:, :, :n]
         return self.proj(att.transpose(1, 2).reshape(b, n, self.n_head * self.head_dim))
 
 
@@ -154,16 +179,22 @@ class DecisionTransformer(nn.Module):
             dim=2,
         ).reshape(b, TOKENS_PER_STEP * t, d)  # (B, 3T, D)
         x = self.embed_ln(tokens)
-        pos = torch.arange(TOKENS_PER_STEP * t, device=x.device)
-        dist = pos[:, None] - pos[None, :]  # (3T, 3T) query minus key
-        allowed = ((dist >= 0) & (dist < self.config.window_tokens))[None, None]
-        bias = self._bias(dist)
+        n, w = TOKENS_PER_STEP * t, self.config.window_tokens
+        q_len = min(n, QUERY_CHUNK_TOKENS)
+        bias = self._chunk_bias(q_len, w, x.device)
         for block in self.blocks:
             q, k, v = block.attn.split_heads(block.ln1(x))
-            x = x + block.dropout(block.attn.attend(q, k, v, allowed, bias))
+            x = x + block.dropout(block.attn.attend_banded(q, k, v, w, q_len, bias))
             x = block.tail(x)
         s_tokens = self.ln_f(x[:, 1::TOKENS_PER_STEP])  # (B, T, D)
         return self.squash(self.head(s_tokens))
+
+    def _chunk_bias(self, q_len: int, w: int, device) -> torch.Tensor:
+        """ALiBi bias of a query chunk over its keys, -inf outside the causal band: (H, q_len, q_len + w - 1).
+        Query i of a chunk and key j of its key span are i - j + w - 1 tokens apart, in every chunk."""
+        dist = torch.arange(q_len, device=device)[:, None] - torch.arange(q_len + w - 1, device=device)[None, :] + w - 1
+        band = (dist >= 0) & (dist < w)
+        return self._bias(dist).masked_fill(~band[None], float("-inf"))
 
     def initial_state(self, batch: int = 1) -> torch.Tensor:
         return torch.zeros(batch, self.state_size)

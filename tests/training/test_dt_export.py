@@ -171,3 +171,31 @@ def test_window_form_equals_one_layer_step_form_once_the_cache_is_full(tmp_path)
             None, {"obs_norm": obs[t - k + 1 : t + 1].numpy(), "actions": prev[t - k + 1 : t + 1].numpy()}
         )
         np.testing.assert_allclose(a[0], actions[t].numpy(), atol=ATOL, rtol=0)
+
+
+def _dense_banded_attention(attn, q, k, v, w: int, slopes: torch.Tensor) -> torch.Tensor:
+    """The whole-sequence form of the banded attention: every query against every key, masked."""
+    n = q.shape[2]
+    pos = torch.arange(n)
+    dist = pos[:, None] - pos[None, :]
+    allowed = ((dist >= 0) & (dist < w))[None, None]
+    return attn.attend(q, k, v, allowed, -slopes[:, None, None] * dist[None].float())
+
+
+@pytest.mark.parametrize("n_tokens", [15, 60, 180, 181, 717])
+def test_chunked_banded_attention_equals_the_dense_masked_form(paper_model, n_tokens):
+    """The training forward's chunked attention is the dense masked attention, values and gradients,
+    at lengths below one chunk, at chunk and window boundaries and at the training window (239 steps)."""
+    attn, w = paper_model.blocks[0].attn, paper_model.config.window_tokens
+    q_len = min(n_tokens, 60)
+    bias = paper_model._chunk_bias(q_len, w, "cpu")
+    g = torch.Generator().manual_seed(n_tokens)
+    q, k, v = (torch.randn(2, 4, n_tokens, 32, generator=g, requires_grad=True) for _ in range(3))
+    chunked = attn.attend_banded(q, k, v, w, q_len, bias)
+    dense = _dense_banded_attention(attn, q, k, v, w, paper_model.slopes)
+    np.testing.assert_allclose(chunked.detach().numpy(), dense.detach().numpy(), atol=ATOL)
+    weights = torch.randn(chunked.shape, generator=g)
+    grads_c = torch.autograd.grad((chunked * weights).sum(), (q, k, v))
+    grads_d = torch.autograd.grad((dense * weights).sum(), (q, k, v))
+    for a, b in zip(grads_c, grads_d, strict=True):
+        np.testing.assert_allclose(a.numpy(), b.numpy(), atol=ATOL)

@@ -10,7 +10,7 @@ torch = pytest.importorskip("torch")
 import onnxruntime as ort  # noqa: E402
 
 from training.attention import export_dt_attention_onnx, key_layout, probe_steps, window_inputs  # noqa: E402
-from training.dt import DecisionTransformer, DTConfig  # noqa: E402
+from training.dt import QUERY_CHUNK_TOKENS, DecisionTransformer, DTConfig  # noqa: E402
 from training.export import controller_features, normalize  # noqa: E402
 from training.train_dt import TrainDTConfig, burn_in_steps, export  # noqa: E402
 
@@ -119,7 +119,11 @@ def test_probe_is_forwards_attention_over_the_same_window(tmp_path, monkeypatch)
     with torch.no_grad():
         pred = model(torch.full((1, n, 1), TARGET_RTG), feats, torch.from_numpy(actions)[None])
     s_t = 3 * (n - 1) + 1
-    ref = torch.stack([p[0, :, s_t, s_t - w + 1 : s_t + 1] for p in tap.calls]).numpy()  # (L, H, W)
+    # forward attends in chunks of q_len queries, each over q_len + w - 1 keys starting w - 1 tokens
+    # before the chunk: s_t's keys s_t - w + 1 .. s_t sit at w consecutive entries from its place i
+    q_len = min(3 * n, QUERY_CHUNK_TOKENS)
+    chunk, i = divmod(s_t, q_len)
+    ref = torch.stack([p[0, :, chunk, i, i : i + w] for p in tap.calls]).numpy()  # (L, H, W)
     att, action = _run(session, (raw, actions[:-1], np.array([n], np.int64)))
     np.testing.assert_allclose(att, ref, atol=ATOL)
     np.testing.assert_allclose(action, pred[0, -1].numpy(), atol=ATOL)

@@ -38,12 +38,14 @@ def main() -> None:
     ap.add_argument("--episodes", type=int, default=8)
     ap.add_argument("--steps", type=int, default=1000)
     ap.add_argument("--workers", type=int, default=os.cpu_count())
+    ap.add_argument("--teacher", default="ramp", help="teacher preset (training.teacher.TEACHER_PRESETS)")
     a = ap.parse_args()
     from training.collect import CollectConfig, collect
 
     with tempfile.TemporaryDirectory() as d:
         per_shard = max(1, a.episodes // a.workers)
-        cfg = CollectConfig(episodes=a.episodes, episode_steps=a.steps, episodes_per_shard=per_shard)
+        cfg = CollectConfig(episodes=a.episodes, episode_steps=a.steps, episodes_per_shard=per_shard,
+                            teacher=a.teacher)
         t = time.perf_counter()
         m = collect(cfg, d, workers=a.workers, progress=False)
         t_collect = time.perf_counter() - t
@@ -54,7 +56,7 @@ def main() -> None:
     sps = m["n_steps"] / t_collect
     full = 2_000_000 / sps
     print(json.dumps({
-        "benchmark": "collect", "workers": a.workers, "episodes": a.episodes,
+        "benchmark": "collect", "teacher": a.teacher, "workers": a.workers, "episodes": a.episodes,
         "collect_steps": m["n_steps"], "collect_s": round(t_collect, 2), "collect_steps_per_s": round(sps, 1),
         "reference": "plant only, trim command held, same episodes and workers",
         "reference_steps": n_ref, "reference_steps_per_s": round(n_ref / t_ref, 1),

@@ -148,8 +148,8 @@ def forces_moments(x, u, params: Mapping[str, float], cfg: Configuration, adot=0
     f_body = tw2b @ fw + ca.vertcat(thrust, 0, 0)
     m_rp = ca.vertcat(qbar * S * b * Cl, qbar * S * c * Cm, qbar * S * b * Cn)
     # aero reference point and thrust line at the nominal CG; arm from the actual CG, body axes (ft)
-    arm = ca.DM([-(g.cg_x_in - cfg.cg_in[0]) / 12.0, (g.cg_y_in - cfg.cg_in[1]) / 12.0,
-                 -(g.cg_z_in - cfg.cg_in[2]) / 12.0])
+    arm = ca.vertcat(-(g.cg_x_in - cfg.cg_in[0]) / 12.0, (g.cg_y_in - cfg.cg_in[1]) / 12.0,
+                     -(g.cg_z_in - cfg.cg_in[2]) / 12.0)
     m_cg = m_rp + ca.cross(arm, f_body)
     return f_body, m_cg
 
@@ -322,6 +322,71 @@ def _describe_saturation(z: np.ndarray, lo: list[float], hi: list[float], residu
     return f"{what}; largest remaining imbalance: {worst}"
 
 
+# ------------------------------------------------------------------ the trim problem, built once
+
+_STRUCTURAL = tuple(f"{s}.jam" for s in ("aileron", "elevator", "rudder"))
+"""Parameters that change the problem's structure (a jammed surface's command is replaced by its
+jam position): one problem per combination. Every other parameter, the configuration read from
+JSBSim and the trim point (h, V_T, psi) are numeric inputs of the built problem."""
+_SYMBOLIC = tuple(n for n in parameters.PARAMETER_NAMES if n not in _STRUCTURAL)
+_CFG_FIELDS = ("mass_slug", "cg_x_in", "cg_y_in", "cg_z_in", "ixx", "iyy", "izz", "ixz", "rho_slug_ft3",
+               "sound_fps", "gravity_ft_s2", "radius_ft")
+_OPTS = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.tol": 1e-12, "ipopt.max_iter": 500}
+
+
+@dataclass(frozen=True)
+class _Problem:
+    """The trim NLPs and the linearization of one structure, as casadi Functions of a parameter vector."""
+
+    feasibility: ca.Function
+    balance: ca.Function
+    residual: ca.Function
+    jacobians: ca.Function
+
+
+def _parameter_vector(full: Mapping[str, float], cfg: Configuration, h_ft: float, vt_fps: float,
+                      psi_rad: float) -> np.ndarray:
+    c = [cfg.mass_slug, *cfg.cg_in, *cfg.inertia, cfg.rho_slug_ft3, cfg.sound_fps, cfg.gravity_ft_s2, cfg.radius_ft]
+    return np.array([full[n] for n in _SYMBOLIC] + c + [h_ft, vt_fps, psi_rad], dtype=float)
+
+
+_PROBLEMS: dict[tuple[bool, ...], _Problem] = {}
+
+
+def _problem(full: Mapping[str, float]) -> _Problem:
+    """The problem for ``full``'s structure, built on first use in this process and kept."""
+    key = tuple(full[n] > 0.5 for n in _STRUCTURAL)
+    if key in _PROBLEMS:
+        return _PROBLEMS[key]
+    n_sym = len(_SYMBOLIC)
+    p = ca.SX.sym("p", n_sym + len(_CFG_FIELDS) + 3)
+    params = {n: p[i] for i, n in enumerate(_SYMBOLIC)} | {n: (1.0 if j else 0.0) for n, j in zip(_STRUCTURAL, key)}
+    c = [p[n_sym + i] for i in range(len(_CFG_FIELDS))]
+    cfg = Configuration(mass_slug=c[0], cg_in=(c[1], c[2], c[3]), inertia=(c[4], c[5], c[6], c[7]),
+                        rho_slug_ft3=c[8], sound_fps=c[9], gravity_ft_s2=c[10], radius_ft=c[11])
+    h, vt, psi = p[-3], p[-2], p[-1]
+
+    z = ca.SX.sym("z", len(_UNKNOWNS))
+    xdot = dynamics(_state_from_unknowns(z, h, vt, psi), effective_controls(ca.vertcat(z[5], z[4], z[6], z[7]),
+                                                                            params), params, cfg)
+    scale = np.concatenate([_residual_scale(), [1.0 / HDOT_TOL_FPS]])
+    res = ca.vertcat(xdot[0:6], xdot[9]) * ca.DM(scale)
+    # stage 1: least residual inside the bounds (with a faint preference for no sideslip and bank)
+    f1 = ca.sumsqr(res) + 1e-6 * (z[1] ** 2 + z[2] ** 2)
+    # stage 2: exact balance, least sideslip, bank and lateral control
+    f2 = ca.sumsqr(ca.vertcat(z[1], z[2])) + 1e-3 * (z[5] ** 2 + z[6] ** 2)
+    x, u = ca.SX.sym("x", 10), ca.SX.sym("u", 4)
+    xd = dynamics(x, u, params, cfg)
+    prob = _Problem(
+        feasibility=ca.nlpsol("trim_feas", "ipopt", {"x": z, "p": p, "f": f1}, _OPTS),
+        balance=ca.nlpsol("trim", "ipopt", {"x": z, "p": p, "f": f2, "g": res}, _OPTS),
+        residual=ca.Function("r", [z, p], [res]),
+        jacobians=ca.Function("linearization", [x, u, p], [ca.jacobian(xd, x), ca.jacobian(xd, u)]),
+    )
+    _PROBLEMS[key] = prob
+    return prob
+
+
 def trim(
     h_ft: float,
     vt_fps: float,
@@ -348,35 +413,23 @@ def trim(
         sim.initialize(state0, Controls(), full)
         cfg = read_configuration(sim)
 
-        z = ca.MX.sym("z", len(_UNKNOWNS))
-        x = _state_from_unknowns(z, h_ft, vt_fps, psi_rad)
-        u = effective_controls(ca.vertcat(z[5], z[4], z[6], z[7]), full)
-        xdot = dynamics(x, u, full, cfg)
-        scale = np.concatenate([_residual_scale(), [1.0 / HDOT_TOL_FPS]])
-        res = ca.vertcat(xdot[0:6], xdot[9]) * ca.DM(scale)
+        prob = _problem(full)
+        pv = _parameter_vector(full, cfg, h_ft, vt_fps, psi_rad)
         lo, hi = _bounds(full)
         z0 = np.array([0.02, 0.0, 0.0, 0.02, 0.0, 0.0, 0.0, 0.5])
         z0 = np.clip(z0, lo, hi)
-        opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.tol": 1e-12,
-                "ipopt.max_iter": 500}
 
-        # stage 1: least residual inside the bounds
-        pref = z[1] ** 2 + z[2] ** 2
-        s1 = ca.nlpsol("trim_feas", "ipopt", {"x": z, "f": ca.sumsqr(res) + 1e-6 * pref}, opts)
-        sol1 = s1(x0=z0, lbx=lo, ubx=hi)
+        sol1 = prob.feasibility(x0=z0, lbx=lo, ubx=hi, p=pv)
         z1 = np.array(sol1["x"]).ravel()
-        r1 = np.array(ca.Function("r", [z], [res])(z1)).ravel()
+        r1 = np.array(prob.residual(z1, pv)).ravel()
         if np.max(np.abs(r1)) > 0.5:
             raise TrimError(
                 f"no trim for scenario {scenario!r} at h={h_ft:g} ft, V_T={vt_fps:g} ft/s: "
                 f"{_describe_saturation(z1, lo, hi, r1)}"
             )
-        # stage 2: exact balance, least sideslip, bank and lateral control
-        f2 = ca.sumsqr(ca.vertcat(z[1], z[2])) + 1e-3 * (z[5] ** 2 + z[6] ** 2)
-        s2 = ca.nlpsol("trim", "ipopt", {"x": z, "f": f2, "g": res}, opts)
-        sol2 = s2(x0=z1, lbx=lo, ubx=hi, lbg=-1e-6, ubg=1e-6)
+        sol2 = prob.balance(x0=z1, lbx=lo, ubx=hi, lbg=-1e-6, ubg=1e-6, p=pv)
         z2 = np.array(sol2["x"]).ravel()
-        if not s2.stats()["success"]:
+        if not prob.balance.stats()["success"]:
             z2 = z1
 
         iters = 0
@@ -438,13 +491,10 @@ def linearize(state: InitialState, controls: Controls, params: Mapping[str, floa
               cfg: Configuration) -> tuple[np.ndarray, np.ndarray]:
     """A = d xdot / dx, B = d xdot / du of the casadi model at the point (LIN_* order).
     u are the effective surface positions and throttle (actuator dynamics not included)."""
-    x = ca.SX.sym("x", 10)
-    u = ca.SX.sym("u", 4)
-    xdot = dynamics(x, u, params, cfg)
-    jac = ca.Function("linearization", [x, u], [ca.jacobian(xdot, x), ca.jacobian(xdot, u)])
+    full = parameters.validate(params)
     s = state
     x0 = [s.u_fps, s.v_fps, s.w_fps, s.p_rad_s, s.q_rad_s, s.r_rad_s, s.phi_rad, s.theta_rad, s.psi_rad, s.h_ft]
-    A, B = jac(x0, controls.as_array())
+    A, B = _problem(full).jacobians(x0, controls.as_array(), _parameter_vector(full, cfg, s.h_ft, 0.0, s.psi_rad))
     return np.array(A), np.array(B)
 
 

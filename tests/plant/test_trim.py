@@ -201,3 +201,23 @@ def test_verification_failure_names_the_largest_residual(monkeypatch):
         T.trim(14000.0, 310.0)
     assert "rdot_deg_s2" in str(info.value)
     assert "largest remaining imbalance: rdot" in str(info.value)
+
+
+def test_built_problem_is_shared_by_configurations_and_keeps_no_state():
+    """The NLP is built once per structure (which surfaces are jammed) and takes the configuration
+    and the point as inputs: a trim after others of the same structure equals the trim from a
+    freshly built problem, and a new structure gets its own problem."""
+    import plant.trim as trim_module
+
+    point = ("shifted_cg", 9000.0, 290.0, {"scale.CLalpha": 0.95, "weight": 1.05})
+    trim(14000.0, 310.0, "nominal")
+    trim(6000.0, 340.0, "damaged_wing")
+    after_others = trim(point[1], point[2], point[0], point[3])
+    structures = set(trim_module._PROBLEMS)
+    trim(14000.0, 310.0, "jammed_rudder")
+    assert len(trim_module._PROBLEMS) == len(structures) + (1 if (False, False, True) not in structures else 0)
+    trim_module._PROBLEMS.clear()
+    fresh = trim(point[1], point[2], point[0], point[3])
+    np.testing.assert_allclose(after_others.controls.as_array(), fresh.controls.as_array(), atol=1e-9)
+    np.testing.assert_allclose(after_others.A, fresh.A, atol=1e-9)
+    assert (after_others.alpha_rad, after_others.beta_rad) == pytest.approx((fresh.alpha_rad, fresh.beta_rad), abs=1e-12)

@@ -185,7 +185,8 @@ def train(dataset_dir: str | Path | list, out_dir: str | Path, cfg: TrainDTConfi
 
     ``init_checkpoint``: start from that run's weights, normalization, target return-to-go and
     Lyapunov nets (a DAgger round fine-tuning the previous round's student); its optimizer is not
-    carried over. Ignored when ``out_dir`` already holds a checkpoint to resume.
+    carried over. When ``out_dir`` already holds a checkpoint, that one resumes, with the initial
+    run's normalization and target return-to-go still.
     """
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -193,8 +194,10 @@ def train(dataset_dir: str | Path | list, out_dir: str | Path, cfg: TrainDTConfi
     ds = load_datasets(dataset_dir)
     ckpt_path = out / "checkpoint.pt"
     init = None
-    if init_checkpoint is not None and not ckpt_path.exists():
+    if init_checkpoint is not None:
         init = torch.load(init_checkpoint, map_location=device, weights_only=False)
+    # a fine-tuning run keeps its initial run's normalization, also when it resumes (its weights were
+    # trained with it); a first run computes its own from its dataset, the same again on resume
     p = prepare(ds, cfg, None if init is None else (init["obs_mean"], init["obs_std"], init["target_rtg"]))
     cfg_dict = json.loads(json.dumps(asdict(cfg)))
 
@@ -213,6 +216,10 @@ def train(dataset_dir: str | Path | list, out_dir: str | Path, cfg: TrainDTConfi
             g.load_state_dict(init["lyapunov"]["g"])
         log(f"initialized from {init_checkpoint} (step {init['step']})")
     if ck is not None:
+        if init is not None and (not np.array_equal(ck["obs_mean"], p.mean) or not np.array_equal(ck["obs_std"], p.std)
+                                 or ck["target_rtg"] != p.target_rtg):
+            log(f"{ckpt_path}: normalization differed from its initial run's ({init_checkpoint}); "
+                "restored (checkpoints resumed before this fix recomputed it from the aggregated data)")
         model.load_state_dict(ck["model"])
         opt.load_state_dict(ck["optimizer"])
         step = ck["step"]

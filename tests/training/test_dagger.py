@@ -85,6 +85,23 @@ def test_fine_tuning_keeps_the_first_rounds_normalization(round0, tmp_path):
     moved = [k for k in init["model"] if not torch.equal(init["model"][k], ck["model"][k])]
     assert moved  # one step from the initial weights, not from scratch
     assert ck["step"] == 1
+    # resumed (here at its budget, as a pipeline re-run does), it still keeps the first round's
+    # normalization: recomputing it from the aggregated data would rewrite what the weights expect
+    logs = []
+    train([root / "expert", tmp_path / "d"], tmp_path / "run1", TrainDTConfig(**{**cfg.__dict__, "steps": 1}),
+          log=logs.append, init_checkpoint=root / "run0" / "checkpoint.pt")
+    again = torch.load(tmp_path / "run1" / "checkpoint.pt", weights_only=False)
+    np.testing.assert_array_equal(again["obs_mean"], init["obs_mean"])
+    np.testing.assert_array_equal(again["obs_std"], init["obs_std"])
+    assert again["target_rtg"] == init["target_rtg"] and not any("restored" in m for m in logs)
+    # a checkpoint that such a resume had rewritten is restored to the initial run's normalization
+    again["obs_mean"] = again["obs_mean"] + 1.0
+    torch.save(again, tmp_path / "run1" / "checkpoint.pt")
+    train([root / "expert", tmp_path / "d"], tmp_path / "run1", TrainDTConfig(**{**cfg.__dict__, "steps": 1}),
+          log=logs.append, init_checkpoint=root / "run0" / "checkpoint.pt")
+    fixed = torch.load(tmp_path / "run1" / "checkpoint.pt", weights_only=False)
+    np.testing.assert_array_equal(fixed["obs_mean"], init["obs_mean"])
+    assert any("restored" in m for m in logs)
 
 
 def test_start_windows_of_short_flights_are_scored_to_their_end():

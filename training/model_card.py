@@ -1,9 +1,11 @@
 """Write artifacts/MODEL_CARD.md from the artifact manifest and a validation campaign's summary.
 
     python -m training.model_card --manifest artifacts/MANIFEST.json --summary runs/X/summary.json \
-        --out artifacts/MODEL_CARD.md
+        [--ablation runs/Y/summary.json] --out artifacts/MODEL_CARD.md
 
-Every number in the card comes from those two files, so the card cannot drift from the artifacts.
+Every number in the card comes from those files, so the card cannot drift from the artifacts.
+``--ablation``: a lyapunov_ablation.yaml campaign's summary (controllers ``dt`` and
+``dt_no_lyapunov``), tabulated as the card's Lyapunov ablation.
 """
 
 from __future__ import annotations
@@ -20,7 +22,25 @@ def _cell(c: dict) -> str:
     return f"{c['return_mean']:.1f} ± {c['return_std']:.1f} ({100 * c['crash_rate']:.0f} %)"
 
 
-def render(manifest: dict, summary: dict, summary_path: str) -> str:
+def ablation_lines(ablation: dict, path: str) -> list[str]:
+    """The Lyapunov ablation section: return and crash rate with and without the term per scenario."""
+    arms = ("dt", "dt_no_lyapunov")
+    rows = [(s, cells) for s, cells in ablation["scenarios"].items() if all(a in cells for a in arms)]
+    if not rows:
+        raise ValueError(f"{path}: no scenario has both controllers {arms[0]!r} and {arms[1]!r} "
+                         "(a lyapunov_ablation.yaml campaign's summary.json)")
+    better = sum(c["dt"]["return_mean"] > c["dt_no_lyapunov"]["return_mean"] for _, c in rows)
+    lines = [f"## Lyapunov ablation (`{path}`, {ablation.get('episodes_per_cell', '?')} episodes per cell)", "",
+             "The same recipe trained with and without the Lyapunov term (train_dt_cpu1h.yaml and",
+             "train_dt_cpu1h_nolyap.yaml, one training seed each), flown from the same test cases:", "",
+             "| scenario | with the term | without |", "|---|---|---|"]
+    lines += [f"| {s} | {_cell(c['dt'])} | {_cell(c['dt_no_lyapunov'])} |" for s, c in rows]
+    lines += ["", f"With the term the return is higher in {better} of {len(rows)} scenarios.", ""]
+    return lines
+
+
+def render(manifest: dict, summary: dict, summary_path: str, ablation: dict | None = None,
+           ablation_path: str = "") -> str:
     arts = manifest["artifacts"]
     dt = arts.get("dt_controller.fmu") or next(iter(arts.values()))
     lines = [
@@ -103,6 +123,8 @@ def render(manifest: dict, summary: dict, summary_path: str) -> str:
         lines.append("| " + " | ".join(row) + " |")
     worse = [sc for sc, cells in summary["scenarios"].items()
              if "dt" in cells and "fcs" in cells and cells["dt"]["return_mean"] < cells["fcs"]["return_mean"]]
+    if ablation is not None:
+        lines += [""] + ablation_lines(ablation, ablation_path)[:-1]
     lines += [
         "",
         "## Known limits",
@@ -131,9 +153,12 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--manifest", required=True)
     ap.add_argument("--summary", required=True)
+    ap.add_argument("--ablation", help="summary.json of a lyapunov_ablation.yaml campaign")
     ap.add_argument("--out", required=True)
     a = ap.parse_args(argv)
-    text = render(json.loads(Path(a.manifest).read_text()), json.loads(Path(a.summary).read_text()), a.summary)
+    ablation = json.loads(Path(a.ablation).read_text()) if a.ablation else None
+    text = render(json.loads(Path(a.manifest).read_text()), json.loads(Path(a.summary).read_text()), a.summary,
+                  ablation, a.ablation or "")
     Path(a.out).write_text(text)
     print(a.out)
     return 0

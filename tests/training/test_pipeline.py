@@ -81,6 +81,18 @@ def test_model_card_carries_the_manifest_and_the_results():
     assert "below the baseline FCS" not in card  # the DT's return beats the FCS's here
     summary["scenarios"]["nominal"]["dt"]["return_mean"] = -200.0
     assert "below the baseline FCS's in 1 of 1 scenarios of the table (nominal)" in render(manifest, summary, "s")
+    assert "## Lyapunov ablation" not in card
+    ablation = {"episodes_per_cell": 10, "scenarios": {
+        "nominal": {"dt": {"return_mean": -380.0, "return_std": 50.0, "crash_rate": 0.0},
+                    "dt_no_lyapunov": {"return_mean": -310.0, "return_std": 100.0, "crash_rate": 0.1}},
+        "damaged_wing": {"dt": {"return_mean": -500.0, "return_std": 30.0, "crash_rate": 0.0},
+                         "dt_no_lyapunov": {"return_mean": -520.0, "return_std": 90.0, "crash_rate": 0.0}}}}
+    with_ablation = render(manifest, summary, "s", ablation, "runs/abl/summary.json")
+    assert "## Lyapunov ablation (`runs/abl/summary.json`, 10 episodes per cell)" in with_ablation
+    assert "| nominal | -380.0 ± 50.0 (0 %) | -310.0 ± 100.0 (10 %) |" in with_ablation
+    assert "higher in 1 of 2 scenarios" in with_ablation
+    with pytest.raises(ValueError, match="dt_no_lyapunov"):
+        render(manifest, summary, "s", {"scenarios": {"nominal": {"dt": ablation["scenarios"]["nominal"]["dt"]}}}, "a")
 
 
 def _mlp_pipeline(name: str, tag: str, seed: int, train_extra: str) -> str:

@@ -2,7 +2,7 @@
 # CPU machine: 600 episodes of the anchored teacher under domain randomization (557k steps, not the
 # paper's 2M; 31 min: the anchored teacher re-trims more often than the ramp teacher and collects at
 # about 300 steps/s), the paper-size Decision Transformer with the neural Lyapunov loss (500 steps,
-# 16 min), five DAgger rounds (the student flies, the anchored teacher labels; 100 flights and 300
+# 16 min), seven DAgger rounds (the student flies, the anchored teacher labels; 100 flights and 300
 # fine-tuning steps each, about 16 min a round), closed-loop validation of the first training and
 # every round (3 cases per scenario) that ships the best, ONNX step-model export and the native FMU.
 # About 2 h 15 min in all. It shares its folders with train_dt_cpu1h.yaml (the same recipe with
@@ -15,7 +15,7 @@
 # teacher data only, and its student crashed here in every validation case without them.
 workflow: train_dt
 kind: pipeline
-description: Teacher dataset, DT student with Lyapunov loss, five DAgger rounds, ONNX step model, FMU (the shipped DT).
+description: Teacher dataset, DT student with Lyapunov loss, seven DAgger rounds, ONNX step model, FMU (the shipped DT).
 dataset:
   out: runs/data/expert_600_anchored
   episodes: 600
@@ -37,7 +37,7 @@ train:
   start_windows: long
 dagger:
   out: runs/data/dagger_cpu1h_anchored
-  rounds: 5
+  rounds: 7
   episodes: 100
   teacher_fraction: 0.5
   teacher_fraction_decay: 0.5

@@ -2,7 +2,7 @@
 # fault at 10 s, one set-point change at 20 s, 100 s episodes, gusts and sensor noise on.
 # `workflows run fault_matrix.yaml --episodes 100` gives the paper's scale.
 # Controllers: the Decision Transformer student as its shipped FMU (artifacts/dt_controller.fmu,
-# made by train_dt_cpu1h.yaml), the baseline FCS and the privileged teacher (it reads the true state
+# made by train_dt.yaml), the baseline FCS and the privileged teacher (it reads the true state
 # and the physical parameters: the upper bound a student can reach).
 workflow: fault_matrix
 description: >-

@@ -31,8 +31,9 @@ def ablation_lines(ablation: dict, path: str) -> list[str]:
                          "(a lyapunov_ablation.yaml campaign's summary.json)")
     better = sum(c["dt"]["return_mean"] > c["dt_no_lyapunov"]["return_mean"] for _, c in rows)
     lines = [f"## Lyapunov ablation (`{path}`, {ablation.get('episodes_per_cell', '?')} episodes per cell)", "",
-             "The same recipe trained with and without the Lyapunov term (train_dt_cpu1h.yaml and",
-             "train_dt_cpu1h_nolyap.yaml, one training seed each), flown from the same test cases:", "",
+             "The three-round form of the recipe trained with and without the Lyapunov term",
+             "(train_dt_cpu1h.yaml and train_dt_cpu1h_nolyap.yaml, one training seed each; the shipped DT",
+             "is the seven-round form), flown from the same test cases:", "",
              "| scenario | with the term | without |", "|---|---|---|"]
     lines += [f"| {s} | {_cell(c['dt'])} | {_cell(c['dt_no_lyapunov'])} |" for s, c in rows]
     lines += ["", f"With the term the return is higher in {better} of {len(rows)} scenarios.", ""]
@@ -135,8 +136,9 @@ def render(manifest: dict, summary: dict, summary_path: str, ablation: dict | No
                   f"scenarios of the table ({', '.join(worse)}): it is not yet a better controller than the FCS."]
     lines += [
         "- Trained on a CPU budget (the workflow's header gives it): the paper trains on 2 M steps at",
-        "  batch 256; the card's validation table is the measure of what that budget gives. Any scenario with a crash rate above zero in the table is one the DT does",
-        "  not yet fly reliably: do not use it there.",
+        "  batch 256; the card's validation table is the measure of what that budget gives. Any",
+        "  scenario with a crash rate above zero in the table is one the DT does not yet fly reliably:",
+        "  do not use it there.",
         "- The teacher it imitates sees the true physical parameters; the DT has to infer them in context",
         "  from the flight so far, and it starts every flight from the average airframe of the training",
         "  randomization, not from the trim of the actual one.",

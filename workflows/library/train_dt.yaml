@@ -1,18 +1,21 @@
 # The default training pipeline, which made the shipped artifacts/dt_controller.fmu on the 2-core
 # CPU machine: 600 episodes of the anchored teacher under domain randomization (557k steps, not the
-# paper's 2M; 31 min: the anchored teacher re-trims more often than the ramp teacher and collects at
-# about 300 steps/s), the paper-size Decision Transformer with the neural Lyapunov loss (500 steps,
-# 16 min), seven DAgger rounds (the student flies, the anchored teacher labels; 100 flights and 300
-# fine-tuning steps each, about 16 min a round), closed-loop validation of the first training and
-# every round (3 cases per scenario) that ships the best, ONNX step-model export and the native FMU.
-# About 2 h 15 min in all. It shares its folders with train_dt_cpu1h.yaml (the same recipe with
-# three rounds, the Lyapunov arm of the ablation): whichever runs second resumes the other's work.
+# paper's 2M), the paper-size Decision Transformer with the neural Lyapunov loss (500 steps), seven
+# DAgger rounds (the student flies, the anchored teacher labels; 100 flights and 300 fine-tuning
+# steps each), closed-loop validation of the first training and every round (3 cases per scenario)
+# that ships the best, ONNX step-model export and the native FMU. Stage times on the 2-core machine
+# with the current code: collection at about 1,350 steps/s (7 min; benchmarks/collect.py --teacher
+# anchored), 0.93 s per training step (8 min; benchmarks/train_step.py), about 7 min a DAgger round,
+# about 1 min a validation: about 1.5 h in all. The shipped run was made in resumed pieces with
+# older, slower code for the first stages (collection 31 min, first training 16 min, rounds 1-3
+# 16 min each). It shares its folders with train_dt_cpu1h.yaml (the same recipe with three rounds,
+# the Lyapunov arm of the ablation): whichever runs second resumes the other's work.
 # Deviations from the paper: batch 16 at lr 3e-4 for 500 steps instead of 256 at 1e-4. Each window
-# is 239 steps (179 burn-in + 60 scored, so training is exactly the FMU's step model) and costs about
-# 1.7 s per 16 on this CPU; batch 256 would take about 27 s per step. On a GPU raise batch_size and
-# steps (device: auto). The a-tokens carry no command (action_tokens: false): with them the student
-# copied its own last command and drifted in closed loop. DAgger rounds are ours: the paper distils
-# teacher data only, and its student crashed here in every validation case without them.
+# is 239 steps (179 burn-in + 60 scored, so training is exactly the FMU's step model); batch 256
+# would take about 15 s per step on this CPU. On a GPU raise batch_size and steps (device: auto).
+# The a-tokens carry no command (action_tokens: false): with them the student copied its own last
+# command and drifted in closed loop. DAgger rounds are ours: the paper distils teacher data only,
+# and its student crashed here in every validation case without them.
 workflow: train_dt
 kind: pipeline
 description: Teacher dataset, DT student with Lyapunov loss, seven DAgger rounds, ONNX step model, FMU (the shipped DT).

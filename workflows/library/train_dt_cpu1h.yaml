@@ -5,8 +5,9 @@
 # without action-token content (16 min), then three DAgger rounds of 100 student flights labelled by
 # the anchored teacher and 300 fine-tuning steps each (about 16 min a round), and a closed-loop
 # validation of the first training and every round (3 cases per scenario) that keeps the best.
-# About 100 minutes in all, measured on the 2-core machine. train_dt.yaml (the default, which ships
-# artifacts/) is this recipe with two more DAgger rounds and shares its folders: whichever runs
+# About 100 minutes in all, measured on the 2-core machine with the code of the time (collection
+# and training are 2-4x faster now, see train_dt.yaml). train_dt.yaml (the default, which ships
+# artifacts/) is this recipe with four more DAgger rounds and shares its folders: whichever runs
 # second resumes the other's work. Exports under runs/ablation/, not artifacts/.
 workflow: train_dt_cpu1h
 kind: pipeline

@@ -4,11 +4,12 @@
 # DAgger rounds (the student flies, the anchored teacher labels; 100 flights and 300 fine-tuning
 # steps each), closed-loop validation of the first training and every round (3 cases per scenario)
 # that ships the best, ONNX step-model export and the native FMU. Stage times on the 2-core machine
-# with the current code: collection at about 1,350 steps/s (7 min; benchmarks/collect.py --teacher
-# anchored), 0.93 s per training step (8 min; benchmarks/train_step.py), about 7 min a DAgger round,
-# about 1 min a validation: about 1.5 h in all. The shipped run was made in resumed pieces with
-# older, slower code for the first stages (collection 31 min, first training 16 min, rounds 1-3
-# 16 min each). It shares its folders with train_dt_cpu1h.yaml (the same recipe with three rounds,
+# with the current code, measured from scratch (a copy of this file writing under runs/scratch/):
+# collection 10 min (600 episodes, 557k steps, 104 teacher crashes: the same counts as the shipped
+# dataset), first training 6 min (0.65 s per step), about 6.5 min a DAgger round (collection 2 min,
+# fine-tuning 4.5 min), about 1 min a validation: about 1.2 h in all. The shipped run was made in
+# resumed pieces with older, slower code for the first stages (collection 31 min, first training
+# 16 min, rounds 1-3 16 min each). It shares its folders with train_dt_cpu1h.yaml (the same recipe with three rounds,
 # the Lyapunov arm of the ablation): whichever runs second resumes the other's work.
 # Deviations from the paper: batch 16 at lr 3e-4 for 500 steps instead of 256 at 1e-4. Each window
 # is 239 steps (179 burn-in + 60 scored, so training is exactly the FMU's step model); batch 256

@@ -9,8 +9,9 @@
 # dataset), first training 6 min (0.65 s per step), about 6.5 min a DAgger round (collection 2 min,
 # fine-tuning 4.5 min), about 1 min a validation: about 1.2 h in all. The shipped run was made in
 # resumed pieces with older, slower code for the first stages (collection 31 min, first training
-# 16 min, rounds 1-3 16 min each). It shares its folders with train_dt_cpu1h.yaml (the same recipe with three rounds,
-# the Lyapunov arm of the ablation): whichever runs second resumes the other's work.
+# 16 min, rounds 1-3 16 min each). It shares its folders with train_dt_cpu1h.yaml (the same
+# recipe with three rounds, the Lyapunov arm of the ablation): whichever runs second resumes the
+# other's work.
 # Deviations from the paper: batch 16 at lr 3e-4 for 500 steps instead of 256 at 1e-4. Each window
 # is 239 steps (179 burn-in + 60 scored, so training is exactly the FMU's step model); batch 256
 # would take about 15 s per step on this CPU. On a GPU raise batch_size and steps (device: auto).

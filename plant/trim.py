@@ -360,7 +360,8 @@ def _problem(full: Mapping[str, float]) -> _Problem:
         return _PROBLEMS[key]
     n_sym = len(_SYMBOLIC)
     p = ca.SX.sym("p", n_sym + len(_CFG_FIELDS) + 3)
-    params = {n: p[i] for i, n in enumerate(_SYMBOLIC)} | {n: (1.0 if j else 0.0) for n, j in zip(_STRUCTURAL, key)}
+    params = {n: p[i] for i, n in enumerate(_SYMBOLIC)}
+    params |= {n: (1.0 if jammed else 0.0) for n, jammed in zip(_STRUCTURAL, key, strict=True)}
     c = [p[n_sym + i] for i in range(len(_CFG_FIELDS))]
     cfg = Configuration(mass_slug=c[0], cg_in=(c[1], c[2], c[3]), inertia=(c[4], c[5], c[6], c[7]),
                         rho_slug_ft3=c[8], sound_fps=c[9], gravity_ft_s2=c[10], radius_ft=c[11])

@@ -89,7 +89,6 @@ class CausalSelfAttention(nn.Module):
         b, _, n, _ = att.shape
         return self.proj(att.transpose(1, 2).reshape(b, n, self.n_head * self.head_dim))
 
-
     def attend_banded(self, q, k, v, w: int, q_len: int, bias: torch.Tensor) -> torch.Tensor:
         """Banded causal attention over a whole sequence, q, k, v (B, H, N, dh): each chunk of q_len
         queries attends to its own span of q_len + w - 1 keys only, so the cost grows with N * (q_len + w)

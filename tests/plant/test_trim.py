@@ -220,4 +220,5 @@ def test_built_problem_is_shared_by_configurations_and_keeps_no_state():
     fresh = trim(point[1], point[2], point[0], point[3])
     np.testing.assert_allclose(after_others.controls.as_array(), fresh.controls.as_array(), atol=1e-9)
     np.testing.assert_allclose(after_others.A, fresh.A, atol=1e-9)
-    assert (after_others.alpha_rad, after_others.beta_rad) == pytest.approx((fresh.alpha_rad, fresh.beta_rad), abs=1e-12)
+    assert (after_others.alpha_rad, after_others.beta_rad) == pytest.approx((fresh.alpha_rad, fresh.beta_rad),
+                                                                             abs=1e-12)

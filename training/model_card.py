@@ -36,7 +36,7 @@ def ablation_lines(ablation: dict, path: str) -> list[str]:
              "is the seven-round form), flown from the same test cases:", "",
              "| scenario | with the term | without |", "|---|---|---|"]
     lines += [f"| {s} | {_cell(c['dt'])} | {_cell(c['dt_no_lyapunov'])} |" for s, c in rows]
-    lines += ["", f"With the term the return is higher in {better} of {len(rows)} scenarios.", ""]
+    lines += ["", f"With the term the return is higher in {better} of {len(rows)} scenarios."]
     return lines
 
 
@@ -125,7 +125,7 @@ def render(manifest: dict, summary: dict, summary_path: str, ablation: dict | No
     worse = [sc for sc, cells in summary["scenarios"].items()
              if "dt" in cells and "fcs" in cells and cells["dt"]["return_mean"] < cells["fcs"]["return_mean"]]
     if ablation is not None:
-        lines += [""] + ablation_lines(ablation, ablation_path)[:-1]
+        lines += [""] + ablation_lines(ablation, ablation_path)
     lines += [
         "",
         "## Known limits",

@@ -19,7 +19,7 @@ import multiprocessing as mp
 import os
 import subprocess
 import sys
-from dataclasses import asdict, dataclass, fields
+from dataclasses import asdict, dataclass, fields, replace
 from pathlib import Path
 from typing import ClassVar
 
@@ -81,6 +81,10 @@ class CollectConfig:
     def check_inputs(self) -> None:
         """Files the configuration names exist and are the ones it pins: none for expert data."""
 
+    def matches(self, manifest: dict) -> bool:
+        """Whether a folder's dataset (its manifest) was collected with this configuration."""
+        return manifest.get("config_sha256") == self.config_sha256()
+
     def config_sha256(self) -> str:
         d = asdict(self)
         for f in fields(self):
@@ -115,6 +119,12 @@ class DaggerConfig(CollectConfig):
 
     def check_inputs(self) -> None:
         check_student(self.student_onnx, self.student_sha256)
+
+    def matches(self, manifest: dict) -> bool:
+        """Also true when only the student's path differs: the file is pinned by its sha256 (checked by
+        ``check_inputs``), so a dataset moved together with its round's student resumes."""
+        collected_at = manifest.get("config", {}).get("student_onnx", self.student_onnx)
+        return any(CollectConfig.matches(c, manifest) for c in (self, replace(self, student_onnx=collected_at)))
 
 
 def check_student(path: str, sha256: str) -> None:
@@ -262,7 +272,7 @@ def collect(cfg: CollectConfig, folder: str | Path, workers: int | None = None, 
     mpath = folder / "manifest.json"
     if mpath.exists():
         manifest = json.loads(mpath.read_text())
-        if manifest.get("config_sha256") != cfg.config_sha256():
+        if not cfg.matches(manifest):
             raise DatasetError(f"{folder} holds a dataset of another configuration; use another folder")
     else:
         manifest = {"format": FORMAT_VERSION, "config": asdict(cfg), "config_sha256": cfg.config_sha256(),

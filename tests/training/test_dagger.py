@@ -60,6 +60,22 @@ def test_a_student_other_than_the_pinned_one_is_refused(round0, tmp_path):
         collect(_dagger(root, student_sha256="0" * 64), tmp_path / "bad", workers=1, progress=False)
 
 
+def test_a_dataset_moved_with_its_student_resumes(round0, tmp_path):
+    root, _ = round0
+    collect(_dagger(root), tmp_path / "d", workers=1, progress=False)
+    before = (tmp_path / "d" / "shard-00000.parquet").read_bytes()
+    (tmp_path / "moved").mkdir()
+    (tmp_path / "moved" / "student.onnx").write_bytes((root / "student.onnx").read_bytes())
+    moved = _dagger(root, student_onnx=str(tmp_path / "moved" / "student.onnx"))
+    m = collect(moved, tmp_path / "d", workers=1, progress=False)  # the same file elsewhere: resumes
+    assert m["n_episodes"] == 2 and (tmp_path / "d" / "shard-00000.parquet").read_bytes() == before
+    with pytest.raises(DatasetError, match="another configuration"):
+        collect(_dagger(root, teacher_fraction=0.3), tmp_path / "d", workers=1, progress=False)
+    (tmp_path / "moved" / "student.onnx").write_bytes(b"not the pinned student")
+    with pytest.raises(DatasetError, match="sha256 differs"):
+        collect(moved, tmp_path / "d", workers=1, progress=False)
+
+
 def test_aggregated_datasets_keep_episodes_apart(round0, tmp_path):
     root, _ = round0
     collect(_dagger(root), tmp_path / "d", workers=1, progress=False)

@@ -336,19 +336,26 @@ def test_library_holds_the_shipped_workflows():
             "train_tcn.yaml", "train_mlp.yaml"} <= set(SHIPPED)
 
 
-def test_shipped_dt_pipelines_share_their_work_and_differ_only_where_documented():
-    """train_dt.yaml (ships artifacts/) is train_dt_cpu1h.yaml with more DAgger rounds in the same
-    folders, so either resumes the other's stages; the ablation twin changes only the Lyapunov weight,
-    its own training folders and where it exports."""
+def test_shipped_dt_pipelines_differ_only_where_documented():
+    """train_dt.yaml (ships artifacts/) is train_dt_cpu1h.yaml's recipe with more DAgger rounds, run in
+    folders of its own; the baselines train on its expert dataset folder; the ablation twin changes
+    only the Lyapunov weight, its own training folders and where it exports."""
     from dataclasses import asdict
 
     full, arm, abl = (asdict(load_workflow(n)[0]) for n in
                       ("train_dt.yaml", "train_dt_cpu1h.yaml", "train_dt_cpu1h_nolyap.yaml"))
-    assert full["dataset"] == arm["dataset"] == abl["dataset"]
-    assert full["train"] == arm["train"]
-    assert {k: v for k, v in full["dagger"].items() if k != "rounds"} == \
-        {k: v for k, v in arm["dagger"].items() if k != "rounds"}
+
+    def but(d, *keys):
+        return {k: v for k, v in d.items() if k not in keys}
+
+    assert but(full["dataset"], "out") == but(arm["dataset"], "out") and arm["dataset"] == abl["dataset"]
+    assert but(full["train"], "out") == but(arm["train"], "out")
+    assert but(full["dagger"], "rounds", "out") == but(arm["dagger"], "rounds", "out")
     assert full["dagger"]["rounds"] > arm["dagger"]["rounds"] == abl["dagger"]["rounds"]
+    folders = [(w["dataset"]["out"], w["train"]["out"], w["dagger"]["out"]) for w in (full, arm, abl)]
+    assert not set(folders[0]) & set(folders[1] + folders[2])  # the shipped run resumes nothing of the ablation's
+    for student in ("lstm", "tcn", "mlp"):
+        assert load_workflow(f"train_{student}.yaml")[0].dataset == load_workflow("train_dt.yaml")[0].dataset
     assert full["export"]["fmu"] == "artifacts/dt_controller.fmu" and full["manifest"] == "artifacts/MANIFEST.json"
     assert arm["manifest"] == abl["manifest"] == "runs/ablation/MANIFEST.json"
     assert arm["train"]["lyapunov_gamma"] > 0 and abl["train"]["lyapunov_gamma"] == 0

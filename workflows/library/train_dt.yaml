@@ -3,15 +3,13 @@
 # paper's 2M), the paper-size Decision Transformer with the neural Lyapunov loss (500 steps), seven
 # DAgger rounds (the student flies, the anchored teacher labels; 100 flights and 300 fine-tuning
 # steps each), closed-loop validation of the first training and every round (3 cases per scenario)
-# that ships the best, ONNX step-model export and the native FMU. Stage times on the 2-core machine
-# with the current code, measured from scratch (a copy of this file writing under runs/scratch/):
-# collection 10 min (600 episodes, 557k steps, 104 teacher crashes: the same counts as the shipped
-# dataset), first training 6 min (0.65 s per step), about 6.5 min a DAgger round (collection 2 min,
-# fine-tuning 4.5 min), about 1 min a validation: about 1.2 h in all. The shipped run was made in
-# resumed pieces with older, slower code for the first stages (collection 31 min, first training
-# 16 min, rounds 1-3 16 min each). It shares its folders with train_dt_cpu1h.yaml (the same
-# recipe with three rounds, the Lyapunov arm of the ablation): whichever runs second resumes the
-# other's work.
+# that ships the best (fewest crashes, then the best return), ONNX step-model export and the native
+# FMU. Run from scratch with the current code on the 2-core machine: 59 min in all. Collection
+# 10 min (600 episodes, 557k steps, 104 teacher crashes), first training 5.5 min (0.65 s per step),
+# 5.3-9 min a DAgger round (collection 1.5-2 min, fine-tuning 3.5-7 min), 11 s a validation. Each
+# stage resumes after an interruption. train_dt_cpu1h.yaml is the same recipe with three rounds on
+# an earlier collection of this dataset (the Lyapunov arm of the ablation); the baselines
+# train_{lstm,tcn,mlp}.yaml share this file's expert dataset folder.
 # Deviations from the paper: batch 16 at lr 3e-4 for 500 steps instead of 256 at 1e-4. Each window
 # is 239 steps (179 burn-in + 60 scored, so training is exactly the FMU's step model); batch 256
 # would take about 15 s per step on this CPU. On a GPU raise batch_size and steps (device: auto).
@@ -22,13 +20,13 @@ workflow: train_dt
 kind: pipeline
 description: Teacher dataset, DT student with Lyapunov loss, seven DAgger rounds, ONNX step model, FMU (the shipped DT).
 dataset:
-  out: runs/data/expert_600_anchored
+  out: runs/data/expert_anchored
   episodes: 600
   steps: 1000
   seed: 0
   teacher: anchored
 train:
-  out: runs/train/dt_cpu1h_anchored
+  out: runs/train/dt
   steps: 500
   batch_size: 16
   lr: 0.0003
@@ -41,7 +39,7 @@ train:
   action_tokens: false
   start_windows: long
 dagger:
-  out: runs/data/dagger_cpu1h_anchored
+  out: runs/data/dagger_anchored
   rounds: 7
   episodes: 100
   teacher_fraction: 0.5

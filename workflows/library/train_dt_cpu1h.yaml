@@ -7,8 +7,9 @@
 # validation of the first training and every round (3 cases per scenario) that keeps the best.
 # About 100 minutes in all, measured on the 2-core machine with the code of the time (collection
 # and training are 2-4x faster now, see train_dt.yaml). train_dt.yaml (the default, which ships
-# artifacts/) is this recipe with four more DAgger rounds and shares its folders: whichever runs
-# second resumes the other's work. Exports under runs/ablation/, not artifacts/.
+# artifacts/) is this recipe with four more DAgger rounds, run from scratch in folders of its own:
+# its expert dataset has this one's configuration and seed, and differs from it only at float32
+# rounding (the trim was rebuilt in between). Exports under runs/ablation/, not artifacts/.
 workflow: train_dt_cpu1h
 kind: pipeline
 description: Three-round DT recipe (about 100 CPU minutes), the Lyapunov arm of the ablation, exported under runs/ablation.

@@ -7,7 +7,7 @@ workflow: train_mlp
 kind: pipeline
 description: The paper's mlp baseline at the shipped CPU budget, exported as an FMU.
 dataset:
-  out: runs/data/expert_600_anchored
+  out: runs/data/expert_anchored
   episodes: 600
   steps: 1000
   seed: 0

@@ -8,7 +8,7 @@ workflow: train_tcn
 kind: pipeline
 description: The paper's tcn baseline at the shipped CPU budget, exported as an FMU.
 dataset:
-  out: runs/data/expert_600_anchored
+  out: runs/data/expert_anchored
   episodes: 600
   steps: 1000
   seed: 0

@@ -134,6 +134,10 @@ def render(manifest: dict, summary: dict, summary_path: str, ablation: dict | No
     if worse:
         lines += [f"- Its mean return is below the baseline FCS's in {len(worse)} of {len(summary['scenarios'])} "
                   f"scenarios of the table ({', '.join(worse)}): it is not yet a better controller than the FCS."]
+    failed = sorted(r for r, status in summary.get("requirements", {}).items() if status == "fail")
+    if failed:
+        lines += [f"- It fails {', '.join(failed)} of the campaign's requirements (their text and measured values "
+                  "are in the campaign's report and evidence)."]
     lines += [
         "- Trained on a CPU budget (the workflow's header gives it): the paper trains on 2 M steps at",
         "  batch 256; the card's validation table is the measure of what that budget gives. Any",

@@ -82,6 +82,9 @@ def test_model_card_carries_the_manifest_and_the_results():
     summary["scenarios"]["nominal"]["dt"]["return_mean"] = -200.0
     assert "below the baseline FCS's in 1 of 1 scenarios of the table (nominal)" in render(manifest, summary, "s")
     assert "## Lyapunov ablation" not in card
+    assert "requirements" not in card
+    summary["requirements"] = {"REQ-DT-003": "fail", "REQ-DT-001": "pass", "REQ-FCS-001": "fail"}
+    assert "It fails REQ-DT-003, REQ-FCS-001 of the campaign's requirements" in render(manifest, summary, "s")
     ablation = {"episodes_per_cell": 10, "scenarios": {
         "nominal": {"dt": {"return_mean": -380.0, "return_std": 50.0, "crash_rate": 0.0},
                     "dt_no_lyapunov": {"return_mean": -310.0, "return_std": 100.0, "crash_rate": 0.1}},

@@ -1,9 +1,8 @@
-# The lstm baseline as shipped in artifacts/ (lstm_controller.fmu): the same expert dataset as
-# the shipped DT (train_dt.yaml, 600 episodes of the anchored teacher; the shared folder
-# resumes instead of collecting again) at a CPU budget of about ten minutes on the 2-core
-# machine (300 steps at
-# batch 64). Plain behaviour cloning, no DAgger rounds (those exist for the DT only), so the
-# comparison with the DT also measures what DAgger adds.
+# The lstm baseline as shipped in artifacts/ (lstm_controller.fmu): the same expert dataset as the
+# shipped DT (train_dt.yaml, 600 episodes of the anchored teacher; the shared folder resumes instead
+# of collecting again) at a CPU budget of about a minute on the 2-core machine (300 steps at batch
+# 64, 0.18 s a step). Plain behaviour cloning, no DAgger rounds (those exist for the DT only), so
+# the comparison with the DT also measures what DAgger adds.
 workflow: train_lstm
 kind: pipeline
 description: The paper's lstm baseline at the shipped CPU budget, exported as an FMU.

@@ -1,8 +1,8 @@
-# The mlp baseline as shipped in artifacts/ (mlp_controller.fmu): the same expert dataset as
-# the shipped DT (train_dt.yaml, 600 episodes of the anchored teacher; the shared folder
-# resumes instead of collecting again) at a CPU budget of about ten minutes on the 2-core machine (1500 steps at
-# batch 256). Plain behaviour cloning, no DAgger rounds (those exist for the DT only), so the
-# comparison with the DT also measures what DAgger adds.
+# The mlp baseline as shipped in artifacts/ (mlp_controller.fmu): the same expert dataset as the
+# shipped DT (train_dt.yaml, 600 episodes of the anchored teacher; the shared folder resumes instead
+# of collecting again) at a CPU budget of about 20 s on the 2-core machine (1500 steps at batch
+# 256). Plain behaviour cloning, no DAgger rounds (those exist for the DT only), so the comparison
+# with the DT also measures what DAgger adds.
 workflow: train_mlp
 kind: pipeline
 description: The paper's mlp baseline at the shipped CPU budget, exported as an FMU.

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 
 import casadi as ca
 import numpy as np
@@ -82,6 +82,38 @@ class Configuration:
     gravity_ft_s2: float
     radius_ft: float = 0.0
     """distance from the Earth's centre (for the centrifugal term; the simulator starts at the equator)"""
+
+    @classmethod
+    def layout(cls) -> tuple[tuple[str, int], ...]:
+        """(field, width) in vector order: the one layout of ``as_vector`` and ``from_vector``."""
+        return tuple((f.name, _TUPLE_WIDTHS.get(f.name, 1)) for f in fields(cls))
+
+    @classmethod
+    def size(cls) -> int:
+        return sum(width for _, width in cls.layout())
+
+    def as_vector(self) -> list:
+        """The fields flattened in ``layout()`` order (tuple fields spread over their width)."""
+        out = []
+        for name, _ in self.layout():
+            value = getattr(self, name)
+            out.extend(value if name in _TUPLE_WIDTHS else [value])
+        return out
+
+    @classmethod
+    def from_vector(cls, v) -> Configuration:
+        """The configuration whose ``as_vector()`` is ``v`` (numbers or casadi symbols)."""
+        if len(v) != cls.size():
+            raise ValueError(f"a Configuration vector has {cls.size()} entries, got {len(v)}")
+        kw, i = {}, 0
+        for name, width in cls.layout():
+            kw[name] = tuple(v[i:i + width]) if name in _TUPLE_WIDTHS else v[i]
+            i += width
+        return cls(**kw)
+
+
+_TUPLE_WIDTHS = {"cg_in": 3, "inertia": 4}
+"""Configuration's tuple fields and their lengths; every other field is one number."""
 
 
 def read_configuration(sim: Simulator) -> Configuration:
@@ -329,8 +361,6 @@ _STRUCTURAL = tuple(f"{s}.jam" for s in ("aileron", "elevator", "rudder"))
 jam position): one problem per combination. Every other parameter, the configuration read from
 JSBSim and the trim point (h, V_T, psi) are numeric inputs of the built problem."""
 _SYMBOLIC = tuple(n for n in parameters.PARAMETER_NAMES if n not in _STRUCTURAL)
-_CFG_FIELDS = ("mass_slug", "cg_x_in", "cg_y_in", "cg_z_in", "ixx", "iyy", "izz", "ixz", "rho_slug_ft3",
-               "sound_fps", "gravity_ft_s2", "radius_ft")
 _OPTS = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.tol": 1e-12, "ipopt.max_iter": 500}
 
 
@@ -346,8 +376,7 @@ class _Problem:
 
 def _parameter_vector(full: Mapping[str, float], cfg: Configuration, h_ft: float, vt_fps: float,
                       psi_rad: float) -> np.ndarray:
-    c = [cfg.mass_slug, *cfg.cg_in, *cfg.inertia, cfg.rho_slug_ft3, cfg.sound_fps, cfg.gravity_ft_s2, cfg.radius_ft]
-    return np.array([full[n] for n in _SYMBOLIC] + c + [h_ft, vt_fps, psi_rad], dtype=float)
+    return np.array([full[n] for n in _SYMBOLIC] + cfg.as_vector() + [h_ft, vt_fps, psi_rad], dtype=float)
 
 
 _PROBLEMS: dict[tuple[bool, ...], _Problem] = {}
@@ -359,12 +388,10 @@ def _problem(full: Mapping[str, float]) -> _Problem:
     if key in _PROBLEMS:
         return _PROBLEMS[key]
     n_sym = len(_SYMBOLIC)
-    p = ca.SX.sym("p", n_sym + len(_CFG_FIELDS) + 3)
+    p = ca.SX.sym("p", n_sym + Configuration.size() + 3)
     params = {n: p[i] for i, n in enumerate(_SYMBOLIC)}
     params |= {n: (1.0 if jammed else 0.0) for n, jammed in zip(_STRUCTURAL, key, strict=True)}
-    c = [p[n_sym + i] for i in range(len(_CFG_FIELDS))]
-    cfg = Configuration(mass_slug=c[0], cg_in=(c[1], c[2], c[3]), inertia=(c[4], c[5], c[6], c[7]),
-                        rho_slug_ft3=c[8], sound_fps=c[9], gravity_ft_s2=c[10], radius_ft=c[11])
+    cfg = Configuration.from_vector([p[n_sym + i] for i in range(Configuration.size())])
     h, vt, psi = p[-3], p[-2], p[-1]
 
     z = ca.SX.sym("z", len(_UNKNOWNS))

@@ -12,7 +12,16 @@ from plant import properties as P
 from plant.errors import EnvelopeError, TrimError, UnknownScenarioError
 from plant.faults import SCENARIO_NAMES
 from plant.sim import S, Simulator
-from plant.trim import HDOT_TOL_FPS, LIN_INPUT_NAMES, LIN_STATE_NAMES, TOLERANCES, model_xdot, read_configuration, trim
+from plant.trim import (
+    HDOT_TOL_FPS,
+    LIN_INPUT_NAMES,
+    LIN_STATE_NAMES,
+    TOLERANCES,
+    Configuration,
+    model_xdot,
+    read_configuration,
+    trim,
+)
 
 # Feasible points per scenario (2-3 each, where the scenario trims; see the infeasible cases below).
 FEASIBLE = [
@@ -111,6 +120,21 @@ def test_trim_on_a_randomized_airframe_uses_its_parameters():
     tp = trim(14000.0, 310.0, params={"weight": 0.8, "scale.CLalpha": 0.7})
     assert tp.params["weight"] == 0.8 and tp.params["scale.CLalpha"] == 0.7
     assert max(abs(v) / TOLERANCES[k] for k, v in tp.residuals.items()) < 1.0
+
+
+def test_configuration_vector_has_one_layout(design_trim):
+    """The trim problem takes the configuration as numbers: as_vector and from_vector share one
+    layout that covers every field, so a field added to Configuration cannot be dropped or shifted."""
+    with Simulator() as sim:
+        sim.initialize(design_trim.state, design_trim.controls, design_trim.params)
+        cfg = read_configuration(sim)
+    v = cfg.as_vector()
+    assert len(v) == Configuration.size() == 12
+    assert Configuration.from_vector(v) == cfg
+    assert [name for name, _ in Configuration.layout()] == list(Configuration.__dataclass_fields__)
+    assert v[0] == cfg.mass_slug and v[1:4] == list(cfg.cg_in) and v[-1] == cfg.radius_ft
+    with pytest.raises(ValueError, match="12 entries, got 11"):
+        Configuration.from_vector(v[:-1])
 
 
 def test_casadi_model_is_balanced_at_the_trim(design_trim):

@@ -364,6 +364,27 @@ def test_shipped_dt_pipelines_differ_only_where_documented():
     assert abl["export"]["controller_id"] == "dt_no_lyapunov"
 
 
+def test_long_training_experiment_is_the_shipped_recipe_with_more_steps_apart_from_artifacts():
+    """train_dt_long.yaml changes only the training budget and the validation size, shares the
+    expert dataset folder, resumes nothing else of the shipped run's, never writes artifacts/, and
+    training_budget.yaml flies its FMU next to the shipped one."""
+    from dataclasses import asdict
+
+    full, long = (asdict(load_workflow(n)[0]) for n in ("train_dt.yaml", "train_dt_long.yaml"))
+    assert long["dataset"] == full["dataset"]
+    assert {k for k in full["train"] if full["train"][k] != long["train"][k]} == {"out", "steps"}
+    assert {k for k in full["dagger"] if full["dagger"][k] != long["dagger"][k]} == {"out", "steps",
+                                                                                      "validation_episodes"}
+    assert long["train"]["steps"] == 3 * full["train"]["steps"]
+    assert long["dagger"]["steps"] == 2 * full["dagger"]["steps"]
+    assert not {full["train"]["out"], full["dagger"]["out"]} & {long["train"]["out"], long["dagger"]["out"]}
+    assert long["manifest"] == "runs/long/MANIFEST.json"
+    assert all(not str(v).startswith("artifacts/") for v in long["export"].values())
+    wf, _, _ = load_workflow("training_budget.yaml")
+    assert {c.id: c.path for c in wf.controllers if c.kind == "fmu"} == {
+        "dt": full["export"]["fmu"], "dt_long": long["export"]["fmu"]}
+
+
 def test_lyapunov_ablation_flies_the_two_arms_or_names_the_missing_fmus(tmp_path, capsys):
     wf, _, _ = load_workflow("lyapunov_ablation.yaml")
     arms = {c.id: c.path for c in wf.controllers if c.kind == "fmu"}

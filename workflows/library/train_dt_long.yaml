@@ -1,6 +1,7 @@
-# The shipped recipe (train_dt.yaml) at three times its training budget, an experiment kept so
+# The shipped recipe (train_dt.yaml) at about twice its training budget, an experiment kept so
 # that its result can be reproduced: 1,500 first-training steps instead of 500, 600 fine-tuning
-# steps per DAgger round instead of 300, and validation on 10 cases per scenario (80) instead of 3.
+# steps per DAgger round instead of 300 (5,700 steps in all against 2,600), and validation on 10
+# cases per scenario (80) instead of 3.
 # It shares train_dt.yaml's expert dataset folder (the collection resumes) and has folders of its
 # own otherwise; it exports under runs/long/, not artifacts/. From scratch on the 2-core machine:
 # 112 min (collection 8 min, first training 16 min at 0.62 s per step, 8-15 min a DAgger round as
@@ -10,7 +11,7 @@
 # control after the jammed rudder in 2 of 10 cases, which is why it is not the default.
 workflow: train_dt_long
 kind: pipeline
-description: The shipped DT recipe at three times the training steps and a larger validation, exported under runs/long.
+description: The shipped DT recipe at 2.2 times the training steps and a larger validation, exported under runs/long.
 manifest: runs/long/MANIFEST.json
 dataset:
   out: runs/data/expert_anchored

@@ -1,10 +1,10 @@
 # The training-budget experiment as a model-in-the-loop campaign: the shipped DT (train_dt.yaml,
-# artifacts/dt_controller.fmu) next to the same recipe at three times the training steps
+# artifacts/dt_controller.fmu) next to the same recipe at 2.2 times the training steps
 # (train_dt_long.yaml, which writes runs/long/dt_long_controller.fmu; run it first, a missing FMU is
 # named) and the baseline FCS, on nominal and the seven faults from the same seeded test cases.
 workflow: training_budget
 description: >-
-  The shipped Decision Transformer against the same recipe trained three times as long, and the
+  The shipped Decision Transformer against the same recipe trained 2.2 times as long, and the
   baseline FCS, on nominal and the seven fault scenarios of Giral et al.
 episodes: 10
 seed: 0
@@ -24,7 +24,7 @@ controllers:
     kind: fcs
 requirements:
   - id: REQ-BUD-001
-    text: The DT trained three times as long flies every test case of the jammed rudder without loss of control.
+    text: The DT trained 2.2 times as long flies every test case of the jammed rudder without loss of control.
     metric: crash_rate
     scenario: jammed_rudder
     controller: dt_long

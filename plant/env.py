@@ -23,7 +23,7 @@ from plant.envelope import H_MAX_FT, H_MIN_FT, VT_MAX_FPS, VT_MIN_FPS, check_fli
 from plant.errors import InvalidValueError, TrimError
 from plant.faults import get_scenario
 from plant.observation import CrashLimits, controller_inputs, crash_reason, features, measured, wrap_pi
-from plant.randomization import DomainRandomizer
+from plant.randomization import PAPER_MIX, AirframeMix, DomainRandomizer
 from plant.reward import RewardConfig, reward_terms
 from plant.schedule import Event, FaultSchedule, Setpoints
 from plant.signals import CONTROL_PERIOD_S, N_ACTION, N_OBS
@@ -51,6 +51,8 @@ class EnvConfig:
     randomize: bool = True
     """draw the paper's domain randomization at reset and redraw it within the episode"""
     resample_period_s: float = 20.0
+    airframes: AirframeMix = PAPER_MIX
+    """joint distribution of the randomized airframes (default: the paper's, every row at once)"""
     scenario: str = "nominal"
     """fault scenario switched on at ``fault_time_s`` (with ``fault_severity``)"""
     fault_time_s: float = 10.0
@@ -82,7 +84,8 @@ class FtUavEnv(gym.Env):
         self.observation_space = gym.spaces.Box(-np.inf, np.inf, shape=(N_OBS,), dtype=np.float64)
         self.action_space = gym.spaces.Box(ACTION_LOW, ACTION_HIGH, shape=(N_ACTION,), dtype=np.float64)
         self.sim = Simulator()
-        self.dr = DomainRandomizer(self.config.resample_period_s, enabled=self.config.randomize)
+        self.dr = DomainRandomizer(self.config.resample_period_s, enabled=self.config.randomize,
+                                   mix=self.config.airframes)
         self.gusts = GustModel(self.config.gusts)
         self.schedule = FaultSchedule((), CONTROL_PERIOD_S)
         self.step_count = 0

@@ -150,10 +150,74 @@ SCENARIOS: dict[str, FaultScenario] = {
     )
 }
 SCENARIO_NAMES: tuple[str, ...] = tuple(SCENARIOS)
+"""the paper's scenarios: the fault matrix, and what training validation may fly"""
+
+_AILERON_MAX_DEG = next(s.max_deflection_deg for s in SURFACES if s.name == "aileron")
+
+HELD_OUT_SCENARIOS: dict[str, FaultScenario] = {
+    s.name: s
+    for s in (
+        _scenario(
+            "jammed_aileron",
+            "Jammed aileron",
+            "Aileron stuck at 3 deg (right wing down): roll only through the rudder and sideslip.",
+            notes=f"3 deg of the +-{_AILERON_MAX_DEG:g} deg travel = {3 / _AILERON_MAX_DEG:g} normalized. No "
+                  "training draw jams a surface, and the matrix jams only the rudder.",
+            aileron__jam=1.0,
+            aileron__jam_norm=3.0 / _AILERON_MAX_DEG,
+        ),
+        _scenario(
+            "elevator_effectiveness_loss",
+            "Elevator effectiveness loss",
+            "Elevator pitch and lift effectiveness at 35 % (0.35 Cmde, 0.35 CLde).",
+            notes="Below the paper's randomization range (0.5-1.0) and the damaged tail's 0.5.",
+            scale__Cmde=0.35,
+            scale__CLde=0.35,
+        ),
+        _scenario(
+            "heavy_aft_cg",
+            "Overweight with aft CG",
+            "Weight 114 % of design and the CG 10 % further from the datum in x (aft).",
+            notes="Weight above the randomization's 0.70-1.05; the matrix's shifted CG moves y and z too and "
+                  "keeps the design weight.",
+            weight=1.14,
+            cg__x=1.1,
+        ),
+        _scenario(
+            "yaw_moment_bias",
+            "Yaw moment bias",
+            "A steady nose-right yaw moment, Cn0 += 0.015 (a stuck rudder trim tab or asymmetric drag), "
+            "with the rudder still free.",
+            notes="Above the randomization's Cn0 range (-0.02..+0.009); the jammed rudder of the matrix also "
+                  "removes the rudder.",
+            bias__Cn0=0.015,
+        ),
+        _scenario(
+            "lateral_damping_loss",
+            "Lateral-directional damping loss",
+            "Roll and yaw damping at 30 % (0.3 Clp, 0.3 Cnr), as after a damaged vertical fin and wing tips.",
+            notes="Below the randomization ranges (Clp 0.5-3, Cnr 0.5-1).",
+            scale__Clp=0.3,
+            scale__Cnr=0.3,
+        ),
+        _scenario(
+            "aileron_travel_limit",
+            "Aileron travel limit",
+            "Aileron deflection limited to +-10 % of its range (a jammed linkage stop).",
+            notes="The matrix limits only the elevator's travel.",
+            aileron__min_norm=-0.10,
+            aileron__max_norm=0.10,
+        ),
+    )
+}
+"""faults outside the training distribution and the matrix, for the unseen-fault campaign
+(workflows/library/unseen_faults.yaml). Never used in training or its validation."""
+
+ALL_SCENARIO_NAMES: tuple[str, ...] = SCENARIO_NAMES + tuple(HELD_OUT_SCENARIOS)
 
 
 def get_scenario(name: str) -> FaultScenario:
     try:
-        return SCENARIOS[name]
+        return SCENARIOS.get(name) or HELD_OUT_SCENARIOS[name]
     except KeyError:
-        raise UnknownScenarioError(name, SCENARIO_NAMES) from None
+        raise UnknownScenarioError(name, ALL_SCENARIO_NAMES) from None

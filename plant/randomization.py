@@ -1,5 +1,12 @@
 """Domain randomization of the paper (Table "Domain Randomization Ranges") as data, and a seeded
-sampler that draws at reset and again periodically within an episode."""
+sampler that draws at reset and again periodically within an episode.
+
+The paper draws every row of its table at once. For 9 of its 17 rows the design value sits at an
+end of the range, so such draws almost never come near the design airframe, nor near a real fault,
+which moves a few parameters. ``AirframeMix`` chooses the joint distribution on purpose: a share of
+draws is the design airframe itself, a share perturbs only a few rows (each within the paper's
+range, the rest at design values), and the rest are the paper's all-rows draws.
+"""
 
 from __future__ import annotations
 
@@ -8,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from plant import parameters
+from plant.errors import InvalidValueError
 
 
 @dataclass(frozen=True)
@@ -54,13 +62,59 @@ def _check_table(table: tuple[RandomizationRange, ...]) -> None:
 _check_table(PAPER_TABLE)
 
 
-def sample(rng: np.random.Generator, table: tuple[RandomizationRange, ...] = PAPER_TABLE) -> dict[str, float]:
-    """One draw: every parameter in the table independently uniform in its range."""
+@dataclass(frozen=True)
+class AirframeMix:
+    """Joint distribution of a draw over the table's rows. The default is the paper's: every row at once."""
+
+    design: float = 0.0
+    """share of draws that are the design airframe (no row perturbed)"""
+    sparse: float = 0.0
+    """share of draws that perturb 1..``sparse_rows`` rows, chosen uniformly, each uniform in its range"""
+    sparse_rows: int = 3
+    """most rows a sparse draw perturbs"""
+
+    def __post_init__(self) -> None:
+        for name in ("design", "sparse"):
+            v = getattr(self, name)
+            if not (np.isfinite(v) and 0.0 <= v <= 1.0):
+                raise InvalidValueError(f"airframe mix: {name} = {v!r} must be in [0, 1]")
+        if self.design + self.sparse > 1.0 + 1e-12:
+            raise InvalidValueError(f"airframe mix: design + sparse = {self.design + self.sparse:g} must be <= 1")
+        if not 1 <= self.sparse_rows <= len(PAPER_TABLE):
+            raise InvalidValueError(f"airframe mix: sparse_rows = {self.sparse_rows!r} must be in 1..{len(PAPER_TABLE)}")
+
+    @property
+    def all_rows(self) -> float:
+        """share of the paper's all-rows draws"""
+        return max(0.0, 1.0 - self.design - self.sparse)
+
+
+PAPER_MIX = AirframeMix()
+
+
+def _draw_rows(rng: np.random.Generator, rows) -> dict[str, float]:
     out: dict[str, float] = {}
-    for row in table:
+    for row in rows:
         for n in row.names:
             out[n] = float(rng.uniform(row.low, row.high))
     return out
+
+
+def sample(rng: np.random.Generator, table: tuple[RandomizationRange, ...] = PAPER_TABLE,
+           mix: AirframeMix = PAPER_MIX) -> dict[str, float]:
+    """One draw of parameter overrides (absent names keep their design value). With the paper's mix,
+    every parameter in the table independently uniform in its range (and no other random number
+    drawn, so draws of the paper's distribution stay what they were)."""
+    if mix.design == 0.0 and mix.sparse == 0.0:
+        return _draw_rows(rng, table)
+    u = float(rng.random())
+    if u < mix.design:
+        return {}
+    if u < mix.design + mix.sparse:
+        k = int(rng.integers(1, min(mix.sparse_rows, len(table)) + 1))
+        chosen = np.sort(rng.choice(len(table), size=k, replace=False))
+        return _draw_rows(rng, [table[i] for i in chosen])
+    return _draw_rows(rng, table)
 
 
 class DomainRandomizer:
@@ -72,9 +126,10 @@ class DomainRandomizer:
     """
 
     def __init__(self, resample_period_s: float = 20.0, table: tuple[RandomizationRange, ...] = PAPER_TABLE,
-                 enabled: bool = True):
+                 enabled: bool = True, mix: AirframeMix = PAPER_MIX):
         self.resample_period_s = float(resample_period_s)
         self.table = table
+        self.mix = mix
         self.enabled = enabled
         self._rng = np.random.default_rng(0)
         self._next_t = float("inf")
@@ -82,7 +137,7 @@ class DomainRandomizer:
 
     def reset(self, rng: np.random.Generator) -> dict[str, float]:
         self._rng = rng
-        self.current = sample(rng, self.table) if self.enabled else {}
+        self.current = sample(rng, self.table, self.mix) if self.enabled else {}
         self._next_t = self.resample_period_s if self.enabled and self.resample_period_s > 0 else float("inf")
         return dict(self.current)
 
@@ -90,6 +145,6 @@ class DomainRandomizer:
         """New draw if the period elapsed at time ``t_s``, else None."""
         if t_s + 1e-9 < self._next_t:
             return None
-        self.current = sample(self._rng, self.table)
+        self.current = sample(self._rng, self.table, self.mix)
         self._next_t += self.resample_period_s
         return dict(self.current)

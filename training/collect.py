@@ -27,7 +27,8 @@ import numpy as np
 from tqdm import tqdm
 
 from plant.env import EnvConfig, FtUavEnv
-from plant.errors import TrimError
+from plant.errors import InvalidValueError, TrimError
+from plant.randomization import AirframeMix
 from plant.sim import S
 from training.dataset import (
     EXEC_COLS,
@@ -59,8 +60,14 @@ class CollectConfig:
     """fraction of episodes flown with injected action noise"""
     teacher: str = "ramp"
     """the teacher that flies and labels: a name in training.teacher.TEACHER_PRESETS (ramp, anchored)"""
+    airframe_design: float = 0.0
+    airframe_sparse: float = 0.0
+    airframe_sparse_rows: int = 3
+    """the randomized airframes' joint distribution (plant.randomization.AirframeMix): shares of
+    design-airframe and sparse draws, the most rows a sparse draw perturbs; the rest all rows at once"""
 
-    LATER_FIELDS: ClassVar[tuple[str, ...]] = ("teacher",)
+    LATER_FIELDS: ClassVar[tuple[str, ...]] = ("teacher", "airframe_design", "airframe_sparse",
+                                               "airframe_sparse_rows")
     """fields added after datasets were collected: hashed only when they differ from their default,
     so a dataset collected before a field existed keeps its identity"""
 
@@ -69,6 +76,13 @@ class CollectConfig:
             teacher_preset(self.teacher)
         except ValueError as e:
             raise DatasetError(f"collection config: teacher: {e}") from None
+        try:
+            self.airframes()
+        except InvalidValueError as e:
+            raise DatasetError(f"collection config: {e}") from None
+
+    def airframes(self) -> AirframeMix:
+        return AirframeMix(self.airframe_design, self.airframe_sparse, self.airframe_sparse_rows)
 
     def randomized(self, rng: np.random.Generator) -> bool:
         """Whether this episode's airframe is randomized: every expert episode's is (draws nothing)."""
@@ -174,7 +188,7 @@ def collect_episode(cfg: CollectConfig, index: int) -> dict[str, np.ndarray] | N
     rng = np.random.default_rng([seed, 104729])
     noisy = rng.random() < cfg.noisy_fraction
     randomize = cfg.randomized(rng)
-    env = FtUavEnv(EnvConfig(episode_steps=cfg.episode_steps, randomize=randomize))
+    env = FtUavEnv(EnvConfig(episode_steps=cfg.episode_steps, randomize=randomize, airframes=cfg.airframes()))
     try:
         try:
             obs, info = env.reset(seed=seed)

@@ -1,11 +1,14 @@
 """Write artifacts/MODEL_CARD.md from the artifact manifest and a validation campaign's summary.
 
     python -m training.model_card --manifest artifacts/MANIFEST.json --summary runs/X/summary.json \
-        [--ablation runs/Y/summary.json] --out artifacts/MODEL_CARD.md
+        [--ablation runs/Y/summary.json] [--training-ablation runs/Z/summary.json] \
+        [--label-gap runs/gap.json] --out artifacts/MODEL_CARD.md
 
 Every number in the card comes from those files, so the card cannot drift from the artifacts.
 ``--ablation``: a lyapunov_ablation.yaml campaign's summary (controllers ``dt`` and
-``dt_no_lyapunov``), tabulated as the card's Lyapunov ablation.
+``dt_no_lyapunov``), tabulated as the card's Lyapunov ablation. ``--training-ablation``: a
+training_ablation.yaml campaign's summary (the shipped DT and its recipe's arms, on the matrix and
+the held-out faults). ``--label-gap``: ``workflows label-gap --json`` of the shipped DT.
 """
 
 from __future__ import annotations
@@ -40,8 +43,88 @@ def ablation_lines(ablation: dict, path: str) -> list[str]:
     return lines
 
 
+TRAINING_ARMS = (
+    ("dt", "shipped: airframe mixture, command tokens"),
+    ("dt_no_command_tokens", "airframe mixture, a-tokens without command"),
+    ("dt_paper_airframes", "paper's all-rows airframes, a-tokens without command (shipped before)"),
+    ("fcs", "baseline FCS"),
+    ("teacher_anchored", "privileged teacher"),
+)
+
+
+def training_ablation_lines(ablation: dict, path: str) -> list[str]:
+    """What each change of the recipe buys: every arm present in the campaign, per scenario, with the
+    held-out faults marked."""
+    from plant.faults import HELD_OUT_SCENARIOS
+
+    arms = [(a, t) for a, t in TRAINING_ARMS if any(a in c for c in ablation["scenarios"].values())]
+    if not any(a == "dt" for a, _ in arms) or len([a for a, _ in arms if a.startswith("dt")]) < 2:
+        raise ValueError(f"{path}: a training ablation needs the shipped dt and at least one other DT arm "
+                         "(a training_ablation.yaml campaign's summary.json)")
+    lines = [f"## Training ablation (`{path}`, {ablation.get('episodes_per_cell', '?')} episodes per cell)", "",
+             "Return mean ± std (crash rate) of each arm from the same test cases; held-out faults (never in",
+             "training, its validation or the matrix) are marked *held out*. Arms: "
+             + "; ".join(f"`{a}` {t}" for a, t in arms) + ".", "",
+             "| scenario | " + " | ".join(f"`{a}`" for a, _ in arms) + " |", "|---|" + "---|" * len(arms)]
+    for s, c in ablation["scenarios"].items():
+        name = f"{s} (*held out*)" if s in HELD_OUT_SCENARIOS else s
+        lines.append(f"| {name} | " + " | ".join(_cell(c[a]) if a in c else "-" for a, _ in arms) + " |")
+    if "fcs" in dict(arms):
+        cells = ablation["scenarios"].values()
+        beats = sum(c["dt"]["return_mean"] >= c["fcs"]["return_mean"] for c in cells if "dt" in c and "fcs" in c)
+        lines += ["", f"The shipped DT's return is at least the FCS's in {beats} of {len(ablation['scenarios'])} "
+                  "scenarios of this table."]
+    return lines
+
+
+def label_gap_lines(gap: dict, path: str) -> list[str]:
+    """Mean |DT command - anchored teacher's label| along the DT's own flights, by scenario."""
+    rows = gap.get("scenarios") or {}
+    if not rows:
+        raise ValueError(f"{path}: no scenarios (the output of `workflows label-gap --json`)")
+    first = next(iter(rows.values()))
+    lines = [f"## Label gap along its own flights (`{path}`)", "",
+             f"Mean |command - label| of the anchored teacher over every step the DT flew, {first['episodes']}",
+             "test cases per scenario (`workflows label-gap`; normalized command units, surfaces in [-1, 1],",
+             "throttle in [0, 1]):", "",
+             "| scenario | aileron | elevator | rudder | throttle | crashes |", "|---|---|---|---|---|---|"]
+    for s, r in rows.items():
+        m = r["mean_abs"]
+        lines.append(f"| {s} | {m['aileron']:.3f} | {m['elevator']:.3f} | {m['rudder']:.3f} | {m['throttle']:.3f} "
+                     f"| {r['crashes']}/{r['episodes']} |")
+    worst = max(max(r["mean_abs"][k] for k in ("aileron", "elevator", "rudder")) for r in rows.values())
+    lines += ["", f"Largest surface gap in the table: {worst:.3f} (the issue's goal: at most 0.03)."]
+    return lines
+
+
+def _airframes(a: dict) -> str:
+    mix = a.get("airframes")
+    if not mix or (mix["design"] == 0 and mix["sparse"] == 0):
+        return "the paper's domain randomization (every row of its table drawn at once)"
+    rest = 1.0 - mix["design"] - mix["sparse"]
+    return (f"a mixture of airframes within the paper's randomization ranges ({100 * mix['design']:.0f} % design "
+            f"airframe, {100 * mix['sparse']:.0f} % sparse draws of 1 to {mix['sparse_rows']} rows of the table, "
+            f"{100 * rest:.0f} % the paper's all-rows draws; plant/randomization.py AirframeMix), redrawn every 20 s")
+
+
+DEVIATIONS = (
+    "Airframe distribution: a mixture of design, sparse and all-rows draws within the paper's ranges instead "
+    "of all rows at once (the paper's draws almost never come near the design airframe or a real fault).",
+    "DAgger rounds after the behaviour cloning (the paper distils teacher data only): the student flies, "
+    "the privileged teacher labels.",
+    "Teacher: a privileged gain-scheduled LQR with anchored set-point shaping (training/teacher.py), not an "
+    "RL policy.",
+    "Batch 16 at lr 3e-4 for a few thousand steps on a 2-core CPU instead of batch 256 at 1e-4; about "
+    "0.6 M expert steps instead of 2 M.",
+    "No absolute timestep embedding: ALiBi over a banded causal mask, so the FMU flies for hours.",
+    "Return-to-go is the mean reward over the next 5 s, a constant target at run time.",
+    "Closed-loop validation of every training round picks the shipped one (fewest crashes, then return).",
+)
+
+
 def render(manifest: dict, summary: dict, summary_path: str, ablation: dict | None = None,
-           ablation_path: str = "") -> str:
+           ablation_path: str = "", training_ablation: dict | None = None, training_ablation_path: str = "",
+           label_gap: dict | None = None, label_gap_path: str = "") -> str:
     arts = manifest["artifacts"]
     dt = arts.get("dt_controller.fmu") or next(iter(arts.values()))
     lines = [
@@ -76,8 +159,8 @@ def render(manifest: dict, summary: dict, summary_path: str, ablation: dict | No
     lines += [
         "",
         f"The dataset: privileged-teacher (gain-scheduled LQR, preset `{teacher}`: {how}) episodes",
-        "under the paper's domain",
-        "randomization, gusts N(0, 2 ft/s) and 2 % sensor noise, with action-noise injection in half of",
+        f"on {_airframes(dt)},",
+        "gusts N(0, 2 ft/s) and 2 % sensor noise, with action-noise injection in half of",
         "the episodes (training/collect.py). Full provenance: `artifacts/MANIFEST.json` and the dataset's",
         "own manifest.",
         "",
@@ -124,8 +207,13 @@ def render(manifest: dict, summary: dict, summary_path: str, ablation: dict | No
         lines.append("| " + " | ".join(row) + " |")
     worse = [sc for sc, cells in summary["scenarios"].items()
              if "dt" in cells and "fcs" in cells and cells["dt"]["return_mean"] < cells["fcs"]["return_mean"]]
+    if label_gap is not None:
+        lines += [""] + label_gap_lines(label_gap, label_gap_path)
+    if training_ablation is not None:
+        lines += [""] + training_ablation_lines(training_ablation, training_ablation_path)
     if ablation is not None:
         lines += [""] + ablation_lines(ablation, ablation_path)
+    lines += ["", "## Deviations from the paper", ""] + [f"- {d}" for d in DEVIATIONS]
     lines += [
         "",
         "## Known limits",
@@ -160,11 +248,13 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--manifest", required=True)
     ap.add_argument("--summary", required=True)
     ap.add_argument("--ablation", help="summary.json of a lyapunov_ablation.yaml campaign")
+    ap.add_argument("--training-ablation", help="summary.json of a training_ablation.yaml campaign")
+    ap.add_argument("--label-gap", help="output of `workflows label-gap --json` for the shipped DT")
     ap.add_argument("--out", required=True)
     a = ap.parse_args(argv)
-    ablation = json.loads(Path(a.ablation).read_text()) if a.ablation else None
-    text = render(json.loads(Path(a.manifest).read_text()), json.loads(Path(a.summary).read_text()), a.summary,
-                  ablation, a.ablation or "")
+    load = lambda p: json.loads(Path(p).read_text()) if p else None  # noqa: E731
+    text = render(load(a.manifest), load(a.summary), a.summary, load(a.ablation), a.ablation or "",
+                  load(a.training_ablation), a.training_ablation or "", load(a.label_gap), a.label_gap or "")
     Path(a.out).write_text(text)
     print(a.out)
     return 0

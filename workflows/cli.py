@@ -65,13 +65,39 @@ def cmd_episode(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_label_gap(args: argparse.Namespace) -> int:
+    from plant.faults import SCENARIO_NAMES, get_scenario
+    from workflows.controllers import make_controller
+    from workflows.label_gap import label_gap
+
+    scenarios = args.scenario or list(SCENARIO_NAMES)
+    for s in scenarios:
+        get_scenario(s)
+    if args.episodes < 1:
+        raise UsageError(f"--episodes {args.episodes}: must be >= 1")
+    make_controller(args.controller).close()  # a bad controller fails here, before any worker starts
+    rows = label_gap(args.controller, scenarios, args.episodes, steps=args.steps, seed=args.seed,
+                     workers=args.workers)
+    if args.json:
+        _print_json({"controller": args.controller, "teacher": "teacher_anchored", "seed": args.seed,
+                     "scenarios": {r.scenario: r.as_dict() for r in rows}})
+    else:
+        print(f"{'scenario':28s} {'aileron':>8s} {'elevator':>8s} {'rudder':>8s} {'throttle':>8s}  crashes")
+        for r in rows:
+            print(f"{r.scenario:28s} " + " ".join(f"{x:8.3f}" for x in r.mean_abs) + f"  {r.crashes}/{r.episodes}")
+    return 0
+
+
 def cmd_list(args: argparse.Namespace) -> int:
-    from plant.faults import SCENARIOS
+    from plant.faults import HELD_OUT_SCENARIOS, SCENARIOS
     from workflows.controllers import BUILTIN_CONTROLLERS
 
     if args.what == "scenarios":
         for s in SCENARIOS.values():
-            print(f"{s.name:20s} {s.description}")
+            print(f"{s.name:28s} {s.description}")
+        print("held out (never in training or its validation; workflows/library/unseen_faults.yaml):")
+        for s in HELD_OUT_SCENARIOS.values():
+            print(f"{s.name:28s} {s.description}")
     elif args.what == "controllers":
         for c in BUILTIN_CONTROLLERS:
             print(c)
@@ -172,6 +198,16 @@ def build_parser() -> argparse.ArgumentParser:
     e.add_argument("--json", action="store_true")
     e.add_argument("--out", help="folder for the episode's trajectory (Parquet) and summary")
     e.set_defaults(func=cmd_episode)
+
+    g = sub.add_parser("label-gap", help="mean |command - anchored teacher's label| along a controller's own flights")
+    g.add_argument("--controller", required=True, help="fcs, teacher, teacher_anchored or PATH.fmu")
+    g.add_argument("--scenario", action="append", help="scenario (repeatable; default: the eight of the matrix)")
+    g.add_argument("--episodes", type=int, default=10, help="test cases per scenario (seeds from --seed)")
+    g.add_argument("--seed", type=int, default=0)
+    g.add_argument("--steps", type=int, default=1000)
+    g.add_argument("--workers", type=int, help="worker processes (default: all cores)")
+    g.add_argument("--json", action="store_true")
+    g.set_defaults(func=cmd_label_gap)
 
     ls = sub.add_parser("list", help="list scenarios or controllers")
     ls.add_argument("what", choices=("scenarios", "controllers", "workflows"))

@@ -27,6 +27,12 @@ class DatasetStage:
     teacher: str = "ramp"
     """the teacher that flies the expert data and labels every DAgger round: ramp (the default expert)
     or anchored (no memory of its own flight; training.teacher.TEACHER_PRESETS)"""
+    airframe_design: float = 0.0
+    """share of randomized-airframe draws that are the design airframe (plant.randomization.AirframeMix)"""
+    airframe_sparse: float = 0.0
+    """share of draws that perturb only 1..airframe_sparse_rows rows of the paper's table; the rest of
+    the draws perturb every row at once (the paper's). Used by the expert data and every DAgger round"""
+    airframe_sparse_rows: int = 3
 
 
 @dataclass(frozen=True)
@@ -159,7 +165,9 @@ def _dagger_rounds(dg: DaggerStage, cfg, d: DatasetStage, expert_dir: Path, run_
         m = collect(DaggerConfig(episodes=dg.episodes, episode_steps=d.steps, seed=dg.seed + 10000 * i,
                                  episodes_per_shard=d.episodes_per_shard, student_onnx=str(student),
                                  student_sha256=sha256_file(student), teacher_fraction=beta,
-                                 nominal_fraction=dg.nominal_fraction, teacher=d.teacher),
+                                 nominal_fraction=dg.nominal_fraction, teacher=d.teacher,
+                                 airframe_design=d.airframe_design, airframe_sparse=d.airframe_sparse,
+                                 airframe_sparse_rows=d.airframe_sparse_rows),
                     ds_i, command=f"workflows run {wf_path}")
         crashes = sum(s.get("crashes", 0) for s in m["shards"])
         log(f"  dagger round {i}: {m['n_steps']} steps, {crashes} of {m['n_episodes']} episodes crashed")
@@ -242,7 +250,9 @@ def run_pipeline(pl: Pipeline, wf_path: Path, wf_sha: str, root: Path | None = N
     ds_dir = _resolve(base, d.out)
     log(f"[1/4] dataset -> {ds_dir}")
     manifest = collect(CollectConfig(episodes=d.episodes, episode_steps=d.steps, seed=d.seed,
-                                     episodes_per_shard=d.episodes_per_shard, teacher=d.teacher), ds_dir,
+                                     episodes_per_shard=d.episodes_per_shard, teacher=d.teacher,
+                                     airframe_design=d.airframe_design, airframe_sparse=d.airframe_sparse,
+                                     airframe_sparse_rows=d.airframe_sparse_rows), ds_dir,
                        command=f"workflows run {wf_path}")
     run_dir = _resolve(base, t.out)
     log(f"[2/4] train {t.model} -> {run_dir}")
@@ -297,6 +307,8 @@ def run_pipeline(pl: Pipeline, wf_path: Path, wf_sha: str, root: Path | None = N
             "dataset_sha256": manifest["dataset_sha256"], "dataset_steps": manifest["n_steps"],
             "training_steps": total_steps, "controller_id": e.controller_id,
             "dagger_rounds": dagger_parts, "first_training_validation": first_validation, "teacher": d.teacher,
+            "airframes": {"design": d.airframe_design, "sparse": d.airframe_sparse,
+                          "sparse_rows": d.airframe_sparse_rows},
             "training_dataset_sha256": res["dataset_sha256"],
             "included_datasets": [_relative(_resolve(base, f), base) for f in t.include],
         }

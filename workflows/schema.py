@@ -16,7 +16,7 @@ from pathlib import Path
 
 import yaml
 
-from plant.faults import SCENARIO_NAMES
+from plant.faults import ALL_SCENARIO_NAMES
 from workflows.errors import UsageError
 
 LIBRARY = Path(__file__).resolve().parent / "library"
@@ -150,8 +150,8 @@ def _convert(path: Path, node: yaml.Node, tp, keypath: str):
 
 def _check_semantics(path: Path, wf: Workflow) -> None:
     for i, s in enumerate(wf.scenarios):
-        if s not in SCENARIO_NAMES:
-            raise UsageError(f"{path}: scenarios[{i}]: unknown scenario {s!r} (known: {', '.join(SCENARIO_NAMES)})")
+        if s not in ALL_SCENARIO_NAMES:
+            raise UsageError(f"{path}: scenarios[{i}]: unknown scenario {s!r} (known: {', '.join(ALL_SCENARIO_NAMES)})")
     ids = [c.id for c in wf.controllers]
     for i, c in enumerate(wf.controllers):
         if c.kind not in CONTROLLER_KINDS:
@@ -242,7 +242,7 @@ def json_schema() -> dict:
                 bool: {"type": "boolean"}}[tp]
 
     s = sch(Workflow)
-    s["properties"]["scenarios"]["items"] = {"enum": list(SCENARIO_NAMES)}
+    s["properties"]["scenarios"]["items"] = {"enum": list(ALL_SCENARIO_NAMES)}
     s["properties"]["controllers"]["items"]["properties"]["kind"] = {"enum": list(CONTROLLER_KINDS)}
     s["properties"]["requirements"]["items"]["properties"]["metric"] = {"enum": list(METRICS)}
     s["$schema"] = "https://json-schema.org/draft/2020-12/schema"

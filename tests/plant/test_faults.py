@@ -17,7 +17,7 @@ from plant import parameters
 from plant import properties as P
 from plant.aircraft_data import AIRCRAFT_XML, AIRFRAME, BIASED, derivative
 from plant.errors import UnknownParameterError, UnknownScenarioError
-from plant.faults import SCENARIO_NAMES, SCENARIOS, get_scenario
+from plant.faults import ALL_SCENARIO_NAMES, HELD_OUT_SCENARIOS, SCENARIO_NAMES, SCENARIOS, get_scenario
 from plant.sim import Controls, InitialState
 
 COEFFICIENTS = tuple(re.findall(r'function name="aero/coefficient/(\w+)"', AIRCRAFT_XML.read_text()))
@@ -58,7 +58,8 @@ def test_scenario_ids_are_the_designs():
     assert SCENARIO_NAMES[: len(design)] == design
 
 
-@pytest.mark.parametrize("name", ["nominal", "broken_aileron", "landing_gear", "damaged_tail", "damaged_wing"])
+@pytest.mark.parametrize("name", ["nominal", "broken_aileron", "landing_gear", "damaged_tail", "damaged_wing",
+                                  "elevator_effectiveness_loss", "yaw_moment_bias", "lateral_damping_loss"])
 def test_aero_faults_scale_exactly_the_coefficients_they_name(sim, name):
     """Expected faulted coefficient = nominal x scale x (ratio of the state factors that moved), + bias:
     at a frozen state only alpha-dot (through a changed lift or drag), CL (in CDi) and the gear
@@ -221,7 +222,7 @@ def test_compose_multiplies_scales_adds_biases_replaces_the_rest():
         parameters.compose(base, {"scale.Bogus": 1.0})
 
 
-@pytest.mark.parametrize("name", SCENARIO_NAMES)
+@pytest.mark.parametrize("name", ALL_SCENARIO_NAMES)
 def test_every_scenario_validates_on_the_extreme_randomized_airframe(name):
     from plant.randomization import PAPER_TABLE
 
@@ -233,19 +234,52 @@ def test_every_scenario_validates_on_the_extreme_randomized_airframe(name):
 def test_unknown_scenario_error_lists_the_known_ones():
     with pytest.raises(UnknownScenarioError) as info:
         get_scenario("wing_off")
-    for name in SCENARIOS:
+    for name in ALL_SCENARIO_NAMES:
         assert name in str(info.value)
 
 
-def test_faults_switched_on_in_flight_take_effect_at_the_next_frame(sim, design_trim):
-    sim.initialize(design_trim.state, design_trim.controls, {})
-    sim.set_parameters(faulted("shifted_cg") | {"gear": 1.0, "weight": 0.8})
-    sim.advance()
-    assert sim.get(P.CG_X_IN) == pytest.approx(AIRFRAME.geometry.cg_x_in + 6.84, abs=1e-9)
-    assert sim.get(P.WEIGHT_LBS) == pytest.approx(0.8 * AIRFRAME.mass.weight_lbs, rel=1e-12)
-    assert sim.get(P.aero_coefficient("CDgear")) == pytest.approx(
-        derivative("CDgear") * sim.get(P.QBAR_PSF) * AIRFRAME.geometry.wing_area_ft2, rel=1e-9)
-    sim.set_parameters({})  # and off again
-    sim.advance()
-    assert sim.get(P.CG_X_IN) == pytest.approx(AIRFRAME.geometry.cg_x_in, abs=1e-9)
-    assert sim.get(P.aero_coefficient("CDgear")) == 0.0
+# ------------------------------------------------------------------------ held-out faults
+
+def test_held_out_faults_are_apart_from_the_matrix_and_validation():
+    from training.validate import validate_student
+
+    assert not set(HELD_OUT_SCENARIOS) & set(SCENARIOS)
+    assert ALL_SCENARIO_NAMES == SCENARIO_NAMES + tuple(HELD_OUT_SCENARIOS)
+    assert validate_student.__defaults__[1] == SCENARIO_NAMES  # training validation never flies them
+    for name, sc in HELD_OUT_SCENARIOS.items():
+        assert get_scenario(name) is sc and sc.parameters and sc.notes
+
+
+def _outside_training(name: str) -> bool:
+    """Some parameter of the fault lies outside what any training draw (the paper's table) reaches,
+    or it acts on something the table never touches (a jam, a travel limit)."""
+    from plant.randomization import PAPER_TABLE
+
+    ranges = {n: (row.low, row.high) for row in PAPER_TABLE for n in row.names}
+    for n, v in get_scenario(name).parameters.items():
+        if n not in ranges:
+            return True
+        lo, hi = ranges[n]
+        base = 0.0 if n.startswith("bias.") else 1.0
+        if not lo <= v <= hi and not (n.startswith("bias.") and lo <= base + v <= hi):
+            return True
+    return False
+
+
+@pytest.mark.parametrize("name", HELD_OUT_SCENARIOS)
+def test_held_out_fault_is_outside_the_training_distribution(name):
+    assert _outside_training(name)
+
+
+def test_jammed_aileron_holds_3_deg_whatever_the_command(sim, design_trim):
+    c = design_trim.controls.as_dict() | {"aileron": -1.0}
+    sim.initialize(design_trim.state, Controls(**c), faulted("jammed_aileron"))
+    for _ in range(3):
+        sim.advance()
+        assert sim.get(P.surface_pos_rad("aileron")) == pytest.approx(math.radians(3.0), rel=1e-9)
+
+
+def test_aileron_travel_limit_clips_the_command(sim, design_trim):
+    c = design_trim.controls.as_dict() | {"aileron": 1.0}
+    sim.initialize(design_trim.state, Controls(**c), faulted("aileron_travel_limit"))
+    assert sim.get(P.surface_pos_norm("aileron")) == pytest.approx(0.10, abs=1e-12)

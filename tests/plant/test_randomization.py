@@ -11,7 +11,7 @@ import pytest
 from plant import parameters
 from plant import properties as P
 from plant.errors import InvalidValueError, SimulationError, UnknownParameterError
-from plant.randomization import PAPER_TABLE, DomainRandomizer, sample
+from plant.randomization import PAPER_MIX, PAPER_TABLE, AirframeMix, DomainRandomizer, sample
 from plant.sim import Controls, InitialState, Simulator
 
 # The paper's Table "Domain Randomization Ranges", transcribed independently of plant/randomization.py.
@@ -103,6 +103,62 @@ def test_randomizer_is_reproducible_and_can_be_disabled():
     off = DomainRandomizer(resample_period_s=1.0, enabled=False)
     assert off.reset(np.random.default_rng(5)) == {}
     assert all(off.update(t) is None for t in (1.0, 2.0, 100.0))
+
+
+# ------------------------------------------------------------------------- joint distribution (AirframeMix)
+
+ROW_OF = {n: i for i, row in enumerate(PAPER_TABLE) for n in row.names}
+
+
+def test_the_default_mix_is_the_papers_draw_number_for_number():
+    # datasets collected before the mix existed must come out the same: no extra random number drawn
+    assert sample(np.random.default_rng(11), mix=PAPER_MIX) == sample(np.random.default_rng(11))
+    assert PAPER_MIX.all_rows == 1.0
+
+
+def test_mixture_shares_and_sparse_rows():
+    mix = AirframeMix(design=0.2, sparse=0.5, sparse_rows=3)
+    rng = np.random.default_rng(4)
+    draws = [sample(rng, mix=mix) for _ in range(4000)]
+    n_rows = np.array([len({ROW_OF[n] for n in d}) for d in draws])
+    assert np.mean(n_rows == 0) == pytest.approx(0.2, abs=0.025)
+    assert np.mean(n_rows == len(PAPER_TABLE)) == pytest.approx(0.3, abs=0.025)
+    sparse = n_rows[(n_rows > 0) & (n_rows < len(PAPER_TABLE))]
+    assert len(sparse) / len(draws) == pytest.approx(0.5, abs=0.025)
+    assert set(sparse.tolist()) == {1, 2, 3}  # 1..sparse_rows, each about a third
+    assert np.bincount(sparse)[1:].min() > 0.28 * len(sparse)
+    for d in draws:
+        rows = {ROW_OF[n] for n in d}
+        assert set(d) == {n for i in rows for n in PAPER_TABLE[i].names}  # a drawn row draws all its names
+        for n, v in d.items():
+            lo, hi = PAPER[n]
+            assert lo <= v <= hi, n
+        parameters.validate(d)
+    # every row is chosen about equally often by the sparse draws
+    counts = np.zeros(len(PAPER_TABLE))
+    for d, k in zip(draws, n_rows, strict=True):
+        if 0 < k < len(PAPER_TABLE):
+            counts[list({ROW_OF[n] for n in d})] += 1
+    assert counts.min() > 0.6 * counts.mean()
+
+
+def test_env_draws_from_its_mix():
+    from plant.env import EnvConfig, FtUavEnv
+
+    env = FtUavEnv(EnvConfig(airframes=AirframeMix(design=1.0), episode_steps=5))
+    try:
+        env.reset(seed=3)
+        assert env.dr.current == {}  # design airframe: randomized, but every draw is the design
+        assert env.params == parameters.DEFAULTS
+    finally:
+        env.close()
+
+
+@pytest.mark.parametrize("kw", [{"design": -0.1}, {"sparse": 1.5}, {"design": 0.6, "sparse": 0.6},
+                                {"sparse_rows": 0}, {"sparse_rows": 18}, {"design": float("nan")}])
+def test_bad_mix_is_refused_with_its_key(kw):
+    with pytest.raises(InvalidValueError, match=next(iter(kw)) if "design" not in kw or len(kw) == 1 else "design"):
+        AirframeMix(**kw)
 
 
 # ------------------------------------------------------------------------- parameter validation

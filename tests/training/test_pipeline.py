@@ -98,6 +98,39 @@ def test_model_card_carries_the_manifest_and_the_results():
         render(manifest, summary, "s", {"scenarios": {"nominal": {"dt": ablation["scenarios"]["nominal"]["dt"]}}}, "a")
 
 
+def test_model_card_tabulates_the_training_ablation_the_label_gap_and_the_airframes():
+    from training.model_card import render
+
+    entry = {"sha256": "ab" * 32, "workflow": "train_dt.yaml", "workflow_sha256": "cd" * 32,
+             "command": "workflows run train_dt.yaml", "code_commit": "0123456789abcdef", "dataset_sha256": "ef" * 32,
+             "dataset_steps": 600000, "training_steps": 2000, "controller_id": "dt", "teacher": "anchored",
+             "airframes": {"design": 0.15, "sparse": 0.65, "sparse_rows": 3}}
+    manifest = {"artifacts": {"dt_controller.fmu": entry}}
+    cell = lambda r, c=0.0: {"return_mean": r, "return_std": 5.0, "crash_rate": c}  # noqa: E731
+    summary = {"scenarios": {"nominal": {"dt": cell(-120.0), "fcs": cell(-150.0)}}}
+    abl = {"episodes_per_cell": 10, "scenarios": {
+        "nominal": {"dt": cell(-120.0), "dt_paper_airframes": cell(-250.0), "fcs": cell(-150.0)},
+        "yaw_moment_bias": {"dt": cell(-400.0, 0.1), "dt_paper_airframes": cell(-390.0, 0.3), "fcs": cell(-290.0)}}}
+    gap = {"scenarios": {"nominal": {"episodes": 10, "crashes": 0, "steps": 10000,
+                                     "mean_abs": {"aileron": 0.021, "elevator": 0.012, "rudder": 0.044,
+                                                  "throttle": 0.07}}}}
+    card = render(manifest, summary, "s", training_ablation=abl, training_ablation_path="runs/ta/summary.json",
+                  label_gap=gap, label_gap_path="runs/gap.json")
+    assert "15 % design airframe, 65 % sparse draws of 1 to 3 rows of the table, 20 % the paper's all-rows" in card
+    assert "## Training ablation (`runs/ta/summary.json`, 10 episodes per cell)" in card
+    assert "| yaw_moment_bias (*held out*) | -400.0 ± 5.0 (10 %) | -390.0 ± 5.0 (30 %) | -290.0 ± 5.0 (0 %) |" in card
+    assert "| `dt` | `dt_paper_airframes` | `fcs` |" in card and "`dt_no_command_tokens`" not in card
+    assert "at least the FCS's in 1 of 2 scenarios" in card
+    assert "| nominal | 0.021 | 0.012 | 0.044 | 0.070 | 0/10 |" in card and "Largest surface gap in the table: 0.044" in card
+    assert "## Deviations from the paper" in card and "DAgger" in card
+    del entry["airframes"]  # an artifact from before the mixture: the paper's draws
+    assert "the paper's domain randomization (every row" in render(manifest, summary, "s")
+    with pytest.raises(ValueError, match="training_ablation.yaml"):
+        render(manifest, summary, "s", training_ablation={"scenarios": {"nominal": {"dt": cell(-1.0)}}})
+    with pytest.raises(ValueError, match="label-gap"):
+        render(manifest, summary, "s", label_gap={"scenarios": {}})
+
+
 def _mlp_pipeline(name: str, tag: str, seed: int, train_extra: str) -> str:
     """A tiny MLP pipeline writing runs/d<tag>, runs/t<tag>, runs/mlp<tag>.{onnx,fmu} (id mlp<tag>)."""
     return (f"workflow: {name}\nkind: pipeline\nmanifest: runs/M.json\n"

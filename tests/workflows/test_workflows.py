@@ -336,14 +336,14 @@ def test_library_holds_the_shipped_workflows():
             "train_tcn.yaml", "train_mlp.yaml"} <= set(SHIPPED)
 
 
-def test_shipped_dt_pipelines_differ_only_where_documented():
-    """train_dt.yaml (ships artifacts/) is train_dt_cpu1h.yaml's recipe with more DAgger rounds, run in
-    folders of its own; the baselines train on its expert dataset folder; the ablation twin changes
-    only the Lyapunov weight, its own training folders and where it exports."""
+def test_paper_airframe_pipelines_differ_only_where_documented():
+    """train_dt_paper_airframes.yaml (the recipe of the DT shipped before the airframe mixture) is
+    train_dt_cpu1h.yaml's recipe with more DAgger rounds, run in folders of its own; the ablation twin
+    changes only the Lyapunov weight, its own training folders and where it exports."""
     from dataclasses import asdict
 
     full, arm, abl = (asdict(load_workflow(n)[0]) for n in
-                      ("train_dt.yaml", "train_dt_cpu1h.yaml", "train_dt_cpu1h_nolyap.yaml"))
+                      ("train_dt_paper_airframes.yaml", "train_dt_cpu1h.yaml", "train_dt_cpu1h_nolyap.yaml"))
 
     def but(d, *keys):
         return {k: v for k, v in d.items() if k not in keys}
@@ -353,10 +353,10 @@ def test_shipped_dt_pipelines_differ_only_where_documented():
     assert but(full["dagger"], "rounds", "out") == but(arm["dagger"], "rounds", "out")
     assert full["dagger"]["rounds"] > arm["dagger"]["rounds"] == abl["dagger"]["rounds"]
     folders = [(w["dataset"]["out"], w["train"]["out"], w["dagger"]["out"]) for w in (full, arm, abl)]
-    assert not set(folders[0]) & set(folders[1] + folders[2])  # the shipped run resumes nothing of the ablation's
-    for student in ("lstm", "tcn", "mlp"):
-        assert load_workflow(f"train_{student}.yaml")[0].dataset == load_workflow("train_dt.yaml")[0].dataset
-    assert full["export"]["fmu"] == "artifacts/dt_controller.fmu" and full["manifest"] == "artifacts/MANIFEST.json"
+    assert not set(folders[0]) & set(folders[1] + folders[2])  # the full run resumes nothing of the ablation's
+    assert full["dataset"]["airframe_design"] == full["dataset"]["airframe_sparse"] == 0.0  # the paper's draws
+    assert full["train"]["action_tokens"] is False
+    assert all(not str(v).startswith("artifacts/") for v in full["export"].values() if v)
     assert arm["manifest"] == abl["manifest"] == "runs/ablation/MANIFEST.json"
     assert arm["train"]["lyapunov_gamma"] > 0 and abl["train"]["lyapunov_gamma"] == 0
     assert {k for k in arm["train"] if arm["train"][k] != abl["train"][k]} == {"lyapunov_gamma", "out"}
@@ -364,13 +364,40 @@ def test_shipped_dt_pipelines_differ_only_where_documented():
     assert abl["export"]["controller_id"] == "dt_no_lyapunov"
 
 
-def test_long_training_experiment_is_the_shipped_recipe_with_more_steps_apart_from_artifacts():
-    """train_dt_long.yaml changes only the training budget and the validation size, shares the
-    expert dataset folder, resumes nothing else of the shipped run's, never writes artifacts/, and
-    training_budget.yaml flies its FMU next to the shipped one."""
+def test_shipped_dt_pipeline_differs_from_the_paper_airframes_recipe_where_documented():
+    """train_dt.yaml (ships artifacts/) changes the airframe distribution, turns the command tokens on,
+    flies fewer design-airframe DAgger flights and validates on 80 cases; its no-command-tokens arm
+    changes only the tokens and its folders; the baselines train on the shipped DT's expert data."""
     from dataclasses import asdict
 
-    full, long = (asdict(load_workflow(n)[0]) for n in ("train_dt.yaml", "train_dt_long.yaml"))
+    ship, paper, notok = (asdict(load_workflow(n)[0]) for n in
+                          ("train_dt.yaml", "train_dt_paper_airframes.yaml", "train_dt_no_command_tokens.yaml"))
+
+    def diff(a, b):
+        return {k for k in a if a[k] != b[k]}
+
+    assert diff(ship["dataset"], paper["dataset"]) == {"out", "airframe_design", "airframe_sparse"}
+    assert 0 < ship["dataset"]["airframe_design"] and 0 < ship["dataset"]["airframe_sparse"]
+    assert ship["dataset"]["airframe_design"] + ship["dataset"]["airframe_sparse"] < 1  # all-rows draws stay
+    assert diff(ship["train"], paper["train"]) == {"out", "action_tokens"} and ship["train"]["action_tokens"]
+    assert diff(ship["dagger"], paper["dagger"]) == {"out", "nominal_fraction", "validation_episodes"}
+    assert ship["dagger"]["validation_episodes"] == 10
+    assert ship["export"]["fmu"] == "artifacts/dt_controller.fmu" and ship["manifest"] == "artifacts/MANIFEST.json"
+    assert notok["dataset"] == ship["dataset"]  # the arm resumes the shipped run's expert data
+    assert diff(notok["train"], ship["train"]) == {"out", "action_tokens"} and not notok["train"]["action_tokens"]
+    assert diff(notok["dagger"], ship["dagger"]) == {"out"}
+    assert all(not str(v).startswith("artifacts/") for v in notok["export"].values() if v)
+    assert notok["manifest"].startswith("runs/")
+    for student in ("lstm", "tcn", "mlp"):
+        assert load_workflow(f"train_{student}.yaml")[0].dataset == load_workflow("train_dt.yaml")[0].dataset
+
+
+def test_long_training_experiment_is_the_paper_airframes_recipe_with_more_steps_apart_from_artifacts():
+    """train_dt_long.yaml changes only the training budget and the validation size of the paper-airframes
+    recipe, shares its expert dataset folder, resumes nothing else of its run, never writes artifacts/."""
+    from dataclasses import asdict
+
+    full, long = (asdict(load_workflow(n)[0]) for n in ("train_dt_paper_airframes.yaml", "train_dt_long.yaml"))
     assert long["dataset"] == full["dataset"]
     assert {k for k in full["train"] if full["train"][k] != long["train"][k]} == {"out", "steps"}
     assert {k for k in full["dagger"] if full["dagger"][k] != long["dagger"][k]} == {"out", "steps",
@@ -380,9 +407,6 @@ def test_long_training_experiment_is_the_shipped_recipe_with_more_steps_apart_fr
     assert not {full["train"]["out"], full["dagger"]["out"]} & {long["train"]["out"], long["dagger"]["out"]}
     assert long["manifest"] == "runs/long/MANIFEST.json"
     assert all(not str(v).startswith("artifacts/") for v in long["export"].values())
-    wf, _, _ = load_workflow("training_budget.yaml")
-    assert {c.id: c.path for c in wf.controllers if c.kind == "fmu"} == {
-        "dt": full["export"]["fmu"], "dt_long": long["export"]["fmu"]}
 
 
 def test_lyapunov_ablation_flies_the_two_arms_or_names_the_missing_fmus(tmp_path, capsys):

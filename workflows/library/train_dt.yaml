@@ -18,15 +18,18 @@
 # and its student crashed here in every validation case without them.
 workflow: train_dt
 kind: pipeline
-description: Teacher dataset, DT student with Lyapunov loss, seven DAgger rounds, ONNX step model, FMU (the shipped DT).
+description: Teacher dataset on a mixture of design, sparse and all-rows airframes, DT student with command tokens and the Lyapunov loss, seven DAgger rounds, validation on 80 cases, ONNX step model, FMU (the shipped DT).
 dataset:
-  out: runs/data/expert_anchored
+  out: runs/data/expert_mix
   episodes: 600
   steps: 1000
   seed: 0
   teacher: anchored
+  airframe_design: 0.15
+  airframe_sparse: 0.65
+  airframe_sparse_rows: 3
 train:
-  out: runs/train/dt
+  out: runs/train/dt_mix
   steps: 500
   batch_size: 16
   lr: 0.0003
@@ -36,18 +39,18 @@ train:
   d_model: 128
   n_layer: 3
   n_head: 4
-  action_tokens: false
+  action_tokens: true
   start_windows: long
 dagger:
-  out: runs/data/dagger_anchored
+  out: runs/data/dagger_mix
   rounds: 7
   episodes: 100
   teacher_fraction: 0.5
   teacher_fraction_decay: 0.5
   steps: 300
-  nominal_fraction: 0.5
+  nominal_fraction: 0.25
   burn_in_weight: 1.0
-  validation_episodes: 3
+  validation_episodes: 10
 export:
   controller_id: dt
   onnx: artifacts/dt_controller.onnx

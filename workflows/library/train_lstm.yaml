@@ -7,11 +7,14 @@ workflow: train_lstm
 kind: pipeline
 description: The paper's lstm baseline at the shipped CPU budget, exported as an FMU.
 dataset:
-  out: runs/data/expert_anchored
+  out: runs/data/expert_mix
   episodes: 600
   steps: 1000
   seed: 0
   teacher: anchored
+  airframe_design: 0.15
+  airframe_sparse: 0.65
+  airframe_sparse_rows: 3
 train:
   out: runs/train/lstm
   model: lstm

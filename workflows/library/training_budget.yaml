@@ -1,11 +1,12 @@
-# The training-budget experiment as a model-in-the-loop campaign: the shipped DT (train_dt.yaml,
-# artifacts/dt_controller.fmu) next to the same recipe at 2.2 times the training steps
+# The training-budget experiment as a model-in-the-loop campaign: the paper-airframes DT
+# (train_dt_paper_airframes.yaml, runs/paper_airframes/dt_controller.fmu, the DT shipped until the
+# airframe mixture) next to the same recipe at 2.2 times the training steps
 # (train_dt_long.yaml, which writes runs/long/dt_long_controller.fmu; run it first, a missing FMU is
 # named) and the baseline FCS, on nominal and the seven faults from the same seeded test cases.
 workflow: training_budget
 description: >-
-  The shipped Decision Transformer against the same recipe trained 2.2 times as long, and the
-  baseline FCS, on nominal and the seven fault scenarios of Giral et al.
+  The paper-airframes Decision Transformer (shipped until the airframe mixture) against the same
+  recipe trained 2.2 times as long, and the baseline FCS, on nominal and the seven fault scenarios of Giral et al.
 episodes: 10
 seed: 0
 steps: 1000
@@ -14,9 +15,9 @@ setpoint_time_s: 20.0
 scenarios: [nominal, jammed_rudder, broken_aileron, saturated_elevator, landing_gear, shifted_cg,
             damaged_tail, damaged_wing]
 controllers:
-  - id: dt
+  - id: dt_paper_airframes
     kind: fmu
-    path: artifacts/dt_controller.fmu
+    path: runs/paper_airframes/dt_controller.fmu
   - id: dt_long
     kind: fmu
     path: runs/long/dt_long_controller.fmu

@@ -1,0 +1,40 @@
+# What each change of the shipped recipe buys, in closed loop: the shipped DT (train_dt.yaml:
+# airframe mixture and command tokens), its arm without command tokens
+# (train_dt_no_command_tokens.yaml, runs/no_command_tokens/) and the DT of the paper-airframes
+# recipe shipped before (train_dt_paper_airframes.yaml, runs/paper_airframes/), with the baseline FCS
+# and the anchored teacher, on the fault matrix's eight scenarios and the six held-out faults
+# (unseen_faults.yaml) from the same seeded test cases. Run the two arm pipelines first; a missing
+# FMU is named.
+workflow: training_ablation
+description: >-
+  Ablation of the shipped DT recipe: airframe mixture and command tokens against the paper's
+  all-rows airframes and token-less a-tokens, on the fault matrix and the held-out faults.
+episodes: 10
+seed: 0
+steps: 1000
+fault_time_s: 10.0
+setpoint_time_s: 20.0
+scenarios: [nominal, jammed_rudder, broken_aileron, saturated_elevator, landing_gear, shifted_cg,
+            damaged_tail, damaged_wing, jammed_aileron, elevator_effectiveness_loss, heavy_aft_cg,
+            yaw_moment_bias, lateral_damping_loss, aileron_travel_limit]
+controllers:
+  - id: dt
+    kind: fmu
+    path: artifacts/dt_controller.fmu
+  - id: dt_no_command_tokens
+    kind: fmu
+    path: runs/no_command_tokens/dt_controller.fmu
+  - id: dt_paper_airframes
+    kind: fmu
+    path: runs/paper_airframes/dt_controller.fmu
+  - id: fcs
+    kind: fcs
+  - id: teacher_anchored
+    kind: teacher_anchored
+requirements:
+  - id: REQ-ABL-001
+    text: The shipped DT flies the nominal test cases without loss of control.
+    metric: crash_rate
+    scenario: nominal
+    controller: dt
+    max: 0.0

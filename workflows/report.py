@@ -383,7 +383,8 @@ def write_report(out: Path, wf: Workflow, summary: dict, reqs: list[dict], wf_di
     rh = ["id", "requirement", "metric", "value", "threshold", "verdict"]
     rr = [[r["id"], r["text"], f"{r['metric']} ({r['scenario']}, {r['controller']})",
            "-" if r["value"] is None else f"{r['value']:.4g}",
-           (f"<= {r['max']:g}" if r["max"] is not None else "") + (f" >= {r['min']:g}" if r["min"] is not None else ""),
+           (f"<= {r['max']:.4g}" if r["max"] is not None else "") + (f" >= {r['min']:.4g}" if r["min"] is not None else "")
+           + "".join(f" ({k[:3]} = {v['factor']:g} x {v['controller']})" for k, v in (r.get("relative_to") or {}).items()),
            r["verdict"].upper()] for r in reqs]
     md = [f"# {wf.workflow}", "", wf.description, "",
           f"{wf.episodes} episode(s) per scenario and controller, {wf.steps} steps of 0.1 s, fault at "
@@ -457,7 +458,9 @@ def write_evidence(out: Path, wf: Workflow, reqs: list[dict], config_index: dict
     for r in reqs:
         lines += [f"## {r['id']}: {r['verdict'].upper()}", "", r["text"], "",
                   f"- metric: {r['metric']} on {r['scenario']} / {r['controller']} = {r['value']}",
-                  f"- threshold: max {r['max']}, min {r['min']}",
+                  f"- threshold: max {r['max']}, min {r['min']}"
+                  + "".join(f" ({k}: {v['factor']:g} x {r['metric']} of {v['controller']} = {v['value']})"
+                            for k, v in (r.get("relative_to") or {}).items()),
                   f"- test cases: {', '.join(r['test_cases'])}", ""]
     _atomic_write_bytes(ev / "requirements_trace.md", "\n".join(lines).encode())
     _atomic_write_bytes(ev / "configuration_index.json", json.dumps(config_index, indent=1, sort_keys=True).encode())

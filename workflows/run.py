@@ -116,11 +116,25 @@ def aggregate(wf: Workflow, episodes: dict[str, dict]) -> dict:
 def evaluate_requirements(wf: Workflow, scen: dict) -> list[dict]:
     out = []
     for r in wf.requirements:
-        cell = scen.get(r.scenario, {}).get(r.controller)
+        cells = scen.get(r.scenario, {})
+        cell = cells.get(r.controller)
         value = None if cell is None else cell[r.metric]
-        ok = value is not None and (r.max is None or value <= r.max) and (r.min is None or value >= r.min)
+        hi, lo = r.max, r.min
+        refs = {}
+        for key, ref in (("max_of", r.max_of), ("min_of", r.min_of)):
+            if ref is None:
+                continue
+            rv = None if cells.get(ref) is None else cells[ref][r.metric]
+            refs[key] = {"controller": ref, "factor": r.factor, "value": rv}
+            bound = None if rv is None else r.factor * rv
+            if key == "max_of":
+                hi = bound if hi is None or bound is None else min(hi, bound)
+            else:
+                lo = bound if lo is None or bound is None else max(lo, bound)
+        missing_ref = any(v["value"] is None for v in refs.values())
+        ok = (value is not None and not missing_ref and (hi is None or value <= hi) and (lo is None or value >= lo))
         out.append({"id": r.id, "text": r.text, "metric": r.metric, "scenario": r.scenario,
-                    "controller": r.controller, "max": r.max, "min": r.min, "value": value,
+                    "controller": r.controller, "max": hi, "min": lo, "relative_to": refs, "value": value,
                     "verdict": "pass" if ok else "fail",
                     "test_cases": [f"{r.scenario}__{r.controller}__seed{wf.seed + i:05d}"
                                    for i in range(wf.episodes)]})

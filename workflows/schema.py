@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import dataclasses
 import hashlib
+import math
 import types
 import typing
 from dataclasses import dataclass, field
@@ -48,6 +49,13 @@ class Requirement:
     """pass if metric <= max"""
     min: float | None = None
     """pass if metric >= min"""
+    max_of: str | None = None
+    """pass if metric <= factor x the same metric of this other controller on the same scenario
+    (e.g. the DT's heading error at most the FCS's on the same test cases)"""
+    min_of: str | None = None
+    """pass if metric >= factor x the same metric of this other controller on the same scenario"""
+    factor: float = 1.0
+    """scale of the max_of / min_of reference"""
 
 
 @dataclass(frozen=True)
@@ -175,8 +183,16 @@ def _check_semantics(path: Path, wf: Workflow) -> None:
             raise UsageError(f"{where}.scenario: {r.scenario!r} is not among the workflow's scenarios")
         if r.controller not in ids:
             raise UsageError(f"{where}.controller: {r.controller!r} is not among the workflow's controllers")
-        if r.max is None and r.min is None:
-            raise UsageError(f"{where}: needs a max or a min threshold")
+        if r.max is None and r.min is None and r.max_of is None and r.min_of is None:
+            raise UsageError(f"{where}: needs a threshold: max, min, max_of or min_of")
+        for key in ("max_of", "min_of"):
+            ref = getattr(r, key)
+            if ref is not None and ref not in ids:
+                raise UsageError(f"{where}.{key}: {ref!r} is not among the workflow's controllers")
+            if ref is not None and ref == r.controller:
+                raise UsageError(f"{where}.{key}: {ref!r} is the requirement's own controller")
+        if not (math.isfinite(r.factor) and r.factor > 0):
+            raise UsageError(f"{where}.factor: {r.factor!r} must be a finite number > 0")
     if wf.attention_onnx and wf.attention_controller is None:
         raise UsageError(f"{path}: attention_controller: attention_onnx needs the id of the controller it explains")
     if wf.attention_controller is not None:

@@ -85,6 +85,9 @@ def test_collection_config_names_its_teacher(tmp_path):
         "8404f85a45143e089c105e5f45ffe5208a3ead7942a789fe4ff8c6351c8c8d7f")
     assert CollectConfig(teacher="anchored").config_sha256() != CollectConfig().config_sha256()
     assert DaggerConfig(teacher="anchored").config_sha256() != DaggerConfig().config_sha256()
+    assert CollectConfig(airframe_sparse=0.5).config_sha256() != CollectConfig().config_sha256()
+    with pytest.raises(DatasetError, match="design \\+ sparse"):
+        CollectConfig(airframe_design=0.5, airframe_sparse=0.6)
     cols = {}
     for name in ("ramp", "anchored"):
         folder = tmp_path / name

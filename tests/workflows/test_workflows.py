@@ -59,6 +59,10 @@ def test_valid_workflow_loads(tmp_path):
         ("workflow: [unclosed\n", "malformed YAML"),
         (GOOD.replace("workflow: tiny\n", ""), "missing required key(s) workflow"),
         (GOOD.replace("metric: crash_rate", "metric: happiness"), "requirements[0] (R1).metric"),
+        (GOOD.replace("    max: 0.0", "    max_of: pid"), "requirements[0] (R1).max_of: 'pid' is not among"),
+        (GOOD.replace("    max: 0.0", "    min_of: fcs"), "min_of: 'fcs' is the requirement's own controller"),
+        (GOOD.replace("    max: 0.0", "    max: 0.0\n    factor: -1"), "requirements[0] (R1).factor"),
+        (GOOD.replace("    max: 0.0\n", ""), "needs a threshold"),
     ],
 )
 def test_bad_workflow_is_refused_with_location(tmp_path, capsys, text, needle):
@@ -68,6 +72,34 @@ def test_bad_workflow_is_refused_with_location(tmp_path, capsys, text, needle):
     assert needle in str(e.value) and str(p) in str(e.value)
     assert main(["validate", str(p)]) == 2
     assert needle in capsys.readouterr().err
+
+
+def test_relative_requirements_compare_with_another_controller_on_the_same_cases():
+    from workflows.run import evaluate_requirements
+
+    text = GOOD.replace("  - id: fcs\n    kind: fcs\n", "  - id: fcs\n    kind: fcs\n  - id: teacher\n    kind: teacher\n")
+    text += ("  - {id: R2, text: t, metric: rms_psi_deg, scenario: nominal, controller: fcs, max_of: teacher}\n"
+             "  - {id: R3, text: t, metric: return_mean, scenario: nominal, controller: fcs, min_of: teacher}\n"
+             "  - {id: R4, text: t, metric: return_mean, scenario: nominal, controller: fcs, min_of: teacher,"
+             " factor: 1.1}\n"
+             "  - {id: R5, text: t, metric: return_mean, scenario: damaged_wing, controller: fcs, min_of: teacher}\n")
+    wf = load_workflow_text(text)
+    cells = {"nominal": {"fcs": {"crash_rate": 0.0, "rms_psi_deg": 4.0, "return_mean": -110.0},
+                         "teacher": {"crash_rate": 0.0, "rms_psi_deg": 5.0, "return_mean": -100.0}},
+             "damaged_wing": {"fcs": {"crash_rate": 0.0, "rms_psi_deg": 4.0, "return_mean": -110.0}}}
+    got = {r["id"]: r for r in evaluate_requirements(wf, cells)}
+    assert got["R2"]["verdict"] == "pass" and got["R2"]["max"] == 5.0  # 4 deg <= the teacher's 5
+    assert got["R3"]["verdict"] == "fail" and got["R3"]["min"] == -100.0  # -110 < -100
+    assert got["R4"]["verdict"] == "pass" and got["R4"]["min"] == pytest.approx(-110.0)  # -110 >= 1.1 x -100
+    assert got["R5"]["verdict"] == "fail"  # no reference cell: a requirement never passes on missing evidence
+    assert got["R2"]["relative_to"] == {"max_of": {"controller": "teacher", "factor": 1.0, "value": 5.0}}
+
+
+def load_workflow_text(text: str):
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as d:
+        return load_workflow(str(_write(Path(d), text)))[0]
 
 
 def test_run_refuses_bad_input_and_writes_nothing(tmp_path):

@@ -41,11 +41,59 @@ requirements:
     controller: dt
     max: 0.0
   - id: REQ-DT-003
-    text: After a jammed rudder the Decision Transformer student keeps the RMS heading error below 30 deg.
+    text: After a jammed rudder the Decision Transformer student's RMS heading error is at most the baseline FCS's on the same test cases.
     metric: rms_psi_deg
     scenario: jammed_rudder
     controller: dt
-    max: 30.0
+    max_of: fcs
+  - id: REQ-DT-010
+    text: In nominal the Decision Transformer student's mean return is at least the baseline FCS's on the same test cases.
+    metric: return_mean
+    scenario: nominal
+    controller: dt
+    min_of: fcs
+  - id: REQ-DT-011
+    text: In jammed_rudder the Decision Transformer student's mean return is at least the baseline FCS's on the same test cases.
+    metric: return_mean
+    scenario: jammed_rudder
+    controller: dt
+    min_of: fcs
+  - id: REQ-DT-012
+    text: In broken_aileron the Decision Transformer student's mean return is at least the baseline FCS's on the same test cases.
+    metric: return_mean
+    scenario: broken_aileron
+    controller: dt
+    min_of: fcs
+  - id: REQ-DT-013
+    text: In saturated_elevator the Decision Transformer student's mean return is at least the baseline FCS's on the same test cases.
+    metric: return_mean
+    scenario: saturated_elevator
+    controller: dt
+    min_of: fcs
+  - id: REQ-DT-014
+    text: In landing_gear the Decision Transformer student's mean return is at least the baseline FCS's on the same test cases.
+    metric: return_mean
+    scenario: landing_gear
+    controller: dt
+    min_of: fcs
+  - id: REQ-DT-015
+    text: In shifted_cg the Decision Transformer student's mean return is at least the baseline FCS's on the same test cases.
+    metric: return_mean
+    scenario: shifted_cg
+    controller: dt
+    min_of: fcs
+  - id: REQ-DT-016
+    text: In damaged_tail the Decision Transformer student's mean return is at least the baseline FCS's on the same test cases.
+    metric: return_mean
+    scenario: damaged_tail
+    controller: dt
+    min_of: fcs
+  - id: REQ-DT-017
+    text: In damaged_wing the Decision Transformer student's mean return is at least the baseline FCS's on the same test cases.
+    metric: return_mean
+    scenario: damaged_wing
+    controller: dt
+    min_of: fcs
   - id: REQ-FCS-001
     text: The baseline FCS flies the nominal test cases without loss of control.
     metric: crash_rate

@@ -10,6 +10,9 @@ dataset:
   episodes_per_shard: 2
   seed: 3
   teacher: anchored
+  airframe_design: 0.3
+  airframe_sparse: 0.5
+  airframe_sparse_rows: 2
 train:
   out: runs/tiny/train
   steps: 4
@@ -19,7 +22,7 @@ train:
   d_model: 32
   n_layer: 2
   n_head: 2
-  action_tokens: false
+  action_tokens: true
 dagger:
   out: runs/tiny/dagger
   rounds: 1

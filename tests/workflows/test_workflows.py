@@ -424,6 +424,20 @@ def test_shipped_dt_pipeline_differs_from_the_paper_airframes_recipe_where_docum
         assert load_workflow(f"train_{student}.yaml")[0].dataset == load_workflow("train_dt.yaml")[0].dataset
 
 
+def test_distribution_arm_changes_only_the_airframe_mixture_and_its_folders():
+    from dataclasses import asdict
+
+    ship, arm = (asdict(load_workflow(n)[0]) for n in ("train_dt.yaml", "train_dt_allrows40.yaml"))
+    diff = lambda a, b: {k for k in a if a[k] != b[k]}  # noqa: E731
+    assert diff(arm["dataset"], ship["dataset"]) == {"out", "airframe_design", "airframe_sparse"}
+    assert arm["dataset"]["airframe_design"] + arm["dataset"]["airframe_sparse"] == pytest.approx(0.6)
+    assert diff(arm["train"], ship["train"]) == {"out"} and diff(arm["dagger"], ship["dagger"]) == {"out"}
+    assert all(not str(v).startswith("artifacts/") for v in arm["export"].values() if v)
+    fmus = {c.id: c.path for c in load_workflow("training_ablation.yaml")[0].controllers if c.kind == "fmu"}
+    assert fmus == {"dt": ship["export"]["fmu"], "dt_allrows40": arm["export"]["fmu"],
+                    "dt_paper_airframes": load_workflow("train_dt_paper_airframes.yaml")[0].export.fmu}
+
+
 def test_long_training_experiment_is_the_paper_airframes_recipe_with_more_steps_apart_from_artifacts():
     """train_dt_long.yaml changes only the training budget and the validation size of the paper-airframes
     recipe, shares its expert dataset folder, resumes nothing else of its run, never writes artifacts/."""

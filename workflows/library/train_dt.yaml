@@ -1,21 +1,22 @@
 # The default training pipeline, which made the shipped artifacts/dt_controller.fmu on the 2-core
-# CPU machine: 600 episodes of the anchored teacher under domain randomization (557k steps, not the
-# paper's 2M), the paper-size Decision Transformer with the neural Lyapunov loss (500 steps), seven
-# DAgger rounds (the student flies, the anchored teacher labels; 100 flights and 300 fine-tuning
-# steps each), closed-loop validation of the first training and every round (3 cases per scenario)
-# that ships the best (fewest crashes, then the best return), ONNX step-model export and the native
-# FMU. Run from scratch with the current code on the 2-core machine: 59 min in all. Collection
-# 10 min (600 episodes, 557k steps, 104 teacher crashes), first training 5.5 min (0.65 s per step),
-# 5.3-9 min a DAgger round (collection 1.5-2 min, fine-tuning 3.5-7 min), 11 s a validation. Each
-# stage resumes after an interruption. train_dt_cpu1h.yaml is the same recipe with three rounds on
-# an earlier collection of this dataset (the Lyapunov arm of the ablation); the baselines
-# train_{lstm,tcn,mlp}.yaml share this file's expert dataset folder.
+# CPU machine: 600 episodes of the anchored teacher (582k steps, not the paper's 2M) on a mixture of
+# airframes within the paper's randomization ranges (15 % the design airframe, 65 % sparse draws of
+# 1-3 rows of the paper's table, 20 % the paper's all-rows draws; redrawn every 20 s; the same mix in
+# every DAgger round), the paper-size Decision Transformer whose a-tokens carry the flown command,
+# with the neural Lyapunov loss (500 steps), seven DAgger rounds (the student flies, the anchored
+# teacher labels; 100 flights and 300 fine-tuning steps each), closed-loop validation of the first
+# training and every round on 80 cases (10 per scenario) that ships the best (fewest crashes, then
+# the best return), ONNX step-model export and the native FMU. Run from scratch on the 2-core
+# machine: 58 min in all (collection 5 min, 47 teacher crashes; first training 6.5 min at 0.7-0.8 s
+# a step; 5-6 min a DAgger round; 5 min of validation). Each stage resumes after an interruption.
+# train_dt_paper_airframes.yaml is the recipe shipped before (the paper's all-rows draws, a-tokens
+# without command); train_dt_allrows40.yaml and train_dt_no_command_tokens.yaml are the ablation's
+# arms; the baselines train_{lstm,tcn,mlp}.yaml share this file's expert dataset and DAgger folders.
 # Deviations from the paper: batch 16 at lr 3e-4 for 500 steps instead of 256 at 1e-4. Each window
 # is 239 steps (179 burn-in + 60 scored, so training is exactly the FMU's step model); batch 256
 # would take about 15 s per step on this CPU. On a GPU raise batch_size and steps (device: auto).
-# The a-tokens carry no command (action_tokens: false): with them the student copied its own last
-# command and drifted in closed loop. DAgger rounds are ours: the paper distils teacher data only,
-# and its student crashed here in every validation case without them.
+# The airframe mixture and the DAgger rounds are ours: the paper draws every row at once and
+# distils teacher data only; its all-rows draws almost never come near the design airframe.
 workflow: train_dt
 kind: pipeline
 description: Teacher dataset on a mixture of design, sparse and all-rows airframes, DT student with command tokens and the Lyapunov loss, seven DAgger rounds, validation on 80 cases, ONNX step model, FMU (the shipped DT).

@@ -1,8 +1,10 @@
-# The mlp baseline as shipped in artifacts/ (mlp_controller.fmu): the same expert dataset as the
-# shipped DT (train_dt.yaml, 600 episodes of the anchored teacher; the shared folder resumes instead
-# of collecting again) at a CPU budget of about 20 s on the 2-core machine (1500 steps at batch
-# 256). Plain behaviour cloning, no DAgger rounds (those exist for the DT only), so the comparison
-# with the DT also measures what DAgger adds.
+# The mlp baseline as shipped in artifacts/ (mlp_controller.fmu): the shipped DT's data, its
+# expert dataset (train_dt.yaml, 600 episodes of the anchored teacher on the airframe mixture; the
+# shared folder resumes instead of collecting again) and the DAgger rounds 1-6 that the shipped DT
+# (round 6) trained on, labelled by the same teacher (train.include; run train_dt.yaml first). Plain
+# behaviour cloning on that aggregate (DAgger rounds of its own exist for the DT only), at a CPU
+# budget of a minute or two on the 2-core machine (8,000 steps at batch 256, 0.012 s a step; with
+# 1,500 it crashed in 2 of 10 nominal cases of student_comparison.yaml).
 workflow: train_mlp
 kind: pipeline
 description: The paper's mlp baseline at the shipped CPU budget, exported as an FMU.
@@ -18,9 +20,10 @@ dataset:
 train:
   out: runs/train/mlp
   model: mlp
-  steps: 1500
+  steps: 8000
   batch_size: 256
   lr: 0.0003
+  include: [runs/data/dagger_mix/round-1, runs/data/dagger_mix/round-2, runs/data/dagger_mix/round-3, runs/data/dagger_mix/round-4, runs/data/dagger_mix/round-5, runs/data/dagger_mix/round-6]
 export:
   controller_id: mlp
   onnx: runs/train/mlp/mlp_controller.onnx  # also inside the FMU (resources/); not kept in artifacts/

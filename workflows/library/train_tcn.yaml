@@ -1,8 +1,9 @@
-# The tcn baseline as shipped in artifacts/ (tcn_controller.fmu): the same expert dataset as the
-# shipped DT (train_dt.yaml, 600 episodes of the anchored teacher; the shared folder resumes instead
-# of collecting again) at a CPU budget of about a minute on the 2-core machine (300 steps at batch
-# 64, 0.18 s a step). Plain behaviour cloning, no DAgger rounds (those exist for the DT only), so
-# the comparison with the DT also measures what DAgger adds.
+# The tcn baseline as shipped in artifacts/ (tcn_controller.fmu): the shipped DT's data, its
+# expert dataset (train_dt.yaml, 600 episodes of the anchored teacher on the airframe mixture; the
+# shared folder resumes instead of collecting again) and the DAgger rounds 1-6 that the shipped DT
+# (round 6) trained on, labelled by the same teacher (train.include; run train_dt.yaml first). Plain
+# behaviour cloning on that aggregate (DAgger rounds of its own exist for the DT only), at a CPU
+# budget of a minute or two on the 2-core machine.
 workflow: train_tcn
 kind: pipeline
 description: The paper's tcn baseline at the shipped CPU budget, exported as an FMU.
@@ -21,6 +22,7 @@ train:
   steps: 300
   batch_size: 64
   lr: 0.0003
+  include: [runs/data/dagger_mix/round-1, runs/data/dagger_mix/round-2, runs/data/dagger_mix/round-3, runs/data/dagger_mix/round-4, runs/data/dagger_mix/round-5, runs/data/dagger_mix/round-6]
 export:
   controller_id: tcn
   onnx: runs/train/tcn/tcn_controller.onnx  # also inside the FMU (resources/); not kept in artifacts/

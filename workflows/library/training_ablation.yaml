@@ -1,7 +1,7 @@
 # What each change of the shipped recipe buys, in closed loop: the shipped DT (train_dt.yaml:
-# airframe mixture and command tokens), its arm without command tokens
-# (train_dt_no_command_tokens.yaml, runs/no_command_tokens/) and the DT of the paper-airframes
-# recipe shipped before (train_dt_paper_airframes.yaml, runs/paper_airframes/), with the baseline FCS
+# airframe mixture and command tokens), its distribution arm with 40 % all-rows airframes
+# (train_dt_allrows40.yaml, runs/mix40/) and the DT of the paper-airframes recipe shipped before
+# (train_dt_paper_airframes.yaml, runs/paper_airframes/), with the baseline FCS
 # and the anchored teacher, on the fault matrix's eight scenarios and the six held-out faults
 # (unseen_faults.yaml) from the same seeded test cases. Run the two arm pipelines first; a missing
 # FMU is named.
@@ -21,9 +21,9 @@ controllers:
   - id: dt
     kind: fmu
     path: artifacts/dt_controller.fmu
-  - id: dt_no_command_tokens
+  - id: dt_allrows40
     kind: fmu
-    path: runs/no_command_tokens/dt_controller.fmu
+    path: runs/mix40/dt_controller.fmu
   - id: dt_paper_airframes
     kind: fmu
     path: runs/paper_airframes/dt_controller.fmu

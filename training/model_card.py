@@ -2,13 +2,14 @@
 
     python -m training.model_card --manifest artifacts/MANIFEST.json --summary runs/X/summary.json \
         [--ablation runs/Y/summary.json] [--training-ablation runs/Z/summary.json] \
-        [--label-gap runs/gap.json] --out artifacts/MODEL_CARD.md
+        [--label-gap runs/gap.json] [--held-out runs/U/summary.json] --out artifacts/MODEL_CARD.md
 
 Every number in the card comes from those files, so the card cannot drift from the artifacts.
 ``--ablation``: a lyapunov_ablation.yaml campaign's summary (controllers ``dt`` and
 ``dt_no_lyapunov``), tabulated as the card's Lyapunov ablation. ``--training-ablation``: a
 training_ablation.yaml campaign's summary (the shipped DT and its recipe's arms, on the matrix and
 the held-out faults). ``--label-gap``: ``workflows label-gap --json`` of the shipped DT.
+``--held-out``: an unseen_faults.yaml campaign's summary.
 """
 
 from __future__ import annotations
@@ -78,8 +79,34 @@ def training_ablation_lines(ablation: dict, path: str) -> list[str]:
     return lines
 
 
+def held_out_lines(campaign: dict, path: str) -> list[str]:
+    """The held-out faults of an unseen_faults.yaml campaign: every controller, and whether the DT
+    crashes only where the FCS does."""
+    from plant.faults import HELD_OUT_SCENARIOS
+
+    rows = [(s, c) for s, c in campaign["scenarios"].items() if s in HELD_OUT_SCENARIOS and "dt" in c]
+    if not rows:
+        raise ValueError(f"{path}: no held-out fault flown by controller 'dt' (an unseen_faults.yaml summary.json)")
+    ctrls = [c for c in ("dt", "fcs", "teacher_anchored") if all(c in cells for _, cells in rows)]
+    lines = [f"## Held-out faults (`{path}`, {campaign.get('episodes_per_cell', '?')} episodes per cell)", "",
+             "Faults never seen in training, its validation or the fault matrix (plant/faults.py",
+             "HELD_OUT_SCENARIOS), from the same test cases:", "",
+             "| fault | " + " | ".join(f"{c} return (crash %)" for c in ctrls) + " |", "|---|" + "---|" * len(ctrls)]
+    lines += [f"| {s} | " + " | ".join(_cell(c[k]) for k in ctrls) + " |" for s, c in rows]
+    if "fcs" in ctrls:
+        worse_crash = [s for s, c in rows if c["fcs"]["crash_rate"] == 0 and c["dt"]["crash_rate"] > 0]
+        beats = sum(c["dt"]["return_mean"] >= c["fcs"]["return_mean"] for _, c in rows)
+        lines += ["", f"The DT's return is at least the FCS's in {beats} of {len(rows)} held-out faults; "
+                  + (f"it crashes where the FCS does not in {', '.join(worse_crash)}." if worse_crash
+                     else "it crashes in none where the FCS crashes in none.")]
+    return lines
+
+
 def label_gap_lines(gap: dict, path: str) -> list[str]:
-    """Mean |DT command - anchored teacher's label| along the DT's own flights, by scenario."""
+    """Mean |DT command - anchored teacher's label| along the DT's own flights, by scenario. A surface
+    the scenario jams is marked: its command moves nothing, so its gap says nothing."""
+    from plant.faults import get_scenario
+
     rows = gap.get("scenarios") or {}
     if not rows:
         raise ValueError(f"{path}: no scenarios (the output of `workflows label-gap --json`)")
@@ -87,14 +114,18 @@ def label_gap_lines(gap: dict, path: str) -> list[str]:
     lines = [f"## Label gap along its own flights (`{path}`)", "",
              f"Mean |command - label| of the anchored teacher over every step the DT flew, {first['episodes']}",
              "test cases per scenario (`workflows label-gap`; normalized command units, surfaces in [-1, 1],",
-             "throttle in [0, 1]):", "",
-             "| scenario | aileron | elevator | rudder | throttle | crashes |", "|---|---|---|---|---|---|"]
+             "throttle in [0, 1]; a jammed surface's command moves nothing and is left out of the largest gap):",
+             "", "| scenario | aileron | elevator | rudder | throttle | crashes |", "|---|---|---|---|---|---|"]
+    worst = (0.0, "")
     for s, r in rows.items():
         m = r["mean_abs"]
-        lines.append(f"| {s} | {m['aileron']:.3f} | {m['elevator']:.3f} | {m['rudder']:.3f} | {m['throttle']:.3f} "
-                     f"| {r['crashes']}/{r['episodes']} |")
-    worst = max(max(r["mean_abs"][k] for k in ("aileron", "elevator", "rudder")) for r in rows.values())
-    lines += ["", f"Largest surface gap in the table: {worst:.3f} (the issue's goal: at most 0.03)."]
+        jammed = {k.split(".")[0] for k, v in get_scenario(s).parameters.items() if k.endswith(".jam") and v > 0.5}
+        cells = [f"{m[k]:.3f}" + (" (jammed)" if k in jammed else "") for k in ("aileron", "elevator", "rudder")]
+        lines.append(f"| {s} | " + " | ".join(cells) + f" | {m['throttle']:.3f} | {r['crashes']}/{r['episodes']} |")
+        for k in ("aileron", "elevator", "rudder"):
+            if k not in jammed and m[k] > worst[0]:
+                worst = (m[k], f"{k}, {s}")
+    lines += ["", f"Largest surface gap in the table: {worst[0]:.3f} ({worst[1]}; the goal: at most 0.03)."]
     return lines
 
 
@@ -125,7 +156,8 @@ DEVIATIONS = (
 
 def render(manifest: dict, summary: dict, summary_path: str, ablation: dict | None = None,
            ablation_path: str = "", training_ablation: dict | None = None, training_ablation_path: str = "",
-           label_gap: dict | None = None, label_gap_path: str = "") -> str:
+           label_gap: dict | None = None, label_gap_path: str = "", held_out: dict | None = None,
+           held_out_path: str = "") -> str:
     arts = manifest["artifacts"]
     dt = arts.get("dt_controller.fmu") or next(iter(arts.values()))
     lines = [
@@ -210,6 +242,8 @@ def render(manifest: dict, summary: dict, summary_path: str, ablation: dict | No
              if "dt" in cells and "fcs" in cells and cells["dt"]["return_mean"] < cells["fcs"]["return_mean"]]
     if label_gap is not None:
         lines += [""] + label_gap_lines(label_gap, label_gap_path)
+    if held_out is not None:
+        lines += [""] + held_out_lines(held_out, held_out_path)
     if training_ablation is not None:
         lines += [""] + training_ablation_lines(training_ablation, training_ablation_path)
     if ablation is not None:
@@ -251,11 +285,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--ablation", help="summary.json of a lyapunov_ablation.yaml campaign")
     ap.add_argument("--training-ablation", help="summary.json of a training_ablation.yaml campaign")
     ap.add_argument("--label-gap", help="output of `workflows label-gap --json` for the shipped DT")
+    ap.add_argument("--held-out", help="summary.json of an unseen_faults.yaml campaign")
     ap.add_argument("--out", required=True)
     a = ap.parse_args(argv)
     load = lambda p: json.loads(Path(p).read_text()) if p else None  # noqa: E731
     text = render(load(a.manifest), load(a.summary), a.summary, load(a.ablation), a.ablation or "",
-                  load(a.training_ablation), a.training_ablation or "", load(a.label_gap), a.label_gap or "")
+                  load(a.training_ablation), a.training_ablation or "", load(a.label_gap), a.label_gap or "", load(a.held_out), a.held_out or "")
     Path(a.out).write_text(text)
     print(a.out)
     return 0

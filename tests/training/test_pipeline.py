@@ -117,7 +117,10 @@ def test_model_card_tabulates_the_training_ablation_the_label_gap_and_the_airfra
         "yaw_moment_bias": {"dt": cell(-400.0, 0.1), "dt_paper_airframes": cell(-390.0, 0.3), "fcs": cell(-290.0)}}}
     gap = {"scenarios": {"nominal": {"episodes": 10, "crashes": 0, "steps": 10000,
                                      "mean_abs": {"aileron": 0.021, "elevator": 0.012, "rudder": 0.044,
-                                                  "throttle": 0.07}}}}
+                                                  "throttle": 0.07}},
+                         "jammed_rudder": {"episodes": 10, "crashes": 0, "steps": 10000,
+                                           "mean_abs": {"aileron": 0.03, "elevator": 0.01, "rudder": 1.3,
+                                                        "throttle": 0.1}}}}
     card = render(manifest, summary, "s", training_ablation=abl, training_ablation_path="runs/ta/summary.json",
                   label_gap=gap, label_gap_path="runs/gap.json")
     assert "15 % design airframe, 65 % sparse draws of 1 to 3 rows of the table, 20 % the paper's all-rows" in card
@@ -125,7 +128,9 @@ def test_model_card_tabulates_the_training_ablation_the_label_gap_and_the_airfra
     assert "| yaw_moment_bias (*held out*) | -400.0 ± 5.0 (10 %) | -390.0 ± 5.0 (30 %) | -290.0 ± 5.0 (0 %) |" in card
     assert "| `dt` | `dt_paper_airframes` | `fcs` |" in card and "`dt_no_command_tokens`" not in card
     assert "at least the FCS's in 1 of 2 scenarios" in card
-    assert "| nominal | 0.021 | 0.012 | 0.044 | 0.070 | 0/10 |" in card and "Largest surface gap in the table: 0.044" in card
+    assert "| nominal | 0.021 | 0.012 | 0.044 | 0.070 | 0/10 |" in card
+    assert "| jammed_rudder | 0.030 | 0.010 | 1.300 (jammed) | 0.100 | 0/10 |" in card
+    assert "Largest surface gap in the table: 0.044 (rudder, nominal;" in card  # the jammed rudder's 1.3 says nothing
     assert "## Deviations from the paper" in card and "DAgger" in card
     del entry["airframes"]  # an artifact from before the mixture: the paper's draws
     assert "the paper's domain randomization (every row" in render(manifest, summary, "s")
@@ -133,6 +138,17 @@ def test_model_card_tabulates_the_training_ablation_the_label_gap_and_the_airfra
         render(manifest, summary, "s", training_ablation={"scenarios": {"nominal": {"dt": cell(-1.0)}}})
     with pytest.raises(ValueError, match="label-gap"):
         render(manifest, summary, "s", label_gap={"scenarios": {}})
+    unseen = {"episodes_per_cell": 10, "scenarios": {
+        "yaw_moment_bias": {"dt": cell(-180.0), "fcs": cell(-300.0)},
+        "jammed_aileron": {"dt": cell(-700.0, 1.0), "fcs": cell(-800.0, 1.0)}}}
+    held = render(manifest, summary, "s", held_out=unseen, held_out_path="runs/u/summary.json")
+    assert "## Held-out faults (`runs/u/summary.json`, 10 episodes per cell)" in held
+    assert "| yaw_moment_bias | -180.0 ± 5.0 (0 %) | -300.0 ± 5.0 (0 %) |" in held
+    assert "at least the FCS's in 2 of 2 held-out faults; it crashes in none where the FCS crashes in none" in held
+    unseen["scenarios"]["yaw_moment_bias"]["dt"]["crash_rate"] = 0.1
+    assert "it crashes where the FCS does not in yaw_moment_bias" in render(manifest, summary, "s", held_out=unseen)
+    with pytest.raises(ValueError, match="unseen_faults.yaml"):
+        render(manifest, summary, "s", held_out={"scenarios": {"nominal": {"dt": cell(-1.0)}}})
 
 
 def _mlp_pipeline(name: str, tag: str, seed: int, train_extra: str) -> str:

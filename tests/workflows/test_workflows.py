@@ -434,7 +434,7 @@ def test_distribution_arm_changes_only_the_airframe_mixture_and_its_folders():
     assert diff(arm["train"], ship["train"]) == {"out"} and diff(arm["dagger"], ship["dagger"]) == {"out"}
     assert all(not str(v).startswith("artifacts/") for v in arm["export"].values() if v)
     fmus = {c.id: c.path for c in load_workflow("training_ablation.yaml")[0].controllers if c.kind == "fmu"}
-    assert fmus == {"dt": ship["export"]["fmu"], "dt_allrows40": arm["export"]["fmu"],
+    assert fmus == {"dt": ship["export"]["fmu"],
                     "dt_paper_airframes": load_workflow("train_dt_paper_airframes.yaml")[0].export.fmu}
 
 

@@ -1,10 +1,12 @@
-# What each change of the shipped recipe buys, in closed loop: the shipped DT (train_dt.yaml:
-# airframe mixture and command tokens), its distribution arm with 40 % all-rows airframes
-# (train_dt_allrows40.yaml, runs/mix40/) and the DT of the paper-airframes recipe shipped before
-# (train_dt_paper_airframes.yaml, runs/paper_airframes/), with the baseline FCS
+# What the shipped recipe buys over the one shipped before, in closed loop: the shipped DT
+# (train_dt.yaml: airframe mixture and command tokens) and the DT of the paper-airframes recipe
+# (train_dt_paper_airframes.yaml, runs/paper_airframes/: all-rows airframes, a-tokens without
+# command), with the baseline FCS
 # and the anchored teacher, on the fault matrix's eight scenarios and the six held-out faults
-# (unseen_faults.yaml) from the same seeded test cases. Run the two arm pipelines first; a missing
-# FMU is named.
+# (unseen_faults.yaml) from the same seeded test cases. Run train_dt_paper_airframes.yaml first; a
+# missing FMU is named. The arms that separate the two changes, train_dt_allrows40.yaml (more
+# all-rows draws) and train_dt_no_command_tokens.yaml (the mixture without command tokens), are
+# defined but not yet flown here.
 workflow: training_ablation
 description: >-
   Ablation of the shipped DT recipe: airframe mixture and command tokens against the paper's
@@ -21,9 +23,6 @@ controllers:
   - id: dt
     kind: fmu
     path: artifacts/dt_controller.fmu
-  - id: dt_allrows40
-    kind: fmu
-    path: runs/mix40/dt_controller.fmu
   - id: dt_paper_airframes
     kind: fmu
     path: runs/paper_airframes/dt_controller.fmu

@@ -1,6 +1,6 @@
 # The shipped recipe (train_dt.yaml) with a larger share of the paper's all-rows airframes: 10 %
 # design airframe, 50 % sparse draws of 1-3 rows, 40 % all rows at once (train_dt.yaml: 15 / 65 /
-# 20). The distribution arm of the training ablation (workflows run training_ablation.yaml): the
+# 20). The distribution arm of the training ablation (not yet flown in training_ablation.yaml): the
 # share of all-rows draws decides how often the data holds a rudder that has lost its power together
 # with a yaw-moment bias (a jam's signature), and how often the design airframe. Own folders;
 # exports under runs/mix40/, never artifacts/.

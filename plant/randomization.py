@@ -81,7 +81,8 @@ class AirframeMix:
         if self.design + self.sparse > 1.0 + 1e-12:
             raise InvalidValueError(f"airframe mix: design + sparse = {self.design + self.sparse:g} must be <= 1")
         if not 1 <= self.sparse_rows <= len(PAPER_TABLE):
-            raise InvalidValueError(f"airframe mix: sparse_rows = {self.sparse_rows!r} must be in 1..{len(PAPER_TABLE)}")
+            raise InvalidValueError(
+                f"airframe mix: sparse_rows = {self.sparse_rows!r} must be in 1..{len(PAPER_TABLE)}")
 
     @property
     def all_rows(self) -> float:

@@ -290,7 +290,8 @@ def main(argv: list[str] | None = None) -> int:
     a = ap.parse_args(argv)
     load = lambda p: json.loads(Path(p).read_text()) if p else None  # noqa: E731
     text = render(load(a.manifest), load(a.summary), a.summary, load(a.ablation), a.ablation or "",
-                  load(a.training_ablation), a.training_ablation or "", load(a.label_gap), a.label_gap or "", load(a.held_out), a.held_out or "")
+                  load(a.training_ablation), a.training_ablation or "", load(a.label_gap), a.label_gap or "",
+                  load(a.held_out), a.held_out or "")
     Path(a.out).write_text(text)
     print(a.out)
     return 0

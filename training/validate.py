@@ -65,6 +65,16 @@ def _fly(args: tuple[str, str, str, int, int]) -> tuple[bool, float]:
     return r.crashed, r.ret
 
 
+def map_on_cores(fn, tasks: list, workers: int | None = None) -> list:
+    """``[fn(t) for t in tasks]`` in spawned worker processes, one per core (or ``workers``); in this
+    process when one worker would do. Order kept."""
+    n = max(1, min(workers or os.cpu_count() or 1, len(tasks)))
+    if n == 1:
+        return [fn(t) for t in tasks]
+    with mp.get_context("spawn").Pool(n) as pool:
+        return pool.map(fn, tasks)
+
+
 def validate_student(path: str | Path, episodes_per_scenario: int = 2, scenarios: tuple[str, ...] = SCENARIO_NAMES,
                      steps: int = 1000, workers: int | None = None) -> Validation:
     """Fly the student over ``scenarios`` x ``episodes_per_scenario`` validation cases of ``steps``
@@ -73,15 +83,10 @@ def validate_student(path: str | Path, episodes_per_scenario: int = 2, scenarios
 
     sha = sha256_file(Path(path))
     tasks = [(str(path), sha, s, VALIDATION_SEED + i, steps) for s in scenarios for i in range(episodes_per_scenario)]
-    n = max(1, min(workers or os.cpu_count() or 1, len(tasks)))
-    if n == 1:
-        out = [_fly(t) for t in tasks]
-    else:
-        with mp.get_context("spawn").Pool(n) as pool:
-            out = pool.map(_fly, tasks)
+    out = map_on_cores(_fly, tasks, workers)
     crashed = np.array([c for c, _ in out], dtype=float)
     returns = np.array([r for _, r in out])
     return Validation(float(crashed.mean()), float(returns.mean()), len(out))
 
 
-__all__ = ["VALIDATION_SEED", "OnnxStudent", "Validation", "validate_student"]
+__all__ = ["VALIDATION_SEED", "OnnxStudent", "Validation", "map_on_cores", "validate_student"]

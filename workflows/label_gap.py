@@ -12,8 +12,6 @@ and records |command - label| per channel; the controller's command is what flie
 
 from __future__ import annotations
 
-import multiprocessing as mp
-import os
 from dataclasses import dataclass
 
 import numpy as np
@@ -22,7 +20,6 @@ from plant.parameters import PARAMETER_NAMES
 from plant.trim import TrimResult
 from workflows.controllers import Controller, make_controller
 from workflows.episode import run_episode, spec_from_seed
-
 
 CHANNELS = ("aileron", "elevator", "rudder", "throttle")
 """the four commands, in the action's order (plant.signals.ACTION)"""
@@ -91,12 +88,9 @@ def label_gap(controller: str, scenarios: list[str], episodes: int, steps: int =
               teacher: str = "anchored", workers: int | None = None) -> list[LabelGap]:
     """One LabelGap per scenario over the test cases ``seed .. seed + episodes - 1``, on all cores."""
     tasks = [(controller, s, seed + i, steps, teacher) for s in scenarios for i in range(episodes)]
-    n = max(1, min(workers or os.cpu_count() or 1, len(tasks)))
-    if n == 1:
-        out = [_fly(t) for t in tasks]
-    else:
-        with mp.get_context("spawn").Pool(n) as pool:
-            out = pool.map(_fly, tasks)
+    from training.validate import map_on_cores
+
+    out = map_on_cores(_fly, tasks, workers)
     rows = []
     for j, s in enumerate(scenarios):
         part = out[j * episodes:(j + 1) * episodes]

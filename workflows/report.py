@@ -383,8 +383,10 @@ def write_report(out: Path, wf: Workflow, summary: dict, reqs: list[dict], wf_di
     rh = ["id", "requirement", "metric", "value", "threshold", "verdict"]
     rr = [[r["id"], r["text"], f"{r['metric']} ({r['scenario']}, {r['controller']})",
            "-" if r["value"] is None else f"{r['value']:.4g}",
-           (f"<= {r['max']:.4g}" if r["max"] is not None else "") + (f" >= {r['min']:.4g}" if r["min"] is not None else "")
-           + "".join(f" ({k[:3]} = {v['factor']:g} x {v['controller']})" for k, v in (r.get("relative_to") or {}).items()),
+           (f"<= {r['max']:.4g}" if r["max"] is not None else "")
+           + (f" >= {r['min']:.4g}" if r["min"] is not None else "")
+           + "".join(f" ({k[:3]} = {v['factor']:g} x {v['controller']})"
+                     for k, v in (r.get("relative_to") or {}).items()),
            r["verdict"].upper()] for r in reqs]
     md = [f"# {wf.workflow}", "", wf.description, "",
           f"{wf.episodes} episode(s) per scenario and controller, {wf.steps} steps of 0.1 s, fault at "

@@ -77,7 +77,8 @@ def test_bad_workflow_is_refused_with_location(tmp_path, capsys, text, needle):
 def test_relative_requirements_compare_with_another_controller_on_the_same_cases():
     from workflows.run import evaluate_requirements
 
-    text = GOOD.replace("  - id: fcs\n    kind: fcs\n", "  - id: fcs\n    kind: fcs\n  - id: teacher\n    kind: teacher\n")
+    text = GOOD.replace("  - id: fcs\n    kind: fcs\n",
+                        "  - id: fcs\n    kind: fcs\n  - id: teacher\n    kind: teacher\n")
     text += ("  - {id: R2, text: t, metric: rms_psi_deg, scenario: nominal, controller: fcs, max_of: teacher}\n"
              "  - {id: R3, text: t, metric: return_mean, scenario: nominal, controller: fcs, min_of: teacher}\n"
              "  - {id: R4, text: t, metric: return_mean, scenario: nominal, controller: fcs, min_of: teacher,"

@@ -133,7 +133,9 @@ def _airframes(a: dict) -> str:
     mix = a.get("airframes")
     if not mix or (mix["design"] == 0 and mix["sparse"] == 0):
         return "the paper's domain randomization (every row of its table drawn at once)"
-    rest = 1.0 - mix["design"] - mix["sparse"]
+    from plant.randomization import AirframeMix
+
+    rest = AirframeMix(**mix).all_rows
     return (f"a mixture of airframes within the paper's randomization ranges ({100 * mix['design']:.0f} % design "
             f"airframe, {100 * mix['sparse']:.0f} % sparse draws of 1 to {mix['sparse_rows']} rows of the table, "
             f"{100 * rest:.0f} % the paper's all-rows draws; plant/randomization.py AirframeMix), redrawn every 20 s")

@@ -34,6 +34,11 @@ class DatasetStage:
     the draws perturb every row at once (the paper's). Used by the expert data and every DAgger round"""
     airframe_sparse_rows: int = 3
 
+    def airframe_keys(self) -> dict:
+        """The airframe mixture as the collection configs' keys (training.collect.CollectConfig)."""
+        return {"airframe_design": self.airframe_design, "airframe_sparse": self.airframe_sparse,
+                "airframe_sparse_rows": self.airframe_sparse_rows}
+
 
 @dataclass(frozen=True)
 class TrainStage:
@@ -165,9 +170,7 @@ def _dagger_rounds(dg: DaggerStage, cfg, d: DatasetStage, expert_dir: Path, run_
         m = collect(DaggerConfig(episodes=dg.episodes, episode_steps=d.steps, seed=dg.seed + 10000 * i,
                                  episodes_per_shard=d.episodes_per_shard, student_onnx=str(student),
                                  student_sha256=sha256_file(student), teacher_fraction=beta,
-                                 nominal_fraction=dg.nominal_fraction, teacher=d.teacher,
-                                 airframe_design=d.airframe_design, airframe_sparse=d.airframe_sparse,
-                                 airframe_sparse_rows=d.airframe_sparse_rows),
+                                 nominal_fraction=dg.nominal_fraction, teacher=d.teacher, **d.airframe_keys()),
                     ds_i, command=f"workflows run {wf_path}")
         crashes = sum(s.get("crashes", 0) for s in m["shards"])
         log(f"  dagger round {i}: {m['n_steps']} steps, {crashes} of {m['n_episodes']} episodes crashed")
@@ -251,8 +254,7 @@ def run_pipeline(pl: Pipeline, wf_path: Path, wf_sha: str, root: Path | None = N
     log(f"[1/4] dataset -> {ds_dir}")
     manifest = collect(CollectConfig(episodes=d.episodes, episode_steps=d.steps, seed=d.seed,
                                      episodes_per_shard=d.episodes_per_shard, teacher=d.teacher,
-                                     airframe_design=d.airframe_design, airframe_sparse=d.airframe_sparse,
-                                     airframe_sparse_rows=d.airframe_sparse_rows), ds_dir,
+                                     **d.airframe_keys()), ds_dir,
                        command=f"workflows run {wf_path}")
     run_dir = _resolve(base, t.out)
     log(f"[2/4] train {t.model} -> {run_dir}")
@@ -307,8 +309,7 @@ def run_pipeline(pl: Pipeline, wf_path: Path, wf_sha: str, root: Path | None = N
             "dataset_sha256": manifest["dataset_sha256"], "dataset_steps": manifest["n_steps"],
             "training_steps": total_steps, "controller_id": e.controller_id,
             "dagger_rounds": dagger_parts, "first_training_validation": first_validation, "teacher": d.teacher,
-            "airframes": {"design": d.airframe_design, "sparse": d.airframe_sparse,
-                          "sparse_rows": d.airframe_sparse_rows},
+            "airframes": {k.removeprefix("airframe_"): v for k, v in d.airframe_keys().items()},
             "training_dataset_sha256": res["dataset_sha256"],
             "included_datasets": [_relative(_resolve(base, f), base) for f in t.include],
         }

@@ -12,7 +12,7 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-from fmu_controller.build import ISA_BASELINE, BuildOptions, build_fmu
+from fmu_controller.build import DEFAULT_MAX_STEPS_PER_CALL, ISA_BASELINE, BuildOptions, build_fmu
 from fmu_controller.errors import FmuControllerError
 
 EXIT_OK = 0
@@ -29,14 +29,20 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument("--no-reassociate", action="store_true", help="compile without floating-point reassociation")
     parser.add_argument("--cc", default="gcc", help="C compiler (default gcc)")
+    parser.add_argument(
+        "--max-steps-per-call", type=int, default=DEFAULT_MAX_STEPS_PER_CALL,
+        help="most model steps one fmi2DoStep may run; a longer step is refused "
+             f"(default {DEFAULT_MAX_STEPS_PER_CALL})",
+    )
     parser.add_argument("--json", action="store_true", help="print one JSON object describing the build")
 
 
 def run(args: argparse.Namespace) -> int:
     """Run build-fmu for parsed arguments; returns the exit status."""
     out = args.out if args.out is not None else args.model.with_suffix(".fmu")
-    options = BuildOptions(cc=args.cc, isa_baseline=args.isa, reassociate=not args.no_reassociate)
     try:
+        options = BuildOptions(cc=args.cc, isa_baseline=args.isa, reassociate=not args.no_reassociate,
+                               max_steps_per_call=args.max_steps_per_call)
         result = build_fmu(args.model, out, model_identifier=args.model_identifier, options=options)
     except FmuControllerError as exc:
         print(f"build-fmu: {exc}", file=sys.stderr)
@@ -54,13 +60,14 @@ def run(args: argparse.Namespace) -> int:
                     "state_size": result.contract.state_size,
                     "sample_period_s": result.contract.sample_period_s,
                     "isa_baseline": options.isa_baseline,
+                    "max_steps_per_call": options.max_steps_per_call,
                     "codegen_s": round(result.codegen_s, 3),
                     "compile_s": round(result.compile_s, 3),
                 }
             )
         )
     else:
-        print(f"wrote {result.fmu_path}", file=sys.stderr)
+        print(result.fmu_path)
     return EXIT_OK
 
 

@@ -48,6 +48,8 @@ class BuildInfo:
     """Name and version of the ONNX-to-C code generator."""
     builder_version: str
     """Version of this package."""
+    max_steps_per_call: int = 6000
+    """The most model steps one fmi2DoStep runs (fmu_controller.build.BuildOptions.max_steps_per_call)."""
 
 
 def model_description_xml(
@@ -63,7 +65,8 @@ def model_description_xml(
     description = (
         f"Controller '{contract.controller_id}' as an FMI 2.0 Co-Simulation FMU: {contract.n_obs} inputs, "
         f"{contract.n_action} normalized commands, sample period {contract.sample_period_text} s, "
-        f"{contract.state_size} state values. Native code for linux64, ISA baseline {build.isa_baseline} "
+        f"{contract.state_size} state values. One fmi2DoStep runs at most {build.max_steps_per_call} model steps. "
+        f"Native code for linux64, ISA baseline {build.isa_baseline} "
         "(network kernels also for x86-64-v3/v4, chosen at load time); "
         f"network in resources/model.onnx (sha256 {onnx_sha256}), C sources in sources/."
     )
@@ -114,7 +117,7 @@ def model_description_xml(
 
     vendor = ET.SubElement(root, "VendorAnnotations")
     tool = ET.SubElement(vendor, "Tool", {"name": "ftdt.fmu_controller"})
-    ET.SubElement(
+    build_el = ET.SubElement(
         tool,
         "Build",
         {
@@ -124,6 +127,15 @@ def model_description_xml(
             "generator": build.generator,
             "onnxSha256": onnx_sha256,
             "controllerId": contract.controller_id,
+        },
+    )
+    ET.SubElement(  # inside Build: the FMI 2.0 schema allows one element in a Tool
+        build_el,
+        "Limits",
+        {
+            "maxModelStepsPerDoStep": str(build.max_steps_per_call),
+            "cancelStep": "unsupported: fmi2DoStep is synchronous and bounded by maxModelStepsPerDoStep",
+            "fatalStatus": "never returned",
         },
     )
 

@@ -110,16 +110,11 @@ def cmd_list(args: argparse.Namespace) -> int:
     return 0
 
 
-def cmd_build_fmu(args: argparse.Namespace) -> int:
-    from fmu_controller import build_fmu
-    from fmu_controller.errors import FmuControllerError
+def cmd_rebuild_fmus(args: argparse.Namespace) -> int:
+    from workflows.rebuild import rebuild_fmus
 
-    out = args.output or str(Path(args.model).with_suffix(".fmu"))
-    try:
-        res = build_fmu(args.model, out)
-    except FmuControllerError as e:
-        raise UsageError(str(e)) from e
-    print(getattr(res, "fmu_path", out))
+    for r in rebuild_fmus(Path(args.manifest), args.fmus or None):
+        print(f"{r['fmu']}: {r['previous_sha256'][:16]} -> {r['sha256'][:16]} (network {r['network_sha256'][:16]})")
     return 0
 
 
@@ -213,10 +208,17 @@ def build_parser() -> argparse.ArgumentParser:
     ls.add_argument("what", choices=("scenarios", "controllers", "workflows"))
     ls.set_defaults(func=cmd_list)
 
+    from fmu_controller import cli as fmu_cli
+
     b = sub.add_parser("build-fmu", help="package an ONNX step model as an FMI 2.0 co-simulation FMU")
-    b.add_argument("model", help="ONNX step model (obs, state) -> (action, state_out)")
-    b.add_argument("-o", "--output", help="output .fmu (default: next to the model)")
-    b.set_defaults(func=cmd_build_fmu)
+    fmu_cli.add_arguments(b)  # one command line: the same as python -m fmu_controller.cli
+    b.set_defaults(func=fmu_cli.run)
+
+    rb = sub.add_parser("rebuild-fmus", help="rebuild a manifest's FMUs around the networks they carry (after a "
+                                             "change of the FMI wrapper or builder), recorded in the manifest")
+    rb.add_argument("fmus", nargs="*", help="FMU entries to rebuild (default: every FMU of the manifest)")
+    rb.add_argument("--manifest", default="artifacts/MANIFEST.json")
+    rb.set_defaults(func=cmd_rebuild_fmus)
     return p
 
 

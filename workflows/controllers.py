@@ -10,6 +10,7 @@ call raises ``FmuCallError`` naming the function and status, and the episode rec
 from __future__ import annotations
 
 import math
+import os
 import shutil
 import tempfile
 from pathlib import Path
@@ -22,6 +23,40 @@ from plant.trim import TrimResult
 from workflows.errors import FmuCallError, UsageError
 
 BUILTIN_CONTROLLERS = ("fcs", "teacher", "teacher_anchored")
+
+EXTRACT_ROOT = "ftdt-fmu"
+"""Folder in the temp directory that holds every FMU extraction, one subfolder ``<pid>-<random>``
+per controller: a process killed with SIGKILL cannot remove its own, so the next process that
+extracts an FMU removes those of processes that no longer run."""
+_swept = False
+
+
+def extraction_root() -> Path:
+    root = Path(tempfile.gettempdir()) / EXTRACT_ROOT
+    root.mkdir(exist_ok=True)
+    return root
+
+
+def _process_alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # another user's process: alive
+        return True
+    return True
+
+
+def sweep_stale_extractions(root: Path | None = None) -> list[Path]:
+    """Remove the extraction folders of processes that no longer run; returns what was removed."""
+    root = root or extraction_root()
+    removed = []
+    for d in sorted(root.iterdir()):
+        pid = d.name.split("-", 1)[0]
+        if d.is_dir() and pid.isdigit() and int(pid) != os.getpid() and not _process_alive(int(pid)):
+            shutil.rmtree(d, ignore_errors=True)
+            removed.append(d)
+    return removed
 
 
 class Controller(Protocol):
@@ -90,7 +125,11 @@ class FmuController:
         self._vr_in = [vars_by_name[n].valueReference for n in CONTROLLER_INPUT_NAMES]
         self._vr_out = [vars_by_name[n].valueReference for n in ACTION_NAMES]
         self.name = name or self.path.stem
-        self._tmp = tempfile.mkdtemp(prefix="ftdt-fmu-")
+        global _swept
+        if not _swept:  # once per process: what killed runs left behind
+            sweep_stale_extractions()
+            _swept = True
+        self._tmp = tempfile.mkdtemp(prefix=f"{os.getpid()}-", dir=extraction_root())
         try:
             self._unzip = extract(str(self.path), unzipdir=self._tmp)
         except Exception as e:

@@ -10,7 +10,15 @@
  *
  * Semantics (docs/fmu_controller.md):
  *   - sample-and-hold: fmi2DoStep(t, h) with h = n * sample period runs n model steps on the inputs
- *     set before the call; any other h is refused with fmi2Error.
+ *     set before the call; any other h, an n above FTDT_MAX_STEPS_PER_CALL (the documented bound on
+ *     the work of one call) or a t that is not the instance's current time is refused with fmi2Error.
+ *   - the FMI 2.0 error state: every call that returns fmi2Error moves the instance to it and changes
+ *     nothing else. In it only the calls the standard allows there succeed (getters for debugging,
+ *     FMU state get/set/free/serialization, fmi2Reset, fmi2FreeInstance, fmi2SetDebugLogging);
+ *     fmi2Reset and fmi2SetFMUstate of a valid state taken outside it leave it. fmi2Fatal is never
+ *     returned: instances share no mutable data, so no failure of one can corrupt another.
+ *   - restored FMU states (fmi2SetFMUstate, fmi2DeSerializeFMUstate) are validated in full: layout,
+ *     phase, finite start time and time on the sample grid, step count, finite outputs and state.
  *   - the outputs after a step are the commands computed in that step; before the first step they
  *     are 0.
  *   - a non-finite input (NaN, +-inf, or a double that overflows float32) skips the model for the
@@ -35,7 +43,7 @@ void FTDT_NET(const float (*obs)[FTDT_N_OBS], const float (*state)[FTDT_N_STATE]
 
 #define INSTANCE_MAGIC 0x46544454u /* "FTDT" */
 #define SNAPSHOT_MAGIC 0x46544453u /* "FTDS" */
-#define SERIAL_VERSION 1u
+#define SERIAL_VERSION 2u
 #define SERIAL_TAG "FTDTFMU2"
 #define SERIAL_GUID_LEN 64
 
@@ -52,6 +60,7 @@ typedef enum {
 /* Everything an FMU state snapshot captures. */
 typedef struct {
     uint32_t phase;
+    double start_time;
     double time;
     uint64_t model_steps;
     double inputs[FTDT_N_OBS];
@@ -85,11 +94,11 @@ typedef struct {
 } Instance;
 
 /* Serialized layout: tag[8] u32 version u32 n_obs u32 n_action u32 n_state char guid[64]
- * u32 phase u32 pad f64 time u64 model_steps f64 inputs[n_obs] f64 outputs[n_action] f32 state[n_state],
+ * u32 phase u32 pad f64 start_time f64 time u64 model_steps f64 inputs[n_obs] f64 outputs[n_action] f32 state[n_state],
  * host byte order (all supported platforms are little-endian). */
 #define SERIAL_HEADER_SIZE (8 + 4 * 4 + SERIAL_GUID_LEN)
 #define SERIAL_SIZE                                                                                         \
-    (SERIAL_HEADER_SIZE + 4 + 4 + 8 + 8 + 8 * (size_t)FTDT_N_OBS + 8 * (size_t)FTDT_N_ACTION +             \
+    (SERIAL_HEADER_SIZE + 4 + 4 + 8 + 8 + 8 + 8 * (size_t)FTDT_N_OBS + 8 * (size_t)FTDT_N_ACTION +             \
      4 * (size_t)FTDT_N_STATE)
 
 /* ---- logging ---------------------------------------------------------------------------------- */
@@ -129,10 +138,22 @@ static Instance *checked(fmi2Component component, const char *function, uint32_t
     if (c == NULL || c->magic != INSTANCE_MAGIC) return NULL;
     if (!(c->s.phase & allowed)) {
         LOG_ERROR(c, "%s may not be called in state '%s'", function, phase_name(c->s.phase));
+        c->s.phase = PHASE_ERROR;
         return NULL;
     }
     return c;
 }
+
+/* Every fmi2Error of an instance ends here: the instance enters the FMI error state, nothing else changes. */
+static fmi2Status to_error(Instance *c) {
+    c->s.phase = PHASE_ERROR;
+    return fmi2Error;
+}
+
+/* The calls the FMI 2.0 state machine allows in the error state (besides the type/version queries). */
+#define GETTER_PHASES (PHASE_INITIALIZATION | PHASE_STEP_COMPLETE | PHASE_TERMINATED | PHASE_ERROR)
+#define SETTER_PHASES (PHASE_INSTANTIATED | PHASE_INITIALIZATION | PHASE_STEP_COMPLETE)
+#define STATUS_PHASES (PHASE_STEP_COMPLETE | PHASE_TERMINATED)
 
 /* ---- helpers ---------------------------------------------------------------------------------- */
 
@@ -233,7 +254,7 @@ fmi2Status fmi2SetDebugLogging(fmi2Component component, fmi2Boolean loggingOn, s
     if (c == NULL) return fmi2Error;
     if (nCategories > 0 && categories == NULL) {
         LOG_ERROR(c, "fmi2SetDebugLogging: categories is NULL but nCategories is %zu", nCategories);
-        return fmi2Error;
+        return to_error(c);
     }
     for (size_t i = 0; i < nCategories; ++i) {
         int found = 0;
@@ -241,7 +262,7 @@ fmi2Status fmi2SetDebugLogging(fmi2Component component, fmi2Boolean loggingOn, s
             if (categories[i] != NULL && strcmp(categories[i], known[k]) == 0) found = 1;
         if (!found) {
             LOG_ERROR(c, "fmi2SetDebugLogging: unknown log category '%s'", categories[i] ? categories[i] : "(null)");
-            return fmi2Error;
+            return to_error(c);
         }
     }
     c->logging_on = loggingOn;
@@ -317,8 +338,9 @@ fmi2Status fmi2SetupExperiment(fmi2Component component, fmi2Boolean toleranceDef
     if (c == NULL) return fmi2Error;
     if (!isfinite(startTime)) {
         LOG_ERROR(c, "fmi2SetupExperiment: startTime must be finite");
-        return fmi2Error;
+        return to_error(c);
     }
+    c->s.start_time = startTime;
     c->s.time = startTime;
     return fmi2OK;
 }
@@ -355,12 +377,11 @@ fmi2Status fmi2Reset(fmi2Component component) {
 /* ---- variable access -------------------------------------------------------------------------- */
 
 fmi2Status fmi2GetReal(fmi2Component component, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[]) {
-    Instance *c = checked(component, "fmi2GetReal",
-                          PHASE_INITIALIZATION | PHASE_STEP_COMPLETE | PHASE_TERMINATED | PHASE_ERROR);
+    Instance *c = checked(component, "fmi2GetReal", GETTER_PHASES);
     if (c == NULL) return fmi2Error;
     if (nvr > 0 && (vr == NULL || value == NULL)) {
         LOG_ERROR(c, "fmi2GetReal: vr or value is NULL");
-        return fmi2Error;
+        return to_error(c);
     }
     for (size_t i = 0; i < nvr; ++i) {
         if (vr[i] < FTDT_N_OBS) {
@@ -369,23 +390,23 @@ fmi2Status fmi2GetReal(fmi2Component component, const fmi2ValueReference vr[], s
             value[i] = c->s.outputs[vr[i] - FTDT_N_OBS];
         } else {
             LOG_ERROR(c, "fmi2GetReal: unknown value reference %u", (unsigned)vr[i]);
-            return fmi2Error;
+            return to_error(c);
         }
     }
     return fmi2OK;
 }
 
 fmi2Status fmi2SetReal(fmi2Component component, const fmi2ValueReference vr[], size_t nvr, const fmi2Real value[]) {
-    Instance *c = checked(component, "fmi2SetReal", PHASE_INSTANTIATED | PHASE_INITIALIZATION | PHASE_STEP_COMPLETE);
+    Instance *c = checked(component, "fmi2SetReal", SETTER_PHASES);
     if (c == NULL) return fmi2Error;
     if (nvr > 0 && (vr == NULL || value == NULL)) {
         LOG_ERROR(c, "fmi2SetReal: vr or value is NULL");
-        return fmi2Error;
+        return to_error(c);
     }
     for (size_t i = 0; i < nvr; ++i) {
         if (vr[i] >= FTDT_N_OBS) {
             LOG_ERROR(c, "fmi2SetReal: value reference %u is not an input", (unsigned)vr[i]);
-            return fmi2Error;
+            return to_error(c);
         }
     }
     for (size_t i = 0; i < nvr; ++i) c->s.inputs[vr[i]] = value[i];
@@ -393,46 +414,67 @@ fmi2Status fmi2SetReal(fmi2Component component, const fmi2ValueReference vr[], s
 }
 
 static fmi2Status no_variables(fmi2Component component, const char *function, const fmi2ValueReference vr[],
-                               size_t nvr) {
-    Instance *c = checked(component, function, PHASE_ANY);
+                               size_t nvr, uint32_t allowed) {
+    Instance *c = checked(component, function, allowed);
     (void)vr;
     if (c == NULL) return fmi2Error;
     if (nvr == 0) return fmi2OK;
     LOG_ERROR(c, "%s: this FMU has no variables of that type", function);
-    return fmi2Error;
+    return to_error(c);
 }
 
 fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Integer value[]) {
     (void)value;
-    return no_variables(c, "fmi2GetInteger", vr, nvr);
+    return no_variables(c, "fmi2GetInteger", vr, nvr, GETTER_PHASES);
 }
 
 fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Boolean value[]) {
     (void)value;
-    return no_variables(c, "fmi2GetBoolean", vr, nvr);
+    return no_variables(c, "fmi2GetBoolean", vr, nvr, GETTER_PHASES);
 }
 
 fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2String value[]) {
     (void)value;
-    return no_variables(c, "fmi2GetString", vr, nvr);
+    return no_variables(c, "fmi2GetString", vr, nvr, GETTER_PHASES);
 }
 
 fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Integer value[]) {
     (void)value;
-    return no_variables(c, "fmi2SetInteger", vr, nvr);
+    return no_variables(c, "fmi2SetInteger", vr, nvr, SETTER_PHASES);
 }
 
 fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Boolean value[]) {
     (void)value;
-    return no_variables(c, "fmi2SetBoolean", vr, nvr);
+    return no_variables(c, "fmi2SetBoolean", vr, nvr, SETTER_PHASES);
 }
 
 fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2String value[]) {
     (void)value;
-    return no_variables(c, "fmi2SetString", vr, nvr);
+    return no_variables(c, "fmi2SetString", vr, nvr, SETTER_PHASES);
 }
 
 /* ---- FMU state -------------------------------------------------------------------------------- */
+
+static int valid_phase(uint32_t phase) {
+    return phase == PHASE_INSTANTIATED || phase == PHASE_INITIALIZATION || phase == PHASE_STEP_COMPLETE ||
+           phase == PHASE_TERMINATED || phase == PHASE_ERROR;
+}
+
+/* Why `snap` cannot be restored, or NULL: it must satisfy every invariant an instance keeps. */
+static const char *snapshot_invalid(const Snapshot *snap) {
+    const Scalars *s = &snap->s;
+    double k;
+    if (!valid_phase(s->phase)) return "its phase is not a state of the FMI state machine";
+    if (!isfinite(s->start_time) || !isfinite(s->time)) return "its start time or its time is not finite";
+    k = (s->time - s->start_time) / FTDT_SAMPLE_PERIOD_S;
+    if (!isfinite(k) || k < -1e-6 || k > 9007199254740992.0 || fabs(k - floor(k + 0.5)) > 1e-6)
+        return "its time is not on the sample grid that starts at its start time";
+    if ((double)s->model_steps > floor(k + 0.5)) return "it counts more model steps than sample periods have passed";
+    for (int i = 0; i < FTDT_N_ACTION; ++i)
+        if (!isfinite(s->outputs[i])) return "an output is not finite";
+    if (!all_finite(snap->state, FTDT_N_STATE)) return "a value of the network state is not finite";
+    return NULL;
+}
 
 fmi2Status fmi2GetFMUstate(fmi2Component component, fmi2FMUstate *FMUstate) {
     Instance *c = checked(component, "fmi2GetFMUstate", PHASE_ANY);
@@ -440,18 +482,18 @@ fmi2Status fmi2GetFMUstate(fmi2Component component, fmi2FMUstate *FMUstate) {
     if (c == NULL) return fmi2Error;
     if (FMUstate == NULL) {
         LOG_ERROR(c, "fmi2GetFMUstate: FMUstate is NULL");
-        return fmi2Error;
+        return to_error(c);
     }
     snap = (Snapshot *)*FMUstate;
     if (snap != NULL && snap->magic != SNAPSHOT_MAGIC) {
         LOG_ERROR(c, "fmi2GetFMUstate: *FMUstate is neither NULL nor a state of this FMU");
-        return fmi2Error;
+        return to_error(c);
     }
     if (snap == NULL) {
         snap = (Snapshot *)alloc_zeroed(c, 1, sizeof *snap);
         if (snap == NULL) {
             LOG_ERROR(c, "fmi2GetFMUstate: out of memory");
-            return fmi2Error;
+            return to_error(c);
         }
         snap->magic = SNAPSHOT_MAGIC;
     }
@@ -464,10 +506,16 @@ fmi2Status fmi2GetFMUstate(fmi2Component component, fmi2FMUstate *FMUstate) {
 fmi2Status fmi2SetFMUstate(fmi2Component component, fmi2FMUstate FMUstate) {
     Instance *c = checked(component, "fmi2SetFMUstate", PHASE_ANY);
     const Snapshot *snap = (const Snapshot *)FMUstate;
+    const char *why;
     if (c == NULL) return fmi2Error;
     if (snap == NULL || snap->magic != SNAPSHOT_MAGIC) {
         LOG_ERROR(c, "fmi2SetFMUstate: FMUstate is not a state of this FMU");
-        return fmi2Error;
+        return to_error(c);
+    }
+    why = snapshot_invalid(snap);
+    if (why != NULL) {
+        LOG_ERROR(c, "fmi2SetFMUstate: the state is not restored: %s", why);
+        return to_error(c);
     }
     c->s = snap->s;
     memcpy(c->state, snap->state, sizeof snap->state);
@@ -480,13 +528,13 @@ fmi2Status fmi2FreeFMUstate(fmi2Component component, fmi2FMUstate *FMUstate) {
     if (c == NULL) return fmi2Error;
     if (FMUstate == NULL) {
         LOG_ERROR(c, "fmi2FreeFMUstate: FMUstate is NULL");
-        return fmi2Error;
+        return to_error(c);
     }
     snap = (Snapshot *)*FMUstate;
     if (snap == NULL) return fmi2OK;
     if (snap->magic != SNAPSHOT_MAGIC) {
         LOG_ERROR(c, "fmi2FreeFMUstate: *FMUstate is not a state of this FMU");
-        return fmi2Error;
+        return to_error(c);
     }
     snap->magic = 0;
     release(c, snap);
@@ -500,7 +548,7 @@ fmi2Status fmi2SerializedFMUstateSize(fmi2Component component, fmi2FMUstate FMUs
     if (c == NULL) return fmi2Error;
     if (size == NULL) {
         LOG_ERROR(c, "fmi2SerializedFMUstateSize: size is NULL");
-        return fmi2Error;
+        return to_error(c);
     }
     *size = SERIAL_SIZE;
     return fmi2OK;
@@ -528,11 +576,11 @@ fmi2Status fmi2SerializeFMUstate(fmi2Component component, fmi2FMUstate FMUstate,
     if (c == NULL) return fmi2Error;
     if (snap == NULL || snap->magic != SNAPSHOT_MAGIC) {
         LOG_ERROR(c, "fmi2SerializeFMUstate: FMUstate is not a state of this FMU");
-        return fmi2Error;
+        return to_error(c);
     }
     if (serializedState == NULL || size < SERIAL_SIZE) {
         LOG_ERROR(c, "fmi2SerializeFMUstate: buffer of %zu bytes given, %zu needed", size, (size_t)SERIAL_SIZE);
-        return fmi2Error;
+        return to_error(c);
     }
     guid_field(guid);
     put_bytes(&p, SERIAL_TAG, 8);
@@ -543,6 +591,7 @@ fmi2Status fmi2SerializeFMUstate(fmi2Component component, fmi2FMUstate FMUstate,
     put_bytes(&p, guid, SERIAL_GUID_LEN);
     put_u32(&p, snap->s.phase);
     put_u32(&p, 0);
+    put_bytes(&p, &snap->s.start_time, 8);
     put_bytes(&p, &snap->s.time, 8);
     put_bytes(&p, &snap->s.model_steps, 8);
     put_bytes(&p, snap->s.inputs, sizeof snap->s.inputs);
@@ -556,60 +605,69 @@ fmi2Status fmi2DeSerializeFMUstate(fmi2Component component, const fmi2Byte seria
     Instance *c = checked(component, "fmi2DeSerializeFMUstate", PHASE_ANY);
     const unsigned char *p = (const unsigned char *)serializedState;
     char guid[SERIAL_GUID_LEN], want_guid[SERIAL_GUID_LEN];
-    Snapshot *snap;
-    uint32_t phase;
+    Snapshot *snap, *parsed;
+    const char *why;
     if (c == NULL) return fmi2Error;
     if (FMUstate == NULL || serializedState == NULL) {
         LOG_ERROR(c, "fmi2DeSerializeFMUstate: NULL argument");
-        return fmi2Error;
+        return to_error(c);
     }
     if (size != SERIAL_SIZE) {
         LOG_ERROR(c, "fmi2DeSerializeFMUstate: %zu bytes given, a state of this FMU has %zu", size,
                   (size_t)SERIAL_SIZE);
-        return fmi2Error;
+        return to_error(c);
     }
     guid_field(want_guid);
     if (memcmp(p, SERIAL_TAG, 8) != 0) {
         LOG_ERROR(c, "fmi2DeSerializeFMUstate: not a serialized state of an ftdt controller FMU");
-        return fmi2Error;
+        return to_error(c);
     }
     p += 8;
     if (get_u32(&p) != SERIAL_VERSION || get_u32(&p) != FTDT_N_OBS || get_u32(&p) != FTDT_N_ACTION ||
         get_u32(&p) != FTDT_N_STATE) {
         LOG_ERROR(c, "fmi2DeSerializeFMUstate: serialized state has another format version or sizes");
-        return fmi2Error;
+        return to_error(c);
     }
     get_bytes(&p, guid, SERIAL_GUID_LEN);
     if (memcmp(guid, want_guid, SERIAL_GUID_LEN) != 0) {
         LOG_ERROR(c, "fmi2DeSerializeFMUstate: serialized state comes from another FMU (GUID differs)");
-        return fmi2Error;
-    }
-    phase = get_u32(&p);
-    if (phase != PHASE_INSTANTIATED && phase != PHASE_INITIALIZATION && phase != PHASE_STEP_COMPLETE &&
-        phase != PHASE_TERMINATED && phase != PHASE_ERROR) {
-        LOG_ERROR(c, "fmi2DeSerializeFMUstate: serialized state is corrupt (phase %u)", (unsigned)phase);
-        return fmi2Error;
+        return to_error(c);
     }
     snap = (Snapshot *)*FMUstate;
     if (snap != NULL && snap->magic != SNAPSHOT_MAGIC) {
         LOG_ERROR(c, "fmi2DeSerializeFMUstate: *FMUstate is neither NULL nor a state of this FMU");
-        return fmi2Error;
+        return to_error(c);
+    }
+    /* parsed on the heap (a DT's state is hundreds of kB: too much for an importer thread's stack) */
+    parsed = (Snapshot *)alloc_zeroed(c, 1, sizeof *parsed);
+    if (parsed == NULL) {
+        LOG_ERROR(c, "fmi2DeSerializeFMUstate: out of memory");
+        return to_error(c);
+    }
+    parsed->magic = SNAPSHOT_MAGIC;
+    parsed->s.phase = get_u32(&p);
+    p += 4;
+    get_bytes(&p, &parsed->s.start_time, 8);
+    get_bytes(&p, &parsed->s.time, 8);
+    get_bytes(&p, &parsed->s.model_steps, 8);
+    get_bytes(&p, parsed->s.inputs, sizeof parsed->s.inputs);
+    get_bytes(&p, parsed->s.outputs, sizeof parsed->s.outputs);
+    get_bytes(&p, parsed->state, sizeof parsed->state);
+    why = snapshot_invalid(parsed);
+    if (why != NULL) {
+        LOG_ERROR(c, "fmi2DeSerializeFMUstate: serialized state is corrupt: %s", why);
+        parsed->magic = 0;
+        release(c, parsed);
+        return to_error(c);
     }
     if (snap == NULL) {
-        snap = (Snapshot *)alloc_zeroed(c, 1, sizeof *snap);
-        if (snap == NULL) {
-            LOG_ERROR(c, "fmi2DeSerializeFMUstate: out of memory");
-            return fmi2Error;
-        }
-        snap->magic = SNAPSHOT_MAGIC;
+        snap = parsed;
+    } else {
+        snap->s = parsed->s;
+        memcpy(snap->state, parsed->state, sizeof snap->state);
+        parsed->magic = 0;
+        release(c, parsed);
     }
-    snap->s.phase = phase;
-    p += 4;
-    get_bytes(&p, &snap->s.time, 8);
-    get_bytes(&p, &snap->s.model_steps, 8);
-    get_bytes(&p, snap->s.inputs, sizeof snap->s.inputs);
-    get_bytes(&p, snap->s.outputs, sizeof snap->s.outputs);
-    get_bytes(&p, snap->state, sizeof snap->state);
     *FMUstate = snap;
     return fmi2OK;
 }
@@ -619,8 +677,9 @@ fmi2Status fmi2GetDirectionalDerivative(fmi2Component component, const fmi2Value
                                         const fmi2Real dvKnown[], fmi2Real dvUnknown[]) {
     Instance *c = checked(component, "fmi2GetDirectionalDerivative", PHASE_ANY);
     (void)vUnknown_ref; (void)nUnknown; (void)vKnown_ref; (void)nKnown; (void)dvKnown; (void)dvUnknown;
-    if (c != NULL) LOG_ERROR(c, "fmi2GetDirectionalDerivative: not provided by this FMU");
-    return fmi2Error;
+    if (c == NULL) return fmi2Error;
+    LOG_ERROR(c, "fmi2GetDirectionalDerivative: not provided by this FMU");
+    return to_error(c);
 }
 
 /* ---- co-simulation ---------------------------------------------------------------------------- */
@@ -629,16 +688,18 @@ fmi2Status fmi2SetRealInputDerivatives(fmi2Component component, const fmi2ValueR
                                        const fmi2Integer order[], const fmi2Real value[]) {
     Instance *c = checked(component, "fmi2SetRealInputDerivatives", PHASE_ANY);
     (void)vr; (void)nvr; (void)order; (void)value;
-    if (c != NULL) LOG_ERROR(c, "fmi2SetRealInputDerivatives: canInterpolateInputs is false");
-    return fmi2Error;
+    if (c == NULL) return fmi2Error;
+    LOG_ERROR(c, "fmi2SetRealInputDerivatives: canInterpolateInputs is false");
+    return to_error(c);
 }
 
 fmi2Status fmi2GetRealOutputDerivatives(fmi2Component component, const fmi2ValueReference vr[], size_t nvr,
                                         const fmi2Integer order[], fmi2Real value[]) {
     Instance *c = checked(component, "fmi2GetRealOutputDerivatives", PHASE_ANY);
     (void)vr; (void)nvr; (void)order; (void)value;
-    if (c != NULL) LOG_ERROR(c, "fmi2GetRealOutputDerivatives: maxOutputDerivativeOrder is 0");
-    return fmi2Error;
+    if (c == NULL) return fmi2Error;
+    LOG_ERROR(c, "fmi2GetRealOutputDerivatives: maxOutputDerivativeOrder is 0");
+    return to_error(c);
 }
 
 /* Runs one model step on c->obs; on success the state advances and the outputs take the new action. */
@@ -670,16 +731,28 @@ fmi2Status fmi2DoStep(fmi2Component component, fmi2Real currentCommunicationPoin
     if (c == NULL) return fmi2Error;
     if (!isfinite(currentCommunicationPoint)) {
         LOG_ERROR(c, "fmi2DoStep: currentCommunicationPoint is not finite");
-        return fmi2Error;
+        return to_error(c);
+    }
+    if (fabs(currentCommunicationPoint - c->s.time) > 1e-6 * FTDT_SAMPLE_PERIOD_S + 1e-12 * fabs(c->s.time)) {
+        LOG_ERROR(c, "fmi2DoStep: currentCommunicationPoint %.17g s is not this instance's time %.17g s (the start "
+                     "time, or the end of the last step; fmi2SetFMUstate goes back)",
+                  currentCommunicationPoint, c->s.time);
+        return to_error(c);
     }
     n_real = communicationStepSize / FTDT_SAMPLE_PERIOD_S;
     n_steps = floor(n_real + 0.5);
-    if (!(communicationStepSize > 0.0) || !isfinite(n_real) || n_steps < 1.0 || n_steps > 1e9 ||
+    if (!(communicationStepSize > 0.0) || !isfinite(n_real) || n_steps < 1.0 ||
         fabs(n_real - n_steps) > 1e-8) { /* 1e-8 periods: ample for float round-off */
         LOG_ERROR(c, "fmi2DoStep: communicationStepSize %.17g s is not a positive whole multiple of the sample "
                      "period %.17g s; use a multiple of the default experiment step size",
                   communicationStepSize, (double)FTDT_SAMPLE_PERIOD_S);
-        return fmi2Error;
+        return to_error(c);
+    }
+    if (n_steps > (double)FTDT_MAX_STEPS_PER_CALL) {
+        LOG_ERROR(c, "fmi2DoStep: communicationStepSize %.17g s is %.0f sample periods, above this FMU's bound of "
+                     "%d model steps a call (maxModelStepsPerDoStep in the modelDescription); split the step",
+                  communicationStepSize, n_steps, FTDT_MAX_STEPS_PER_CALL);
+        return to_error(c);
     }
     for (int i = 0; i < FTDT_N_OBS; ++i) {
         obs[i] = (float)c->s.inputs[i];
@@ -705,49 +778,54 @@ fmi2Status fmi2DoStep(fmi2Component component, fmi2Real currentCommunicationPoin
 
 fmi2Status fmi2CancelStep(fmi2Component component) {
     Instance *c = checked(component, "fmi2CancelStep", PHASE_ANY);
-    if (c != NULL) LOG_ERROR(c, "fmi2CancelStep: fmi2DoStep always completes synchronously");
-    return fmi2Error;
+    if (c == NULL) return fmi2Error;
+    LOG_ERROR(c, "fmi2CancelStep: no step is ever in progress (canRunAsynchronuously is false: fmi2DoStep always "
+                 "completes, bounded by %d model steps a call)", FTDT_MAX_STEPS_PER_CALL);
+    return to_error(c);
 }
 
 fmi2Status fmi2GetStatus(fmi2Component component, const fmi2StatusKind s, fmi2Status *value) {
-    Instance *c = checked(component, "fmi2GetStatus", PHASE_ANY);
+    Instance *c = checked(component, "fmi2GetStatus", STATUS_PHASES);
     (void)s; (void)value;
-    if (c != NULL) LOG_ERROR(c, "fmi2GetStatus: no asynchronous step is ever pending");
-    return fmi2Error;
+    if (c == NULL) return fmi2Error;
+    LOG_ERROR(c, "fmi2GetStatus: no asynchronous step is ever pending");
+    return to_error(c);
 }
 
 fmi2Status fmi2GetRealStatus(fmi2Component component, const fmi2StatusKind s, fmi2Real *value) {
-    Instance *c = checked(component, "fmi2GetRealStatus", PHASE_ANY);
+    Instance *c = checked(component, "fmi2GetRealStatus", STATUS_PHASES);
     if (c == NULL) return fmi2Error;
     if (s == fmi2LastSuccessfulTime && value != NULL) {
         *value = c->s.time;
         return fmi2OK;
     }
     LOG_ERROR(c, "fmi2GetRealStatus: only fmi2LastSuccessfulTime is provided");
-    return fmi2Error;
+    return to_error(c);
 }
 
 fmi2Status fmi2GetIntegerStatus(fmi2Component component, const fmi2StatusKind s, fmi2Integer *value) {
-    Instance *c = checked(component, "fmi2GetIntegerStatus", PHASE_ANY);
+    Instance *c = checked(component, "fmi2GetIntegerStatus", STATUS_PHASES);
     (void)s; (void)value;
-    if (c != NULL) LOG_ERROR(c, "fmi2GetIntegerStatus: no integer status is provided");
-    return fmi2Error;
+    if (c == NULL) return fmi2Error;
+    LOG_ERROR(c, "fmi2GetIntegerStatus: no integer status is provided");
+    return to_error(c);
 }
 
 fmi2Status fmi2GetBooleanStatus(fmi2Component component, const fmi2StatusKind s, fmi2Boolean *value) {
-    Instance *c = checked(component, "fmi2GetBooleanStatus", PHASE_ANY);
+    Instance *c = checked(component, "fmi2GetBooleanStatus", STATUS_PHASES);
     if (c == NULL) return fmi2Error;
     if (s == fmi2Terminated && value != NULL) {
         *value = fmi2False; /* the controller never asks the master to stop */
         return fmi2OK;
     }
     LOG_ERROR(c, "fmi2GetBooleanStatus: only fmi2Terminated is provided");
-    return fmi2Error;
+    return to_error(c);
 }
 
 fmi2Status fmi2GetStringStatus(fmi2Component component, const fmi2StatusKind s, fmi2String *value) {
-    Instance *c = checked(component, "fmi2GetStringStatus", PHASE_ANY);
+    Instance *c = checked(component, "fmi2GetStringStatus", STATUS_PHASES);
     (void)s; (void)value;
-    if (c != NULL) LOG_ERROR(c, "fmi2GetStringStatus: no string status is provided");
-    return fmi2Error;
+    if (c == NULL) return fmi2Error;
+    LOG_ERROR(c, "fmi2GetStringStatus: no string status is provided");
+    return to_error(c);
 }

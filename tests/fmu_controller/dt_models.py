@@ -48,9 +48,10 @@ def flight_inputs(n_steps: int, seed: int = 0) -> np.ndarray:
 def parse_serialized_state(blob: bytes, n_obs: int, n_action: int, n_state: int) -> dict:
     """Fields of an fmi2SerializeFMUstate blob (layout in fmu_controller/c/ftdt_fmi2.c)."""
     off = 8 + 4 * 4 + 64
-    phase, _, time = np.frombuffer(blob, "<u4", 2, off)[0], 0, np.frombuffer(blob, "<f8", 1, off + 8)[0]
-    steps = int(np.frombuffer(blob, "<u8", 1, off + 16)[0])
-    off += 24
+    phase = np.frombuffer(blob, "<u4", 1, off)[0]
+    start_time, time = np.frombuffer(blob, "<f8", 2, off + 8)
+    steps = int(np.frombuffer(blob, "<u8", 1, off + 24)[0])
+    off += 32
     inputs = np.frombuffer(blob, "<f8", n_obs, off)
     off += 8 * n_obs
     outputs = np.frombuffer(blob, "<f8", n_action, off)
@@ -59,6 +60,7 @@ def parse_serialized_state(blob: bytes, n_obs: int, n_action: int, n_state: int)
     assert off + 4 * n_state == len(blob)
     return {
         "phase": int(phase),
+        "start_time": float(start_time),
         "time": float(time),
         "steps": steps,
         "inputs": inputs,

@@ -6,7 +6,12 @@
  *       step size read from the FMU (passed as env FTDT_STEP, default 0.1), writes the outputs.
  *   master fuzz LIB.so GUID RESOURCE_URI N_OBS N_ACTION SEED N_CALLS
  *       random call sequences on up to 3 instances, checking each status against a model of the FMI
- *       state machine; frees everything at the end (run it under valgrind).
+ *       state machine (the error state included: every fmi2Error enters it), with corrupted
+ *       serialized states and steps above the FMU's bound (env FTDT_MAX_STEPS, default 6000);
+ *       frees everything at the end (run it under valgrind).
+ *   master errors LIB GUID RESOURCE_URI N_OBS N_ACTION MAX_STEPS
+ *       scripted checks of the bound on one fmi2DoStep (MAX_STEPS model steps), the FMI error state
+ *       and the validation of restored states; prints one line per check passed.
  * Exit status 0 on success; 1 with a message on stderr otherwise.
  */
 
@@ -148,7 +153,12 @@ static int run(const Api *api, const char *guid, const char *uri, int n_obs, int
 
 /* ---- fuzzing ---------------------------------------------------------------------------------- */
 
-enum { P_NONE = 0, P_INST = 1, P_INIT = 2, P_STEP = 4, P_TERM = 8 };
+enum { P_NONE = 0, P_INST = 1, P_INIT = 2, P_STEP = 4, P_TERM = 8, P_ERR = 16 };
+
+/* Serialized layout of ftdt_fmi2.c (version 2): header of 88 bytes, u32 phase, u32 pad, then these. */
+#define OFF_START_TIME 96
+#define OFF_TIME 104
+#define OFF_INPUTS 120
 
 typedef struct {
     fmi2Component c;
@@ -179,6 +189,11 @@ static void expect(int ok, long call, const char *what, fmi2Status st) {
     }
 }
 
+static long max_steps(void) {
+    const char *s = getenv("FTDT_MAX_STEPS");
+    return s ? atol(s) : 6000;
+}
+
 static int fuzz(const Api *api, const char *guid, const char *uri, int n_obs, int n_action, uint64_t seed,
                 long n_calls) {
     Slot slots[N_INST];
@@ -194,8 +209,8 @@ static int fuzz(const Api *api, const char *guid, const char *uri, int n_obs, in
     }
     for (long call = 0; call < n_calls; ++call) {
         Slot *s = &slots[rnd() % N_INST];
-        int op = (int)(rnd() % 18);
-        fmi2Status st;
+        int op = (int)(rnd() % 20);
+        fmi2Status st = fmi2OK;
         if (s->c == NULL) {
             s->c = api->instantiate("fuzz", fmi2CoSimulation, guid, uri, &callbacks, fmi2False, rnd() % 2);
             if (s->c == NULL) return fprintf(stderr, "instantiate failed\n"), 1;
@@ -254,7 +269,7 @@ static int fuzz(const Api *api, const char *guid, const char *uri, int n_obs, in
             int n = n_vr < 64 ? n_vr : 64;
             for (int i = 0; i < n; ++i) vr[i] = (fmi2ValueReference)i;
             st = api->get_real(s->c, vr, (size_t)n, v);
-            expect((st == fmi2OK) == ((s->phase & (P_INIT | P_STEP | P_TERM)) != 0), call, "getReal", st);
+            expect((st == fmi2OK) == ((s->phase & (P_INIT | P_STEP | P_TERM | P_ERR)) != 0), call, "getReal", st);
             if (st == fmi2OK)
                 for (int i = n_obs; i < n; ++i)
                     if (!isfinite(v[i])) expect(0, call, "getReal output not finite", st);
@@ -296,6 +311,7 @@ static int fuzz(const Api *api, const char *guid, const char *uri, int n_obs, in
             expect(st == fmi2OK, call, "serializeFMUstate", st);
             st = api->serialize(s->c, s->snap[k], buf, size - 1);
             expect(st == fmi2Error, call, "serializeFMUstate into a short buffer", st);
+            s->phase = P_ERR; /* serialization and deserialization are allowed there */
             if (corrupt) buf[rnd() % 30] ^= (fmi2Byte)0x5a;
             st = api->deserialize(s->c, buf, corrupt && rnd() % 2 ? size + 1 : size, &restored);
             /* every byte of the header is checked, so a corrupt one is always refused */
@@ -306,8 +322,11 @@ static int fuzz(const Api *api, const char *guid, const char *uri, int n_obs, in
                 s->phase = s->snap_phase[k];
                 s->t = s->snap_t[k];
                 api->free_state(s->c, &restored);
+            } else {
+                s->phase = P_ERR;
             }
             free(buf);
+            st = fmi2OK; /* the phase is already set */
             break;
         }
         case 13:
@@ -326,15 +345,52 @@ static int fuzz(const Api *api, const char *guid, const char *uri, int n_obs, in
             fmi2Integer iv = 0;
             double t = 0.0;
             const char *bad_category[] = {"noSuchCategory"};
+            st = api->get_real_status(s->c, fmi2LastSuccessfulTime, &t);
+            expect((st == fmi2OK) == ((s->phase & (P_STEP | P_TERM)) != 0), call, "getRealStatus", st);
             expect(api->get_integer(s->c, &vr, 1, &iv) == fmi2Error, call, "getInteger", fmi2Error);
             expect(api->get_state(s->c, NULL) == fmi2Error, call, "getFMUstate(NULL)", fmi2Error);
             expect(api->set_state(s->c, NULL) == fmi2Error, call, "setFMUstate(NULL)", fmi2Error);
             expect(api->set_debug_logging(s->c, fmi2True, 1, bad_category) == fmi2Error, call, "debug", fmi2Error);
-            expect(api->get_real_status(s->c, fmi2LastSuccessfulTime, &t) == fmi2OK, call, "getRealStatus", 0);
             expect(api->do_step(NULL, 0.0, h0, fmi2True) == fmi2Error, call, "doStep(NULL)", fmi2Error);
             api->free_instance(NULL);
+            st = fmi2Error; /* the refused calls above put the instance in the error state */
             break;
         }
+        case 16: { /* a serialized state whose payload breaks an invariant: refused, error state */
+            int k = (int)(rnd() % N_SNAP), how = (int)(rnd() % 4);
+            size_t size = 0;
+            fmi2Byte *buf;
+            fmi2FMUstate restored = NULL;
+            double nan = NAN, off_grid;
+            float fnan = NAN;
+            if (s->snap[k] == NULL) break;
+            api->serial_size(s->c, s->snap[k], &size);
+            buf = malloc(size);
+            st = api->serialize(s->c, s->snap[k], buf, size);
+            expect(st == fmi2OK, call, "serializeFMUstate", st);
+            switch (how) {
+            case 0: memcpy(buf + OFF_TIME, &nan, 8); break;
+            case 1:
+                memcpy(&off_grid, buf + OFF_TIME, 8);
+                off_grid += 0.5 * h0;
+                memcpy(buf + OFF_TIME, &off_grid, 8);
+                break;
+            case 2: memcpy(buf + OFF_INPUTS + 8 * (size_t)(n_obs + (int)(rnd() % (unsigned)n_action)), &nan, 8); break;
+            default: {
+                size_t n_state = (size - OFF_INPUTS - 8 * (size_t)(n_obs + n_action)) / 4;
+                if (n_state == 0) memcpy(buf + OFF_START_TIME, &nan, 8);
+                else memcpy(buf + size - 4 * (1 + rnd() % n_state), &fnan, 4);
+            }
+            }
+            st = api->deserialize(s->c, buf, size, &restored);
+            expect(st == fmi2Error && restored == NULL, call, "deSerializeFMUstate of a broken payload", st);
+            free(buf);
+            break;
+        }
+        case 17: /* a step above the FMU's bound on the work of one call */
+            st = api->do_step(s->c, s->t, (double)(max_steps() + 1 + (long)(rnd() % 3)) * h0, fmi2True);
+            expect(st == fmi2Error, call, "doStep above the bound", st);
+            break;
         default: { /* free the instance with its snapshots */
             for (int k = 0; k < N_SNAP; ++k) api->free_state(s->c, &s->snap[k]);
             api->free_instance(s->c);
@@ -342,6 +398,7 @@ static int fuzz(const Api *api, const char *guid, const char *uri, int n_obs, in
             break;
         }
         }
+        if (st == fmi2Error && s->c != NULL) s->phase = P_ERR; /* every fmi2Error enters the error state */
     }
     for (int i = 0; i < N_INST; ++i) {
         if (slots[i].c == NULL) continue;
@@ -350,6 +407,164 @@ static int fuzz(const Api *api, const char *guid, const char *uri, int n_obs, in
     }
     fprintf(stderr, "fuzz: %ld calls, %d log messages, %d failures\n", n_calls, log_count, failures);
     return failures ? 1 : 0;
+}
+
+/* ---- scripted checks of the error handling ---------------------------------------------------- */
+
+static int check_failures = 0;
+
+static void check(int ok, const char *what) {
+    if (ok) {
+        fprintf(stdout, "ok: %s\n", what);
+    } else {
+        fprintf(stderr, "FAILED: %s\n", what);
+        check_failures++;
+    }
+}
+
+static fmi2Component started(const Api *api, const char *guid, const char *uri) {
+    fmi2Component c = api->instantiate("checks", fmi2CoSimulation, guid, uri, &callbacks, fmi2False, fmi2False);
+    if (c == NULL || api->setup(c, fmi2False, 0.0, 0.0, fmi2False, 0.0) != fmi2OK || api->enter_init(c) != fmi2OK ||
+        api->exit_init(c) != fmi2OK) {
+        fprintf(stderr, "initialization failed\n");
+        exit(1);
+    }
+    return c;
+}
+
+static void set_inputs(const Api *api, fmi2Component c, int n_obs, double value) {
+    fmi2ValueReference vr[64];
+    double x[64];
+    for (int i = 0; i < n_obs && i < 64; ++i) {
+        vr[i] = (fmi2ValueReference)i;
+        x[i] = value * (1.0 + 0.1 * i);
+    }
+    api->set_real(c, vr, (size_t)(n_obs < 64 ? n_obs : 64), x);
+}
+
+static void get_outputs(const Api *api, fmi2Component c, int n_obs, int n_action, double *y) {
+    fmi2ValueReference vr[16];
+    for (int i = 0; i < n_action && i < 16; ++i) vr[i] = (fmi2ValueReference)(n_obs + i);
+    api->get_real(c, vr, (size_t)(n_action < 16 ? n_action : 16), y);
+}
+
+static int same(const double *a, const double *b, int n) {
+    for (int i = 0; i < n; ++i)
+        if (a[i] != b[i]) return 0;
+    return 1;
+}
+
+static int errors(const Api *api, const char *guid, const char *uri, int n_obs, int n_action, long bound) {
+    double h = step_size(), y0[16], y1[16], t;
+    fmi2Component c = started(api, guid, uri);
+    fmi2FMUstate good = NULL, restored = NULL;
+    size_t size = 0;
+    fmi2Byte *blob, *bad;
+    double nan = NAN;
+    float fnan = NAN;
+    uint64_t too_many;
+
+    /* 1. the bound on the work of one call */
+    set_inputs(api, c, n_obs, 1.0);
+    check(api->do_step(c, 0.0, (double)bound * h, fmi2True) == fmi2OK, "a step of exactly the bound runs");
+    t = (double)bound * h;
+    get_outputs(api, c, n_obs, n_action, y0);
+    api->get_state(c, &good);
+    check(api->do_step(c, t, (double)(bound + 1) * h, fmi2True) == fmi2Error, "a step above the bound is refused");
+    get_outputs(api, c, n_obs, n_action, y1);
+    check(same(y0, y1, n_action), "the refused step changed no output");
+    check(api->do_step(c, t, h, fmi2True) == fmi2Error, "after an fmi2Error the instance is in the error state: "
+                                                         "fmi2DoStep is refused");
+    /* 2. the error state: what is legal there, and how to leave it */
+    check(api->set_real(c, NULL, 0, NULL) == fmi2Error, "fmi2SetReal is refused in the error state");
+    check(api->terminate(c) == fmi2Error, "fmi2Terminate is refused in the error state");
+    check(api->setup(c, fmi2False, 0.0, 0.0, fmi2False, 0.0) == fmi2Error,
+          "fmi2SetupExperiment is refused in the error state");
+    {
+        fmi2ValueReference vr = (fmi2ValueReference)n_obs;
+        double v = NAN;
+        check(api->get_real(c, &vr, 1, &v) == fmi2OK && v == y0[0], "fmi2GetReal works in the error state");
+    }
+    {
+        fmi2FMUstate in_error = NULL;
+        check(api->get_state(c, &in_error) == fmi2OK, "fmi2GetFMUstate works in the error state");
+        check(api->free_state(c, &in_error) == fmi2OK, "fmi2FreeFMUstate works in the error state");
+    }
+    check(api->set_state(c, good) == fmi2OK, "fmi2SetFMUstate of a state taken before the error succeeds");
+    set_inputs(api, c, n_obs, 1.0);
+    check(api->do_step(c, t, h, fmi2True) == fmi2OK, "... and leaves the error state: stepping goes on");
+    check(api->do_step(c, t, h, fmi2True) == fmi2Error, "a step from a communication point other than the "
+                                                        "instance's time is refused");
+    check(api->reset(c) == fmi2OK, "fmi2Reset works in the error state");
+    check(api->setup(c, fmi2False, 0.0, 0.0, fmi2False, 0.0) == fmi2OK && api->enter_init(c) == fmi2OK &&
+              api->exit_init(c) == fmi2OK && api->do_step(c, 0.0, h, fmi2True) == fmi2OK,
+          "after fmi2Reset the instance initializes and steps again");
+
+    /* 3. restored states are validated in full; a bad one is refused and changes nothing */
+    api->set_state(c, good);
+    api->serial_size(c, good, &size);
+    blob = malloc(size);
+    bad = malloc(size);
+    api->serialize(c, good, blob, size);
+    check(api->deserialize(c, blob, size, &restored) == fmi2OK && restored != NULL,
+          "a state serialized by the FMU deserializes");
+    api->free_state(c, &restored);
+    get_outputs(api, c, n_obs, n_action, y0);
+#define REFUSED(what)                                                                                   \
+    do {                                                                                                \
+        restored = NULL;                                                                                \
+        check(api->deserialize(c, bad, size, &restored) == fmi2Error && restored == NULL, what);        \
+        get_outputs(api, c, n_obs, n_action, y1);                                                       \
+        check(same(y0, y1, n_action), "... and the instance keeps its values");                        \
+        check(api->set_state(c, good) == fmi2OK, "... and a good state restores it");                   \
+    } while (0)
+    memcpy(bad, blob, size);
+    memcpy(bad + OFF_TIME, &nan, 8);
+    REFUSED("a state with a NaN time is refused");
+    memcpy(bad, blob, size);
+    {
+        double off = t + 0.5 * h;
+        memcpy(bad + OFF_TIME, &off, 8);
+    }
+    REFUSED("a state whose time is off the sample grid is refused");
+    memcpy(bad, blob, size);
+    memcpy(bad + OFF_START_TIME, &nan, 8);
+    REFUSED("a state with a NaN start time is refused");
+    memcpy(bad, blob, size);
+    too_many = (uint64_t)bound + 5u;
+    memcpy(bad + OFF_TIME + 8, &too_many, 8);
+    REFUSED("a state that counts more model steps than periods passed is refused");
+    memcpy(bad, blob, size);
+    memcpy(bad + OFF_INPUTS + 8 * (size_t)n_obs, &nan, 8);
+    REFUSED("a state with a NaN output is refused");
+    if (size > OFF_INPUTS + 8 * (size_t)(n_obs + n_action)) {
+        memcpy(bad, blob, size);
+        memcpy(bad + size - 4, &fnan, 4);
+        REFUSED("a state with a NaN network-state value is refused");
+    }
+    memcpy(bad, blob, size);
+    bad[OFF_START_TIME - 8] = 0x7f; /* the phase */
+    REFUSED("a state with an unknown phase is refused");
+#undef REFUSED
+    {
+        double in0[64];
+        fmi2ValueReference vr[64];
+        for (int i = 0; i < n_obs && i < 64; ++i) vr[i] = (fmi2ValueReference)i;
+        /* inputs may be anything (NaN inputs are the FMU's to handle in fmi2DoStep): still accepted */
+        memcpy(bad, blob, size);
+        memcpy(bad + OFF_INPUTS, &nan, 8);
+        restored = NULL;
+        check(api->deserialize(c, bad, size, &restored) == fmi2OK && api->set_state(c, restored) == fmi2OK &&
+                  api->get_real(c, vr, 1, in0) == fmi2OK && isnan(in0[0]),
+              "a state with a NaN input is accepted as it is");
+        api->free_state(c, &restored);
+    }
+    free(blob);
+    free(bad);
+    api->free_state(c, &good);
+    api->free_instance(c);
+    fprintf(stdout, "%d failed\n", check_failures);
+    return check_failures ? 1 : 0;
 }
 
 int main(int argc, char **argv) {
@@ -362,6 +577,8 @@ int main(int argc, char **argv) {
     load(&api, argv[2]);
     if (strcmp(argv[1], "run") == 0 && argc == 9)
         rc = run(&api, argv[3], argv[4], atoi(argv[5]), atoi(argv[6]), argv[7], argv[8]);
+    else if (strcmp(argv[1], "errors") == 0 && argc == 8)
+        rc = errors(&api, argv[3], argv[4], atoi(argv[5]), atoi(argv[6]), atol(argv[7]));
     else if (strcmp(argv[1], "fuzz") == 0 && argc == 9)
         rc = fuzz(&api, argv[3], argv[4], atoi(argv[5]), atoi(argv[6]), strtoull(argv[7], NULL, 10), atol(argv[8]));
     else {

@@ -110,3 +110,55 @@ def test_random_call_sequences_have_no_invalid_access_or_leak(rnn_onnx, tmp_path
         )
         assert result.returncode == 0, result.stderr[-3000:]
         assert "0 failures" in result.stderr
+
+
+def _limits(fmu: Path) -> dict:
+    import xml.etree.ElementTree as ET
+
+    with zipfile.ZipFile(fmu) as zf:
+        root = ET.fromstring(zf.read("modelDescription.xml"))
+    return root.find("VendorAnnotations/Tool/Build/Limits").attrib
+
+
+@pytest.mark.parametrize("which", ["rnn_fmu", "mlp_fmu"])
+def test_c_master_checks_the_bound_the_error_state_and_restored_states(master, which, request, tmp_path):
+    """Issue 15, points 1-3 through a non-Python importer: a step above the documented bound is refused
+    and changes nothing; every fmi2Error enters the error state, where only the standard's calls work,
+    and fmi2Reset or fmi2SetFMUstate leave it; a step from the wrong time is refused; restored states
+    with a NaN or off-grid time, a NaN start time, too many steps, a NaN output, a NaN network-state value
+    or an unknown phase are refused and the instance keeps its values."""
+    fmu_path = request.getfixturevalue(which)
+    limits = _limits(fmu_path)
+    bound = int(limits["maxModelStepsPerDoStep"])
+    assert bound == 6000 and "unsupported" in limits["cancelStep"]
+    fmu = Unzipped(fmu_path, tmp_path / "fmu")
+    result = subprocess.run([str(master), *fmu.args("errors"), str(bound)], capture_output=True, text=True)
+    assert result.returncode == 0, result.stdout + result.stderr
+    assert result.stdout.strip().endswith("0 failed")
+    assert result.stdout.count("ok: ") >= 30
+
+
+def test_the_bound_is_a_build_option_and_a_huge_step_is_refused_at_once(master, rnn_onnx, tmp_path):
+    import time
+
+    from fmu_controller.errors import FmuBuildError
+
+    fmu_path = build_fmu(rnn_onnx, tmp_path / "rnn_b40.fmu", options=BuildOptions(max_steps_per_call=40)).fmu_path
+    assert _limits(fmu_path)["maxModelStepsPerDoStep"] == "40"
+    assert "at most 40 model steps" in fmpy.read_model_description(str(fmu_path)).description
+    fmu = Unzipped(fmu_path, tmp_path / "fmu")
+    result = subprocess.run([str(master), *fmu.args("errors"), "40"], capture_output=True, text=True)
+    assert result.returncode == 0, result.stdout + result.stderr
+    # the step of 1e6 s that once ran for more than 20 s: refused without running a model step
+    from tests.fmu_controller.fmu_runner import ControllerInstance, ExtractedFmu
+
+    with ExtractedFmu(fmu_path) as ex, ControllerInstance(ex, logging_on=True) as inst:
+        inst.slave.setReal(inst.in_vr, [1.0] * len(inst.in_vr))
+        t0 = time.perf_counter()
+        with pytest.raises(fmpy.fmi1.FMICallException):
+            inst.do_step(0.0, 1e6)
+        assert time.perf_counter() - t0 < 0.5
+        assert any("above this FMU's bound of 40 model steps" in r.message for r in inst.log)
+    for bad in (0, -1, 10**7, 2.5):
+        with pytest.raises(FmuBuildError, match="max_steps_per_call"):
+            BuildOptions(max_steps_per_call=bad)

@@ -97,6 +97,7 @@ def test_dt_fmu_state_round_trip_and_one_simulated_hour(dt_fmu, dt_onnx):
             first.append(out)
             np.testing.assert_allclose(out, ref.step(x), atol=ATOL, rtol=0)
         inst.slave.setFMUstate(snapshot)  # rolling back replays the same, bit for bit
+        inst.n -= 20  # the master steps on from the restored state's time
         inst.slave.freeFMUstate(snapshot)
         second = [inst.step(x)[1] for x in xs[-20:]]
         np.testing.assert_array_equal(np.array(first), np.array(second))

@@ -62,7 +62,12 @@ def test_step_size_not_a_whole_multiple_is_refused(rnn, h):
         rnn.slave.doStep(0.0, h)
     assert info.value.status == 3
     assert any("not a positive whole multiple" in r.message for r in rnn.log)
-    status, out = rnn.step(np.ones(19))  # the instance still works afterwards
+    with pytest.raises(FMICallException):  # the FMI error state: no further step ...
+        rnn.step(np.ones(19))
+    rnn.slave.reset()  # ... until fmi2Reset
+    rnn.initialize()
+    rnn.n = 0
+    status, out = rnn.step(np.ones(19))
     assert status == FMI_OK and np.all(np.isfinite(out))
 
 
@@ -179,36 +184,40 @@ def test_instances_in_one_process_are_independent(rnn_fmu, rnn_onnx, mlp_fmu, ml
                 np.testing.assert_allclose(m.step(xa)[1], ref_m.step(xa), atol=ATOL, rtol=0)
 
 
-def test_calls_in_the_wrong_state_return_error(rnn_fmu):
+def test_calls_in_the_wrong_state_return_error_and_enter_the_error_state(rnn_fmu):
     with ExtractedFmu(rnn_fmu) as fmu, ControllerInstance(fmu, initialize=False) as inst:
         s = inst.slave
-        with pytest.raises(FMICallException):
-            s.doStep(0.0, 0.1)  # not initialized
-        with pytest.raises(FMICallException):
-            s.getReal(inst.out_vr)  # not allowed while instantiated
-        with pytest.raises(FMICallException):
-            s.exitInitializationMode()
+
+        def refused(call, *args):
+            with pytest.raises(FMICallException):
+                call(*args)
+            # the FMI 2.0 error state: getters still work, stepping and setting do not, fmi2Reset leaves it
+            assert np.all(np.isfinite(s.getReal(inst.out_vr)))
+            with pytest.raises(FMICallException):
+                s.setReal(inst.in_vr[:1], [0.0])
+            s.reset()
+
+        refused(s.doStep, 0.0, 0.1)  # not initialized
+        refused(s.getReal, inst.out_vr)  # not allowed while instantiated
+        refused(s.exitInitializationMode)
         inst.initialize()
-        with pytest.raises(FMICallException):
-            s.setupExperiment(startTime=0.0)
-        with pytest.raises(FMICallException):
-            s.enterInitializationMode()
-        with pytest.raises(FMICallException):
-            s.setReal(inst.out_vr, [0.0] * 4)  # outputs cannot be set
-        with pytest.raises(FMICallException):
-            s.getReal([9999])
-        with pytest.raises(FMICallException):
-            s.getInteger([0])
+        refused(s.setupExperiment, 0.0)
+        for call, args in ((s.enterInitializationMode, ()), (s.setReal, (inst.out_vr, [0.0] * 4)),
+                           (s.getReal, ([9999],)), (s.getInteger, ([0],))):
+            inst.initialize()
+            refused(call, *args)
+        inst.initialize()
         assert inst.do_step(0.0, 0.1) == FMI_OK
         s.terminate()
+        assert np.all(np.isfinite(s.getReal(inst.out_vr)))  # getting is allowed after terminate
         with pytest.raises(FMICallException):
             s.doStep(0.1, 0.1)
         with pytest.raises(FMICallException):
             s.terminate()
-        assert np.all(np.isfinite(s.getReal(inst.out_vr)))  # getting is allowed after terminate
         errors = [r for r in inst.log if r.status == 3]
         assert errors and all(r.category == "logStatusError" for r in errors)
         assert any("fmi2DoStep may not be called in state 'terminated'" in r.message for r in errors)
+        assert any("fmi2Terminate may not be called in state 'error'" in r.message for r in errors)
 
 
 def test_fmu_runs_for_one_simulated_hour(rnn_fmu, rnn_onnx):

@@ -358,6 +358,52 @@ def test_killed_run_resumes_without_recomputing_or_losing_episodes(tmp_path):
     assert (out / "summary.json").read_bytes() == (clean / "summary.json").read_bytes()
 
 
+def test_a_killed_campaign_leaves_no_fmu_extraction_behind(tmp_path, fmus):
+    """Issue 15, point 4: SIGKILL mid-campaign, then a resumed run: no extraction folder is left."""
+    tmp = tmp_path / "tmp"
+    tmp.mkdir()
+    env = {**os.environ, "TMPDIR": str(tmp)}
+    p = _fmu_workflow(tmp_path, {"a": fmus["ok"], "b": fmus["ok"]}, episodes=6, steps=150, with_fcs=False)
+    out = tmp_path / "out"
+    cmd = [sys.executable, "-m", "workflows.cli", "run", str(p), "--out", str(out), "--workers", "2"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env,
+                            start_new_session=True)
+    root = tmp / "ftdt-fmu"
+    try:
+        deadline = time.monotonic() + 120
+        while not any((out / "episodes").glob("*.json")):
+            assert proc.poll() is None, "the run ended before its first episode was written"
+            assert time.monotonic() < deadline, "no episode written within 120 s"
+            time.sleep(0.02)
+        assert any(root.iterdir())  # the live run's extractions sit under the one root
+    finally:
+        try:
+            os.killpg(proc.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+        proc.wait()
+    time.sleep(0.5)  # let the killed workers' process entries go
+    left = list(root.iterdir())
+    assert left and all(d.name.split("-")[0].isdigit() for d in left)  # what a kill leaves: named by pid
+    assert not list(tmp.glob("ftdt-fmu-*"))  # and nothing beside the root
+    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)
+    assert len(list((out / "episodes").glob("*.json"))) == 12
+    assert not list(root.iterdir()), [d.name for d in root.iterdir()]
+
+
+def test_sweep_keeps_the_folders_of_live_processes(tmp_path):
+    from workflows.controllers import sweep_stale_extractions
+
+    dead = subprocess.Popen([sys.executable, "-c", "pass"])
+    dead.wait()
+    for name in (f"{dead.pid}-abc", f"{os.getppid()}-def", f"{os.getpid()}-own", "not-a-pid"):
+        (tmp_path / name).mkdir()
+    removed = sweep_stale_extractions(tmp_path)
+    assert [d.name for d in removed] == [f"{dead.pid}-abc"]
+    assert sorted(d.name for d in tmp_path.iterdir()) == sorted([f"{os.getppid()}-def", f"{os.getpid()}-own",
+                                                                "not-a-pid"])
+
+
 # --------------------------------------------------------------------------------- shipped workflows
 
 SHIPPED = sorted(f.name for f in LIBRARY.glob("*.yaml"))

@@ -1,0 +1,78 @@
+"""Rebuild shipped controller FMUs around the network they already carry, and record it.
+
+When the FMI wrapper (fmu_controller/c/ftdt_fmi2.c) or the builder changes, the shipped FMUs must
+carry the new binary, but their networks need no retraining. ``rebuild_fmus`` takes each FMU listed
+in a manifest, checks that the ONNX model inside it (resources/model.onnx) is the one the manifest
+names for that controller (same sha256 as its ``.onnx`` entry), builds the FMU again from exactly
+that model, and records the rebuild in the FMU's manifest entry: the previous sha256, the command and
+the code commit. The entry's training provenance (workflow, datasets, steps) stays as it was, since
+the network is the same.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import tempfile
+import zipfile
+from pathlib import Path
+
+from workflows.errors import UsageError
+
+
+def _sha(data: bytes) -> str:
+    return hashlib.sha256(data).hexdigest()
+
+
+def rebuild_fmus(manifest_path: Path, names: list[str] | None = None, base: Path | None = None) -> list[dict]:
+    """Rebuild the manifest's FMUs (all, or those in ``names``); returns one record per FMU rebuilt."""
+    from fmu_controller import build_fmu
+    from training.collect import code_state
+
+    manifest_path = Path(manifest_path)
+    if not manifest_path.is_file():
+        raise UsageError(f"manifest {str(manifest_path)!r} does not exist")
+    try:
+        manifest = json.loads(manifest_path.read_text())
+        entries = manifest["artifacts"]
+    except (json.JSONDecodeError, KeyError, TypeError) as e:
+        raise UsageError(f"{manifest_path}: not an artifacts manifest ({e})") from e
+    base = base or Path.cwd()
+    fmus = [n for n in sorted(entries) if n.endswith(".fmu")]
+    unknown = sorted(set(names or ()) - set(fmus))
+    if unknown:
+        raise UsageError(f"{manifest_path}: no FMU entry named {', '.join(unknown)} (it lists {', '.join(fmus)})")
+    code = code_state()
+    records = []
+    for name in names or fmus:
+        entry = entries[name]
+        fmu_path = base / entry["path"]
+        onnx_name = name.removesuffix(".fmu") + ".onnx"
+        if onnx_name not in entries:
+            raise UsageError(f"{manifest_path}: {name} has no entry {onnx_name} naming its network")
+        if not fmu_path.is_file():
+            raise UsageError(f"{manifest_path}: {name}: {fmu_path} does not exist")
+        with zipfile.ZipFile(fmu_path) as zf:
+            try:
+                network = zf.read("resources/model.onnx")
+            except KeyError:
+                raise UsageError(f"{fmu_path}: no resources/model.onnx inside: not a controller FMU") from None
+        if _sha(network) != entries[onnx_name]["sha256"]:
+            raise UsageError(f"{fmu_path}: its network (sha256 {_sha(network)[:16]}) is not {onnx_name} of the "
+                             f"manifest (sha256 {entries[onnx_name]['sha256'][:16]}): rebuild from the pipeline")
+        previous = _sha(fmu_path.read_bytes())
+        with tempfile.TemporaryDirectory(prefix="ftdt_rebuild_") as tmp:
+            onnx_path = Path(tmp) / onnx_name
+            onnx_path.write_bytes(network)
+            build_fmu(onnx_path, fmu_path)
+        new = _sha(fmu_path.read_bytes())
+        record = {"previous_sha256": previous, "sha256": new, "network_sha256": _sha(network),
+                  "command": f"workflows rebuild-fmus --manifest {manifest_path.name} {name}",
+                  "code_commit": code["commit"], "code_dirty": code["dirty"]}
+        entry["sha256"] = new
+        entry.setdefault("fmu_rebuilds", []).append(record)
+        records.append({"fmu": name, **record})
+    partial = manifest_path.with_name(manifest_path.name + ".partial")
+    partial.write_text(json.dumps(manifest, indent=1, sort_keys=True) + "\n")
+    partial.replace(manifest_path)
+    return records

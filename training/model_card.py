@@ -188,6 +188,12 @@ def render(manifest: dict, summary: dict, summary_path: str, ablation: dict | No
     for name, a in sorted(arts.items()):
         lines.append(f"| `{name}` | `{a['sha256'][:16]}…` | `{a['workflow']}` | `{a['dataset_sha256'][:16]}…` | "
                      f"{a['dataset_steps']:,} | {a['training_steps']:,} | `{(a.get('code_commit') or '-')[:10]}` |")
+    rebuilt = {name: a["fmu_rebuilds"][-1] for name, a in sorted(arts.items()) if a.get("fmu_rebuilds")}
+    if rebuilt:
+        lines += ["", "FMUs rebuilt around the same network after a change of the FMI wrapper or builder "
+                      "(`workflows rebuild-fmus`; the network's sha256 is checked against its `.onnx` entry): "
+                  + "; ".join(f"`{n}` at commit `{(r.get('code_commit') or '-')[:10]}` (was "
+                              f"`{r['previous_sha256'][:16]}…`)" for n, r in rebuilt.items()) + "."]
     teacher = dt.get("teacher", "ramp")
     how = ("no integrators, set-points shaped from the true state: no memory of its own flight"
            if teacher == "anchored" else "ramped set-points and integral action")

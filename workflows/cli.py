@@ -17,6 +17,8 @@ from plant.errors import EnvelopeError, InvalidValueError, TrimError, UnknownPar
 from workflows.errors import UsageError
 
 EXIT_USAGE = 2
+REQUIREMENTS_FAILED = 3
+"""exit status of a campaign that ran to the end with at least one failed requirement (2 is bad input)"""
 BAD_INPUT = (UsageError, UnknownScenarioError, UnknownParameterError, EnvelopeError, InvalidValueError)
 
 
@@ -154,6 +156,10 @@ def cmd_run(args: argparse.Namespace) -> int:
     print(f"requirements: {len(summary['requirements']) - len(failed)} pass, {len(failed)} fail"
           + (f" ({', '.join(failed)})" if failed else ""))
     print(f"results in {out} (summary.json, report.html, report.md, evidence/)")
+    if failed and args.gate:
+        print(f"workflows run: exit status {REQUIREMENTS_FAILED}: {len(failed)} requirement(s) failed "
+              "(--no-gate exits 0)", file=sys.stderr)
+        return REQUIREMENTS_FAILED
     return 0
 
 
@@ -171,6 +177,9 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--address", help="with --executor ray: address of a running Ray cluster (default: start a "
                                      "local Ray for this run and stop it at the end)")
     r.add_argument("--workers", type=int, help="worker processes, or CPUs of the local Ray (default: all cores)")
+    r.add_argument("--no-gate", dest="gate", action="store_false",
+                   help=f"exit 0 even if a requirement fails (default: exit {REQUIREMENTS_FAILED}, after writing "
+                        "the summary, report and evidence; for exploratory runs)")
     r.set_defaults(func=cmd_run)
 
     v = sub.add_parser("validate", help="check a workflow file against the schema; runs nothing")

@@ -23,6 +23,7 @@ from plant.signals import CONTROLLER_INPUT_NAMES
 from plant.sim import S
 from workflows.controllers import Controller
 from workflows.errors import FmuCallError
+from workflows.schema import ENVELOPE_METRICS
 
 
 @dataclass(frozen=True)
@@ -75,6 +76,8 @@ class EpisodeResult:
     rms_vt_fps: float
     trajectory: dict[str, np.ndarray] = field(repr=False, default_factory=dict)
     spec: EpisodeSpec | None = None
+    envelope: dict[str, float | None] = field(default_factory=dict)
+    """ENVELOPE_METRICS of the flown steps (true state): the extremes a certification requirement bounds"""
 
     def summary(self) -> dict:
         return {
@@ -88,8 +91,21 @@ class EpisodeResult:
             "rms_h_ft": self.rms_h_ft,
             "rms_psi_deg": self.rms_psi_deg,
             "rms_vt_fps": self.rms_vt_fps,
+            **{k: self.envelope.get(k) for k in ENVELOPE_METRICS},
             "spec": asdict(self.spec) if self.spec else None,
         }
+
+
+def envelope(traj: dict[str, np.ndarray]) -> dict[str, float | None]:
+    """ENVELOPE_METRICS of a recorded trajectory (rows of the flown steps; NaN rows are skipped)."""
+    def ext(fn, x):
+        x = x[np.isfinite(x)]
+        return float(fn(x)) if x.size else None
+
+    return {"max_bank_deg": ext(np.max, np.degrees(np.abs(traj["phi_rad"]))),
+            "max_alpha_deg": ext(np.max, np.degrees(traj["alpha_rad"])),
+            "max_nz_g": ext(np.max, traj["nz_g"]), "min_nz_g": ext(np.min, traj["nz_g"]),
+            "min_h_ft": ext(np.min, traj["h_ft"])}
 
 
 TRAJECTORY_COLUMNS = (
@@ -175,6 +191,6 @@ def run_episode(spec: EpisodeSpec, controller: Controller) -> EpisodeResult:
         rms = lambda e: float(np.sqrt(np.nanmean(e * e)))  # noqa: E731
         traj = {k: v[:m] for k, v in cols.items()}
         return EpisodeResult(spec.scenario, controller.name, spec.seed, float(ret), reason is not None, reason,
-                             steps, rms(e_h), rms(e_psi), rms(e_v), traj, spec)
+                             steps, rms(e_h), rms(e_psi), rms(e_v), traj, spec, envelope(traj))
     finally:
         env.close()

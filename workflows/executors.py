@@ -36,7 +36,7 @@ from dataclasses import asdict, dataclass
 from multiprocessing.connection import wait as mp_wait
 
 from workflows.errors import UsageError, WorkflowError
-from workflows.schema import ControllerSpec, Workflow
+from workflows.schema import ENVELOPE_METRICS, ControllerSpec, Workflow
 
 EXECUTORS = ("local", "ray")
 RAY_REQUIREMENT = "ray==2.60.0"
@@ -89,7 +89,8 @@ def lost_episode(task: Task, wf: Workflow, why: str) -> Outcome:
     scores -1)."""
     summary = {"scenario": task.scenario, "controller": task.controller.id, "seed": task.seed,
                "return": -float(wf.steps), "crashed": True, "crash_reason": f"controller_error: {why}", "steps": 0,
-               "rms_h_ft": None, "rms_psi_deg": None, "rms_vt_fps": None, "spec": asdict(_spec(task, wf))}
+               "rms_h_ft": None, "rms_psi_deg": None, "rms_vt_fps": None,
+               **dict.fromkeys(ENVELOPE_METRICS), "spec": asdict(_spec(task, wf))}
     return task.stem, summary, {}
 
 

@@ -28,7 +28,7 @@ from plant.aircraft_data import AIRCRAFT_XML
 from workflows.errors import UsageError
 from workflows.executors import EXECUTORS, Task, TaskFn, execute, import_ray, ray_session, run_task
 from workflows.results import _atomic_write_bytes
-from workflows.schema import Workflow, load_workflow
+from workflows.schema import ENVELOPE_METRICS, Workflow, load_workflow
 
 
 def sha256_file(path: Path) -> str:
@@ -90,6 +90,13 @@ def _mean(values: list) -> float | None:
     return float(np.mean(vals)) if vals else None
 
 
+def _worst(values: list, how: str) -> float | None:
+    """The worst episode's envelope extreme (an episode lost with its worker, or from before the metric
+    existed, has none)."""
+    vals = [v for v in values if v is not None]
+    return None if not vals else float(max(vals) if how == "max" else min(vals))
+
+
 def aggregate(wf: Workflow, episodes: dict[str, dict]) -> dict:
     scen: dict = {}
     for s in wf.scenarios:
@@ -108,6 +115,7 @@ def aggregate(wf: Workflow, episodes: dict[str, dict]) -> dict:
                 "rms_h_ft": _mean([e["rms_h_ft"] for e in rows]),
                 "rms_psi_deg": _mean([e["rms_psi_deg"] for e in rows]),
                 "rms_vt_fps": _mean([e["rms_vt_fps"] for e in rows]),
+                **{k: _worst([e.get(k) for e in rows], how) for k, (how, _) in ENVELOPE_METRICS.items()},
                 "crash_reasons": sorted({e["crash_reason"] for e in rows if e["crash_reason"]}),
             }
     return scen

@@ -186,6 +186,39 @@ def _err_run(capsys, *argv) -> tuple[int, str]:
     return rc, capsys.readouterr().err
 
 
+ENVELOPE = GOOD + """\
+  - id: R2
+    text: bank within 0.001 deg (fails)
+    metric: max_bank_deg
+    scenario: damaged_wing
+    controller: fcs
+    max: 0.001
+  - id: R3
+    text: never below sea level
+    metric: min_h_ft
+    scenario: nominal
+    controller: fcs
+    min: 0.0
+"""
+
+
+def test_envelope_metrics_and_a_failed_requirement_exit_3_with_everything_written(tmp_path, capsys):
+    p, out = _write(tmp_path, ENVELOPE), tmp_path / "out"
+    rc, err = _err_run(capsys, str(p), "--out", str(out))
+    assert rc == 3 and "exit status 3: 1 requirement(s) failed" in err
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["requirements"] == {"R1": "pass", "R2": "fail", "R3": "pass"}
+    assert (out / "report.html").is_file() and (out / "evidence").is_dir()
+    for scen in ("nominal", "damaged_wing"):
+        ep = json.loads((out / "episodes" / f"{scen}__fcs__seed00000.json").read_text())
+        cell = summary["scenarios"][scen]["fcs"]
+        assert 0 < ep["max_bank_deg"] < 90 and -10 < ep["max_alpha_deg"] < 30
+        assert ep["min_nz_g"] <= 1.0 <= ep["max_nz_g"] and ep["min_h_ft"] > 1000
+        for k in ("max_bank_deg", "max_alpha_deg", "max_nz_g", "min_nz_g", "min_h_ft"):
+            assert cell[k] == ep[k]  # one episode: the worst case is that episode's
+    assert main(["run", str(p), "--out", str(out), "--no-gate"]) == 0
+
+
 def test_unknown_executor_or_misplaced_address_is_refused(tmp_path, capsys):
     p, out = _write(tmp_path, GOOD), tmp_path / "out"
     rc, err = _err_run(capsys, str(p), "--out", str(out), "--executor", "dask")
@@ -363,7 +396,7 @@ def test_a_killed_campaign_leaves_no_fmu_extraction_behind(tmp_path, fmus):
     tmp = tmp_path / "tmp"
     tmp.mkdir()
     env = {**os.environ, "TMPDIR": str(tmp)}
-    p = _fmu_workflow(tmp_path, {"a": fmus["ok"], "b": fmus["ok"]}, episodes=6, steps=150, with_fcs=False)
+    p = _fmu_workflow(tmp_path, {"a": fmus["ok"], "b": fmus["ok"]}, episodes=4, steps=1000, with_fcs=False)
     out = tmp_path / "out"
     cmd = [sys.executable, "-m", "workflows.cli", "run", str(p), "--out", str(out), "--workers", "2"]
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env,
@@ -371,11 +404,11 @@ def test_a_killed_campaign_leaves_no_fmu_extraction_behind(tmp_path, fmus):
     root = tmp / "ftdt-fmu"
     try:
         deadline = time.monotonic() + 120
-        while not any((out / "episodes").glob("*.json")):
-            assert proc.poll() is None, "the run ended before its first episode was written"
+        # kill mid-episode: after a finished episode, while an FMU is extracted (an episode lasts ~1 s)
+        while not (any((out / "episodes").glob("*.json")) and root.is_dir() and any(root.iterdir())):
+            assert proc.poll() is None, "the run ended before it was killed"
             assert time.monotonic() < deadline, "no episode written within 120 s"
-            time.sleep(0.02)
-        assert any(root.iterdir())  # the live run's extractions sit under the one root
+            time.sleep(0.01)
     finally:
         try:
             os.killpg(proc.pid, signal.SIGKILL)
@@ -387,7 +420,7 @@ def test_a_killed_campaign_leaves_no_fmu_extraction_behind(tmp_path, fmus):
     assert left and all(d.name.split("-")[0].isdigit() for d in left)  # what a kill leaves: named by pid
     assert not list(tmp.glob("ftdt-fmu-*"))  # and nothing beside the root
     subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)
-    assert len(list((out / "episodes").glob("*.json"))) == 12
+    assert len(list((out / "episodes").glob("*.json"))) == 8
     assert not list(root.iterdir()), [d.name for d in root.iterdir()]
 
 
@@ -544,9 +577,13 @@ def test_student_comparison_runs_or_names_the_missing_fmus(tmp_path, capsys):
 
 def test_fault_matrix_runs_at_tiny_size(tmp_path):
     out = tmp_path / "fm"
-    assert main(["run", "fault_matrix.yaml", "--out", str(out), "--episodes", "1", "--steps", "120",
-                 "--workers", "2"]) == 0
+    rc = main(["run", "fault_matrix.yaml", "--out", str(out), "--episodes", "1", "--steps", "120", "--workers", "2"])
     summary = json.loads((out / "summary.json").read_text())
+    failed = [k for k, v in summary["requirements"].items() if v != "pass"]
+    assert failed and rc == 3  # 12 s flights fail the return requirements: the gate's status, all written
+    assert main(["run", "fault_matrix.yaml", "--out", str(out), "--episodes", "1", "--steps", "120",
+                 "--workers", "2", "--no-gate"]) == 0  # resumed: nothing to fly, same verdicts, exit 0
+    assert json.loads((out / "summary.json").read_text())["requirements"] == summary["requirements"]
     wf, _, _ = load_workflow("fault_matrix.yaml")
     assert set(summary["scenarios"]) == set(wf.scenarios) and len(wf.scenarios) == 8
     for s in wf.scenarios:

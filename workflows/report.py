@@ -39,6 +39,19 @@ def _tracking_rows(wf: Workflow, summary: dict) -> tuple[list[str], list[list[st
     return head, rows
 
 
+def _envelope_rows(wf: Workflow, summary: dict) -> tuple[list[str], list[list[str]]]:
+    head = ["scenario", "controller", "max |bank| (deg)", "max alpha (deg)", "nz min .. max (g)", "min h (ft)"]
+    rows = []
+    for s in wf.scenarios:
+        for c in wf.controllers:
+            cell = summary["scenarios"].get(s, {}).get(c.id)
+            if cell:
+                rows.append([s, c.id, _num(cell.get("max_bank_deg"), ".1f"), _num(cell.get("max_alpha_deg"), ".1f"),
+                             f"{_num(cell.get('min_nz_g'), '.2f')} .. {_num(cell.get('max_nz_g'), '.2f')}",
+                             _num(cell.get("min_h_ft"), ".0f")])
+    return head, rows
+
+
 def _num(x: float | None, fmt: str) -> str:
     return "-" if x is None else format(x, fmt)
 
@@ -380,6 +393,7 @@ def _attention_section(out: Path, wf: Workflow, wf_dir: Path | None) -> tuple[li
 def write_report(out: Path, wf: Workflow, summary: dict, reqs: list[dict], wf_dir: Path | None = None) -> None:
     ch, cr = _comparison_rows(wf, summary)
     th, tr = _tracking_rows(wf, summary)
+    eh_, er_ = _envelope_rows(wf, summary)
     rh = ["id", "requirement", "metric", "value", "threshold", "verdict"]
     rr = [[r["id"], r["text"], f"{r['metric']} ({r['scenario']}, {r['controller']})",
            "-" if r["value"] is None else f"{r['value']:.4g}",
@@ -394,6 +408,7 @@ def write_report(out: Path, wf: Workflow, summary: dict, reqs: list[dict], wf_di
           "to a crash.", "",
           "## Comparison (return mean ± std, crash rate)", "", _md_table(ch, cr), "",
           "## Tracking error", "", _md_table(th, tr), "",
+          "## Flight envelope (worst episode of each cell, true state)", "", _md_table(eh_, er_), "",
           "## Requirements", "", _md_table(rh, rr), ""]
     V = _lyapunov_session(wf, wf_dir)
     energies = {sc: _energies(out, wf, sc, V) for sc in wf.scenarios} if V is not None else {}
@@ -421,6 +436,7 @@ td,th{{border:1px solid #999;padding:3px 8px;font-size:13px}}</style></head><bod
 <h1>{html.escape(wf.workflow)}</h1><p>{html.escape(wf.description)}</p>
 <h2>Comparison (return mean ± std, crash rate)</h2>{_html_table(ch, cr)}
 <h2>Tracking error</h2>{_html_table(th, tr)}
+<h2>Flight envelope (worst episode of each cell, true state)</h2>{_html_table(eh_, er_)}
 <h2>Requirements</h2>{_html_table(rh, rr)}
 {energy_html}
 <h2>Trajectories (h, psi, V_T with set-points; body rates after the fault) and Lyapunov energy V(s)</h2>{''.join(figs)}

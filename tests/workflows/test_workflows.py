@@ -216,6 +216,8 @@ def test_envelope_metrics_and_a_failed_requirement_exit_3_with_everything_writte
         assert ep["min_nz_g"] <= 1.0 <= ep["max_nz_g"] and ep["min_h_ft"] > 1000
         for k in ("max_bank_deg", "max_alpha_deg", "max_nz_g", "min_nz_g", "min_h_ft"):
             assert cell[k] == ep[k]  # one episode: the worst case is that episode's
+    report = (out / "report.md").read_text()
+    assert "## Flight envelope" in report and f"{summary['scenarios']['nominal']['fcs']['min_h_ft']:.0f}" in report
     assert main(["run", str(p), "--out", str(out), "--no-gate"]) == 0
 
 

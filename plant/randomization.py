@@ -5,7 +5,10 @@ The paper draws every row of its table at once. For 9 of its 17 rows the design 
 end of the range, so such draws almost never come near the design airframe, nor near a real fault,
 which moves a few parameters. ``AirframeMix`` chooses the joint distribution on purpose: a share of
 draws is the design airframe itself, a share perturbs only a few rows (each within the paper's
-range, the rest at design values), and the rest are the paper's all-rows draws.
+range, the rest at design values), and the rest are the paper's all-rows draws. Beyond the paper's
+table, a share ``jam`` of the episodes jams the rudder at a random time and deflection: a fault no
+row of the table can express (a lost surface and a standing moment at once), which a student must
+learn to identify in context from its commands and the response.
 """
 
 from __future__ import annotations
@@ -62,6 +65,17 @@ def _check_table(table: tuple[RandomizationRange, ...]) -> None:
 _check_table(PAPER_TABLE)
 
 
+JAM_SURFACES = ("rudder",)
+"""surfaces a jam episode may jam. The rudder only: with jams of the aileron the anchored teacher
+itself loses most flights from 0.4 of travel on (measured: 13 of 18 aileron-jam flights of 0.1-0.7
+crashed, 2 of 22 rudder-jam flights), and data of a failing teacher teaches failure. Aileron jams stay
+a fault kind training never sees (the held-out jammed_aileron)."""
+JAM_MIN_NORM = 0.1
+"""smallest jam deflection, normalized"""
+JAM_ONSET_S = (5.0, 60.0)
+"""range of the jam's onset time within the episode (uniform)"""
+
+
 @dataclass(frozen=True)
 class AirframeMix:
     """Joint distribution of a draw over the table's rows. The default is the paper's: every row at once."""
@@ -72,6 +86,11 @@ class AirframeMix:
     """share of draws that perturb 1..``sparse_rows`` rows, chosen uniformly, each uniform in its range"""
     sparse_rows: int = 3
     """most rows a sparse draw perturbs"""
+    jam: float = 0.0
+    """share of episodes in which one surface of JAM_SURFACES jams at a random time (uniform in
+    JAM_ONSET_S) and stays jammed to the episode's end, across redraws of the airframe, at a normalized
+    deflection of random sign and magnitude uniform in [JAM_MIN_NORM, jam_max_norm]"""
+    jam_max_norm: float = 0.7
 
     def __post_init__(self) -> None:
         for name in ("design", "sparse"):
@@ -80,6 +99,11 @@ class AirframeMix:
                 raise InvalidValueError(f"airframe mix: {name} = {v!r} must be in [0, 1]")
         if self.design + self.sparse > 1.0 + 1e-12:
             raise InvalidValueError(f"airframe mix: design + sparse = {self.design + self.sparse:g} must be <= 1")
+        if not (np.isfinite(self.jam) and 0.0 <= self.jam <= 1.0):
+            raise InvalidValueError(f"airframe mix: jam = {self.jam!r} must be in [0, 1]")
+        if not (np.isfinite(self.jam_max_norm) and JAM_MIN_NORM <= self.jam_max_norm <= 1.0):
+            raise InvalidValueError(
+                f"airframe mix: jam_max_norm = {self.jam_max_norm!r} must be in [{JAM_MIN_NORM:g}, 1]")
         if not 1 <= self.sparse_rows <= len(PAPER_TABLE):
             raise InvalidValueError(
                 f"airframe mix: sparse_rows = {self.sparse_rows!r} must be in 1..{len(PAPER_TABLE)}")
@@ -140,12 +164,28 @@ class DomainRandomizer:
         self._rng = rng
         self.current = sample(rng, self.table, self.mix) if self.enabled else {}
         self._next_t = self.resample_period_s if self.enabled and self.resample_period_s > 0 else float("inf")
+        self._jam, self._jam_t, self._jam_on = {}, float("inf"), False
+        if self.enabled and self.mix.jam > 0.0 and float(rng.random()) < self.mix.jam:
+            surface = JAM_SURFACES[int(rng.integers(len(JAM_SURFACES)))]
+            sign = 1.0 if rng.random() < 0.5 else -1.0
+            self._jam = {f"{surface}.jam": 1.0,
+                         f"{surface}.jam_norm": sign * float(rng.uniform(JAM_MIN_NORM, self.mix.jam_max_norm))}
+            self._jam_t = float(rng.uniform(*JAM_ONSET_S))
         return dict(self.current)
 
+    @property
+    def jam(self) -> dict[str, float]:
+        """This episode's jam (empty if none) and its onset time in s."""
+        return dict(self._jam, onset_s=self._jam_t) if self._jam else {}
+
     def update(self, t_s: float) -> dict[str, float] | None:
-        """New draw if the period elapsed at time ``t_s``, else None."""
-        if t_s + 1e-9 < self._next_t:
+        """New draw if the period elapsed at time ``t_s`` or the episode's jam sets in, else None."""
+        onset = bool(self._jam) and not self._jam_on and t_s + 1e-9 >= self._jam_t
+        if t_s + 1e-9 < self._next_t and not onset:
             return None
-        self.current = sample(self._rng, self.table, self.mix)
-        self._next_t += self.resample_period_s
-        return dict(self.current)
+        if t_s + 1e-9 >= self._next_t:
+            self.current = sample(self._rng, self.table, self.mix)
+            self._next_t += self.resample_period_s
+        if onset:
+            self._jam_on = True
+        return dict(self.current, **(self._jam if self._jam_on else {}))

@@ -63,11 +63,13 @@ class CollectConfig:
     airframe_design: float = 0.0
     airframe_sparse: float = 0.0
     airframe_sparse_rows: int = 3
+    airframe_jam: float = 0.0
+    airframe_jam_max_norm: float = 0.7
     """the randomized airframes' joint distribution (plant.randomization.AirframeMix): shares of
     design-airframe and sparse draws, the most rows a sparse draw perturbs; the rest all rows at once"""
 
     LATER_FIELDS: ClassVar[tuple[str, ...]] = ("teacher", "airframe_design", "airframe_sparse",
-                                               "airframe_sparse_rows")
+                                               "airframe_sparse_rows", "airframe_jam", "airframe_jam_max_norm")
     """fields added after datasets were collected: hashed only when they differ from their default,
     so a dataset collected before a field existed keeps its identity"""
 
@@ -82,7 +84,8 @@ class CollectConfig:
             raise DatasetError(f"collection config: {e}") from None
 
     def airframes(self) -> AirframeMix:
-        return AirframeMix(self.airframe_design, self.airframe_sparse, self.airframe_sparse_rows)
+        return AirframeMix(self.airframe_design, self.airframe_sparse, self.airframe_sparse_rows, self.airframe_jam,
+                           self.airframe_jam_max_norm)
 
     def randomized(self, rng: np.random.Generator) -> bool:
         """Whether this episode's airframe is randomized: every expert episode's is (draws nothing)."""

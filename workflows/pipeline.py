@@ -33,11 +33,19 @@ class DatasetStage:
     """share of draws that perturb only 1..airframe_sparse_rows rows of the paper's table; the rest of
     the draws perturb every row at once (the paper's). Used by the expert data and every DAgger round"""
     airframe_sparse_rows: int = 3
+    airframe_jam: float = 0.0
+    """share of randomized episodes whose rudder jams at a random time (5-60 s) and deflection (0.1 to
+    airframe_jam_max_norm of its travel, either sign) for the rest of the flight; 0: none (the paper)"""
+    airframe_jam_max_norm: float = 0.7
 
     def airframe_keys(self) -> dict:
-        """The airframe mixture as the collection configs' keys (training.collect.CollectConfig)."""
-        return {"airframe_design": self.airframe_design, "airframe_sparse": self.airframe_sparse,
+        """The airframe mixture as the collection configs' keys (training.collect.CollectConfig). The
+        jam keys appear only when jams are drawn, so a mix without them reads as it did before."""
+        keys = {"airframe_design": self.airframe_design, "airframe_sparse": self.airframe_sparse,
                 "airframe_sparse_rows": self.airframe_sparse_rows}
+        if self.airframe_jam > 0.0:
+            keys.update(airframe_jam=self.airframe_jam, airframe_jam_max_norm=self.airframe_jam_max_norm)
+        return keys
 
 
 @dataclass(frozen=True)

@@ -154,8 +154,48 @@ def test_env_draws_from_its_mix():
         env.close()
 
 
+def test_jam_episodes_jam_the_rudder_from_their_onset_and_across_redraws():
+    from plant.randomization import JAM_MIN_NORM, JAM_ONSET_S
+
+    mix = AirframeMix(design=0.15, sparse=0.65, jam=0.5, jam_max_norm=0.7)
+    jams, norms = 0, []
+    for seed in range(200):
+        dr = DomainRandomizer(resample_period_s=20.0, mix=mix)
+        first = dr.reset(np.random.default_rng(seed))
+        assert "rudder.jam" not in first  # nothing is jammed at the start
+        jam = dr.jam
+        if not jam:
+            assert all("rudder.jam" not in (dr.update(t) or {}) for t in np.arange(0.1, 100.0, 0.1))
+            continue
+        jams += 1
+        assert JAM_ONSET_S[0] <= jam["onset_s"] <= JAM_ONSET_S[1]
+        assert JAM_MIN_NORM <= abs(jam["rudder.jam_norm"]) <= 0.7
+        norms.append(jam["rudder.jam_norm"])
+        seen = []
+        for t in np.arange(0.1, 100.0, 0.1):
+            d = dr.update(float(t))
+            if d is not None:
+                seen.append((float(t), d))
+        onset = [t for t, d in seen if d.get("rudder.jam") == 1.0]
+        assert onset and abs(onset[0] - jam["onset_s"]) < 0.1 + 1e-9  # applied at its control step
+        after = [d for t, d in seen if t >= onset[0]]
+        assert len(after) >= 2 and all(d["rudder.jam_norm"] == jam["rudder.jam_norm"] for d in after)  # stays
+        assert all("rudder.jam" not in d for t, d in seen if t < onset[0])
+    assert jams / 200 == pytest.approx(0.5, abs=0.1)
+    assert min(norms) < 0 < max(norms)  # either sign
+
+
+def test_a_mix_without_jams_draws_as_before():
+    # DomainRandomizer.reset draws no number for jams when the mix has none: old datasets stay the same
+    a = DomainRandomizer(mix=AirframeMix(design=0.1, sparse=0.5))
+    b = DomainRandomizer(mix=AirframeMix(design=0.1, sparse=0.5, jam=0.0, jam_max_norm=0.3))
+    ra, rb = np.random.default_rng(9), np.random.default_rng(9)
+    assert a.reset(ra) == b.reset(rb) and ra.random() == rb.random() and b.jam == {}
+
+
 @pytest.mark.parametrize("kw", [{"design": -0.1}, {"sparse": 1.5}, {"design": 0.6, "sparse": 0.6},
-                                {"sparse_rows": 0}, {"sparse_rows": 18}, {"design": float("nan")}])
+                                {"sparse_rows": 0}, {"sparse_rows": 18}, {"design": float("nan")},
+                                {"jam": 1.5}, {"jam_max_norm": 0.05}, {"jam_max_norm": float("nan")}])
 def test_bad_mix_is_refused_with_its_key(kw):
     with pytest.raises(InvalidValueError, match=next(iter(kw)) if "design" not in kw or len(kw) == 1 else "design"):
         AirframeMix(**kw)

@@ -34,9 +34,9 @@ def test_tiny_pipeline_end_to_end(tmp_path, monkeypatch, capsys):
         m = json.loads((tmp_path / data / "manifest.json").read_text())
         assert m["config"]["teacher"] == "anchored" and m["teacher_config"]["integral"] is False
         # and both flew the pipeline's airframe mixture
-        assert (m["config"]["airframe_design"], m["config"]["airframe_sparse"], m["config"]["airframe_sparse_rows"]) \
-            == (0.3, 0.5, 2)
-    assert entry["airframes"] == {"design": 0.3, "sparse": 0.5, "sparse_rows": 2}
+        assert (m["config"]["airframe_design"], m["config"]["airframe_sparse"], m["config"]["airframe_sparse_rows"],
+                m["config"]["airframe_jam"]) == (0.3, 0.5, 2, 0.5)
+    assert entry["airframes"] == {"design": 0.3, "sparse": 0.5, "sparse_rows": 2, "jam": 0.5, "jam_max_norm": 0.7}
     assert entry["teacher"] == "anchored" and entry["first_training_validation"]["episodes"] == 8
     # the FMU it built flies an episode through the workflow master
     assert main(["episode", "--controller", str(tmp_path / "runs/tiny/dt_tiny.fmu"), "--scenario", "nominal",

@@ -13,6 +13,7 @@ dataset:
   airframe_design: 0.3
   airframe_sparse: 0.5
   airframe_sparse_rows: 2
+  airframe_jam: 0.5
 train:
   out: runs/tiny/train
   steps: 4

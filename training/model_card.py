@@ -46,6 +46,8 @@ def ablation_lines(ablation: dict, path: str) -> list[str]:
 
 TRAINING_ARMS = (
     ("dt", "shipped: airframe mixture, command tokens"),
+    ("dt_jam", "airframe mixture, command tokens, rudder jams in 20 % of the training episodes"),
+    ("dt_no_jams", "airframe mixture, command tokens, no jams (shipped before)"),
     ("dt_allrows40", "airframe mixture with 40 % all-rows draws, command tokens"),
     ("dt_no_command_tokens", "airframe mixture, a-tokens without command"),
     ("dt_paper_airframes", "paper's all-rows airframes, a-tokens without command (shipped before)"),

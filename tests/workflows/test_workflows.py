@@ -516,8 +516,19 @@ def test_distribution_arm_changes_only_the_airframe_mixture_and_its_folders():
     assert diff(arm["train"], ship["train"]) == {"out"} and diff(arm["dagger"], ship["dagger"]) == {"out"}
     assert all(not str(v).startswith("artifacts/") for v in arm["export"].values() if v)
     fmus = {c.id: c.path for c in load_workflow("training_ablation.yaml")[0].controllers if c.kind == "fmu"}
-    assert fmus == {"dt": ship["export"]["fmu"],
+    assert fmus == {"dt": ship["export"]["fmu"], "dt_jam": load_workflow("train_dt_jam.yaml")[0].export.fmu,
                     "dt_paper_airframes": load_workflow("train_dt_paper_airframes.yaml")[0].export.fmu}
+
+
+def test_jam_arm_adds_only_rudder_jams_and_its_folders():
+    from dataclasses import asdict
+
+    ship, arm = (asdict(load_workflow(n)[0]) for n in ("train_dt.yaml", "train_dt_jam.yaml"))
+    diff = lambda a, b: {k for k in a if a[k] != b[k]}  # noqa: E731
+    assert diff(arm["dataset"], ship["dataset"]) == {"out", "airframe_jam"} and arm["dataset"]["airframe_jam"] == 0.2
+    assert diff(arm["train"], ship["train"]) == {"out"} and diff(arm["dagger"], ship["dagger"]) == {"out"}
+    assert all(not str(v).startswith("artifacts/") for v in arm["export"].values() if v)
+    assert not arm["manifest"].startswith("artifacts/")
 
 
 def test_long_training_experiment_is_the_paper_airframes_recipe_with_more_steps_apart_from_artifacts():

@@ -1,12 +1,12 @@
 # What the shipped recipe buys over the one shipped before, in closed loop: the shipped DT
-# (train_dt.yaml: airframe mixture and command tokens) and the DT of the paper-airframes recipe
+# (train_dt.yaml: airframe mixture and command tokens), the DT of the paper-airframes recipe
 # (train_dt_paper_airframes.yaml, runs/paper_airframes/: all-rows airframes, a-tokens without
-# command), with the baseline FCS
-# and the anchored teacher, on the fault matrix's eight scenarios and the six held-out faults
-# (unseen_faults.yaml) from the same seeded test cases. Run train_dt_paper_airframes.yaml first; a
-# missing FMU is named. The arms that separate the two changes, train_dt_allrows40.yaml (more
-# all-rows draws) and train_dt_no_command_tokens.yaml (the mixture without command tokens), are
-# defined but not yet flown here.
+# command) and the DT of train_dt_jam.yaml (runs/jam/: the shipped recipe plus rudder-jam episodes),
+# with the baseline FCS and the anchored teacher, on the fault matrix's eight scenarios and the six
+# held-out faults (unseen_faults.yaml) from the same seeded test cases. Run
+# train_dt_paper_airframes.yaml and train_dt_jam.yaml first; a missing FMU is named. The arms
+# train_dt_allrows40.yaml (more all-rows draws) and train_dt_no_command_tokens.yaml (the mixture
+# without command tokens) are defined but not yet flown here.
 workflow: training_ablation
 description: >-
   Ablation of the shipped DT recipe: airframe mixture and command tokens against the paper's
@@ -23,6 +23,9 @@ controllers:
   - id: dt
     kind: fmu
     path: artifacts/dt_controller.fmu
+  - id: dt_jam
+    kind: fmu
+    path: runs/jam/dt_controller.fmu
   - id: dt_paper_airframes
     kind: fmu
     path: runs/paper_airframes/dt_controller.fmu

@@ -36,7 +36,7 @@ from dataclasses import asdict, dataclass
 from multiprocessing.connection import wait as mp_wait
 
 from workflows.errors import UsageError, WorkflowError
-from workflows.schema import ENVELOPE_METRICS, ControllerSpec, Workflow
+from workflows.schema import ENVELOPE_METRICS, ControllerSpec, Workflow, episode_stem
 
 EXECUTORS = ("local", "ray")
 RAY_REQUIREMENT = "ray==2.60.0"
@@ -55,7 +55,7 @@ class Task:
 
     @property
     def stem(self) -> str:
-        return f"{self.scenario}__{self.controller.id}__seed{self.seed:05d}"
+        return episode_stem(self.scenario, self.controller.id, self.seed)
 
 
 TaskFn = Callable[[tuple[Task, Workflow]], Outcome]

@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from workflows.results import _atomic_write_bytes
-from workflows.schema import Workflow
+from workflows.schema import Workflow, episode_stem
 
 
 def _comparison_rows(wf: Workflow, summary: dict) -> tuple[list[str], list[list[str]]]:
@@ -52,6 +52,13 @@ def _envelope_rows(wf: Workflow, summary: dict) -> tuple[list[str], list[list[st
     return head, rows
 
 
+def _window_text(w: dict | None) -> str:
+    if not w:
+        return ""
+    end = "the end" if w["end_s"] is None else f"{w['end_s']:g} s"
+    return f" from {w['start_s']:g} s to {end} after {w['event']}"
+
+
 def _num(x: float | None, fmt: str) -> str:
     return "-" if x is None else format(x, fmt)
 
@@ -84,7 +91,7 @@ def _trajectory_figure(out: Path, wf: Workflow, scenario: str) -> bytes | None:
     fig, axes = plt.subplots(4, 1, figsize=(8, 9), sharex=True)
     drawn = False
     for c in wf.controllers:
-        f = out / "trajectories" / f"{scenario}__{c.id}__seed{wf.seed:05d}.parquet"
+        f = out / "trajectories" / f"{episode_stem(scenario, c.id, wf.seed)}.parquet"
         if not f.exists():
             continue
         t = pq.read_table(f).to_pydict()
@@ -136,7 +143,7 @@ def _energies(out: Path, wf: Workflow, scenario: str, V) -> dict[str, list[tuple
     runs: dict[str, list[tuple[np.ndarray, np.ndarray]]] = {}
     for c in wf.controllers:
         for i in range(wf.episodes):
-            f = out / "trajectories" / f"{scenario}__{c.id}__seed{wf.seed + i:05d}.parquet"
+            f = out / "trajectories" / f"{episode_stem(scenario, c.id, wf.seed + i)}.parquet"
             if f.exists():
                 traj = pq.read_table(f).to_pydict()
                 runs.setdefault(c.id, []).append((np.asarray(traj["time_s"]), lyapunov_energy(traj, V)))
@@ -352,7 +359,7 @@ def _attention_section(out: Path, wf: Workflow, wf_dir: Path | None) -> tuple[li
     for s in wf.scenarios:
         if s == "nominal":
             continue
-        f = out / "trajectories" / f"{s}__{cid}__seed{wf.seed:05d}.parquet"
+        f = out / "trajectories" / f"{episode_stem(s, cid, wf.seed)}.parquet"
         traj = pq.read_table(f).to_pydict() if f.exists() else {}
         if not traj.get("time_s"):
             notes = [f"no trajectory of `{cid}` (seed {wf.seed})"]
@@ -395,7 +402,7 @@ def write_report(out: Path, wf: Workflow, summary: dict, reqs: list[dict], wf_di
     th, tr = _tracking_rows(wf, summary)
     eh_, er_ = _envelope_rows(wf, summary)
     rh = ["id", "requirement", "metric", "value", "threshold", "verdict"]
-    rr = [[r["id"], r["text"], f"{r['metric']} ({r['scenario']}, {r['controller']})",
+    rr = [[r["id"], r["text"], f"{r['metric']}{_window_text(r.get('window'))} ({r['scenario']}, {r['controller']})",
            "-" if r["value"] is None else f"{r['value']:.4g}",
            (f"<= {r['max']:.4g}" if r["max"] is not None else "")
            + (f" >= {r['min']:.4g}" if r["min"] is not None else "")

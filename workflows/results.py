@@ -11,6 +11,7 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from workflows.episode import EpisodeResult
+from workflows.schema import episode_stem
 
 
 def _atomic_write_bytes(path: Path, data: bytes) -> None:
@@ -26,13 +27,9 @@ def _atomic_write_bytes(path: Path, data: bytes) -> None:
         raise
 
 
-def episode_stem(res: EpisodeResult) -> str:
-    return f"{res.scenario}__{res.controller}__seed{res.seed:05d}"
-
-
 def write_episode(out_dir: Path, res: EpisodeResult) -> Path:
     """trajectories/<stem>.parquet then episodes/<stem>.json (the JSON marks the episode done)."""
-    stem = episode_stem(res)
+    stem = episode_stem(res.scenario, res.controller, res.seed)
     table = pa.table({k: pa.array(v) for k, v in res.trajectory.items()})
     tdir = out_dir / "trajectories"
     tdir.mkdir(parents=True, exist_ok=True)

@@ -18,17 +18,19 @@ import platform
 import subprocess
 import sys
 import zipfile
-from dataclasses import replace
+from dataclasses import asdict, replace
 from pathlib import Path
 
 import numpy as np
 from tqdm import tqdm
 
 from plant.aircraft_data import AIRCRAFT_XML
+from plant.observation import wrap_pi
+from plant.signals import CONTROL_PERIOD_S
 from workflows.errors import UsageError
 from workflows.executors import EXECUTORS, Task, TaskFn, execute, import_ray, ray_session, run_task
 from workflows.results import _atomic_write_bytes
-from workflows.schema import ENVELOPE_METRICS, Workflow, load_workflow
+from workflows.schema import ENVELOPE_METRICS, Workflow, episode_stem, load_workflow
 
 
 def sha256_file(path: Path) -> str:
@@ -121,18 +123,75 @@ def aggregate(wf: Workflow, episodes: dict[str, dict]) -> dict:
     return scen
 
 
-def evaluate_requirements(wf: Workflow, scen: dict) -> list[dict]:
-    out = []
+def _window_metric(metric: str, cols: dict[str, np.ndarray]) -> float | None:
+    """One flight's metric over the rows of a window: an RMS tracking error or an envelope extreme."""
+    from workflows.episode import envelope
+
+    if metric in ENVELOPE_METRICS:
+        return envelope(cols)[metric]
+    if metric == "rms_h_ft":
+        e = cols["h_ref_ft"] - cols["h_ft"]
+    elif metric == "rms_psi_deg":
+        e = np.degrees(wrap_pi(cols["psi_ref_rad"] - cols["psi_rad"]))
+    else:
+        e = cols["vt_ref_fps"] - cols["vt_fps"]
+    return float(np.sqrt(np.nanmean(e * e)))
+
+
+def windowed_value(out: Path, wf: Workflow, r, controller: str) -> float | None:
+    """The requirement's metric over its window of every flight of (r.scenario, controller), from the
+    trajectories: the mean over flights of each one's RMS error in the window, or the worst flight's
+    envelope extreme. None if a flight is missing or crashed before the window's end (no value)."""
+    import pyarrow.parquet as pq
+
+    w = r.window
+    t_event = {"start": 0.0, "fault": wf.fault_time_s, "setpoint": wf.setpoint_time_s}[w.event]
+    lo, hi = t_event + w.start_s, (np.inf if w.end_s is None else t_event + w.end_s)
+    end = wf.steps * CONTROL_PERIOD_S
+    values = []
+    for i in range(wf.episodes):
+        stem = episode_stem(r.scenario, controller, wf.seed + i)
+        f = out / "trajectories" / f"{stem}.parquet"
+        if not f.is_file():
+            return None
+        t = pq.read_table(f).to_pydict()
+        time = np.asarray(t["time_s"], dtype=float)
+        if time[-1] + 1e-9 < min(hi, end):  # the flight ended (crashed) before the window did
+            return None
+        m = (time >= lo - 1e-9) & (time <= hi + 1e-9)
+        if not m.any():
+            return None
+        values.append(_window_metric(r.metric, {k: np.asarray(v, dtype=float)[m] for k, v in t.items()
+                                                if k != "time_s"}))
+    if any(v is None for v in values):
+        return None
+    if r.metric in ENVELOPE_METRICS:
+        return _worst(values, ENVELOPE_METRICS[r.metric][0])
+    return float(np.mean(values))
+
+
+def _requirement_metric(out: Path | None, wf: Workflow, r, controller: str, cell: dict | None) -> float | None:
+    if cell is None:
+        return None
+    if r.window is None:
+        return cell[r.metric]
+    return None if out is None else windowed_value(out, wf, r, controller)
+
+
+def evaluate_requirements(wf: Workflow, scen: dict, out: Path | None = None) -> list[dict]:
+    """Verdicts of the workflow's requirements; a windowed requirement reads the trajectories in ``out``."""
+    res = []
     for r in wf.requirements:
         cells = scen.get(r.scenario, {})
         cell = cells.get(r.controller)
-        value = None if cell is None else cell[r.metric]
+
+        value = _requirement_metric(out, wf, r, r.controller, cell)
         hi, lo = r.max, r.min
         refs = {}
         for key, ref in (("max_of", r.max_of), ("min_of", r.min_of)):
             if ref is None:
                 continue
-            rv = None if cells.get(ref) is None else cells[ref][r.metric]
+            rv = _requirement_metric(out, wf, r, ref, cells.get(ref))
             refs[key] = {"controller": ref, "factor": r.factor, "value": rv}
             bound = None if rv is None else r.factor * rv
             if key == "max_of":
@@ -141,12 +200,12 @@ def evaluate_requirements(wf: Workflow, scen: dict) -> list[dict]:
                 lo = bound if lo is None or bound is None else max(lo, bound)
         missing_ref = any(v["value"] is None for v in refs.values())
         ok = (value is not None and not missing_ref and (hi is None or value <= hi) and (lo is None or value >= lo))
-        out.append({"id": r.id, "text": r.text, "metric": r.metric, "scenario": r.scenario,
+        res.append({"id": r.id, "text": r.text, "metric": r.metric, "scenario": r.scenario,
                     "controller": r.controller, "max": hi, "min": lo, "relative_to": refs, "value": value,
+                    "window": None if r.window is None else asdict(r.window),
                     "verdict": "pass" if ok else "fail",
-                    "test_cases": [f"{r.scenario}__{r.controller}__seed{wf.seed + i:05d}"
-                                   for i in range(wf.episodes)]})
-    return out
+                    "test_cases": [episode_stem(r.scenario, r.controller, wf.seed + i) for i in range(wf.episodes)]})
+    return res
 
 
 def _git(*args: str) -> str | None:
@@ -270,7 +329,7 @@ def finish(out: Path, wf: Workflow, wf_path: Path, wf_sha: str, config_sha: str,
     scen = aggregate(wf, episodes_data)
     summary = {"workflow": wf.workflow, "config_sha256": config_sha, "episodes_per_cell": wf.episodes,
                "scenarios": scen}
-    reqs = evaluate_requirements(wf, scen)
+    reqs = evaluate_requirements(wf, scen, out)
     summary["requirements"] = {r["id"]: r["verdict"] for r in reqs}
     _atomic_write_bytes(out / "summary.json", json.dumps(summary, indent=1, sort_keys=True).encode())
 

@@ -47,6 +47,29 @@ class ControllerSpec:
     """FMU path, relative to the workflow file's folder or the project root"""
 
 
+def episode_stem(scenario: str, controller: str, seed: int) -> str:
+    """The name of one test case's files (episodes/<stem>.json, trajectories/<stem>.parquet) and its id in
+    the evidence: the one place it is spelled."""
+    return f"{scenario}__{controller}__seed{seed:05d}"
+
+
+WINDOW_EVENTS = ("start", "fault", "setpoint")
+WINDOW_METRICS = ("rms_h_ft", "rms_psi_deg", "rms_vt_fps", *ENVELOPE_METRICS)
+"""metrics a requirement may evaluate over a time window (from each episode's trajectory)"""
+
+
+@dataclass(frozen=True)
+class Window:
+    """A time window of each flight, relative to an event of its test case."""
+
+    event: str
+    """start (t = 0), fault (the fault's onset, fault_time_s) or setpoint (the set-point change)"""
+    start_s: float = 0.0
+    """window start, seconds after the event"""
+    end_s: float | None = None
+    """window end, seconds after the event (none: to the end of the flight)"""
+
+
 @dataclass(frozen=True)
 class Requirement:
     id: str
@@ -67,6 +90,10 @@ class Requirement:
     """pass if metric >= factor x the same metric of this other controller on the same scenario"""
     factor: float = 1.0
     """scale of the max_of / min_of reference"""
+    window: Window | None = None
+    """evaluate the metric over this window of each flight only (e.g. the heading error from 30 s after
+    the fault on: the error after settling). A flight that crashed before the window ends has no
+    value there, and the requirement fails"""
 
 
 @dataclass(frozen=True)
@@ -204,6 +231,20 @@ def _check_semantics(path: Path, wf: Workflow) -> None:
                 raise UsageError(f"{where}.{key}: {ref!r} is the requirement's own controller")
         if not (math.isfinite(r.factor) and r.factor > 0):
             raise UsageError(f"{where}.factor: {r.factor!r} must be a finite number > 0")
+        if r.window is not None:
+            w = r.window
+            if r.metric not in WINDOW_METRICS:
+                raise UsageError(f"{where}.window: metric {r.metric!r} has no windowed form (windowed metrics: "
+                                 f"{', '.join(WINDOW_METRICS)})")
+            if w.event not in WINDOW_EVENTS:
+                raise UsageError(f"{where}.window.event: {w.event!r} is not one of {', '.join(WINDOW_EVENTS)}")
+            if not (math.isfinite(w.start_s) and w.start_s >= 0):
+                raise UsageError(f"{where}.window.start_s: {w.start_s!r} must be a finite time >= 0")
+            if w.end_s is not None and not (math.isfinite(w.end_s) and w.end_s > w.start_s):
+                raise UsageError(f"{where}.window.end_s: {w.end_s!r} must be a finite time > start_s")
+            t0 = {"start": 0.0, "fault": wf.fault_time_s, "setpoint": wf.setpoint_time_s}[w.event] + w.start_s
+            if t0 >= wf.steps * 0.1:
+                raise UsageError(f"{where}.window: starts at {t0:g} s, after the flights end ({wf.steps * 0.1:g} s)")
     if wf.attention_onnx and wf.attention_controller is None:
         raise UsageError(f"{path}: attention_controller: attention_onnx needs the id of the controller it explains")
     if wf.attention_controller is not None:
@@ -272,6 +313,8 @@ def json_schema() -> dict:
     s["properties"]["scenarios"]["items"] = {"enum": list(ALL_SCENARIO_NAMES)}
     s["properties"]["controllers"]["items"]["properties"]["kind"] = {"enum": list(CONTROLLER_KINDS)}
     s["properties"]["requirements"]["items"]["properties"]["metric"] = {"enum": list(METRICS)}
+    s["properties"]["requirements"]["items"]["properties"]["window"]["anyOf"][0]["properties"]["event"] = {
+        "enum": list(WINDOW_EVENTS)}
     s["$schema"] = "https://json-schema.org/draft/2020-12/schema"
     s["title"] = "ftdt workflow"
     return s

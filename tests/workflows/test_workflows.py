@@ -691,3 +691,77 @@ def test_lyapunov_energy_along_a_trajectory():
     v = lyapunov_energy(traj, SquareNorm())
     wrapped = 6.0 - 2 * np.pi  # heading error wraps to [-pi, pi)
     np.testing.assert_allclose(v, [100.0**2 + wrapped**2, 1.0], rtol=1e-5)
+
+
+# --------------------------------------------------------------------------------- windowed requirements
+
+WINDOWED = GOOD.replace("steps: 60", "steps: 300") + """\
+  - id: W1
+    text: heading error from 2 s after the fault to 5 s after it
+    metric: rms_psi_deg
+    scenario: damaged_wing
+    controller: fcs
+    max: 90.0
+    window: {event: fault, start_s: 2.0, end_s: 5.0}
+  - id: W2
+    text: bank after the set-point change
+    metric: max_bank_deg
+    scenario: damaged_wing
+    controller: fcs
+    max: 0.0001
+    window: {event: setpoint, start_s: 0.0}
+"""
+
+
+def test_windowed_requirements_read_the_window_of_each_flight(tmp_path, capsys):
+    import pyarrow.parquet as pq
+
+    p, out = _write(tmp_path, WINDOWED), tmp_path / "out"
+    rc, _ = _err_run(capsys, str(p), "--out", str(out))
+    assert rc == 3
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["requirements"] == {"R1": "pass", "W1": "pass", "W2": "fail"}
+    trace = json.loads((out / "evidence" / "requirements_trace.json").read_text())
+    w1 = next(r for r in (trace if isinstance(trace, list) else trace["requirements"]) if r["id"] == "W1")
+    t = pq.read_table(out / "trajectories" / "damaged_wing__fcs__seed00000.parquet").to_pydict()
+    time = np.array(t["time_s"])
+    m = (time >= 12.0 - 1e-9) & (time <= 15.0 + 1e-9)
+    e = np.degrees((np.array(t["psi_ref_rad"]) - np.array(t["psi_rad"]) + np.pi) % (2 * np.pi) - np.pi)[m]
+    assert w1["value"] == pytest.approx(float(np.sqrt(np.mean(e * e))), rel=1e-12)
+    assert w1["value"] != summary["scenarios"]["damaged_wing"]["fcs"]["rms_psi_deg"]
+    assert w1["window"] == {"event": "fault", "start_s": 2.0, "end_s": 5.0}
+    assert "rms_psi_deg from 2 s to 5 s after fault" in (out / "report.md").read_text()
+
+
+def test_a_flight_that_ends_before_its_window_has_no_value(tmp_path):
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    from workflows.run import windowed_value
+    from workflows.schema import Requirement, Window
+
+    wf = load_workflow(str(_write(tmp_path, WINDOWED)))[0]
+    (tmp_path / "trajectories").mkdir()
+    n = 80  # crashed at 8 s: before the window (12-15 s) ends
+    cols = {k: np.zeros(n) for k in ("h_ft", "psi_rad", "vt_fps", "alpha_rad", "phi_rad", "nz_g", "h_ref_ft",
+                                     "psi_ref_rad", "vt_ref_fps")}
+    cols["time_s"] = np.arange(n) * 0.1
+    pq.write_table(pa.table(cols), tmp_path / "trajectories" / "damaged_wing__fcs__seed00000.parquet")
+    r = Requirement("X", "x", "rms_psi_deg", "damaged_wing", "fcs", max=1.0, window=Window("fault", 2.0, 5.0))
+    assert windowed_value(tmp_path, wf, r, "fcs") is None
+
+
+@pytest.mark.parametrize("window, metric, needle", [
+    ("{event: fault, start_s: 1.0}", "crash_rate", "metric 'crash_rate' has no windowed form"),
+    ("{event: landing, start_s: 1.0}", "rms_psi_deg", "window.event: 'landing' is not one of start, fault, setpoint"),
+    ("{event: fault, start_s: 5.0, end_s: 2.0}", "rms_psi_deg", "window.end_s: 2.0 must be a finite time > start_s"),
+    ("{event: fault, start_s: 500.0}", "rms_psi_deg", "starts at 510 s, after the flights end (30 s)"),
+    ("{event: fault, begin: 1.0}", "rms_psi_deg", "window.begin: unknown key"),
+])
+def test_bad_windows_are_refused_with_their_key(tmp_path, capsys, window, metric, needle):
+    text = WINDOWED.replace("window: {event: fault, start_s: 2.0, end_s: 5.0}", f"window: {window}") \
+        .replace("metric: rms_psi_deg", f"metric: {metric}")
+    out = tmp_path / "out"
+    rc, err = _err_run(capsys, str(_write(tmp_path, text)), "--out", str(out))
+    assert rc == 2 and needle in err and "requirements" in err
+    assert not out.exists()

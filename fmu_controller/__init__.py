@@ -1,4 +1,4 @@
-"""Package an ONNX step model as a native FMI 2.0 Co-Simulation FMU (DESIGN.md, issue 5).
+"""Package an ONNX step model as a native FMI 2.0 Co-Simulation FMU (DESIGN.md).
 
 Public API:
     build_fmu(onnx_path, out_path, ...)  -> BuildResult      (fmu_controller.build)

@@ -36,7 +36,6 @@ AIRCRAFT_ROOT = Path(__file__).resolve().parent  # JSBSim root: holds aircraft/<
 AIRCRAFT_XML = AIRCRAFT_ROOT / "aircraft" / AIRCRAFT_NAME / f"{AIRCRAFT_NAME}.xml"
 
 RHO_SL_SLUG_FT3 = 0.0023769  # US 1976 standard atmosphere, sea level
-G0_FT_S2 = 32.174
 
 
 @dataclass(frozen=True)

@@ -17,6 +17,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from plant.observation import wrap_pi
+
 
 @dataclass(frozen=True)
 class GustConfig:
@@ -65,7 +67,7 @@ def apply_sensor_noise(measured: np.ndarray, rel_std: float, rng: np.random.Gene
     for i, ref in tracked:
         err = ref - measured[i]
         if i == TRACKED_HEADING_INDEX:
-            err = (err + np.pi) % (2.0 * np.pi) - np.pi
+            err = float(wrap_pi(err))
         out[i] = measured[i] - rel_std * n[i] * err
     return out
 

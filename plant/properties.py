@@ -35,7 +35,6 @@ NX_G = "accelerations/Nx"
 NY_G = "accelerations/Ny"
 NZ_G = "accelerations/Nz"
 HDOT_FPS = "velocities/h-dot-fps"
-MACH = "velocities/mach"
 QBAR_PSF = "aero/qbar-psf"
 
 # state derivatives (trim residuals)
@@ -72,7 +71,6 @@ BALLAST_Z_IN = "inertia/pointmass-location-Z-inches[0]"
 SURFACE_NAMES = ("aileron", "elevator", "rudder")
 THROTTLE_CMD_NORM = "fcs/throttle-cmd-norm"
 THROTTLE_POS_NORM = "fcs/throttle-pos-norm"
-THRUST_LBS = "external_reactions/thrust/magnitude"
 GEAR_POS_NORM = "aero/gear-pos-norm"
 
 
@@ -124,4 +122,3 @@ def aero_coefficient(coefficient: str) -> str:
 AERO_FORCE_WIND = ("forces/fwx-aero-lbs", "forces/fwy-aero-lbs", "forces/fwz-aero-lbs")
 AERO_FORCE_BODY = ("forces/fbx-aero-lbs", "forces/fby-aero-lbs", "forces/fbz-aero-lbs")
 AERO_MOMENT_BODY = ("moments/l-aero-lbsft", "moments/m-aero-lbsft", "moments/n-aero-lbsft")
-TOTAL_MOMENT_BODY = ("moments/l-total-lbsft", "moments/m-total-lbsft", "moments/n-total-lbsft")

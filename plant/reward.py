@@ -95,8 +95,3 @@ def reward_terms(
 
 def reward(*args, **kwargs) -> float:
     return reward_terms(*args, **kwargs).total
-
-
-def wrap_angle_rad(x: float) -> float:
-    """Wrap to [-pi, pi)."""
-    return (x + math.pi) % (2.0 * math.pi) - math.pi

@@ -28,6 +28,7 @@ from tqdm import tqdm
 
 from plant.env import EnvConfig, FtUavEnv
 from plant.errors import InvalidValueError, TrimError
+from plant.observation import wrap_pi
 from plant.randomization import AirframeMix
 from plant.sim import S
 from training.dataset import (
@@ -219,7 +220,7 @@ def collect_episode(cfg: CollectConfig, index: int) -> dict[str, np.ndarray] | N
                 cols[c][k] = label[j]
             for j, c in enumerate(EXEC_COLS):
                 cols[c][k] = flown[j]
-            lyap = (sp.h_ft - st[S["h_ft"]], (sp.psi_rad - st[S["psi_rad"]] + np.pi) % (2 * np.pi) - np.pi,
+            lyap = (sp.h_ft - st[S["h_ft"]], float(wrap_pi(sp.psi_rad - st[S["psi_rad"]])),
                     sp.vt_fps - st[S["vt_fps"]], st[S["phi_rad"]], st[S["p_rad_s"]], st[S["q_rad_s"]],
                     st[S["r_rad_s"]])
             for j, c in enumerate(LYAP_COLS):

@@ -219,7 +219,7 @@ def train(dataset_dir: str | Path | list, out_dir: str | Path, cfg: TrainDTConfi
         if init is not None and (not np.array_equal(ck["obs_mean"], p.mean) or not np.array_equal(ck["obs_std"], p.std)
                                  or ck["target_rtg"] != p.target_rtg):
             log(f"{ckpt_path}: normalization differed from its initial run's ({init_checkpoint}); "
-                "restored (checkpoints resumed before this fix recomputed it from the aggregated data)")
+                "restored: a resumed run keeps its initial run's normalization")
         model.load_state_dict(ck["model"])
         opt.load_state_dict(ck["optimizer"])
         step = ck["step"]

@@ -9,7 +9,6 @@ call raises ``FmuCallError`` naming the function and status, and the episode rec
 
 from __future__ import annotations
 
-import math
 import os
 import shutil
 import tempfile
@@ -21,8 +20,7 @@ import numpy as np
 from plant.signals import ACTION_NAMES, CONTROL_PERIOD_S, CONTROLLER_INPUT_NAMES
 from plant.trim import TrimResult
 from workflows.errors import FmuCallError, UsageError
-
-BUILTIN_CONTROLLERS = ("fcs", "teacher", "teacher_anchored")
+from workflows.schema import BUILTIN_CONTROLLERS
 
 EXTRACT_ROOT = "ftdt-fmu"
 """Folder in the temp directory that holds every FMU extraction, one subfolder ``<pid>-<random>``
@@ -225,7 +223,3 @@ def make_controller(spec: str) -> Controller:
     if spec.endswith(".fmu") or Path(spec).suffix == ".fmu":
         return FmuController(spec)
     raise UsageError(f"unknown controller {spec!r}: use one of {', '.join(BUILTIN_CONTROLLERS)} or a path to an .fmu")
-
-
-def finite_or_none(x: float) -> float | None:
-    return float(x) if math.isfinite(x) else None

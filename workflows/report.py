@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
+from plant.observation import wrap_pi
 from workflows.results import _atomic_write_bytes
 from workflows.schema import Workflow, episode_stem
 
@@ -78,7 +79,7 @@ def _html_table(head: list[str], rows: list[list[str]]) -> str:
 def _heading_near_reference(psi, psi_ref) -> np.ndarray:
     """Heading drawn on the unwrapped set-point's branch, so a 50 deg turn never shows as 310 deg."""
     ref = np.unwrap(np.asarray(psi_ref, dtype=float))
-    return ref + (np.asarray(psi, dtype=float) - ref + np.pi) % (2 * np.pi) - np.pi
+    return ref + wrap_pi(np.asarray(psi, dtype=float) - ref)
 
 
 def _trajectory_figure(out: Path, wf: Workflow, scenario: str) -> bytes | None:
@@ -128,7 +129,7 @@ def _trajectory_figure(out: Path, wf: Workflow, scenario: str) -> bytes | None:
 
 def lyapunov_energy(traj: dict, V) -> np.ndarray:
     """V(s_t) along a trajectory, s = (e_h, e_psi, e_VT, phi, p, q, r); V an onnxruntime session."""
-    e_psi = (np.asarray(traj["psi_ref_rad"]) - np.asarray(traj["psi_rad"]) + np.pi) % (2 * np.pi) - np.pi
+    e_psi = wrap_pi(np.asarray(traj["psi_ref_rad"]) - np.asarray(traj["psi_rad"]))
     s = np.stack([np.asarray(traj["h_ref_ft"]) - np.asarray(traj["h_ft"]), e_psi,
                   np.asarray(traj["vt_ref_fps"]) - np.asarray(traj["vt_fps"]), traj["phi_rad"], traj["p_rad_s"],
                   traj["q_rad_s"], traj["r_rad_s"]], axis=1).astype(np.float32)

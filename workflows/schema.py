@@ -21,7 +21,9 @@ from plant.faults import ALL_SCENARIO_NAMES
 from workflows.errors import UsageError
 
 LIBRARY = Path(__file__).resolve().parent / "library"
-CONTROLLER_KINDS = ("fcs", "teacher", "teacher_anchored", "fmu")
+BUILTIN_CONTROLLERS = ("fcs", "teacher", "teacher_anchored")
+"""controllers that need no file: the baseline FCS, the privileged teacher and its anchored form"""
+CONTROLLER_KINDS = (*BUILTIN_CONTROLLERS, "fmu")
 ENVELOPE_METRICS = {
     "max_bank_deg": ("max", "largest |bank angle| (deg)"),
     "max_alpha_deg": ("max", "largest angle of attack (deg)"),

@@ -15,7 +15,6 @@ from plant.reward import (
     reward,
     reward_terms,
     tracking_term,
-    wrap_angle_rad,
 )
 
 E = math.e
@@ -92,6 +91,8 @@ def test_shaping_constants_are_their_documented_values():
 
 
 def test_wrap_angle():
-    assert wrap_angle_rad(math.pi) == pytest.approx(-math.pi)
-    assert wrap_angle_rad(3 * math.pi / 2) == pytest.approx(-math.pi / 2)
-    assert wrap_angle_rad(-0.1) == pytest.approx(-0.1)
+    from plant.observation import wrap_pi
+
+    assert wrap_pi(math.pi) == pytest.approx(-math.pi)
+    assert wrap_pi(3 * math.pi / 2) == pytest.approx(-math.pi / 2)
+    assert wrap_pi(-0.1) == pytest.approx(-0.1)

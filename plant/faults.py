@@ -216,8 +216,43 @@ HELD_OUT_SCENARIOS: dict[str, FaultScenario] = {
 ALL_SCENARIO_NAMES: tuple[str, ...] = SCENARIO_NAMES + tuple(HELD_OUT_SCENARIOS)
 
 
+_USER_SCENARIOS: dict[str, FaultScenario] = {}
+"""faults a workflow file defines (its ``faults:`` section), registered in each process that flies them"""
+
+
+def define_scenario(name: str, title: str, parameters_: dict[str, float], description: str = "", notes: str = "",
+                    severity: float = 1.0) -> FaultScenario:
+    """Register a user-defined fault: overrides of the physical-parameter vector, checked name by name
+    and value by value (UnknownParameterError, InvalidValueError), at ``severity`` as
+    FaultScenario.at_severity scales it. A built-in name cannot be redefined; registering the same
+    definition again is a no-op, a different one under a registered name is refused."""
+    from plant.errors import InvalidValueError
+
+    if name in SCENARIOS or name in HELD_OUT_SCENARIOS:
+        raise InvalidValueError(f"fault {name!r} is a built-in scenario; give the user-defined fault another name")
+    if not (0.0 <= float(severity) <= 1.0):
+        raise InvalidValueError(f"fault {name!r}: severity = {severity!r} is outside [0, 1]")
+    if not parameters_:
+        raise InvalidValueError(f"fault {name!r}: parameters is empty (a fault overrides at least one parameter)")
+    for k in parameters_:
+        parameters.check_name(k)
+    parameters.validate(parameters_)
+    full = FaultScenario(name, title, description, MappingProxyType(dict(parameters_)), notes)
+    scaled = FaultScenario(name, title, description, MappingProxyType(full.at_severity(severity)), notes)
+    parameters.validate(dict(scaled.parameters))
+    known = _USER_SCENARIOS.get(name)
+    if known is not None and known != scaled:
+        raise InvalidValueError(f"fault {name!r} is already defined differently in this process")
+    _USER_SCENARIOS[name] = scaled
+    return scaled
+
+
+def user_scenarios() -> dict[str, FaultScenario]:
+    return dict(_USER_SCENARIOS)
+
+
 def get_scenario(name: str) -> FaultScenario:
-    try:
-        return SCENARIOS.get(name) or HELD_OUT_SCENARIOS[name]
-    except KeyError:
-        raise UnknownScenarioError(name, ALL_SCENARIO_NAMES) from None
+    found = SCENARIOS.get(name) or HELD_OUT_SCENARIOS.get(name) or _USER_SCENARIOS.get(name)
+    if found is None:
+        raise UnknownScenarioError(name, ALL_SCENARIO_NAMES + tuple(_USER_SCENARIOS))
+    return found

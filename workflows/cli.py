@@ -100,6 +100,17 @@ def cmd_list(args: argparse.Namespace) -> int:
         print("held out (never in training or its validation; workflows/library/unseen_faults.yaml):")
         for s in HELD_OUT_SCENARIOS.values():
             print(f"{s.name:28s} {s.description}")
+        if args.file:
+            from workflows.schema import Workflow, load_workflow
+
+            wf, path, _ = load_workflow(args.file)
+            if not isinstance(wf, Workflow):
+                raise UsageError(f"{path}: a pipeline defines no faults")
+            print(f"defined in {path}:")
+            for name, f in wf.faults.items():
+                over = ", ".join(f"{k} = {v:g}" for k, v in f.parameters.items())
+                sev = "" if f.severity == 1.0 else f" at severity {f.severity:g}"
+                print(f"{name:28s} {f.title}: {over}{sev}")
     elif args.what == "controllers":
         for c in BUILTIN_CONTROLLERS:
             print(c)
@@ -215,6 +226,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     ls = sub.add_parser("list", help="list scenarios or controllers")
     ls.add_argument("what", choices=("scenarios", "controllers", "workflows"))
+    ls.add_argument("file", nargs="?", help="with scenarios: also the faults this workflow file defines")
     ls.set_defaults(func=cmd_list)
 
     from fmu_controller import cli as fmu_cli

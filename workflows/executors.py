@@ -73,6 +73,9 @@ def run_task(args: tuple[Task, Workflow]) -> Outcome:
     task, wf = args
     from workflows.controllers import FmuController, make_builtin
     from workflows.episode import run_episode
+    from workflows.schema import register_faults
+
+    register_faults(wf)  # the workflow's own faults, in this worker too
 
     kind = task.controller.kind
     ctl = FmuController(task.fmu_path, task.controller.id) if kind == "fmu" else make_builtin(kind)

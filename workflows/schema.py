@@ -99,6 +99,21 @@ class Requirement:
 
 
 @dataclass(frozen=True)
+class FaultDef:
+    """A user-defined fault scenario: overrides of the physical-parameter vector (plant/parameters.py:
+    ``scale.<coef>`` multiplies, ``bias.<coef>`` adds, ``cg.x|y|z``, ``weight``, ``gear``,
+    ``<surface>.jam`` with ``<surface>.jam_norm``, ``<surface>.min_norm|max_norm`` replace)."""
+
+    title: str
+    parameters: dict[str, float]
+    description: str = ""
+    notes: str = ""
+    severity: float = 1.0
+    """0..1: each parameter moves that far from its default to the given value (a jam engages for any
+    severity > 0), as plant.faults.FaultScenario.at_severity scales the built-in faults"""
+
+
+@dataclass(frozen=True)
 class Workflow:
     workflow: str
     """name of the workflow"""
@@ -120,6 +135,8 @@ class Workflow:
     as a controller error (a controller FMU that hangs); 1000-step episodes take seconds
     (``python benchmarks/fault_matrix.py`` measures them), so the default only catches hangs"""
     requirements: list[Requirement] = field(default_factory=list)
+    faults: dict[str, FaultDef] = field(default_factory=dict)
+    """user-defined fault scenarios by name, usable in ``scenarios`` beside the built-in ones"""
     lyapunov_onnx: str | None = None
     """neural Lyapunov function V(s) (training/lyapunov.py) for the report's energy plots"""
     attention_onnx: str | None = None
@@ -161,6 +178,19 @@ def _convert(path: Path, node: yaml.Node, tp, keypath: str):
             raise UsageError(f"{_where(path, node, keypath)} must be a list")
         (item,) = typing.get_args(tp)
         return [_convert(path, n, item, f"{keypath}[{i}]") for i, n in enumerate(node.value)]
+    if origin is dict:
+        if not isinstance(node, yaml.MappingNode):
+            raise UsageError(f"{_where(path, node, keypath)} must be a mapping")
+        _, item = typing.get_args(tp)
+        out = {}
+        for knode, vnode in node.value:
+            sub = f"{keypath}.{knode.value}"
+            if not isinstance(knode, yaml.ScalarNode) or not knode.value:
+                raise UsageError(f"{_where(path, knode, keypath)}: keys must be names")
+            if knode.value in out:
+                raise UsageError(f"{_where(path, knode, sub)}: duplicate key")
+            out[knode.value] = _convert(path, vnode, item, sub)
+        return out
     if dataclasses.is_dataclass(tp):
         if not isinstance(node, yaml.MappingNode):
             raise UsageError(f"{_where(path, node, keypath)} must be a mapping")
@@ -196,10 +226,32 @@ def _convert(path: Path, node: yaml.Node, tp, keypath: str):
     raise UsageError(f"{_where(path, node, keypath)}: expected {tp.__name__}, got {node.value!r}")
 
 
+def register_faults(wf: Workflow, path: Path | str = "workflow") -> None:
+    """Define the workflow's own faults in this process (plant.faults.define_scenario), each checked
+    parameter by parameter; an error names the file and the key. Idempotent: workers call it too."""
+    from plant import parameters
+    from plant.errors import InvalidValueError, UnknownParameterError
+    from plant.faults import define_scenario
+
+    for name, f in wf.faults.items():
+        where = f"{path}: faults.{name}"
+        for key, value in f.parameters.items():  # one by one, so the error names the key
+            try:
+                parameters.validate({key: value})
+            except (UnknownParameterError, InvalidValueError) as e:
+                raise UsageError(f"{where}.parameters.{key}: {e}") from None
+        try:
+            define_scenario(name, f.title, dict(f.parameters), f.description, f.notes, f.severity)
+        except (UnknownParameterError, InvalidValueError) as e:
+            raise UsageError(f"{where}: {e}") from None
+
+
 def _check_semantics(path: Path, wf: Workflow) -> None:
+    register_faults(wf, path)
+    known = (*ALL_SCENARIO_NAMES, *wf.faults)
     for i, s in enumerate(wf.scenarios):
-        if s not in ALL_SCENARIO_NAMES:
-            raise UsageError(f"{path}: scenarios[{i}]: unknown scenario {s!r} (known: {', '.join(ALL_SCENARIO_NAMES)})")
+        if s not in known:
+            raise UsageError(f"{path}: scenarios[{i}]: unknown scenario {s!r} (known: {', '.join(known)})")
     ids = [c.id for c in wf.controllers]
     for i, c in enumerate(wf.controllers):
         if c.kind not in CONTROLLER_KINDS:
@@ -302,6 +354,8 @@ def json_schema() -> dict:
             return {"anyOf": [sch(args[0]), {"type": "null"}]}
         if origin is list:
             return {"type": "array", "items": sch(typing.get_args(tp)[0])}
+        if origin is dict:
+            return {"type": "object", "additionalProperties": sch(typing.get_args(tp)[1])}
         if dataclasses.is_dataclass(tp):
             hints = typing.get_type_hints(tp)
             props = {f.name: sch(hints[f.name]) for f in dataclasses.fields(tp)}

@@ -765,3 +765,57 @@ def test_bad_windows_are_refused_with_their_key(tmp_path, capsys, window, metric
     rc, err = _err_run(capsys, str(_write(tmp_path, text)), "--out", str(out))
     assert rc == 2 and needle in err and "requirements" in err
     assert not out.exists()
+
+
+# --------------------------------------------------------------------------------- user-defined faults
+
+USER_FAULTS = """\
+workflow: user_faults
+episodes: 1
+steps: 300
+scenarios: [nominal, half_rudder_jam, weak_elevator]
+faults:
+  half_rudder_jam:
+    title: Rudder jammed at 5 deg
+    parameters: {rudder.jam: 1.0, rudder.jam_norm: 0.2}
+    notes: a user's fault
+  weak_elevator:
+    title: Elevator at 40 % effectiveness, half severity
+    parameters: {scale.Cmde: 0.4, scale.CLde: 0.4}
+    severity: 0.5
+controllers:
+  - id: fcs
+    kind: fcs
+"""
+
+
+def test_user_defined_faults_fly_beside_the_built_in_ones(tmp_path, capsys):
+    from plant.faults import get_scenario
+
+    p = _write(tmp_path, USER_FAULTS)
+    out = tmp_path / "out"
+    assert main(["run", str(p), "--out", str(out), "--workers", "2"]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    ret = {s: summary["scenarios"][s]["fcs"]["return_mean"] for s in summary["scenarios"]}
+    assert ret["half_rudder_jam"] < ret["nominal"] - 1.0  # the jam costs the FCS return after 10 s
+    assert dict(get_scenario("weak_elevator").parameters) == {"scale.Cmde": 0.7, "scale.CLde": 0.7}  # severity 0.5
+    assert main(["list", "scenarios", str(p)]) == 0
+    listed = capsys.readouterr().out
+    assert "half_rudder_jam" in listed and "rudder.jam_norm = 0.2" in listed and "at severity 0.5" in listed
+
+
+@pytest.mark.parametrize("edit, needle", [
+    (("rudder.jam_norm: 0.2", "rudder.jam_nrm: 0.2"), "faults.half_rudder_jam.parameters.rudder.jam_nrm: unknown"),
+    (("rudder.jam_norm: 0.2", "rudder.jam_norm: 1.5"), "faults.half_rudder_jam.parameters.rudder.jam_norm"),
+    (("scale.Cmde: 0.4", "scale.Cmde: .nan"), "faults.weak_elevator.parameters.scale.Cmde"),
+    (("severity: 0.5", "severity: 2.0"), "faults.weak_elevator: fault 'weak_elevator': severity = 2.0 is outside"),
+    (("  weak_elevator:\n", "  damaged_wing:\n"), "faults.damaged_wing: fault 'damaged_wing' is a built-in"),
+    (("[nominal, half_rudder_jam", "[nominal, half_rudder_jamm"), "unknown scenario 'half_rudder_jamm'"),
+    (("    title: Rudder jammed at 5 deg\n", ""), "faults.half_rudder_jam: missing required key(s) title"),
+])
+def test_bad_user_faults_are_refused_with_their_key(tmp_path, capsys, edit, needle):
+    p = _write(tmp_path, USER_FAULTS.replace(*edit))
+    out = tmp_path / "out"
+    rc, err = _err_run(capsys, str(p), "--out", str(out))
+    assert rc == 2 and needle in err and str(p) in err, err
+    assert not out.exists()

@@ -26,6 +26,7 @@ from plant.observation import CrashLimits, controller_inputs, crash_reason, feat
 from plant.randomization import PAPER_MIX, AirframeMix, DomainRandomizer
 from plant.reward import RewardConfig, reward_terms
 from plant.schedule import Event, FaultSchedule, Setpoints
+from plant.sensor_faults import SensorFaultBlock
 from plant.signals import CONTROL_PERIOD_S, N_ACTION, N_OBS
 from plant.sim import ACTION_HIGH, ACTION_LOW, S, Simulator
 from plant.trim import TrimResult, trim
@@ -94,6 +95,9 @@ class FtUavEnv(gym.Env):
         self._airframe: dict[str, float] = {}
         self._fault: dict[str, float] = {}
         self._fault_name = "nominal"
+        self._sensor_faults = SensorFaultBlock()
+        self._sensor_key: tuple[str, float] = ("nominal", 0.0)
+        self._seed = 0
         self._setpoints = Setpoints(0.0, 0.0, 0.0)
         self._prev_action = np.zeros(N_ACTION)
         self._state = np.zeros(len(S))
@@ -137,6 +141,10 @@ class FtUavEnv(gym.Env):
             all_events += random_setpoint_events(rng, cfg.random_setpoints, Setpoints(h0, psi0, vt0),
                                                  cfg.episode_steps * CONTROL_PERIOD_S)
         self.schedule = FaultSchedule(all_events, CONTROL_PERIOD_S)
+        self._seed = 0 if seed is None else int(seed)
+        self._sensor_key = ("nominal", 0.0)
+        self._sensor_faults.switch((), 0.0, self._seed)
+        self.step_count = 0
         self._apply_schedule(self.schedule.reset(Setpoints(h0, psi0, vt0)))
 
         tp = self.trim_point
@@ -192,6 +200,11 @@ class FtUavEnv(gym.Env):
         self._setpoints = out.setpoints
         self._fault = out.fault_overrides
         self._fault_name = out.fault_name
+        key = (out.fault_name, out.fault_severity)
+        if key != self._sensor_key:  # the fault scenario changed: its sensor faults start now
+            self._sensor_key = key
+            sensors = get_scenario(out.fault_name).sensors_at_severity(out.fault_severity)
+            self._sensor_faults.switch(sensors, self.step_count * CONTROL_PERIOD_S, self._seed)
         self._params = parameters.validate(parameters.compose(self._airframe, self._fault))
 
     def _observe(self) -> np.ndarray:
@@ -200,6 +213,7 @@ class FtUavEnv(gym.Env):
         if self.config.sensor_noise.enabled:
             tracked = ((0, sp.h_ft), (1, sp.psi_rad), (2, sp.vt_fps))  # h, psi, vt lead MEASURED_NAMES
             m = apply_sensor_noise(m, self.config.sensor_noise.rel_std, self.np_random, tracked)
+        m = self._sensor_faults.apply(m, self.step_count * CONTROL_PERIOD_S)  # after the noise; truth untouched
         self._inputs = controller_inputs((sp.h_ft, sp.psi_rad, sp.vt_fps), m)
         return features(self._inputs)
 

@@ -13,6 +13,7 @@ from types import MappingProxyType
 from plant import parameters
 from plant.aircraft_data import SURFACES
 from plant.errors import UnknownScenarioError
+from plant.sensor_faults import SensorFault
 
 _RUDDER_MAX_DEG = next(s.max_deflection_deg for s in SURFACES if s.name == "rudder")
 
@@ -24,6 +25,11 @@ class FaultScenario:
     description: str
     parameters: MappingProxyType = field(default_factory=lambda: MappingProxyType({}))
     notes: str = ""
+    sensors: tuple[SensorFault, ...] = ()
+    """sensor faults (plant/sensor_faults.py): what the controller reads, not the aircraft"""
+
+    def sensors_at_severity(self, severity: float) -> tuple[SensorFault, ...]:
+        return tuple(f.at_severity(severity) for f in self.sensors) if severity > 0.0 else ()
 
     def at_severity(self, severity: float) -> dict[str, float]:
         """Overrides for a partial fault: every parameter moves linearly from its default
@@ -221,7 +227,7 @@ _USER_SCENARIOS: dict[str, FaultScenario] = {}
 
 
 def define_scenario(name: str, title: str, parameters_: dict[str, float], description: str = "", notes: str = "",
-                    severity: float = 1.0) -> FaultScenario:
+                    severity: float = 1.0, sensors: tuple[SensorFault, ...] = ()) -> FaultScenario:
     """Register a user-defined fault: overrides of the physical-parameter vector, checked name by name
     and value by value (UnknownParameterError, InvalidValueError), at ``severity`` as
     FaultScenario.at_severity scales it. A built-in name cannot be redefined; registering the same
@@ -232,13 +238,14 @@ def define_scenario(name: str, title: str, parameters_: dict[str, float], descri
         raise InvalidValueError(f"fault {name!r} is a built-in scenario; give the user-defined fault another name")
     if not (0.0 <= float(severity) <= 1.0):
         raise InvalidValueError(f"fault {name!r}: severity = {severity!r} is outside [0, 1]")
-    if not parameters_:
-        raise InvalidValueError(f"fault {name!r}: parameters is empty (a fault overrides at least one parameter)")
+    if not parameters_ and not sensors:
+        raise InvalidValueError(f"fault {name!r}: neither parameters nor sensors: a fault changes something")
     for k in parameters_:
         parameters.check_name(k)
     parameters.validate(parameters_)
-    full = FaultScenario(name, title, description, MappingProxyType(dict(parameters_)), notes)
-    scaled = FaultScenario(name, title, description, MappingProxyType(full.at_severity(severity)), notes)
+    full = FaultScenario(name, title, description, MappingProxyType(dict(parameters_)), notes, tuple(sensors))
+    scaled = FaultScenario(name, title, description, MappingProxyType(full.at_severity(severity)), notes,
+                           full.sensors_at_severity(severity))
     parameters.validate(dict(scaled.parameters))
     known = _USER_SCENARIOS.get(name)
     if known is not None and known != scaled:

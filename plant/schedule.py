@@ -74,6 +74,7 @@ class ScheduleOutput:
     fault_name: str
     fault_active: bool
     fired: list[Event] = field(default_factory=list)
+    fault_severity: float = 0.0
 
 
 class FaultSchedule:
@@ -86,12 +87,14 @@ class FaultSchedule:
         self._setpoints = Setpoints(0.0, 0.0, 0.0)
         self._fault_name = "nominal"
         self._overrides: dict[str, float] = {}
+        self._severity = 0.0
 
     def reset(self, setpoints: Setpoints) -> ScheduleOutput:
         self._next = 0
         self._setpoints = setpoints
         self._fault_name = "nominal"
         self._overrides = {}
+        self._severity = 0.0
         return self.update(0)
 
     def update(self, step: int) -> ScheduleOutput:
@@ -103,15 +106,17 @@ class FaultSchedule:
             fired.append(ev)
             self._next += 1
         return ScheduleOutput(self._setpoints, dict(self._overrides), self._fault_name,
-                              self._fault_name != "nominal", fired)
+                              self._fault_name != "nominal", fired, self._severity)
 
     def _apply(self, ev: Event) -> None:
         if ev.kind == "fault_on":
             self._fault_name = ev.scenario or "nominal"
             self._overrides = get_scenario(self._fault_name).at_severity(ev.severity)
+            self._severity = ev.severity
         elif ev.kind == "fault_off":
             self._fault_name = "nominal"
             self._overrides = {}
+            self._severity = 0.0
         else:
             sp = self._setpoints
             if ev.relative:

@@ -99,13 +99,28 @@ class Requirement:
 
 
 @dataclass(frozen=True)
+class SensorFaultDef:
+    """A fault of one measured signal the controller reads (plant/sensor_faults.py)."""
+
+    signal: str
+    """a measured controller input: h_ft, psi_rad, vt_fps, alpha_rad, beta_rad, phi_rad, theta_rad,
+    p_rad_s, q_rad_s, r_rad_s, u_fps, v_fps, w_fps, nx_g, ny_g, nz_g"""
+    kind: str
+    """bias, drift (value per s), scale, stuck, noise (value = std) or dropout (reads NaN)"""
+    value: float = 0.0
+
+
+@dataclass(frozen=True)
 class FaultDef:
     """A user-defined fault scenario: overrides of the physical-parameter vector (plant/parameters.py:
     ``scale.<coef>`` multiplies, ``bias.<coef>`` adds, ``cg.x|y|z``, ``weight``, ``gear``,
     ``<surface>.jam`` with ``<surface>.jam_norm``, ``<surface>.min_norm|max_norm`` replace)."""
 
     title: str
-    parameters: dict[str, float]
+    parameters: dict[str, float] = field(default_factory=dict)
+    sensors: list[SensorFaultDef] = field(default_factory=list)
+    """sensor faults: only what the controller reads is corrupted (the aircraft, metrics and teacher
+    keep the truth)"""
     description: str = ""
     notes: str = ""
     severity: float = 1.0
@@ -232,6 +247,7 @@ def register_faults(wf: Workflow, path: Path | str = "workflow") -> None:
     from plant import parameters
     from plant.errors import InvalidValueError, UnknownParameterError
     from plant.faults import define_scenario
+    from plant.sensor_faults import SensorFault
 
     for name, f in wf.faults.items():
         where = f"{path}: faults.{name}"
@@ -240,8 +256,14 @@ def register_faults(wf: Workflow, path: Path | str = "workflow") -> None:
                 parameters.validate({key: value})
             except (UnknownParameterError, InvalidValueError) as e:
                 raise UsageError(f"{where}.parameters.{key}: {e}") from None
+        sensors = []
+        for i, sf in enumerate(f.sensors):
+            try:
+                sensors.append(SensorFault(sf.signal, sf.kind, sf.value))
+            except InvalidValueError as e:
+                raise UsageError(f"{where}.sensors[{i}]: {e}") from None
         try:
-            define_scenario(name, f.title, dict(f.parameters), f.description, f.notes, f.severity)
+            define_scenario(name, f.title, dict(f.parameters), f.description, f.notes, f.severity, tuple(sensors))
         except (UnknownParameterError, InvalidValueError) as e:
             raise UsageError(f"{where}: {e}") from None
 

@@ -819,3 +819,46 @@ def test_bad_user_faults_are_refused_with_their_key(tmp_path, capsys, edit, need
     rc, err = _err_run(capsys, str(p), "--out", str(out))
     assert rc == 2 and needle in err and str(p) in err, err
     assert not out.exists()
+
+
+SENSOR_FAULTS = """\
+workflow: sensor_faults
+episodes: 1
+steps: 300
+scenarios: [nominal, heading_bias, airspeed_dropout]
+faults:
+  heading_bias:
+    title: Heading reads 10 deg high
+    sensors: [{signal: psi_rad, kind: bias, value: 0.1745}]
+  airspeed_dropout:
+    title: Airspeed lost
+    sensors: [{signal: vt_fps, kind: dropout}]
+controllers:
+  - id: fcs
+    kind: fcs
+  - id: teacher
+    kind: teacher
+"""
+
+
+def test_sensor_faults_mislead_the_controller_but_not_the_teacher_or_the_metrics(tmp_path):
+    p = _write(tmp_path, SENSOR_FAULTS)
+    out = tmp_path / "out"
+    assert main(["run", str(p), "--out", str(out), "--workers", "2"]) == 0
+    cells = json.loads((out / "summary.json").read_text())["scenarios"]
+    teacher = {s: cells[s]["teacher"]["return_mean"] for s in cells}
+    assert teacher["heading_bias"] == teacher["nominal"] == teacher["airspeed_dropout"]  # reads the truth
+    assert cells["heading_bias"]["fcs"]["return_mean"] < cells["nominal"]["fcs"]["return_mean"] - 1.0
+    assert cells["airspeed_dropout"]["fcs"]["return_mean"] != cells["nominal"]["fcs"]["return_mean"]
+
+
+@pytest.mark.parametrize("edit, needle", [
+    (("signal: psi_rad", "signal: heading"), "faults.heading_bias.sensors[0]: sensor fault on 'heading': not a "
+                                              "measured signal"),
+    (("kind: dropout", "kind: lost"), "faults.airspeed_dropout.sensors[0]: sensor fault kind 'lost'"),
+    (("value: 0.1745", "valu: 0.1745"), "faults.heading_bias.sensors[0].valu: unknown key"),
+])
+def test_bad_sensor_faults_are_refused_with_their_key(tmp_path, capsys, edit, needle):
+    p = _write(tmp_path, SENSOR_FAULTS.replace(*edit))
+    rc, err = _err_run(capsys, str(p), "--out", str(tmp_path / "out"))
+    assert rc == 2 and needle in err, err

@@ -17,7 +17,6 @@ import hashlib
 import json
 import multiprocessing as mp
 import os
-import subprocess
 import sys
 from dataclasses import asdict, dataclass, fields, replace
 from pathlib import Path
@@ -41,9 +40,9 @@ from training.dataset import (
     DatasetError,
     arrow_schema,
     dataset_hash,
-    sha256_file,
     write_shard,
 )
+from training.provenance import git_commit, sha256_file
 from training.teacher import LqrTeacher, teacher_preset
 
 
@@ -251,28 +250,6 @@ def _collect_shard(args: tuple[CollectConfig, int, str]) -> dict:
     return entry
 
 
-PROJECT_ROOT = Path(__file__).resolve().parents[1]
-
-
-def _git(*args: str, root: Path = PROJECT_ROOT) -> str | None:
-    try:
-        return subprocess.run(["git", "-C", str(root), *args],
-                              capture_output=True, text=True, timeout=10, check=True).stdout.strip()
-    except (OSError, subprocess.SubprocessError):
-        return None
-
-
-def _git_commit() -> str | None:
-    return _git("rev-parse", "HEAD")
-
-
-def code_state(root: Path = PROJECT_ROOT) -> dict:
-    """The code commit and whether tracked files differ from it (a dirty tree is not that commit).
-    ``artifacts/`` is left out: it holds what pipelines write, and a pipeline has just written there."""
-    status = _git("status", "--porcelain", "--untracked-files=no", "--", ".", ":(exclude)artifacts", root=root)
-    return {"commit": _git("rev-parse", "HEAD", root=root), "dirty": None if status is None else bool(status)}
-
-
 def _write_manifest(folder: Path, manifest: dict) -> None:
     manifest["n_steps"] = int(sum(s["rows"] for s in manifest["shards"]))
     manifest["n_episodes"] = int(sum(s["episodes"] for s in manifest["shards"]))
@@ -295,7 +272,7 @@ def collect(cfg: CollectConfig, folder: str | Path, workers: int | None = None, 
     else:
         manifest = {"format": FORMAT_VERSION, "config": asdict(cfg), "config_sha256": cfg.config_sha256(),
                     "seed": cfg.seed, "teacher": "training.teacher.LqrTeacher",
-                    "teacher_config": asdict(teacher_preset(cfg.teacher)), "code_commit": _git_commit(),
+                    "teacher_config": asdict(teacher_preset(cfg.teacher)), "code_commit": git_commit(),
                     "command": command or " ".join(sys.argv), "schema": [f.name for f in arrow_schema()],
                     "shards": []}
     done = {s["file"] for s in manifest["shards"]}

@@ -31,6 +31,7 @@ import pyarrow.parquet as pq
 
 from plant.parameters import PARAMETER_NAMES
 from plant.signals import ACTION_NAMES, CONTROLLER_INPUT_NAMES
+from training.provenance import sha256_file
 
 FORMAT_VERSION = "ftdt-expert-dataset/1"
 LYAPUNOV_NAMES = ("e_h_ft", "e_psi_rad", "e_vt_fps", "phi_rad", "p_rad_s", "q_rad_s", "r_rad_s")
@@ -53,14 +54,6 @@ def arrow_schema() -> pa.Schema:
     fields += [pa.field("reward", f32), pa.field("terminated", pa.bool_()), pa.field("truncated", pa.bool_())]
     fields += [pa.field(c, f32) for c in LYAP_COLS + PRIV_COLS]
     return pa.schema(fields)
-
-
-def sha256_file(path: Path) -> str:
-    h = hashlib.sha256()
-    with open(path, "rb") as f:
-        for chunk in iter(lambda: f.read(1 << 20), b""):
-            h.update(chunk)
-    return h.hexdigest()
 
 
 def write_shard(path: Path, columns: dict[str, np.ndarray]) -> dict:

@@ -79,7 +79,7 @@ def validate_student(path: str | Path, episodes_per_scenario: int = 2, scenarios
                      steps: int = 1000, workers: int | None = None) -> Validation:
     """Fly the student over ``scenarios`` x ``episodes_per_scenario`` validation cases of ``steps``
     steps each, on all cores."""
-    from training.dataset import sha256_file
+    from training.provenance import sha256_file
 
     sha = sha256_file(Path(path))
     tasks = [(str(path), sha, s, VALIDATION_SEED + i, steps) for s in scenarios for i in range(episodes_per_scenario)]

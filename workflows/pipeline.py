@@ -8,11 +8,11 @@ imported only here, when a pipeline runs; campaigns never need it.
 
 from __future__ import annotations
 
-import hashlib
 import json
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from training.provenance import sha256_file
 from workflows.errors import UsageError
 
 
@@ -129,10 +129,6 @@ class Pipeline:
     """manifest to add this pipeline's artifacts to"""
 
 
-def _sha(path: Path) -> str:
-    return hashlib.sha256(path.read_bytes()).hexdigest()
-
-
 def _relative(path: Path, base: Path) -> str:
     try:
         return str(path.resolve().relative_to(base.resolve()))
@@ -158,7 +154,6 @@ def _dagger_rounds(dg: DaggerStage, cfg, d: DatasetStage, expert_dir: Path, run_
     from dataclasses import replace
 
     from training.collect import DaggerConfig, collect
-    from training.dataset import sha256_file
     from training.train_dt import export, train
 
     folders: list[Path] = [expert_dir]
@@ -199,7 +194,6 @@ def _select_round(dg: DaggerStage, run_dir: Path, last: Path, parts: list[dict],
     """The checkpoint folder whose student flies the validation cases best (fewest crashes, then the
     highest mean return), its round and the first training's validation. Each student's result is
     kept in ``run_dir/validation.json`` by sha256; each round's goes into its ``parts`` entry."""
-    from training.dataset import sha256_file
     from training.train_dt import export
     from training.validate import validate_student
 
@@ -303,7 +297,7 @@ def run_pipeline(pl: Pipeline, wf_path: Path, wf_sha: str, root: Path | None = N
     log(f"[4/4] FMU -> {fmu_path}")
     build_fmu(onnx_path, fmu_path)
 
-    from training.collect import code_state
+    from training.provenance import code_state
 
     mpath = _resolve(base, pl.manifest)
     entries = json.loads(mpath.read_text()) if mpath.is_file() else {"artifacts": {}}
@@ -311,7 +305,8 @@ def run_pipeline(pl: Pipeline, wf_path: Path, wf_sha: str, root: Path | None = N
     files = [onnx_path, fmu_path] + [f for f in (lyap_path, attn_path) if f]
     for f in files:
         entries["artifacts"][f.name] = {
-            "sha256": _sha(f), "path": _relative(f, base), "workflow": str(wf_path.name), "workflow_sha256": wf_sha,
+            "sha256": sha256_file(f), "path": _relative(f, base), "workflow": str(wf_path.name),
+            "workflow_sha256": wf_sha,
             "command": f"workflows run {wf_path.name}", "code_commit": code["commit"], "code_dirty": code["dirty"],
             "dataset_code_commit": manifest.get("code_commit"),
             "dataset_sha256": manifest["dataset_sha256"], "dataset_steps": manifest["n_steps"],
@@ -325,5 +320,5 @@ def run_pipeline(pl: Pipeline, wf_path: Path, wf_sha: str, root: Path | None = N
     mpath.write_text(json.dumps(entries, indent=1, sort_keys=True) + "\n")
     summary = {"workflow": pl.workflow, "dataset_sha256": manifest["dataset_sha256"],
                "dataset_steps": manifest["n_steps"], "dagger_rounds": dagger_parts,
-               "training": res, "artifacts": {f.name: _sha(f) for f in files}}
+               "training": res, "artifacts": {f.name: sha256_file(f) for f in files}}
     return summary

@@ -11,23 +11,19 @@ the network is the same.
 
 from __future__ import annotations
 
-import hashlib
 import json
 import tempfile
 import zipfile
 from pathlib import Path
 
+from training.provenance import sha256_bytes
 from workflows.errors import UsageError
-
-
-def _sha(data: bytes) -> str:
-    return hashlib.sha256(data).hexdigest()
 
 
 def rebuild_fmus(manifest_path: Path, names: list[str] | None = None, base: Path | None = None) -> list[dict]:
     """Rebuild the manifest's FMUs (all, or those in ``names``); returns one record per FMU rebuilt."""
     from fmu_controller import build_fmu
-    from training.collect import code_state
+    from training.provenance import code_state
 
     manifest_path = Path(manifest_path)
     if not manifest_path.is_file():
@@ -57,16 +53,16 @@ def rebuild_fmus(manifest_path: Path, names: list[str] | None = None, base: Path
                 network = zf.read("resources/model.onnx")
             except KeyError:
                 raise UsageError(f"{fmu_path}: no resources/model.onnx inside: not a controller FMU") from None
-        if _sha(network) != entries[onnx_name]["sha256"]:
-            raise UsageError(f"{fmu_path}: its network (sha256 {_sha(network)[:16]}) is not {onnx_name} of the "
+        if sha256_bytes(network) != entries[onnx_name]["sha256"]:
+            raise UsageError(f"{fmu_path}: its network (sha256 {sha256_bytes(network)[:16]}) is not {onnx_name} of the "
                              f"manifest (sha256 {entries[onnx_name]['sha256'][:16]}): rebuild from the pipeline")
-        previous = _sha(fmu_path.read_bytes())
+        previous = sha256_bytes(fmu_path.read_bytes())
         with tempfile.TemporaryDirectory(prefix="ftdt_rebuild_") as tmp:
             onnx_path = Path(tmp) / onnx_name
             onnx_path.write_bytes(network)
             build_fmu(onnx_path, fmu_path)
-        new = _sha(fmu_path.read_bytes())
-        record = {"previous_sha256": previous, "sha256": new, "network_sha256": _sha(network),
+        new = sha256_bytes(fmu_path.read_bytes())
+        record = {"previous_sha256": previous, "sha256": new, "network_sha256": sha256_bytes(network),
                   "command": f"workflows rebuild-fmus --manifest {manifest_path.name} {name}",
                   "code_commit": code["commit"], "code_dirty": code["dirty"]}
         entry["sha256"] = new

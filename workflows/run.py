@@ -15,7 +15,6 @@ import importlib.metadata
 import json
 import os
 import platform
-import subprocess
 import sys
 import zipfile
 from dataclasses import asdict, replace
@@ -27,18 +26,11 @@ from tqdm import tqdm
 from plant.aircraft_data import AIRCRAFT_XML
 from plant.observation import wrap_pi
 from plant.signals import CONTROL_PERIOD_S
+from training.provenance import git, git_commit, sha256_file
 from workflows.errors import UsageError
 from workflows.executors import EXECUTORS, Task, TaskFn, execute, import_ray, ray_session, run_task
 from workflows.results import _atomic_write_bytes
 from workflows.schema import ENVELOPE_METRICS, Workflow, episode_stem, load_workflow
-
-
-def sha256_file(path: Path) -> str:
-    h = hashlib.sha256()
-    with open(path, "rb") as f:
-        for chunk in iter(lambda: f.read(1 << 20), b""):
-            h.update(chunk)
-    return h.hexdigest()
 
 
 def _resolve_fmus(wf: Workflow, wf_path: Path) -> dict[str, str]:
@@ -208,19 +200,6 @@ def evaluate_requirements(wf: Workflow, scen: dict, out: Path | None = None) -> 
     return res
 
 
-def _git(*args: str) -> str | None:
-    try:
-        root = Path(__file__).resolve().parents[1]
-        return subprocess.run(["git", "-C", str(root), *args], capture_output=True, text=True,
-                              timeout=10, check=True).stdout.strip()
-    except (OSError, subprocess.SubprocessError):
-        return None
-
-
-def _git_commit() -> str | None:
-    return _git("rev-parse", "HEAD")
-
-
 def fmu_record(path: Path) -> dict:
     """sha256 of the FMU and of the ONNX models it carries in resources/, and its identity."""
     from fmpy import read_model_description
@@ -242,12 +221,12 @@ def configuration_index(wf_path: Path, wf_sha: str, fmus: dict[str, str], campai
             pkgs[name] = importlib.metadata.version(name)
         except importlib.metadata.PackageNotFoundError:
             pkgs[name] = None
-    status = _git("status", "--porcelain", "--untracked-files=no")
+    status = git("status", "--porcelain", "--untracked-files=no")
     return {
         "workflow_file": {"path": str(wf_path.resolve()), "sha256": wf_sha},
         "aircraft_file": {"path": str(AIRCRAFT_XML), "sha256": sha256_file(AIRCRAFT_XML)},
         "fmus": {cid: fmu_record(Path(p)) for cid, p in sorted(fmus.items())},
-        "code_commit": _git_commit(),
+        "code_commit": git_commit(),
         "code_modified": None if status is None else bool(status),
         "campaign": campaign or {},
         "packages": pkgs,

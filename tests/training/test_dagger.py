@@ -13,9 +13,10 @@ import pytest
 torch = pytest.importorskip("torch")
 
 from training.collect import CollectConfig, DaggerConfig, collect  # noqa: E402
-from training.dataset import DatasetError, load_dataset, load_datasets, sha256_file  # noqa: E402
+from training.dataset import DatasetError, load_dataset, load_datasets  # noqa: E402
 from training.dt import DecisionTransformer, DTConfig  # noqa: E402
 from training.lyapunov import LyapunovConfig  # noqa: E402
+from training.provenance import sha256_file  # noqa: E402
 from training.train_dt import Prepared, TrainDTConfig, _batch, export, train  # noqa: E402
 
 TINY_DT = DTConfig(d_model=32, n_layer=2, n_head=2, context_steps=5, action_tokens=False)

@@ -162,7 +162,7 @@ def test_corrupt_shard_and_manifest_are_refused(tiny_dataset, tmp_path):
 def test_code_state_ignores_what_pipelines_write(tmp_path):
     import subprocess
 
-    from training.collect import code_state
+    from training.provenance import code_state
 
     git = lambda *a: subprocess.run(["git", "-C", str(tmp_path), "-c", "user.name=t", "-c", "user.email=t@t", *a],  # noqa: E731
                                     check=True, capture_output=True, text=True).stdout.strip()

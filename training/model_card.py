@@ -138,10 +138,20 @@ def _airframes(a: dict) -> str:
     from plant.randomization import AirframeMix
 
     rest = AirframeMix(**mix).all_rows
+    jam = ""
+    if mix.get("jam"):
+        jam = (f", and in {100 * mix['jam']:.0f} % of the randomized episodes a rudder jam from a random time "
+               f"(5-60 s) at a random deflection (0.1-{mix.get('jam_max_norm', 0.7):g} of its travel, either sign) "
+               "to the episode's end")
     return (f"a mixture of airframes within the paper's randomization ranges ({100 * mix['design']:.0f} % design "
             f"airframe, {100 * mix['sparse']:.0f} % sparse draws of 1 to {mix['sparse_rows']} rows of the table, "
-            f"{100 * rest:.0f} % the paper's all-rows draws; plant/randomization.py AirframeMix), redrawn every 20 s")
+            f"{100 * rest:.0f} % the paper's all-rows draws; plant/randomization.py AirframeMix), redrawn every 20 s"
+            + jam)
 
+
+JAM_DEVIATION = ("Rudder jams in the training data (20 % of the randomized episodes, expert data and DAgger rounds): "
+                 "the paper's table cannot express a jam. The matrix's jammed_rudder lies inside this family, so for "
+                 "this student it is not an unseen fault; aileron jams stay unseen (the held-out jammed_aileron).")
 
 DEVIATIONS = (
     "Airframe distribution: a mixture of design, sparse and all-rows draws within the paper's ranges instead "
@@ -258,7 +268,8 @@ def render(manifest: dict, summary: dict, summary_path: str, ablation: dict | No
         lines += [""] + training_ablation_lines(training_ablation, training_ablation_path)
     if ablation is not None:
         lines += [""] + ablation_lines(ablation, ablation_path)
-    lines += ["", "## Deviations from the paper", ""] + [f"- {d}" for d in DEVIATIONS]
+    deviations = DEVIATIONS + ((JAM_DEVIATION,) if (dt.get("airframes") or {}).get("jam") else ())
+    lines += ["", "## Deviations from the paper", ""] + [f"- {d}" for d in deviations]
     lines += [
         "",
         "## Known limits",

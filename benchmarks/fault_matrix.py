@@ -56,7 +56,7 @@ class TrimHold:
 def plant_only_task(args: tuple[Task, Workflow]):
     """run_task with the controller replaced by TrimHold (runs in a worker process)."""
     task, wf = args
-    from workflows.episode import run_episode, spec_from_seed
+    from plant.episode import run_episode, spec_from_seed
 
     spec = spec_from_seed(task.scenario, task.seed, steps=wf.steps, fault_time_s=wf.fault_time_s,
                           setpoint_time_s=wf.setpoint_time_s, gusts=wf.gusts, sensor_noise=wf.sensor_noise)

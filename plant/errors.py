@@ -42,3 +42,8 @@ class TrimError(PlantError):
 
 class SimulationError(PlantError):
     """A JSBSim call failed; the message names the call."""
+
+
+class ControllerError(PlantError):
+    """The controller in the loop failed (a call that returned an error, non-finite commands): the
+    episode records it as a loss of control from that step on, never raises it."""

@@ -2,7 +2,7 @@
 
 Open-loop loss says little about closed-loop flight (a student can imitate each label well and
 still drift off the teacher's states), so DAgger rounds are compared by flying them: the
-evaluation's own test cases (workflows.episode: trimmed start, fault at 10 s, set-point change at
+evaluation's own test cases (plant.episode: trimmed start, fault at 10 s, set-point change at
 20 s, gusts and noise) over every scenario, but on validation seeds far from the campaigns' seeds
 (fault_matrix.yaml flies seeds 0..N-1). The student runs in-process through onnxruntime, exactly
 the step model that goes into the FMU.
@@ -58,7 +58,7 @@ class Validation:
 
 
 def _fly(args: tuple[str, str, str, int, int]) -> tuple[bool, float]:
-    from workflows.episode import run_episode, spec_from_seed
+    from plant.episode import run_episode, spec_from_seed
 
     path, sha, scenario, seed, steps = args
     r = run_episode(spec_from_seed(scenario, seed, steps=steps), OnnxStudent(path, sha))

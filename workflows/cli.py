@@ -43,8 +43,8 @@ def cmd_trim(args: argparse.Namespace) -> int:
 
 
 def cmd_episode(args: argparse.Namespace) -> int:
+    from plant.episode import run_episode, spec_from_seed
     from workflows.controllers import make_controller
-    from workflows.episode import run_episode, spec_from_seed
 
     spec = spec_from_seed(args.scenario, args.seed, steps=args.steps)
     controller = make_controller(args.controller)

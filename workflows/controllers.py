@@ -13,10 +13,10 @@ import os
 import shutil
 import tempfile
 from pathlib import Path
-from typing import Protocol
 
 import numpy as np
 
+from plant.episode import Controller
 from plant.signals import ACTION_NAMES, CONTROL_PERIOD_S, CONTROLLER_INPUT_NAMES
 from plant.trim import TrimResult
 from workflows.errors import FmuCallError, UsageError
@@ -55,16 +55,6 @@ def sweep_stale_extractions(root: Path | None = None) -> list[Path]:
             shutil.rmtree(d, ignore_errors=True)
             removed.append(d)
     return removed
-
-
-class Controller(Protocol):
-    name: str
-
-    def reset(self, trim: TrimResult) -> None: ...
-
-    def step(self, inputs: np.ndarray, plant_info: dict) -> np.ndarray: ...
-
-    def close(self) -> None: ...
 
 
 class FcsController:

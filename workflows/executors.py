@@ -35,8 +35,9 @@ from contextlib import contextmanager, suppress
 from dataclasses import asdict, dataclass
 from multiprocessing.connection import wait as mp_wait
 
+from plant.episode import ENVELOPE_METRICS
 from workflows.errors import UsageError, WorkflowError
-from workflows.schema import ENVELOPE_METRICS, ControllerSpec, Workflow, episode_stem
+from workflows.schema import ControllerSpec, Workflow, episode_stem
 
 EXECUTORS = ("local", "ray")
 RAY_REQUIREMENT = "ray==2.60.0"
@@ -62,7 +63,7 @@ TaskFn = Callable[[tuple[Task, Workflow]], Outcome]
 
 
 def _spec(task: Task, wf: Workflow):
-    from workflows.episode import spec_from_seed
+    from plant.episode import spec_from_seed
 
     return spec_from_seed(task.scenario, task.seed, steps=wf.steps, fault_time_s=wf.fault_time_s,
                           setpoint_time_s=wf.setpoint_time_s, gusts=wf.gusts, sensor_noise=wf.sensor_noise)
@@ -71,8 +72,8 @@ def _spec(task: Task, wf: Workflow):
 def run_task(args: tuple[Task, Workflow]) -> Outcome:
     """Fly one episode (in a worker). A controller that fails is recorded, never raised."""
     task, wf = args
+    from plant.episode import run_episode
     from workflows.controllers import FmuController, make_builtin
-    from workflows.episode import run_episode
     from workflows.schema import register_faults
 
     register_faults(wf)  # the workflow's own faults, in this worker too
@@ -249,7 +250,7 @@ class _Worker:
 def _worker_main(conn, fn: TaskFn) -> None:
     """A worker process: import the plant before any clock starts, say ready, then fly each task sent
     until None. Replies ``("done", outcome)`` or ``("raised", exception, traceback)``."""
-    import workflows.episode  # noqa: F401
+    import plant.episode  # noqa: F401
 
     try:
         conn.send(("ready",))
@@ -309,8 +310,8 @@ def ray_session(workers: int | None = None, address: str | None = None) -> Itera
 
 
 def _warm_up() -> int:
+    import plant.episode  # noqa: F401
     import workflows.controllers  # noqa: F401
-    import workflows.episode  # noqa: F401
 
     return os.getpid()
 

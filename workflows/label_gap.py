@@ -2,7 +2,7 @@
 controller's *own* flights.
 
 Open-loop imitation error on the teacher's data says little: what matters is the student's error
-on the states the student itself reaches. Each step of a test case (workflows.episode) the probe
+on the states the student itself reaches. Each step of a test case (plant.episode) the probe
 asks the anchored teacher (training.teacher, no memory of its own flight, so its label depends on
 the state, set-points and physical parameters alone: the DAgger labeller) what it would command,
 and records |command - label| per channel; the controller's command is what flies.
@@ -16,10 +16,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from plant.episode import Controller, run_episode, spec_from_seed
 from plant.parameters import PARAMETER_NAMES
 from plant.trim import TrimResult
-from workflows.controllers import Controller, make_controller
-from workflows.episode import run_episode, spec_from_seed
+from workflows.controllers import make_controller
 
 CHANNELS = ("aileron", "elevator", "rudder", "throttle")
 """the four commands, in the action's order (plant.signals.ACTION)"""

@@ -264,9 +264,9 @@ def attention_window_ends(time_s: np.ndarray, n_flown: int, fault_time_s: float,
 def attention_maps(probe, traj: dict, end: int) -> tuple[np.ndarray, float]:
     """The probe (an onnxruntime session of training/attention.py) on the window ending at row ``end``
     of a trajectory: (attention (L, H, 3K), |probe command - flown command| at that step)."""
+    from plant.episode import INPUT_COLUMNS
     from plant.signals import ACTION_NAMES
     from training.attention import window_inputs
-    from workflows.episode import INPUT_COLUMNS
 
     inputs = np.stack([np.asarray(traj[k], dtype=np.float64) for k in INPUT_COLUMNS], axis=1)
     actions = np.stack([np.asarray(traj[k], dtype=np.float64) for k in ACTION_NAMES], axis=1)
@@ -340,8 +340,8 @@ def _attention_section(out: Path, wf: Workflow, wf_dir: Path | None) -> tuple[li
     """report.md lines and report.html fragments of the attention maps (PNG files under attention/)."""
     import pyarrow.parquet as pq
 
+    from plant.episode import INPUT_COLUMNS
     from plant.signals import ACTION_NAMES
-    from workflows.episode import INPUT_COLUMNS
 
     md, page = ["## DT attention before and after the fault", ""], []
     probe, why = _attention_probe(wf, wf_dir)

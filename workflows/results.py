@@ -10,7 +10,7 @@ from pathlib import Path
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from workflows.episode import EpisodeResult
+from plant.episode import EpisodeResult
 from workflows.schema import episode_stem
 
 

@@ -24,13 +24,14 @@ import numpy as np
 from tqdm import tqdm
 
 from plant.aircraft_data import AIRCRAFT_XML
+from plant.episode import ENVELOPE_METRICS
 from plant.observation import wrap_pi
 from plant.signals import CONTROL_PERIOD_S
 from training.provenance import git, git_commit, sha256_file
 from workflows.errors import UsageError
 from workflows.executors import EXECUTORS, Task, TaskFn, execute, import_ray, ray_session, run_task
 from workflows.results import _atomic_write_bytes
-from workflows.schema import ENVELOPE_METRICS, Workflow, episode_stem, load_workflow
+from workflows.schema import Workflow, episode_stem, load_workflow
 
 
 def _resolve_fmus(wf: Workflow, wf_path: Path) -> dict[str, str]:
@@ -117,7 +118,7 @@ def aggregate(wf: Workflow, episodes: dict[str, dict]) -> dict:
 
 def _window_metric(metric: str, cols: dict[str, np.ndarray]) -> float | None:
     """One flight's metric over the rows of a window: an RMS tracking error or an envelope extreme."""
-    from workflows.episode import envelope
+    from plant.episode import envelope
 
     if metric in ENVELOPE_METRICS:
         return envelope(cols)[metric]

@@ -17,6 +17,7 @@ from pathlib import Path
 
 import yaml
 
+from plant.episode import ENVELOPE_METRICS
 from plant.faults import ALL_SCENARIO_NAMES
 from workflows.errors import UsageError
 
@@ -24,17 +25,6 @@ LIBRARY = Path(__file__).resolve().parent / "library"
 BUILTIN_CONTROLLERS = ("fcs", "teacher", "teacher_anchored")
 """controllers that need no file: the baseline FCS, the privileged teacher and its anchored form"""
 CONTROLLER_KINDS = (*BUILTIN_CONTROLLERS, "fmu")
-ENVELOPE_METRICS = {
-    "max_bank_deg": ("max", "largest |bank angle| (deg)"),
-    "max_alpha_deg": ("max", "largest angle of attack (deg)"),
-    "max_nz_g": ("max", "largest load factor nz (g)"),
-    "min_nz_g": ("min", "smallest load factor nz (g)"),
-    "min_h_ft": ("min", "lowest altitude (ft)"),
-}
-"""Per-episode extremes of the true state over the flown steps: name -> (worst-case direction over a
-campaign cell's episodes, meaning). A cell's value is the worst episode's (the max of maxima, the min
-of minima), as an envelope requirement bounds every case."""
-
 METRICS = ("crash_rate", "return_mean", "rms_h_ft", "rms_psi_deg", "rms_vt_fps", *ENVELOPE_METRICS)
 
 

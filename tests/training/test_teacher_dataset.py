@@ -8,11 +8,11 @@ import shutil
 import numpy as np
 import pytest
 
+from plant.episode import run_episode, spec_from_seed
 from training.collect import CollectConfig, collect
 from training.dataset import DatasetError, load_dataset
 from training.teacher import LqrTeacher, TeacherConfig, TeacherController, discrete_lqr
 from workflows.controllers import FcsController
-from workflows.episode import run_episode, spec_from_seed
 
 
 def test_discrete_lqr_stabilizes_double_integrator():

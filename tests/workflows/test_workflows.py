@@ -862,3 +862,18 @@ def test_bad_sensor_faults_are_refused_with_their_key(tmp_path, capsys, edit, ne
     p = _write(tmp_path, SENSOR_FAULTS.replace(*edit))
     rc, err = _err_run(capsys, str(p), "--out", str(tmp_path / "out"))
     assert rc == 2 and needle in err, err
+
+
+def test_layers_import_downward_only():
+    """plant -> training -> workflows: no module of a lower layer imports a higher one, not even inside
+    a function (the arrow training/validate.py once ran back up to workflows.episode)."""
+    import re
+
+    root = Path(__file__).resolve().parents[2]
+    order = {"plant": 0, "fmu_controller": 0, "training": 1, "workflows": 2}
+    for pkg, level in order.items():
+        for f in (root / pkg).rglob("*.py"):
+            for m in re.finditer(r"^\s*(?:from|import) (plant|fmu_controller|training|workflows)\b", f.read_text(),
+                                 re.MULTILINE):
+                dep = m.group(1)
+                assert dep == pkg or order[dep] < level, f"{f.relative_to(root)} imports {dep}"

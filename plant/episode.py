@@ -1,4 +1,5 @@
-"""One evaluation episode: a seeded test case, flown by a controller over the plant.
+"""One evaluation episode: a seeded test case, flown by a controller over the plant (the layer both
+training's validation and the workflows campaigns fly).
 
 A test case (the paper's "Testing Cases"): trimmed start at a random condition inside the
 envelope, the scenario's fault switched on at ``fault_time_s``, one set-point change at
@@ -10,20 +11,42 @@ from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass, field
+from typing import Protocol
 
 import numpy as np
 
 from plant.disturbances import GustConfig, SensorNoiseConfig
 from plant.env import EnvConfig, FtUavEnv, SetpointChangeConfig
 from plant.envelope import H_MAX_FT, H_MIN_FT, VT_MAX_FPS, VT_MIN_FPS
+from plant.errors import ControllerError
 from plant.faults import get_scenario
 from plant.observation import wrap_pi
 from plant.schedule import Event
 from plant.signals import CONTROLLER_INPUT_NAMES
 from plant.sim import S
-from workflows.controllers import Controller
-from workflows.errors import FmuCallError
-from workflows.schema import ENVELOPE_METRICS
+from plant.trim import TrimResult
+
+
+class Controller(Protocol):
+    name: str
+
+    def reset(self, trim: TrimResult) -> None: ...
+
+    def step(self, inputs: np.ndarray, plant_info: dict) -> np.ndarray: ...
+
+    def close(self) -> None: ...
+
+
+ENVELOPE_METRICS = {
+    "max_bank_deg": ("max", "largest |bank angle| (deg)"),
+    "max_alpha_deg": ("max", "largest angle of attack (deg)"),
+    "max_nz_g": ("max", "largest load factor nz (g)"),
+    "min_nz_g": ("min", "smallest load factor nz (g)"),
+    "min_h_ft": ("min", "lowest altitude (ft)"),
+}
+"""Per-episode extremes of the true state over the flown steps: name -> (worst-case direction over a
+campaign cell's episodes, meaning). A cell's value is the worst episode's (the max of maxima, the min
+of minima), as an envelope requirement bounds every case."""
 
 
 @dataclass(frozen=True)
@@ -139,7 +162,7 @@ def run_episode(spec: EpisodeSpec, controller: Controller) -> EpisodeResult:
         try:
             controller.reset(env.trim_point)
             lost = None
-        except FmuCallError as e:  # an FMU that cannot start flies no step: every step scores -1
+        except ControllerError as e:  # an FMU that cannot start flies no step: every step scores -1
             lost = f"controller_error: {e}"
         cols = {k: np.full(n + 1, np.nan) for k, _ in TRAJECTORY_COLUMNS}
         for k in ("h_ref_ft", "psi_ref_rad", "vt_ref_fps", "reward", "fault_active",
@@ -170,7 +193,7 @@ def run_episode(spec: EpisodeSpec, controller: Controller) -> EpisodeResult:
         for i in range(1, (n if lost is None else 0) + 1):
             try:
                 action = controller.step(info["controller_inputs"], info)
-            except FmuCallError as e:
+            except ControllerError as e:
                 reason = f"controller_error: {e}"
                 ret += -1.0 * (n - steps)  # a lost controller scores as a crash for the rest
                 break

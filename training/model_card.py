@@ -78,6 +78,13 @@ def training_ablation_lines(ablation: dict, path: str) -> list[str]:
         beats = sum(c["dt"]["return_mean"] >= c["fcs"]["return_mean"] for c in cells if "dt" in c and "fcs" in c)
         lines += ["", f"The shipped DT's return is at least the FCS's in {beats} of {len(ablation['scenarios'])} "
                   "scenarios of this table."]
+    for a, _ in arms:
+        if a.startswith("dt_"):
+            cells = [c for c in ablation["scenarios"].values() if "dt" in c and a in c]
+            better = sum(c[a]["return_mean"] > c["dt"]["return_mean"] for c in cells)
+            crashes = sum(c[a]["crash_rate"] > c["dt"]["crash_rate"] for c in cells)
+            lines.append(f"`{a}` has a higher return than the shipped DT in {better} of {len(cells)} scenarios and "
+                         f"more crashes in {crashes}.")
     return lines
 
 

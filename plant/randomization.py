@@ -67,7 +67,7 @@ _check_table(PAPER_TABLE)
 
 JAM_SURFACES = ("rudder",)
 """surfaces a jam episode may jam. The rudder only: with jams of the aileron the anchored teacher
-itself loses most flights from 0.4 of travel on (measured: 13 of 18 aileron-jam flights of 0.1-0.7
+itself loses most flights from 0.4 of travel on (measured: 11 of 18 aileron-jam flights of 0.1-0.7
 crashed, 2 of 22 rudder-jam flights), and data of a failing teacher teaches failure. Aileron jams stay
 a fault kind training never sees (the held-out jammed_aileron)."""
 JAM_MIN_NORM = 0.1

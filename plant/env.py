@@ -27,7 +27,7 @@ from plant.randomization import PAPER_MIX, AirframeMix, DomainRandomizer
 from plant.reward import RewardConfig, reward_terms
 from plant.schedule import Event, FaultSchedule, Setpoints
 from plant.sensor_faults import SensorFaultBlock
-from plant.signals import CONTROL_PERIOD_S, N_ACTION, N_OBS
+from plant.signals import CONTROL_PERIOD_S, N_ACTION, N_CONTROLLER_INPUTS, N_OBS
 from plant.sim import ACTION_HIGH, ACTION_LOW, S, Simulator
 from plant.trim import TrimResult, trim
 
@@ -101,7 +101,7 @@ class FtUavEnv(gym.Env):
         self._setpoints = Setpoints(0.0, 0.0, 0.0)
         self._prev_action = np.zeros(N_ACTION)
         self._state = np.zeros(len(S))
-        self._inputs = np.zeros(19)
+        self._inputs = np.zeros(N_CONTROLLER_INPUTS)
 
     # ------------------------------------------------------------------------------ reset
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):

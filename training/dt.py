@@ -22,7 +22,9 @@ from dataclasses import dataclass
 import torch
 from torch import nn
 
+from plant.signals import N_ACTION, N_OBS
 from training.export import TOKENS_PER_STEP, DTDims, alibi_slopes
+from training.mlp import squash_commands
 
 QUERY_CHUNK_TOKENS = 60
 """queries per chunk of the training forward's banded attention (20 control steps): with the
@@ -34,9 +36,9 @@ class DTConfig:
     """Sizes of the Decision Transformer; the defaults are the paper's student (about 0.6M parameters
     here: the paper's 0.8M include a 128k-entry absolute timestep embedding that this model drops)."""
 
-    obs_dim: int = 17
+    obs_dim: int = N_OBS
     """Normalized OBSERVATION features per step."""
-    act_dim: int = 4
+    act_dim: int = N_ACTION
     """Normalized commands (aileron, elevator, rudder, throttle)."""
     d_model: int = 128
     """Embedding width."""
@@ -155,9 +157,8 @@ class DecisionTransformer(nn.Module):
         return sum(p.numel() for p in self.parameters())
 
     def squash(self, z: torch.Tensor) -> torch.Tensor:
-        """Pre-activations -> normalized commands: tanh for surfaces, (tanh + 1) / 2 for the throttle."""
-        t = torch.tanh(z)
-        return torch.cat([t[..., :3], (t[..., 3:] + 1.0) * 0.5], dim=-1)
+        """Pre-activations -> normalized commands (training.mlp.squash_commands, shared by every student)."""
+        return squash_commands(z)
 
     def _bias(self, dist: torch.Tensor) -> torch.Tensor:
         return -self.slopes[:, None, None] * dist[None].to(self.slopes.dtype)  # (H, n, m)

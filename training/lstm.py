@@ -20,6 +20,7 @@ from dataclasses import dataclass
 import torch
 from torch import nn
 
+from plant.signals import N_ACTION, N_OBS
 from training.mlp import squash_commands
 
 
@@ -27,9 +28,9 @@ from training.mlp import squash_commands
 class LSTMConfig:
     """Sizes of the LSTM; the defaults give about 0.63M parameters, the DT's 0.6M."""
 
-    obs_dim: int = 17
+    obs_dim: int = N_OBS
     """Normalized OBSERVATION features per step."""
-    act_dim: int = 4
+    act_dim: int = N_ACTION
     """Normalized commands (aileron, elevator, rudder, throttle); a_{t-1} is an input too."""
     hidden: int = 224
     """H: width of h and c in every layer."""

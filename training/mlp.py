@@ -19,10 +19,12 @@ from dataclasses import dataclass
 import torch
 from torch import nn
 
+from plant.signals import N_ACTION, N_OBS
+
 
 def squash_commands(z: torch.Tensor) -> torch.Tensor:
     """Pre-activations -> normalized commands: tanh for surfaces, (tanh + 1) / 2 for the throttle
-    (the same function as DecisionTransformer.squash, shared by every student)."""
+    (every student's output layer, the DT's included)."""
     t = torch.tanh(z)
     return torch.cat([t[..., :3], (t[..., 3:] + 1.0) * 0.5], dim=-1)
 
@@ -31,9 +33,9 @@ def squash_commands(z: torch.Tensor) -> torch.Tensor:
 class MLPConfig:
     """Sizes of the MLP; the defaults give about 0.61M parameters, the DT's 0.6M."""
 
-    obs_dim: int = 17
+    obs_dim: int = N_OBS
     """Normalized OBSERVATION features per step."""
-    act_dim: int = 4
+    act_dim: int = N_ACTION
     """Normalized commands (aileron, elevator, rudder, throttle)."""
     hidden: int = 448
     """Width of every hidden layer."""

@@ -25,6 +25,7 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
+from plant.signals import N_ACTION, N_OBS
 from training.mlp import squash_commands
 
 
@@ -32,9 +33,9 @@ from training.mlp import squash_commands
 class TCNConfig:
     """Sizes of the TCN; the defaults give about 0.63M parameters, the DT's 0.6M."""
 
-    obs_dim: int = 17
+    obs_dim: int = N_OBS
     """Normalized OBSERVATION features per step."""
-    act_dim: int = 4
+    act_dim: int = N_ACTION
     """Normalized commands (aileron, elevator, rudder, throttle); a_{t-1} is an input too."""
     channels: int = 176
     """C: width of every block."""

@@ -119,6 +119,14 @@ class EpisodeResult:
         }
 
 
+def tracking_rms(traj: dict[str, np.ndarray]) -> dict[str, float]:
+    """RMS tracking errors over a trajectory's rows (NaN rows skipped): rms_h_ft, rms_psi_deg, rms_vt_fps."""
+    err = {"rms_h_ft": traj["h_ref_ft"] - traj["h_ft"],
+           "rms_psi_deg": np.degrees(wrap_pi(traj["psi_ref_rad"] - traj["psi_rad"])),
+           "rms_vt_fps": traj["vt_ref_fps"] - traj["vt_fps"]}
+    return {k: float(np.sqrt(np.nanmean(e * e))) for k, e in err.items()}
+
+
 def envelope(traj: dict[str, np.ndarray]) -> dict[str, float | None]:
     """ENVELOPE_METRICS of a recorded trajectory (rows of the flown steps; NaN rows are skipped)."""
     def ext(fn, x):
@@ -207,13 +215,10 @@ def run_episode(spec: EpisodeSpec, controller: Controller) -> EpisodeResult:
                 break
             if truncated:
                 break
-        m = steps + 1
-        e_h = cols["h_ref_ft"][:m] - cols["h_ft"][:m]
-        e_psi = np.degrees(wrap_pi(cols["psi_ref_rad"][:m] - cols["psi_rad"][:m]))
-        e_v = cols["vt_ref_fps"][:m] - cols["vt_fps"][:m]
-        rms = lambda e: float(np.sqrt(np.nanmean(e * e)))  # noqa: E731
-        traj = {k: v[:m] for k, v in cols.items()}
+        traj = {k: v[: steps + 1] for k, v in cols.items()}
+        rms = tracking_rms(traj)
         return EpisodeResult(spec.scenario, controller.name, spec.seed, float(ret), reason is not None, reason,
-                             steps, rms(e_h), rms(e_psi), rms(e_v), traj, spec, envelope(traj))
+                             steps, rms["rms_h_ft"], rms["rms_psi_deg"], rms["rms_vt_fps"], traj, spec,
+                             envelope(traj))
     finally:
         env.close()

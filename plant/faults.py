@@ -240,9 +240,7 @@ def define_scenario(name: str, title: str, parameters_: dict[str, float], descri
         raise InvalidValueError(f"fault {name!r}: severity = {severity!r} is outside [0, 1]")
     if not parameters_ and not sensors:
         raise InvalidValueError(f"fault {name!r}: neither parameters nor sensors: a fault changes something")
-    for k in parameters_:
-        parameters.check_name(k)
-    parameters.validate(parameters_)
+    parameters.validate(parameters_)  # names and values
     full = FaultScenario(name, title, description, MappingProxyType(dict(parameters_)), notes, tuple(sensors))
     scaled = FaultScenario(name, title, description, MappingProxyType(full.at_severity(severity)), notes,
                            full.sensors_at_severity(severity))
@@ -252,10 +250,6 @@ def define_scenario(name: str, title: str, parameters_: dict[str, float], descri
         raise InvalidValueError(f"fault {name!r} is already defined differently in this process")
     _USER_SCENARIOS[name] = scaled
     return scaled
-
-
-def user_scenarios() -> dict[str, FaultScenario]:
-    return dict(_USER_SCENARIOS)
 
 
 def get_scenario(name: str) -> FaultScenario:

@@ -25,7 +25,6 @@ from tqdm import tqdm
 
 from plant.aircraft_data import AIRCRAFT_XML
 from plant.episode import ENVELOPE_METRICS
-from plant.observation import wrap_pi
 from plant.signals import CONTROL_PERIOD_S
 from training.provenance import git, git_commit, sha256_file
 from workflows.errors import UsageError
@@ -118,17 +117,9 @@ def aggregate(wf: Workflow, episodes: dict[str, dict]) -> dict:
 
 def _window_metric(metric: str, cols: dict[str, np.ndarray]) -> float | None:
     """One flight's metric over the rows of a window: an RMS tracking error or an envelope extreme."""
-    from plant.episode import envelope
+    from plant.episode import envelope, tracking_rms
 
-    if metric in ENVELOPE_METRICS:
-        return envelope(cols)[metric]
-    if metric == "rms_h_ft":
-        e = cols["h_ref_ft"] - cols["h_ft"]
-    elif metric == "rms_psi_deg":
-        e = np.degrees(wrap_pi(cols["psi_ref_rad"] - cols["psi_rad"]))
-    else:
-        e = cols["vt_ref_fps"] - cols["vt_fps"]
-    return float(np.sqrt(np.nanmean(e * e)))
+    return envelope(cols)[metric] if metric in ENVELOPE_METRICS else tracking_rms(cols)[metric]
 
 
 def windowed_value(out: Path, wf: Workflow, r, controller: str) -> float | None:

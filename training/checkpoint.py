@@ -24,11 +24,18 @@ def save_checkpoint(ck: dict, path: Path) -> None:
 
 
 def load_for_resume(path: Path, device: str, dataset_sha256: str, config: dict,
-                    key: Callable[[dict], dict] = resumable) -> dict | None:
-    """The checkpoint at ``path`` if there is one; ValueError if it belongs to another run."""
+                    key: Callable[[dict], dict] = resumable, defaults: dict | None = None) -> dict | None:
+    """The checkpoint at ``path`` if there is one; ValueError if it belongs to another run.
+
+    ``defaults``: the trainer's default config. A checkpoint written before a key existed lacks it;
+    it resumes when ``config`` leaves that key at its default (the behaviour it was trained with)."""
     if not path.exists():
         return None
     ck = torch.load(path, map_location=device, weights_only=False)
-    if ck["dataset_sha256"] != dataset_sha256 or key(ck["config"]) != key(config):
+    saved = dict(ck["config"])
+    for k in set(config) - set(saved):
+        if defaults is not None and k in defaults and config[k] == defaults[k]:
+            saved[k] = config[k]
+    if ck["dataset_sha256"] != dataset_sha256 or key(saved) != key(config):
         raise ValueError(f"{path} was made from another dataset or configuration; use another --out")
     return ck

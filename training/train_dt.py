@@ -33,7 +33,7 @@ from plant.observation import features
 from training.checkpoint import load_for_resume, save_checkpoint
 from training.dataset import Dataset, load_datasets
 from training.dt import DecisionTransformer, DTConfig
-from training.loop import optimize
+from training.loop import WeightAverage, optimize
 from training.lyapunov import LyapunovConfig, LyapunovNet, OneStepModel, export_lyapunov_onnx, train_lyapunov
 
 
@@ -73,9 +73,22 @@ class TrainDTConfig:
     """loss weight of the burn-in steps of a mid-flight window, whose context is cut short. 0 scores
     only the exact steps; > 0 also teaches flying on a shorter history (as at a flight's start) and
     gives each window up to 4x the scored steps at the same compute"""
+    lr_schedule: str = "constant"
+    """constant (after warm-up), or cosine: decay to lr_min_ratio * lr at the run's last step (each
+    DAgger round is a run of its own, so each round decays)"""
+    lr_min_ratio: float = 0.1
+    ema_decay: float = 0.0
+    """> 0: keep an exponential moving average of the weights (training.loop.WeightAverage) and export,
+    fly and fine-tune from it; 0: the raw weights (the recipes before the average)"""
     checkpoint_every: int = 200
     seed: int = 0
     device: str = "auto"
+
+
+def policy_weights(ck: dict) -> dict:
+    """The weights a checkpoint's student flies with: the moving average when the run kept one."""
+    ema = ck.get("ema")
+    return ema["state"] if ema else ck["model"]
 
 
 def resolve_device(name: str) -> str:
@@ -206,10 +219,12 @@ def train(dataset_dir: str | Path | list, out_dir: str | Path, cfg: TrainDTConfi
     opt = torch.optim.AdamW(model.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay)
     V = g = None
     step = 0
+    average = None
     rng = np.random.default_rng(cfg.seed)
-    ck = load_for_resume(ckpt_path, device, ds.sha256, cfg_dict)
+    ck = load_for_resume(ckpt_path, device, ds.sha256, cfg_dict,
+                         defaults=json.loads(json.dumps(asdict(TrainDTConfig()))))
     if ck is None and init is not None:
-        model.load_state_dict(init["model"])
+        model.load_state_dict(policy_weights(init))
         if init.get("lyapunov"):
             V, g = LyapunovNet().to(device), OneStepModel().to(device)
             V.load_state_dict(init["lyapunov"]["V"])
@@ -223,12 +238,16 @@ def train(dataset_dir: str | Path | list, out_dir: str | Path, cfg: TrainDTConfi
         model.load_state_dict(ck["model"])
         opt.load_state_dict(ck["optimizer"])
         step = ck["step"]
+        if cfg.ema_decay > 0 and ck.get("ema"):
+            average = WeightAverage(model, cfg.ema_decay, ck["ema"]["state"], ck["ema"]["updates"])
         rng.bit_generator.state = ck["rng"]
         if ck.get("lyapunov"):
             V, g = LyapunovNet().to(device), OneStepModel().to(device)
             V.load_state_dict(ck["lyapunov"]["V"])
             g.load_state_dict(ck["lyapunov"]["g"])
         log(f"resumed from {ckpt_path} at step {step}")
+    if cfg.ema_decay > 0 and average is None:
+        average = WeightAverage(model, cfg.ema_decay)
     if cfg.lyapunov_gamma > 0 and V is None:
         V, g, _ = train_lyapunov(ds.lyap, ds.executed, ds.starts, cfg.lyapunov, device, log)
     if V is not None:
@@ -243,6 +262,8 @@ def train(dataset_dir: str | Path | list, out_dir: str | Path, cfg: TrainDTConfi
               "obs_mean": p.mean, "obs_std": p.std, "target_rtg": p.target_rtg,
               "rng": rng.bit_generator.state,
               "lyapunov": {"V": V.state_dict(), "g": g.state_dict()} if V is not None else None}
+        if average is not None:
+            ck["ema"] = {"state": average.state, "updates": average.updates, "decay": average.decay}
         save_checkpoint(ck, ckpt_path)
 
     k = cfg.model.context_steps
@@ -266,7 +287,8 @@ def train(dataset_dir: str | Path | list, out_dir: str | Path, cfg: TrainDTConfi
         return loss, {"loss_dt": loss_dt.detach(), "loss_lyapunov": loss_lyap.detach()}
 
     stats = optimize(model, opt, lr=cfg.lr, warmup_steps=cfg.warmup_steps, start=step, steps=cfg.steps,
-                     checkpoint_every=cfg.checkpoint_every, loss_fn=loss_fn, save=save, log=log)
+                     checkpoint_every=cfg.checkpoint_every, loss_fn=loss_fn, save=save, log=log,
+                     schedule=cfg.lr_schedule, min_ratio=cfg.lr_min_ratio, average=average)
     return {"checkpoint": str(ckpt_path), "dataset_sha256": ds.sha256, "target_rtg": p.target_rtg, **stats}
 
 
@@ -282,7 +304,7 @@ def export(out_dir: str | Path, onnx_path: str | Path, lyapunov_onnx: str | Path
 
     ck = torch.load(Path(out_dir) / "checkpoint.pt", map_location="cpu", weights_only=False)
     model = DecisionTransformer(DTConfig(**ck["model_args"]))
-    model.load_state_dict(ck["model"])
+    model.load_state_dict(policy_weights(ck))
     model.eval()
     prov = {"controller_id": controller_id, "training_step": ck["step"], "dataset_sha256": ck["dataset_sha256"],
             "config": ck["config"], "target_rtg": ck["target_rtg"]}
@@ -327,4 +349,4 @@ if __name__ == "__main__":
     raise SystemExit(main())
 
 
-__all__ = ["TrainDTConfig", "export", "prepare", "returns_to_go", "train"]
+__all__ = ["TrainDTConfig", "export", "policy_weights", "prepare", "returns_to_go", "train"]

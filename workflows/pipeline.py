@@ -68,6 +68,14 @@ class TrainStage:
     """DT only: False gives the a-tokens no command content (training.dt.DTConfig.action_tokens)"""
     start_windows: str = "all"
     """DT only: which flights start windows, all or long (training.train_dt.TrainDTConfig)"""
+    burn_in_weight: float = 0.0
+    """DT only: loss weight of the cut-context burn-in steps in the first training (TrainDTConfig)"""
+    lr_schedule: str = "constant"
+    """DT only: constant or cosine (decay to lr_min_ratio * lr at the end of the first training and of
+    every DAgger round; training.loop.learning_rate)"""
+    lr_min_ratio: float = 0.1
+    ema_decay: float = 0.0
+    """DT only: > 0 flies, fine-tunes and exports a moving average of the weights (training.loop)"""
     include: list[str] = field(default_factory=list)
     """students only: dataset folders already collected (each checked against its manifest) that are
     aggregated after the pipeline's own, e.g. the DAgger rounds of the shipped DT, so that a baseline
@@ -95,6 +103,11 @@ class DaggerStage:
     """fraction of a round's flights with the airframe as designed (training.collect.DaggerConfig)"""
     burn_in_weight: float = 0.0
     """loss weight of the cut-context burn-in steps while fine-tuning (training.train_dt.TrainDTConfig)"""
+    airframe_jam: float | None = None
+    """share of randomized flights with a rudder jam in the rounds from ``airframe_jam_from_round`` on
+    (None: the dataset's airframe_jam in every round). Lets the last rounds fly more of the fault the
+    student handles worst while the earlier rounds, and their data, stay as they were"""
+    airframe_jam_from_round: int = 1
     validation_episodes: int = 0
     """> 0: fly the first training's student and every round's on that many validation cases per
     scenario (training/validate.py; seeds apart from any campaign's) and ship the best; 0: ship the
@@ -141,6 +154,15 @@ def _resolve(base: Path, p: str) -> Path:
     return q if q.is_absolute() else (base / q)
 
 
+def _round_airframe_keys(dg: DaggerStage, d: DatasetStage, i: int) -> dict:
+    """The airframe mixture of DAgger round ``i``: the dataset's, with the round's jam share."""
+    if dg.airframe_jam is None or i < dg.airframe_jam_from_round:
+        return d.airframe_keys()
+    from dataclasses import replace
+
+    return replace(d, airframe_jam=dg.airframe_jam).airframe_keys()
+
+
 def _dagger_rounds(dg: DaggerStage, cfg, d: DatasetStage, expert_dir: Path, run_dir: Path, base: Path,
                    wf_path: Path, log) -> tuple[Path, dict, list[dict], int]:
     """Round i: export the latest student, fly it with the teacher labelling, fine-tune on all data.
@@ -173,12 +195,14 @@ def _dagger_rounds(dg: DaggerStage, cfg, d: DatasetStage, expert_dir: Path, run_
         m = collect(DaggerConfig(episodes=dg.episodes, episode_steps=d.steps, seed=dg.seed + 10000 * i,
                                  episodes_per_shard=d.episodes_per_shard, student_onnx=str(student),
                                  student_sha256=sha256_file(student), teacher_fraction=beta,
-                                 nominal_fraction=dg.nominal_fraction, teacher=d.teacher, **d.airframe_keys()),
+                                 nominal_fraction=dg.nominal_fraction, teacher=d.teacher,
+                                 **_round_airframe_keys(dg, d, i)),
                     ds_i, command=f"workflows run {wf_path}")
         crashes = sum(s.get("crashes", 0) for s in m["shards"])
         log(f"  dagger round {i}: {m['n_steps']} steps, {crashes} of {m['n_episodes']} episodes crashed")
         parts.append({"round": i, "dataset_sha256": m["dataset_sha256"], "steps": m["n_steps"],
-                      "episodes": m["n_episodes"], "crashed_episodes": crashes, "teacher_fraction": beta})
+                      "episodes": m["n_episodes"], "crashed_episodes": crashes, "teacher_fraction": beta,
+                      "airframe_jam": _round_airframe_keys(dg, d, i).get("airframe_jam", 0.0)})
         folders.append(ds_i)
         res = train(folders, rdir, replace(cfg, steps=dg.steps, warmup_steps=min(cfg.warmup_steps, 20),
                                                 start_windows="all", burn_in_weight=dg.burn_in_weight),
@@ -271,7 +295,9 @@ def run_pipeline(pl: Pipeline, wf_path: Path, wf_sha: str, root: Path | None = N
                             lyapunov_gamma=t.lyapunov_gamma, lyapunov=LyapunovConfig(steps=t.lyapunov_steps),
                             model=DTConfig(d_model=t.d_model, n_layer=t.n_layer, n_head=t.n_head,
                                            context_steps=t.context_steps, action_tokens=t.action_tokens),
-                            start_windows=t.start_windows, seed=t.seed)
+                            start_windows=t.start_windows, burn_in_weight=t.burn_in_weight,
+                            lr_schedule=t.lr_schedule, lr_min_ratio=t.lr_min_ratio, ema_decay=t.ema_decay,
+                            seed=t.seed)
         res = train(ds_dir, run_dir, cfg, log=lambda m: log(f"  {m}"))
         if pl.dagger is not None:
             run_dir, res, dagger_parts, shipped, first_validation = _dagger_rounds(

@@ -185,3 +185,16 @@ def test_student_pipeline_mlp(tmp_path, monkeypatch, capsys):
     bad.write_text((tmp_path / "p.yaml").read_text().replace("model: mlp", "model: gru"))
     assert main(["run", str(bad)]) == 2
     assert "train.model" in capsys.readouterr().err
+
+
+def test_dagger_rounds_switch_to_their_own_jam_share():
+    from workflows.pipeline import DaggerStage, DatasetStage, _round_airframe_keys
+
+    d = DatasetStage(out="x", airframe_design=0.15, airframe_sparse=0.65, airframe_jam=0.2)
+    dg = DaggerStage(out="y", rounds=10, airframe_jam=0.5, airframe_jam_from_round=8)
+    assert _round_airframe_keys(dg, d, 7) == d.airframe_keys()
+    assert _round_airframe_keys(dg, d, 8) == {**d.airframe_keys(), "airframe_jam": 0.5}
+    # a recipe without jams keeps its keys (and so its rounds' data) as they were
+    plain = DatasetStage(out="x")
+    assert _round_airframe_keys(DaggerStage(out="y"), plain, 3) == plain.airframe_keys()
+    assert "airframe_jam" not in plain.airframe_keys()

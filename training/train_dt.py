@@ -73,6 +73,12 @@ class TrainDTConfig:
     """loss weight of the burn-in steps of a mid-flight window, whose context is cut short. 0 scores
     only the exact steps; > 0 also teaches flying on a shorter history (as at a flight's start) and
     gives each window up to 4x the scored steps at the same compute"""
+    jam_window_fraction: float = 0.0
+    """share of each batch's mid-flight windows drawn among those that end with a jammed surface
+    (training.dataset.Dataset.jammed); 0: windows drawn as the parts' balance gives them. A jam
+    holds the airframe far from its design trim, where the anchored teacher's labels saturate; drawn
+    at their share of the data (a tenth), the paper-size DT fitted them to 0.32 (aileron, mean
+    absolute error on its own training round) where an MLP of the current observation reaches 0.08"""
     lr_schedule: str = "constant"
     """constant (after warm-up), or cosine: decay to lr_min_ratio * lr at the run's last step (each
     DAgger round is a run of its own, so each round decays)"""
@@ -121,6 +127,7 @@ class Prepared:
     episode_lengths: np.ndarray  # their lengths: a start window longer than its episode is scored to its end
     action_weights: np.ndarray  # (4,) per-command loss weights, mean 1
     window_p: np.ndarray | None = None  # sampling probabilities of window_starts (None: uniform)
+    jam_window_starts: np.ndarray | None = None  # window starts whose last step is jammed
 
 
 def prepare(ds: Dataset, cfg: TrainDTConfig, normalization: tuple[np.ndarray, np.ndarray, float] | None = None
@@ -161,8 +168,15 @@ def prepare(ds: Dataset, cfg: TrainDTConfig, normalization: tuple[np.ndarray, np
         w = np.ones(4)
     else:
         raise ValueError(f"action_weighting {cfg.action_weighting!r} is not inverse_variance or uniform")
+    jam_starts = None
+    if cfg.jam_window_fraction > 0:
+        if not 0.0 < cfg.jam_window_fraction <= 1.0:
+            raise ValueError(f"jam_window_fraction {cfg.jam_window_fraction!r} is not in [0, 1]")
+        jam_starts = window_starts[ds.jammed[window_starts + n - 1]]
+        if len(jam_starts) == 0:
+            raise ValueError("jam_window_fraction > 0, but no window of the dataset ends with a jammed surface")
     return Prepared(((f - mean) / std).astype(np.float32), mean.astype(np.float32), std.astype(np.float32), rtg,
-                    target, window_starts, burn, first_rows, first_len, w.astype(np.float32), window_p)
+                    target, window_starts, burn, first_rows, first_len, w.astype(np.float32), window_p, jam_starts)
 
 
 def burn_in_steps(cfg: TrainDTConfig) -> int:
@@ -173,10 +187,14 @@ def burn_in_steps(cfg: TrainDTConfig) -> int:
 
 
 def _batch(p: Prepared, ds: Dataset, rng: np.random.Generator, bsz: int, k: int, device: str,
-           start_fraction: float, burn_in_weight: float = 0.0):
+           start_fraction: float, burn_in_weight: float = 0.0, jam_fraction: float = 0.0):
     n_first = int(round(start_fraction * bsz))
     first = rng.choice(len(p.episode_starts), size=n_first)
-    s = np.concatenate([p.episode_starts[first], rng.choice(p.window_starts, size=bsz - n_first, p=p.window_p)])
+    n_jam = int(round(jam_fraction * (bsz - n_first))) if p.jam_window_starts is not None else 0
+    mid = [rng.choice(p.window_starts, size=bsz - n_first - n_jam, p=p.window_p)]
+    if n_jam:
+        mid.append(rng.choice(p.jam_window_starts, size=n_jam))
+    s = np.concatenate([p.episode_starts[first], *mid])
     n = p.burn_in + k
     steps = np.arange(n)[None, :]
     scored = np.full((bsz, n), burn_in_weight, dtype=np.float32)
@@ -272,7 +290,7 @@ def train(dataset_dir: str | Path | list, out_dir: str | Path, cfg: TrainDTConfi
 
     def loss_fn() -> tuple[torch.Tensor, dict]:
         rtg, obs, act, label, lyap, scored = _batch(p, ds, rng, cfg.batch_size, k, device, cfg.start_fraction,
-                                                        cfg.burn_in_weight)
+                                                        cfg.burn_in_weight, cfg.jam_window_fraction)
         pred = model(rtg, obs, act)  # (B, burn-in + K, 4); only the scored (exact) positions count
         w = scored / scored.sum()
         loss_dt = torch.sum(w * torch.mean(aw * (pred - label) ** 2, dim=-1))

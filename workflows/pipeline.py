@@ -108,6 +108,10 @@ class DaggerStage:
     (None: the dataset's airframe_jam in every round). Lets the last rounds fly more of the fault the
     student handles worst while the earlier rounds, and their data, stay as they were"""
     airframe_jam_from_round: int = 1
+    jam_window_fraction: float = 0.0
+    """fine-tuning of the rounds from ``jam_window_from_round`` on: share of the mid-flight windows
+    that end with a jammed surface (training.train_dt.TrainDTConfig.jam_window_fraction)"""
+    jam_window_from_round: int = 1
     validation_episodes: int = 0
     """> 0: fly the first training's student and every round's on that many validation cases per
     scenario (training/validate.py; seeds apart from any campaign's) and ship the best; 0: ship the
@@ -204,8 +208,10 @@ def _dagger_rounds(dg: DaggerStage, cfg, d: DatasetStage, expert_dir: Path, run_
                       "episodes": m["n_episodes"], "crashed_episodes": crashes, "teacher_fraction": beta,
                       "airframe_jam": _round_airframe_keys(dg, d, i).get("airframe_jam", 0.0)})
         folders.append(ds_i)
+        jam_windows = dg.jam_window_fraction if i >= dg.jam_window_from_round else 0.0
         res = train(folders, rdir, replace(cfg, steps=dg.steps, warmup_steps=min(cfg.warmup_steps, 20),
-                                                start_windows="all", burn_in_weight=dg.burn_in_weight),
+                                                start_windows="all", burn_in_weight=dg.burn_in_weight,
+                                                jam_window_fraction=jam_windows),
                     log=lambda msg: log(f"  {msg}"), init_checkpoint=prev / "checkpoint.pt")
         prev = rdir
     shipped, first = dg.rounds, None

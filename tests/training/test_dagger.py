@@ -209,3 +209,29 @@ def test_burn_in_weight_scores_the_cut_context_steps_of_mid_flight_windows():
     *_, scored = _batch(p, DS, np.random.default_rng(0), 4, 5, "cpu", start_fraction=0.25, burn_in_weight=0.5)
     assert scored[0].tolist() == [1.0] * 9  # the start window: exact throughout
     assert scored[1:].tolist() == [[0.5] * 4 + [1.0] * 5] * 3
+
+
+def test_jam_windows_take_their_share_of_the_mid_flight_windows(round0):
+    from training.train_dt import burn_in_steps, prepare
+
+    root, cfg = round0
+    ds = load_dataset(root / "expert")
+    n = burn_in_steps(cfg) + cfg.model.context_steps
+    with pytest.raises(ValueError, match="no window of the dataset ends with a jammed surface"):
+        prepare(ds, TrainDTConfig(**{**cfg.__dict__, "jam_window_fraction": 0.5}))
+    ds.jammed = np.zeros(ds.n_steps, dtype=bool)
+    ds.jammed[ds.starts[1] - 1] = True  # the first flight's last step: one window ends there
+    p = prepare(ds, TrainDTConfig(**{**cfg.__dict__, "jam_window_fraction": 0.5}))
+    assert p.jam_window_starts.tolist() == [ds.starts[1] - n]
+    _, obs, *_ = _batch(p, ds, np.random.default_rng(0), 8, cfg.model.context_steps, "cpu", start_fraction=0.0,
+                        jam_fraction=0.5)
+    jam_window = torch.from_numpy(p.feats[ds.starts[1] - n:ds.starts[1]])
+    assert sum(torch.equal(obs[i], jam_window) for i in range(8)) >= 4  # the last half of the batch
+    with pytest.raises(ValueError, match="jam_window_fraction 1.5"):
+        prepare(ds, TrainDTConfig(**{**cfg.__dict__, "jam_window_fraction": 1.5}))
+    # without jams the batch draws as before: the same windows from the same seed
+    plain = prepare(ds, cfg)
+    a = _batch(plain, ds, np.random.default_rng(3), 8, cfg.model.context_steps, "cpu", start_fraction=0.25)[1]
+    b = _batch(plain, ds, np.random.default_rng(3), 8, cfg.model.context_steps, "cpu", start_fraction=0.25,
+               jam_fraction=0.5)[1]
+    assert torch.equal(a, b)

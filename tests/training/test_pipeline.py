@@ -37,6 +37,17 @@ def test_tiny_pipeline_end_to_end(tmp_path, monkeypatch, capsys):
         assert (m["config"]["airframe_design"], m["config"]["airframe_sparse"], m["config"]["airframe_sparse_rows"],
                 m["config"]["airframe_jam"]) == (0.3, 0.5, 2, 0.5)
     assert entry["airframes"] == {"design": 0.3, "sparse": 0.5, "sparse_rows": 2, "jam": 0.5, "jam_max_norm": 0.7}
+    # the loader marks the jammed steps from the privileged columns
+    import numpy as np
+    import pyarrow.parquet as pq
+
+    from training.dataset import load_dataset
+
+    ds = load_dataset(tmp_path / "runs/tiny/data")
+    t = pq.read_table(tmp_path / "runs/tiny/data/shard-00000.parquet")
+    order = np.lexsort((t.column("step").to_numpy(), t.column("episode").to_numpy()))
+    assert ds.jammed.dtype == bool and len(ds.jammed) == ds.n_steps
+    np.testing.assert_array_equal(ds.jammed, t.column("priv.rudder.jam").to_numpy()[order] > 0.5)
     assert entry["teacher"] == "anchored" and entry["first_training_validation"]["episodes"] == 8
     # the FMU it built flies an episode through the workflow master
     assert main(["episode", "--controller", str(tmp_path / "runs/tiny/dt_tiny.fmu"), "--scenario", "nominal",

@@ -478,14 +478,43 @@ def test_paper_airframe_pipelines_differ_only_where_documented():
     assert abl["export"]["controller_id"] == "dt_no_lyapunov"
 
 
-def test_shipped_dt_pipeline_differs_from_the_paper_airframes_recipe_where_documented():
-    """train_dt.yaml (ships artifacts/) changes the airframe distribution, turns the command tokens on,
-    flies fewer design-airframe DAgger flights and validates on 80 cases; its no-command-tokens arm
-    changes only the tokens and its folders; the baselines train on the shipped DT's expert data."""
+def test_shipped_dt_pipeline_is_the_jam_recipe_with_three_rounds_flown_half_jammed():
+    """train_dt.yaml (ships artifacts/) is train_dt_jam.yaml with three more DAgger rounds that jam
+    the rudder in half of their randomized flights, in the same folders (its first seven rounds are
+    the jam arm's); the jam arm is the no-jam recipe plus jams; the jam-windows arm continues the
+    shipped recipe in the same folders and exports elsewhere."""
+    from dataclasses import asdict
+
+    ship, jam, nojam, windows = (asdict(load_workflow(n)[0]) for n in
+                                 ("train_dt.yaml", "train_dt_jam.yaml", "train_dt_nojam.yaml",
+                                  "train_dt_jam_windows.yaml"))
+
+    def diff(a, b):
+        return {k for k in a if a[k] != b[k]}
+
+    assert ship["dataset"] == jam["dataset"] and ship["train"] == jam["train"]
+    assert diff(ship["dagger"], jam["dagger"]) == {"rounds", "airframe_jam", "airframe_jam_from_round"}
+    assert (jam["dagger"]["rounds"], ship["dagger"]["rounds"]) == (7, 10)
+    assert ship["dagger"]["airframe_jam_from_round"] == 8 and ship["dagger"]["airframe_jam"] == 0.5
+    assert diff(jam["dataset"], nojam["dataset"]) == {"out", "airframe_jam"} and jam["dataset"]["airframe_jam"] == 0.2
+    assert diff(jam["train"], nojam["train"]) == {"out"} and diff(jam["dagger"], nojam["dagger"]) == {"out"}
+    assert ship["export"]["fmu"] == "artifacts/dt_controller.fmu" and ship["manifest"] == "artifacts/MANIFEST.json"
+    assert windows["dataset"] == ship["dataset"] and windows["train"] == ship["train"]
+    assert diff(windows["dagger"], ship["dagger"]) == {"rounds", "jam_window_fraction", "jam_window_from_round"}
+    assert windows["dagger"]["jam_window_from_round"] == ship["dagger"]["rounds"] + 1
+    for arm in (jam, nojam, windows):
+        assert all(not str(v).startswith("artifacts/") for v in arm["export"].values() if v)
+        assert arm["manifest"].startswith("runs/")
+
+
+def test_no_jam_dt_pipeline_differs_from_the_paper_airframes_recipe_where_documented():
+    """train_dt_nojam.yaml (shipped until 2026-12-16) changes the airframe distribution, turns the
+    command tokens on, flies fewer design-airframe DAgger flights and validates on 80 cases; its
+    no-command-tokens arm changes only the tokens and its folders; the baselines train on its data."""
     from dataclasses import asdict
 
     ship, paper, notok = (asdict(load_workflow(n)[0]) for n in
-                          ("train_dt.yaml", "train_dt_paper_airframes.yaml", "train_dt_no_command_tokens.yaml"))
+                          ("train_dt_nojam.yaml", "train_dt_paper_airframes.yaml", "train_dt_no_command_tokens.yaml"))
 
     def diff(a, b):
         return {k for k in a if a[k] != b[k]}
@@ -496,39 +525,29 @@ def test_shipped_dt_pipeline_differs_from_the_paper_airframes_recipe_where_docum
     assert diff(ship["train"], paper["train"]) == {"out", "action_tokens"} and ship["train"]["action_tokens"]
     assert diff(ship["dagger"], paper["dagger"]) == {"out", "nominal_fraction", "validation_episodes"}
     assert ship["dagger"]["validation_episodes"] == 10
-    assert ship["export"]["fmu"] == "artifacts/dt_controller.fmu" and ship["manifest"] == "artifacts/MANIFEST.json"
+    assert ship["export"]["fmu"] == "runs/nojam/dt_controller.fmu" and ship["manifest"] == "runs/nojam/MANIFEST.json"
     assert notok["dataset"] == ship["dataset"]  # the arm resumes the shipped run's expert data
     assert diff(notok["train"], ship["train"]) == {"out", "action_tokens"} and not notok["train"]["action_tokens"]
     assert diff(notok["dagger"], ship["dagger"]) == {"out"}
     assert all(not str(v).startswith("artifacts/") for v in notok["export"].values() if v)
     assert notok["manifest"].startswith("runs/")
     for student in ("lstm", "tcn", "mlp"):
-        assert load_workflow(f"train_{student}.yaml")[0].dataset == load_workflow("train_dt.yaml")[0].dataset
+        assert load_workflow(f"train_{student}.yaml")[0].dataset == load_workflow("train_dt_nojam.yaml")[0].dataset
 
 
 def test_distribution_arm_changes_only_the_airframe_mixture_and_its_folders():
     from dataclasses import asdict
 
-    ship, arm = (asdict(load_workflow(n)[0]) for n in ("train_dt.yaml", "train_dt_allrows40.yaml"))
+    ship, arm = (asdict(load_workflow(n)[0]) for n in ("train_dt_nojam.yaml", "train_dt_allrows40.yaml"))
     diff = lambda a, b: {k for k in a if a[k] != b[k]}  # noqa: E731
     assert diff(arm["dataset"], ship["dataset"]) == {"out", "airframe_design", "airframe_sparse"}
     assert arm["dataset"]["airframe_design"] + arm["dataset"]["airframe_sparse"] == pytest.approx(0.6)
     assert diff(arm["train"], ship["train"]) == {"out"} and diff(arm["dagger"], ship["dagger"]) == {"out"}
     assert all(not str(v).startswith("artifacts/") for v in arm["export"].values() if v)
     fmus = {c.id: c.path for c in load_workflow("training_ablation.yaml")[0].controllers if c.kind == "fmu"}
-    assert fmus == {"dt": ship["export"]["fmu"], "dt_jam": load_workflow("train_dt_jam.yaml")[0].export.fmu,
+    assert fmus == {"dt": load_workflow("train_dt.yaml")[0].export.fmu, "dt_nojam": ship["export"]["fmu"],
+                    "dt_jam": load_workflow("train_dt_jam.yaml")[0].export.fmu,
                     "dt_paper_airframes": load_workflow("train_dt_paper_airframes.yaml")[0].export.fmu}
-
-
-def test_jam_arm_adds_only_rudder_jams_and_its_folders():
-    from dataclasses import asdict
-
-    ship, arm = (asdict(load_workflow(n)[0]) for n in ("train_dt.yaml", "train_dt_jam.yaml"))
-    diff = lambda a, b: {k for k in a if a[k] != b[k]}  # noqa: E731
-    assert diff(arm["dataset"], ship["dataset"]) == {"out", "airframe_jam"} and arm["dataset"]["airframe_jam"] == 0.2
-    assert diff(arm["train"], ship["train"]) == {"out"} and diff(arm["dagger"], ship["dagger"]) == {"out"}
-    assert all(not str(v).startswith("artifacts/") for v in arm["export"].values() if v)
-    assert not arm["manifest"].startswith("artifacts/")
 
 
 def test_long_training_experiment_is_the_paper_airframes_recipe_with_more_steps_apart_from_artifacts():

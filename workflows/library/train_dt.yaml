@@ -1,27 +1,38 @@
 # The default training pipeline, which made the shipped artifacts/dt_controller.fmu on the 2-core
-# CPU machine: 600 episodes of the anchored teacher (582k steps, not the paper's 2M) on a mixture of
+# CPU machine: 600 episodes of the anchored teacher (571k steps, not the paper's 2M) on a mixture of
 # airframes within the paper's randomization ranges (15 % the design airframe, 65 % sparse draws of
-# 1-3 rows of the paper's table, 20 % the paper's all-rows draws; redrawn every 20 s; the same mix in
-# every DAgger round), the paper-size Decision Transformer whose a-tokens carry the flown command,
-# with the neural Lyapunov loss (500 steps), seven DAgger rounds (the student flies, the anchored
-# teacher labels; 100 flights and 300 fine-tuning steps each), closed-loop validation of the first
-# training and every round on 80 cases (10 per scenario) that ships the best (fewest crashes, then
-# the best return), ONNX step-model export and the native FMU. Run from scratch on the 2-core
-# machine: 58 min in all (collection 5 min, 47 teacher crashes; first training 6.5 min at 0.7-0.8 s
-# a step; 5-6 min a DAgger round; 5 min of validation). Each stage resumes after an interruption.
-# train_dt_paper_airframes.yaml is the recipe shipped before (the paper's all-rows draws, a-tokens
-# without command); train_dt_allrows40.yaml and train_dt_no_command_tokens.yaml are the ablation's
-# arms; the baselines train_{lstm,tcn,mlp}.yaml share this file's expert dataset and DAgger folders.
+# 1-3 rows of the paper's table, 20 % the paper's all-rows draws; redrawn every 20 s) in which a
+# fifth of the randomized flights jam the rudder (0.1-0.7 of its travel, either sign, from a random
+# time 5-60 s on, for the rest of the flight), the paper-size Decision Transformer whose a-tokens
+# carry the flown command, with the neural Lyapunov loss (500 steps), ten DAgger rounds (the student
+# flies, the anchored teacher labels; 100 flights and 300 fine-tuning steps each; rounds 8-10 jam
+# the rudder in half of their randomized flights), closed-loop validation of the first training and
+# every round on 80 cases (10 per scenario, seeds from 100,000) that ships the best (fewest
+# crashes, then the best return: round 10, -158.1, no crash), ONNX step model and native FMU.
+# Rounds 1-7 are train_dt_jam.yaml's (the same folders: a run of either resumes the other's), and a
+# run from scratch takes about 105 min on the 2-core machine (collection 5 min; first training
+# 6.5 min at 0.7-0.8 s a step; 5-8 min a DAgger round; about 1 min per validated student). Each
+# stage resumes after an interruption.
+# Why the jams: the DT of train_dt_nojam.yaml (the recipe shipped before, same mixture without
+# jams) never saw a jammed surface and lost its heading on the matrix's jammed rudder (heading RMS
+# 96.7 deg, the FCS 44.3). Along its own flights the anchored teacher's aileron label differed from
+# its command by 0.59 there, and a DT trained with jams in 20 % of the flights still by 0.32 on its
+# own training round; three rounds that fly half of the flights jammed bring it to 0.17.
+# train_dt_jam_windows.yaml (three more rounds that also draw a quarter of the windows among the
+# jammed ones) validated worse (-200 to -220) and is kept as an arm; train_dt_nojam.yaml,
+# train_dt_jam.yaml and train_dt_paper_airframes.yaml are the ablation's other arms
+# (training_ablation.yaml). The baselines train_{lstm,tcn,mlp}.yaml still learn from
+# train_dt_nojam.yaml's data.
 # Deviations from the paper: batch 16 at lr 3e-4 for 500 steps instead of 256 at 1e-4. Each window
 # is 239 steps (179 burn-in + 60 scored, so training is exactly the FMU's step model); batch 256
 # would take about 15 s per step on this CPU. On a GPU raise batch_size and steps (device: auto).
-# The airframe mixture and the DAgger rounds are ours: the paper draws every row at once and
-# distils teacher data only; its all-rows draws almost never come near the design airframe.
+# The airframe mixture, the jams and the DAgger rounds are ours: the paper draws every row at once
+# and distils teacher data only.
 workflow: train_dt
 kind: pipeline
-description: Teacher dataset on a mixture of design, sparse and all-rows airframes, DT student with command tokens and the Lyapunov loss, seven DAgger rounds, validation on 80 cases, ONNX step model, FMU (the shipped DT).
+description: Teacher dataset on a mixture of design, sparse and all-rows airframes with rudder jams in a fifth of the randomized flights, DT student with command tokens and the Lyapunov loss, ten DAgger rounds (the last three jam the rudder in half of their randomized flights), validation on 80 cases, ONNX step model, FMU (the shipped DT).
 dataset:
-  out: runs/data/expert_mix
+  out: runs/data/expert_jam
   episodes: 600
   steps: 1000
   seed: 0
@@ -29,8 +40,10 @@ dataset:
   airframe_design: 0.15
   airframe_sparse: 0.65
   airframe_sparse_rows: 3
+  airframe_jam: 0.2
+  airframe_jam_max_norm: 0.7
 train:
-  out: runs/train/dt_mix
+  out: runs/train/dt_jam
   steps: 500
   batch_size: 16
   lr: 0.0003
@@ -43,14 +56,16 @@ train:
   action_tokens: true
   start_windows: long
 dagger:
-  out: runs/data/dagger_mix
-  rounds: 7
+  out: runs/data/dagger_jam
+  rounds: 10
   episodes: 100
   teacher_fraction: 0.5
   teacher_fraction_decay: 0.5
   steps: 300
   nominal_fraction: 0.25
   burn_in_weight: 1.0
+  airframe_jam: 0.5
+  airframe_jam_from_round: 8
   validation_episodes: 10
 export:
   controller_id: dt

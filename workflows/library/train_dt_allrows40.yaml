@@ -1,12 +1,12 @@
-# The shipped recipe (train_dt.yaml) with a larger share of the paper's all-rows airframes: 10 %
-# design airframe, 50 % sparse draws of 1-3 rows, 40 % all rows at once (train_dt.yaml: 15 / 65 /
+# The no-jam recipe (train_dt_nojam.yaml, shipped until 2026-12-16) with a larger share of the paper's all-rows airframes: 10 %
+# design airframe, 50 % sparse draws of 1-3 rows, 40 % all rows at once (train_dt_nojam.yaml: 15 / 65 /
 # 20). The distribution arm of the training ablation (not yet flown in training_ablation.yaml): the
 # share of all-rows draws decides how often the data holds a rudder that has lost its power together
 # with a yaw-moment bias (a jam's signature), and how often the design airframe. Own folders;
 # exports under runs/mix40/, never artifacts/.
 workflow: train_dt_allrows40
 kind: pipeline
-description: Distribution arm of train_dt.yaml (10 % design, 50 % sparse, 40 % all-rows airframes) with the DT student with command tokens and the Lyapunov loss, seven DAgger rounds, validation on 80 cases, ONNX step model, FMU (not shipped).
+description: Distribution arm of train_dt_nojam.yaml (10 % design, 50 % sparse, 40 % all-rows airframes) with the DT student with command tokens and the Lyapunov loss, seven DAgger rounds, validation on 80 cases, ONNX step model, FMU (not shipped).
 dataset:
   out: runs/data/expert_mix40
   episodes: 600

@@ -1,8 +1,8 @@
-# The shipped recipe (train_dt.yaml) at about twice its training budget, an experiment kept so
+# The no-jam recipe (train_dt_nojam.yaml, shipped until 2026-12-16) at about twice its training budget, an experiment kept so
 # that its result can be reproduced: 1,500 first-training steps instead of 500, 600 fine-tuning
 # steps per DAgger round instead of 300 (5,700 steps in all against 2,600), and validation on 10
 # cases per scenario (80) instead of 3.
-# It shares train_dt.yaml's expert dataset folder (the collection resumes) and has folders of its
+# It shares train_dt_nojam.yaml's expert dataset folder (the collection resumes) and has folders of its
 # own otherwise; it exports under runs/long/, not artifacts/. From scratch on the 2-core machine:
 # 112 min (collection 8 min, first training 16 min at 0.62 s per step, 8-15 min a DAgger round as
 # fine-tuning slows from 0.6 to 1.3 s per step while the aggregate grows, 30 s a validation).

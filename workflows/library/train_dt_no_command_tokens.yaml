@@ -1,11 +1,11 @@
-# Ablation arm of the shipped recipe (train_dt.yaml) without command tokens: the same expert data
+# Ablation arm of the no-jam recipe (train_dt_nojam.yaml, shipped until 2026-12-16) without command tokens: the same expert data
 # (its dataset folder, so collection resumes instead of repeating), the same airframe mixture in the
 # DAgger rounds, but a-tokens that carry no command (action_tokens: false), as the DT shipped before.
 # Own training and DAgger folders; exports under runs/no_command_tokens/, never artifacts/.
 # workflows run training_ablation.yaml flies it next to the shipped DT and the paper-airframes arm.
 workflow: train_dt_no_command_tokens
 kind: pipeline
-description: Ablation arm of train_dt.yaml without command tokens (airframe mixture, Lyapunov loss, seven DAgger rounds, validation on 80 cases, ONNX step model, FMU; not shipped).
+description: Ablation arm of train_dt_nojam.yaml without command tokens (airframe mixture, Lyapunov loss, seven DAgger rounds, validation on 80 cases, ONNX step model, FMU; not shipped).
 dataset:
   out: runs/data/expert_mix
   episodes: 600

@@ -1,7 +1,7 @@
-# The lstm baseline as shipped in artifacts/ (lstm_controller.fmu): the shipped DT's data, its
-# expert dataset (train_dt.yaml, 600 episodes of the anchored teacher on the airframe mixture; the
-# shared folder resumes instead of collecting again) and the DAgger rounds 1-6 that the shipped DT
-# (round 6) trained on, labelled by the same teacher (train.include; run train_dt.yaml first). Plain
+# The lstm baseline as shipped in artifacts/ (lstm_controller.fmu): the data of the DT shipped until
+# 2026-12-16, its expert dataset (train_dt_nojam.yaml, 600 episodes of the anchored teacher on the airframe mixture; the
+# shared folder resumes instead of collecting again) and the DAgger rounds 1-6 that that DT
+# (round 6) trained on, labelled by the same teacher (train.include; run train_dt_nojam.yaml first). Plain
 # behaviour cloning on that aggregate (DAgger rounds of its own exist for the DT only), at a CPU
 # budget of a minute or two on the 2-core machine.
 workflow: train_lstm

@@ -1,16 +1,19 @@
-# What the shipped recipe buys over the one shipped before, in closed loop: the shipped DT
-# (train_dt.yaml: airframe mixture and command tokens), the DT of the paper-airframes recipe
-# (train_dt_paper_airframes.yaml, runs/paper_airframes/: all-rows airframes, a-tokens without
-# command) and the DT of train_dt_jam.yaml (runs/jam/: the shipped recipe plus rudder-jam episodes),
-# with the baseline FCS and the anchored teacher, on the fault matrix's eight scenarios and the six
-# held-out faults (unseen_faults.yaml) from the same seeded test cases. Run
-# train_dt_paper_airframes.yaml and train_dt_jam.yaml first; a missing FMU is named. The arms
+# What each step of the shipped recipe buys, in closed loop: the shipped DT (train_dt.yaml: airframe
+# mixture, command tokens, rudder jams in the data and three DAgger rounds flown half jammed), the
+# DT shipped until 2026-12-16 (train_dt_nojam.yaml, runs/nojam/: the same mixture without jams),
+# the DT of train_dt_jam.yaml (runs/jam/: jams, seven rounds only) and the DT of the
+# paper-airframes recipe (train_dt_paper_airframes.yaml, runs/paper_airframes/: all-rows airframes,
+# a-tokens without command), with the baseline FCS and the anchored teacher, on the fault matrix's
+# eight scenarios and the six held-out faults (unseen_faults.yaml) from the same seeded test cases.
+# Run the arms' pipelines first (or, for the no-jam arm, `git show 013c2fd:artifacts/dt_controller.fmu
+# > runs/nojam/dt_controller.fmu`, the FMU it shipped); a missing FMU is named. The arms
 # train_dt_allrows40.yaml (more all-rows draws) and train_dt_no_command_tokens.yaml (the mixture
 # without command tokens) are defined but not yet flown here.
 workflow: training_ablation
 description: >-
-  Ablation of the shipped DT recipe: airframe mixture and command tokens against the paper's
-  all-rows airframes and token-less a-tokens, on the fault matrix and the held-out faults.
+  Ablation of the shipped DT recipe: rudder jams and jam-flown DAgger rounds against the same
+  recipe without them and with seven rounds, and the airframe mixture and command tokens against
+  the paper's all-rows airframes and token-less a-tokens, on the fault matrix and the held-out faults.
 episodes: 10
 seed: 0
 steps: 1000
@@ -23,6 +26,9 @@ controllers:
   - id: dt
     kind: fmu
     path: artifacts/dt_controller.fmu
+  - id: dt_nojam
+    kind: fmu
+    path: runs/nojam/dt_controller.fmu
   - id: dt_jam
     kind: fmu
     path: runs/jam/dt_controller.fmu

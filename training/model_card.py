@@ -45,9 +45,10 @@ def ablation_lines(ablation: dict, path: str) -> list[str]:
 
 
 TRAINING_ARMS = (
-    ("dt", "shipped: airframe mixture, command tokens"),
-    ("dt_jam", "airframe mixture, command tokens, rudder jams in 20 % of the training episodes"),
-    ("dt_no_jams", "airframe mixture, command tokens, no jams (shipped before)"),
+    ("dt", "shipped: airframe mixture, command tokens, rudder jams in 20 % of the training flights, ten DAgger "
+           "rounds of which the last three fly half of their randomized flights jammed"),
+    ("dt_jam", "airframe mixture, command tokens, rudder jams in 20 % of the training flights, seven DAgger rounds"),
+    ("dt_nojam", "airframe mixture, command tokens, no jams (shipped until 2026-12-16)"),
     ("dt_allrows40", "airframe mixture with 40 % all-rows draws, command tokens"),
     ("dt_no_command_tokens", "airframe mixture, a-tokens without command"),
     ("dt_paper_airframes", "paper's all-rows airframes, a-tokens without command (shipped before)"),
@@ -156,9 +157,23 @@ def _airframes(a: dict) -> str:
             + jam)
 
 
-JAM_DEVIATION = ("Rudder jams in the training data (20 % of the randomized episodes, expert data and DAgger rounds): "
-                 "the paper's table cannot express a jam. The matrix's jammed_rudder lies inside this family, so for "
-                 "this student it is not an unseen fault; aileron jams stay unseen (the held-out jammed_aileron).")
+def jam_deviation(dt: dict) -> str:
+    """The deviation bullet of a DT trained with rudder jams: the expert data's share of jammed
+    episodes and the DAgger rounds' (their manifest entries carry it since the rounds may differ)."""
+    share = float(dt["airframes"]["jam"])
+    by_share: dict[float, list[int]] = {}
+    for r in dt.get("dagger_rounds") or []:
+        by_share.setdefault(float(r.get("airframe_jam", share)), []).append(int(r["round"]))
+
+    def rounds(ids: list[int]) -> str:
+        return f"round {ids[0]}" if len(ids) == 1 else f"rounds {ids[0]}-{ids[-1]}"
+
+    where = [f"{100 * share:.0f} % of the randomized episodes of the expert data"]
+    where += [f"{100 * v:.0f} % in DAgger {rounds(ids)}" for v, ids in by_share.items()]
+    return (f"Rudder jams in the training data ({', '.join(where)}): the paper's table cannot express a jam. "
+            "The matrix's jammed_rudder lies inside this family, so for this student it is not an unseen fault; "
+            "aileron jams stay unseen (the held-out jammed_aileron).")
+
 
 DEVIATIONS = (
     "Airframe distribution: a mixture of design, sparse and all-rows draws within the paper's ranges instead "
@@ -275,7 +290,7 @@ def render(manifest: dict, summary: dict, summary_path: str, ablation: dict | No
         lines += [""] + training_ablation_lines(training_ablation, training_ablation_path)
     if ablation is not None:
         lines += [""] + ablation_lines(ablation, ablation_path)
-    deviations = DEVIATIONS + ((JAM_DEVIATION,) if (dt.get("airframes") or {}).get("jam") else ())
+    deviations = DEVIATIONS + ((jam_deviation(dt),) if (dt.get("airframes") or {}).get("jam") else ())
     lines += ["", "## Deviations from the paper", ""] + [f"- {d}" for d in deviations]
     lines += [
         "",

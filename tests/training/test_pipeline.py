@@ -209,3 +209,16 @@ def test_dagger_rounds_switch_to_their_own_jam_share():
     plain = DatasetStage(out="x")
     assert _round_airframe_keys(DaggerStage(out="y"), plain, 3) == plain.airframe_keys()
     assert "airframe_jam" not in plain.airframe_keys()
+
+
+def test_model_card_names_each_jam_share_of_the_training_data():
+    from training.model_card import jam_deviation
+
+    dt = {"airframes": {"design": 0.15, "sparse": 0.65, "sparse_rows": 3, "jam": 0.2},
+          "dagger_rounds": [{"round": 1, "airframe_jam": 0.2}, {"round": 2, "airframe_jam": 0.2},
+                            {"round": 3, "airframe_jam": 0.5}]}
+    text = jam_deviation(dt)
+    assert "20 % of the randomized episodes of the expert data, 20 % in DAgger rounds 1-2, 50 % in DAgger round 3" in text
+    # rounds of a manifest from before the per-round share draw the expert data's
+    del dt["dagger_rounds"][2]["airframe_jam"]
+    assert "20 % in DAgger rounds 1-3" in jam_deviation(dt)

@@ -26,7 +26,8 @@ import onnx
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from fmu_controller import build_fmu, read_contract  # noqa: E402
-from training.export import DTDims, dt_step_onnx, dt_window_onnx, random_dt_weights  # noqa: E402
+from training.dt_graph import dt_step_onnx, dt_window_onnx, random_dt_weights
+from training.dt_layout import DTDims  # noqa: E402
 
 TARGET_MS = 0.5
 N_HEAD, CONTEXT_STEPS = 4, 60

@@ -24,7 +24,7 @@ import numpy as np
 
 from plant.aircraft_data import SURFACES
 from plant.observation import wrap_pi
-from plant.signals import CONTROL_PERIOD_S, CONTROLLER_INPUT_NAMES
+from plant.signals import ACTION_HIGH, ACTION_LOW, CONTROL_PERIOD_S, CONTROLLER_INPUT_NAMES
 
 _I = {n: i for i, n in enumerate(CONTROLLER_INPUT_NAMES)}
 G_FT_S2 = 32.174
@@ -181,7 +181,7 @@ class CascadedPidFcs:
         d.int_v = float(np.clip(d.int_v + e_v * dt_s, -100.0, 100.0))
         dt = self.trim[3] + g.k_p_v * e_v + g.k_i_v * d.int_v
 
-        out = np.clip(np.array([da, de, dr, dt]), [-1, -1, -1, 0], [1, 1, 1, 1])
+        out = np.clip(np.array([da, de, dr, dt]), ACTION_LOW, ACTION_HIGH)
         self._last = out
         return out
 

@@ -3,7 +3,7 @@
 Data path of one step: true state -> measured signals (16, CONTROLLER_INPUTS[3:]) -> sensor noise
 -> controller inputs (set-points + measured, 19) -> observation features (17, the paper's). The
 student sees exactly the controller inputs; ``features`` is the same function the exported
-controller graphs compute inside (training/export.py).
+controller graphs compute inside (training/onnx_graph.py).
 """
 
 from __future__ import annotations
@@ -28,6 +28,16 @@ _FEATURE_IDX = np.array([_I[n] for n in OBSERVATION_NAMES[3:]])
 def wrap_pi(x):
     """Wrap an angle (scalar or array) to [-pi, pi)."""
     return (np.asarray(x) + np.pi) % (2.0 * np.pi) - np.pi
+
+
+def lyapunov_state(h_ref_ft, psi_ref_rad, vt_ref_fps, h_ft, psi_rad, vt_fps, phi_rad, p_rad_s, q_rad_s, r_rad_s
+                   ) -> np.ndarray:
+    """The state of the Lyapunov function (plant.signals.LYAPUNOV_STATE_NAMES), [..., 7], from the
+    set-points and the true state (scalars or arrays of one length): set-point minus state, the
+    heading error wrapped to [-pi, pi), then phi, p, q, r."""
+    return np.stack(np.broadcast_arrays(
+        np.asarray(h_ref_ft) - h_ft, wrap_pi(np.asarray(psi_ref_rad) - psi_rad), np.asarray(vt_ref_fps) - vt_fps,
+        phi_rad, p_rad_s, q_rad_s, r_rad_s), axis=-1).astype(np.float64)
 
 
 def measured(state: np.ndarray) -> np.ndarray:

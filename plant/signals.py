@@ -82,5 +82,13 @@ N_OBS = len(OBSERVATION)
 N_CONTROLLER_INPUTS = len(CONTROLLER_INPUTS)
 N_ACTION = len(ACTION)
 
+ACTION_LOW: tuple[float, ...] = (-1.0, -1.0, -1.0, 0.0)
+ACTION_HIGH: tuple[float, ...] = (1.0, 1.0, 1.0, 1.0)
+"""Range of each command of ACTION: what flies is the command clipped to it."""
+
+LYAPUNOV_STATE_NAMES: tuple[str, ...] = ("e_h_ft", "e_psi_rad", "e_vt_fps", "phi_rad", "p_rad_s", "q_rad_s", "r_rad_s")
+"""The true (noise-free) state of the neural Lyapunov function V(s): tracking errors (set-point
+minus state, heading wrapped) and the roll attitude and body rates (plant.observation.lyapunov_state)."""
+
 CONTROL_PERIOD_S = 0.1
 """Controller sample period: 10 Hz, as in the paper."""

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import jsbsim
 import numpy as np
 
-from plant import parameters
+from plant import parameters, signals
 from plant import properties as P
 from plant.aircraft_data import AIRCRAFT_NAME, AIRCRAFT_ROOT
 from plant.errors import InvalidValueError, SimulationError
@@ -106,8 +106,8 @@ _CMD_PROPS = (
     P.surface_cmd_norm("rudder"),
     P.THROTTLE_CMD_NORM,
 )
-ACTION_LOW = np.array([-1.0, -1.0, -1.0, 0.0])
-ACTION_HIGH = np.array([1.0, 1.0, 1.0, 1.0])
+ACTION_LOW = np.array(signals.ACTION_LOW)
+ACTION_HIGH = np.array(signals.ACTION_HIGH)
 
 
 class Simulator:

@@ -18,14 +18,13 @@ that step, with the same constant return-to-go.
     outputs  attention [L, H, 3K]
              action [1, 4]        the command predicted from s_t, to check the replay against the flight
 
-The graph is built with onnx.helper from the state_dict like training/export.py (no tracing), from
-the same pieces; torch is imported only by `export_dt_attention_onnx`.
+The graph is built with onnx.helper from the state_dict like the step model (no tracing), from
+the same pieces (training/dt_graph.py); torch is imported only by `export_dt_attention_onnx`.
 """
 
 from __future__ import annotations
 
 import json
-import math
 import os
 from collections.abc import Mapping
 from pathlib import Path
@@ -36,22 +35,9 @@ import onnx
 from onnx import TensorProto, helper
 
 from plant.signals import N_ACTION, N_CONTROLLER_INPUTS
-from training.export import (
-    IR_VERSION,
-    OPSET,
-    TOKENS_PER_STEP,
-    DTDims,
-    GraphBuilder,
-    _check_dt_weights,
-    _dt_attention,
-    _dt_block_tail,
-    _embed,
-    _rtg_token,
-    alibi_slopes,
-    controller_features,
-    normalize,
-    state_dict_arrays,
-)
+from training.dt_graph import dt_attention, dt_block_tail, dt_weights, embed_token, rtg_token
+from training.dt_layout import TOKENS_PER_STEP, alibi_slopes
+from training.onnx_graph import IR_VERSION, OPSET, GraphBuilder, controller_features, normalize, state_dict_arrays
 
 TOKEN_NAMES = ("R", "s", "a")
 """Token types by type-embedding row (training.dt.DecisionTransformer.type_embedding)."""
@@ -103,11 +89,7 @@ def dt_attention_onnx(
     provenance: Mapping[str, Any],
 ) -> onnx.ModelProto:
     """The probe graph (module docstring) from DecisionTransformer.state_dict() arrays."""
-    w = {k: np.asarray(v, np.float32) for k, v in weights.items()}
-    dims = DTDims.from_weights(w, n_head, context_steps)
-    _check_dt_weights(w, dims)
-    if not math.isfinite(target_rtg):
-        raise ValueError("target_rtg must be finite")
+    w, dims = dt_weights(weights, n_head, context_steps, target_rtg)
     n_steps = probe_steps(dims.n_layer, context_steps)
     n_tok, d, n_keys = TOKENS_PER_STEP * n_steps - 1, dims.d_model, dims.window_tokens
     g = GraphBuilder()
@@ -120,9 +102,9 @@ def dt_attention_onnx(
     obs = g.op("Where", [row_valid, "obs", zero], "obs_in_flight")
     act = g.op("Where", [g.slice(row_valid, 0, n_steps - 1, 0), "actions", zero], "actions_in_flight")
 
-    s_tok = _embed(g, w, "embed_obs", g.features(obs, obs_mean, obs_std), token_type=1)  # (T, D)
-    a_tok = _embed(g, w, "embed_action", act, token_type=2)  # (T-1, D)
-    r_tok = g.op("Expand", [g.const(_rtg_token(w, target_rtg), "rtg_token"), g.ints([n_steps, d])])  # (T, D)
+    s_tok = embed_token(g, w, "embed_obs", g.features(obs, obs_mean, obs_std), token_type=1)  # (T, D)
+    a_tok = embed_token(g, w, "embed_action", act, token_type=2)  # (T-1, D)
+    r_tok = g.op("Expand", [g.const(rtg_token(w, target_rtg), "rtg_token"), g.ints([n_steps, d])])  # (T, D)
     per_step = [g.reshape(g.slice(t, 0, n_steps - 1, 0), [n_steps - 1, 1, d]) for t in (r_tok, s_tok)]
     head = g.reshape(g.op("Concat", [*per_step, g.reshape(a_tok, [n_steps - 1, 1, d])], axis=1), [n_tok - 2, d])
     last = [g.slice(t, n_steps - 1, n_steps, 0) for t in (r_tok, s_tok)]
@@ -144,8 +126,8 @@ def dt_attention_onnx(
     for i in range(dims.n_layer):
         p = f"blocks.{i}"
         h = g.layer_norm(x, w[f"{p}.ln1.weight"], w[f"{p}.ln1.bias"])
-        att, _, _, probs = _dt_attention(g, w, f"{p}.attn", h, n_tok, dims, None, None, allowed, bias)
-        x = _dt_block_tail(g, w, p, g.op("Add", [x, att]))
+        att, _, _, probs = dt_attention(g, w, f"{p}.attn", h, n_tok, dims, None, None, allowed, bias)
+        x = dt_block_tail(g, w, p, g.op("Add", [x, att]))
         s_row = g.slice(g.slice(probs, n_tok - 1, n_tok, 1), n_tok - n_keys, n_tok, 2)  # (H, 1, W)
         maps.append(g.reshape(s_row, [1, dims.n_head, n_keys]))
     g.op("Concat", maps, output="attention", axis=0)

@@ -27,9 +27,9 @@ from tqdm import tqdm
 
 from plant.env import EnvConfig, FtUavEnv
 from plant.errors import InvalidValueError, TrimError
-from plant.observation import wrap_pi
+from plant.observation import lyapunov_state
 from plant.randomization import AirframeMix
-from plant.sim import S
+from plant.sim import ACTION_HIGH, ACTION_LOW, S
 from training.dataset import (
     EXEC_COLS,
     FORMAT_VERSION,
@@ -44,6 +44,9 @@ from training.dataset import (
 )
 from training.provenance import git_commit, sha256_file
 from training.teacher import LqrTeacher, teacher_preset
+
+_LYAP_TRUE = ("h_ft", "psi_rad", "vt_fps", "phi_rad", "p_rad_s", "q_rad_s", "r_rad_s")
+"""true-state entries of plant.observation.lyapunov_state, after the three set-points"""
 
 
 @dataclass(frozen=True)
@@ -153,7 +156,7 @@ def check_student(path: str, sha256: str) -> None:
 
 
 class StudentStepModel:
-    """The student's ONNX step model (training/export.py contract: obs (1, 19), state -> action, state)."""
+    """The student's ONNX step model (the contract of DESIGN.md: obs (1, 19), state -> action, state)."""
 
     _cache: dict[str, object] = {}
 
@@ -210,7 +213,7 @@ def collect_episode(cfg: CollectConfig, index: int) -> dict[str, np.ndarray] | N
                 by_student = student.act(info["controller_inputs"])  # stepped every step: its memory stays whole
                 if rng.random() >= cfg.teacher_fraction:
                     flown = by_student
-            flown = np.clip(flown, [-1, -1, -1, 0], [1, 1, 1, 1])
+            flown = np.clip(flown, ACTION_LOW, ACTION_HIGH)
             st, sp = info["state"], info["setpoints"]
             cols["episode"][k], cols["step"][k] = index, k
             for j, c in enumerate(INPUT_COLS):
@@ -219,9 +222,7 @@ def collect_episode(cfg: CollectConfig, index: int) -> dict[str, np.ndarray] | N
                 cols[c][k] = label[j]
             for j, c in enumerate(EXEC_COLS):
                 cols[c][k] = flown[j]
-            lyap = (sp.h_ft - st[S["h_ft"]], float(wrap_pi(sp.psi_rad - st[S["psi_rad"]])),
-                    sp.vt_fps - st[S["vt_fps"]], st[S["phi_rad"]], st[S["p_rad_s"]], st[S["q_rad_s"]],
-                    st[S["r_rad_s"]])
+            lyap = lyapunov_state(sp.h_ft, sp.psi_rad, sp.vt_fps, *(st[S[n]] for n in _LYAP_TRUE))
             for j, c in enumerate(LYAP_COLS):
                 cols[c][k] = lyap[j]
             for j, c in enumerate(PRIV_COLS):

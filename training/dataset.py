@@ -30,16 +30,15 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from plant.parameters import PARAMETER_NAMES
-from plant.signals import ACTION_NAMES, CONTROLLER_INPUT_NAMES
+from plant.signals import ACTION_NAMES, CONTROLLER_INPUT_NAMES, LYAPUNOV_STATE_NAMES
 from training.provenance import sha256_file
 
 FORMAT_VERSION = "ftdt-expert-dataset/1"
-LYAPUNOV_NAMES = ("e_h_ft", "e_psi_rad", "e_vt_fps", "phi_rad", "p_rad_s", "q_rad_s", "r_rad_s")
 
 INPUT_COLS = tuple(f"in.{n}" for n in CONTROLLER_INPUT_NAMES)
 LABEL_COLS = tuple(f"label.{n}" for n in ACTION_NAMES)
 EXEC_COLS = tuple(f"exec.{n}" for n in ACTION_NAMES)
-LYAP_COLS = tuple(f"lyap.{n}" for n in LYAPUNOV_NAMES)
+LYAP_COLS = tuple(f"lyap.{n}" for n in LYAPUNOV_STATE_NAMES)
 PRIV_COLS = tuple(f"priv.{n}" for n in PARAMETER_NAMES)
 JAM_COLS = tuple(c for c in PRIV_COLS if c.endswith(".jam"))
 

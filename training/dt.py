@@ -7,7 +7,7 @@ three kinds apart, and ALiBi biases (-slope_h * distance) over a banded causal m
 W = 3 * context_steps tokens carry order. Because no token sees further back than W - 1 tokens, a
 key/value cache of the last W - 1 tokens per layer gives exactly the full-sequence result: `step`
 runs one control step from a flat `state` (the ONNX contract's), `forward` the whole sequence for
-training. training/export.py writes `step` out as ONNX; both must stay the same function.
+training. training/dt_graph.py writes `step` out as ONNX; both must stay the same function.
 
 state layout (float32, DTConfig.state_size):
     [prev_action (4), count (1), K_0, Vt_0, K_1, Vt_1, ...]   K_l: (H, C, dh), Vt_l: (H, dh, C), oldest first
@@ -23,7 +23,7 @@ import torch
 from torch import nn
 
 from plant.signals import N_ACTION, N_OBS
-from training.export import TOKENS_PER_STEP, DTDims, alibi_slopes
+from training.dt_layout import TOKENS_PER_STEP, DTDims, alibi_slopes
 from training.mlp import squash_commands
 
 QUERY_CHUNK_TOKENS = 60

@@ -1,7 +1,7 @@
 """Export the LSTM, TCN and MLP students into the ONNX step-model contract (DESIGN.md), like the DT.
 
 Graphs are built node by node from the models' weights (numpy arrays named as in the torch
-state_dict), with training/export.py's GraphBuilder (its `features` normalizes the 19 raw inputs
+state_dict), with training/onnx_graph.py's GraphBuilder (its `features` normalizes the 19 raw inputs
 inside the graph) and `controller_model` (contract metadata, checked model). Only operators the C
 generator handles are used: Gemm, Slice, Concat, Add, Mul, Sigmoid, Tanh, Erf (GELU); the TCN's
 convolutions are written as one Gemm over the taps of a shift buffer, no Conv operator. Sizes are
@@ -27,7 +27,7 @@ import numpy as np
 import onnx
 
 from plant.signals import N_ACTION, N_CONTROLLER_INPUTS
-from training.export import GraphBuilder, controller_features, controller_model, normalize, state_dict_arrays
+from training.onnx_graph import GraphBuilder, controller_features, controller_model, normalize, state_dict_arrays
 
 STUDENT_KINDS = ("lstm", "tcn", "mlp")
 VERIFY_ATOL = 1e-5

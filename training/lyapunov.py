@@ -22,6 +22,8 @@ import numpy as np
 import torch
 from torch import nn
 
+from plant.signals import LYAPUNOV_STATE_NAMES
+
 # order-1 scaling of the Lyapunov state: 100 ft, 10 deg, 10 ft/s, 30 deg, 30 deg/s, 15 deg/s, 30 deg/s
 S_SCALE = np.array([100.0, math.radians(10), 10.0, math.radians(30), math.radians(30), math.radians(15),
                     math.radians(30)], dtype=np.float32)
@@ -147,8 +149,7 @@ def export_lyapunov_onnx(V: LyapunovNet, path: str, provenance: dict) -> None:
     torch.onnx.export(V, (torch.zeros(1, 7),), path, input_names=["s"], output_names=["V"],
                       opset_version=17, dynamo=False)
     model = onnx.load(path)
-    for k, v in (("ftdt.lyapunov_state", json.dumps(["e_h_ft", "e_psi_rad", "e_vt_fps", "phi_rad", "p_rad_s",
-                                                      "q_rad_s", "r_rad_s"])),
+    for k, v in (("ftdt.lyapunov_state", json.dumps(list(LYAPUNOV_STATE_NAMES))),
                  ("ftdt.provenance", json.dumps(provenance, sort_keys=True))):
         model.metadata_props.add(key=k, value=v)
     onnx.save(model, path)

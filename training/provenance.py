@@ -1,13 +1,16 @@
-"""Provenance helpers shared by every writer of a manifest: file hashes and the code's git state.
+"""Provenance helpers shared by every writer of a manifest or a result: file hashes, the code's
+git state and atomic file writes.
 
-No torch, no plant: training, workflows and the artifacts' manifests all hash and record code the
-same way, from here.
+No torch, no plant: training, workflows and the artifacts' manifests all hash, record code and
+write files the same way, from here.
 """
 
 from __future__ import annotations
 
 import hashlib
+import os
 import subprocess
+import tempfile
 from pathlib import Path
 
 PROJECT_ROOT = Path(__file__).resolve().parents[1]
@@ -23,6 +26,21 @@ def sha256_file(path: Path) -> str:
         for chunk in iter(lambda: f.read(1 << 20), b""):
             h.update(chunk)
     return h.hexdigest()
+
+
+def atomic_write_bytes(path: Path, data: bytes) -> None:
+    """Write ``data`` to ``path`` through a temporary file in the same folder, so a reader sees the
+    old file or the new one, never a part; the temporary file is removed on any error. Mode 0644."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+        os.chmod(tmp, 0o644)  # mkstemp makes 0600; results are for reviewers to read
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
 
 
 def git(*args: str, root: Path = PROJECT_ROOT) -> str | None:

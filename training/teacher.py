@@ -25,7 +25,7 @@ from plant.errors import TrimError
 from plant.observation import wrap_pi
 from plant.schedule import Setpoints
 from plant.signals import CONTROL_PERIOD_S
-from plant.sim import S
+from plant.sim import ACTION_HIGH, ACTION_LOW, S
 from plant.trim import TrimResult, trim
 
 _LIN = ("u_fps", "v_fps", "w_fps", "p_rad_s", "q_rad_s", "r_rad_s", "phi_rad", "theta_rad", "psi_rad", "h_ft")
@@ -203,7 +203,7 @@ class LqrTeacher:
         if self.config.integral:
             self._z = np.clip(self._z + np.array([dx[9], dx[8], dv]) * dt, -lim, lim)
         u = self._u_trim - self._K @ np.concatenate([dx, self._z])
-        return np.clip(u, [-1, -1, -1, 0], [1, 1, 1, 1])
+        return np.clip(u, ACTION_LOW, ACTION_HIGH)
 
 
 class TeacherController:

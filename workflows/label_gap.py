@@ -18,6 +18,7 @@ import numpy as np
 
 from plant.episode import Controller, run_episode, spec_from_seed
 from plant.parameters import PARAMETER_NAMES
+from plant.sim import ACTION_HIGH, ACTION_LOW
 from plant.trim import TrimResult
 from workflows.controllers import make_controller
 
@@ -48,7 +49,7 @@ class LabelProbe:
             self._started = True
         label = self._teacher.act(plant_info["state"], plant_info["setpoints"], params)
         # what flies is the command clipped to the actuator ranges (the env clips it the same way)
-        flown = np.clip(action, [-1, -1, -1, 0], [1, 1, 1, 1])
+        flown = np.clip(action, ACTION_LOW, ACTION_HIGH)
         self.gaps.append(np.abs(flown - label))
         return action
 

@@ -10,8 +10,8 @@ from pathlib import Path
 
 import numpy as np
 
-from plant.observation import wrap_pi
-from workflows.results import _atomic_write_bytes
+from plant.observation import lyapunov_state, wrap_pi
+from training.provenance import atomic_write_bytes
 from workflows.schema import Workflow, episode_stem
 
 
@@ -128,11 +128,10 @@ def _trajectory_figure(out: Path, wf: Workflow, scenario: str) -> bytes | None:
 
 
 def lyapunov_energy(traj: dict, V) -> np.ndarray:
-    """V(s_t) along a trajectory, s = (e_h, e_psi, e_VT, phi, p, q, r); V an onnxruntime session."""
-    e_psi = wrap_pi(np.asarray(traj["psi_ref_rad"]) - np.asarray(traj["psi_rad"]))
-    s = np.stack([np.asarray(traj["h_ref_ft"]) - np.asarray(traj["h_ft"]), e_psi,
-                  np.asarray(traj["vt_ref_fps"]) - np.asarray(traj["vt_fps"]), traj["phi_rad"], traj["p_rad_s"],
-                  traj["q_rad_s"], traj["r_rad_s"]], axis=1).astype(np.float32)
+    """V(s_t) along a trajectory, s = plant.observation.lyapunov_state; V an onnxruntime session."""
+    cols = ("h_ref_ft", "psi_ref_rad", "vt_ref_fps", "h_ft", "psi_rad", "vt_fps", "phi_rad", "p_rad_s", "q_rad_s",
+            "r_rad_s")
+    s = lyapunov_state(*(np.asarray(traj[c], dtype=np.float64) for c in cols)).astype(np.float32)
     name = V.get_inputs()[0].name
     return np.array([float(V.run(None, {name: row[None]})[0].ravel()[0]) for row in s])
 
@@ -385,7 +384,7 @@ def _attention_section(out: Path, wf: Workflow, wf_dir: Path | None) -> tuple[li
                 png = _attention_figure(maps, titles, f"{s}: {cid} attention of s_t, seed {wf.seed} "
                                                       f"(fault at {wf.fault_time_s:g} s)")
                 rel = f"attention/{s}__{cid}.png"
-                _atomic_write_bytes(out / rel, png)
+                atomic_write_bytes(out / rel, png)
                 md += [f"### {s}", "", f"![{s}: {cid} attention before and after the fault]({rel})", ""]
                 page.append(f'<h3>{html.escape(s)}: attention</h3><img alt="{html.escape(s)} attention" '
                             f'src="data:image/png;base64,{base64.b64encode(png).decode()}">')
@@ -429,7 +428,7 @@ def write_report(out: Path, wf: Workflow, summary: dict, reqs: list[dict], wf_di
         energy_html = f"<h2>Lyapunov energy after the fault</h2>{_html_table(eh, er)}"
     attention_md, attention_html = _attention_section(out, wf, wf_dir)
     md += attention_md + ["Trajectories: `trajectories/*.parquet`; evidence: `evidence/`.", ""]
-    _atomic_write_bytes(out / "report.md", "\n".join(md).encode())
+    atomic_write_bytes(out / "report.md", "\n".join(md).encode())
 
     figs = []
     for s in wf.scenarios:
@@ -450,7 +449,7 @@ td,th{{border:1px solid #999;padding:3px 8px;font-size:13px}}</style></head><bod
 <h2>Trajectories (h, psi, V_T with set-points; body rates after the fault) and Lyapunov energy V(s)</h2>{''.join(figs)}
 <h2>DT attention before and after the fault</h2>{''.join(attention_html)}
 </body></html>"""
-    _atomic_write_bytes(out / "report.html", page.encode())
+    atomic_write_bytes(out / "report.html", page.encode())
 
 
 def fmu_validation_log(wf: Workflow, fmus: dict[str, str]) -> str:
@@ -479,7 +478,7 @@ def write_evidence(out: Path, wf: Workflow, reqs: list[dict], config_index: dict
                    fmu_validation: str) -> None:
     ev = out / "evidence"
     ev.mkdir(parents=True, exist_ok=True)
-    _atomic_write_bytes(ev / "requirements_trace.json", json.dumps(reqs, indent=1).encode())
+    atomic_write_bytes(ev / "requirements_trace.json", json.dumps(reqs, indent=1).encode())
     lines = ["# Requirements-to-test trace", ""]
     for r in reqs:
         lines += [f"## {r['id']}: {r['verdict'].upper()}", "", r["text"], "",
@@ -488,7 +487,7 @@ def write_evidence(out: Path, wf: Workflow, reqs: list[dict], config_index: dict
                   + "".join(f" ({k}: {v['factor']:g} x {r['metric']} of {v['controller']} = {v['value']})"
                             for k, v in (r.get("relative_to") or {}).items()),
                   f"- test cases: {', '.join(r['test_cases'])}", ""]
-    _atomic_write_bytes(ev / "requirements_trace.md", "\n".join(lines).encode())
-    _atomic_write_bytes(ev / "configuration_index.json", json.dumps(config_index, indent=1, sort_keys=True).encode())
-    _atomic_write_bytes(ev / "environment.json", json.dumps(env_record, indent=1, sort_keys=True).encode())
-    _atomic_write_bytes(ev / "fmu_validation.log", fmu_validation.encode())
+    atomic_write_bytes(ev / "requirements_trace.md", "\n".join(lines).encode())
+    atomic_write_bytes(ev / "configuration_index.json", json.dumps(config_index, indent=1, sort_keys=True).encode())
+    atomic_write_bytes(ev / "environment.json", json.dumps(env_record, indent=1, sort_keys=True).encode())
+    atomic_write_bytes(ev / "fmu_validation.log", fmu_validation.encode())

@@ -26,10 +26,10 @@ from tqdm import tqdm
 from plant.aircraft_data import AIRCRAFT_XML
 from plant.episode import ENVELOPE_METRICS
 from plant.signals import CONTROL_PERIOD_S
-from training.provenance import git, git_commit, sha256_file
+from training.provenance import atomic_write_bytes, git, git_commit, sha256_file
 from workflows.errors import UsageError
 from workflows.executors import EXECUTORS, Task, TaskFn, execute, import_ray, ray_session, run_task
-from workflows.results import _atomic_write_bytes
+from workflows.results import write_episode_files
 from workflows.schema import Workflow, episode_stem, load_workflow
 
 
@@ -49,19 +49,6 @@ def _resolve_fmus(wf: Workflow, wf_path: Path) -> dict[str, str]:
         raise UsageError(f"{wf_path}: {'; '.join(missing)} (looked in "
                          f"{', '.join(str(b) for b in dict.fromkeys(bases))})")
     return found
-
-
-def _write(out: Path, stem: str, summary: dict, traj: dict) -> None:
-    """trajectories/<stem>.parquet, then episodes/<stem>.json: the JSON marks the episode done."""
-    import pyarrow as pa
-    import pyarrow.parquet as pq
-
-    tdir = out / "trajectories"
-    tdir.mkdir(parents=True, exist_ok=True)
-    tmp = tdir / f".{stem}.parquet.tmp"
-    pq.write_table(pa.table({k: pa.array(v) for k, v in traj.items()}), tmp)
-    os.replace(tmp, tdir / f"{stem}.parquet")
-    _atomic_write_bytes(out / "episodes" / f"{stem}.json", json.dumps(summary, indent=1).encode())
 
 
 def _done(out: Path, task: Task) -> bool:
@@ -271,7 +258,7 @@ def run_workflow(name: str, out: Path, episodes: int | None = None, workers: int
             stack.enter_context(ray_session(workers, address))
         out.mkdir(parents=True, exist_ok=True)
         if not marker.exists():
-            _atomic_write_bytes(marker, json.dumps({"workflow": wf.workflow, "config_sha256": config_sha}).encode())
+            atomic_write_bytes(marker, json.dumps({"workflow": wf.workflow, "config_sha256": config_sha}).encode())
         _remove_leftovers(out)
         run_tasks(out, wf, tasks, executor=executor, workers=workers, address=address, progress=progress)
     return finish(out, wf, wf_path, wf_sha, config_sha, fmus, tasks,
@@ -286,7 +273,7 @@ def run_tasks(out: Path, wf: Workflow, tasks: list[Task], *, executor: str = "lo
                disable=not progress, file=sys.stderr)
     try:
         for stem, summary, traj in execute(todo, wf, executor=executor, workers=workers, address=address, fn=fn):
-            _write(out, stem, summary, traj)
+            write_episode_files(out, stem, summary, traj)
             bar.update()
     finally:
         bar.close()
@@ -302,7 +289,7 @@ def finish(out: Path, wf: Workflow, wf_path: Path, wf_sha: str, config_sha: str,
                "scenarios": scen}
     reqs = evaluate_requirements(wf, scen, out)
     summary["requirements"] = {r["id"]: r["verdict"] for r in reqs}
-    _atomic_write_bytes(out / "summary.json", json.dumps(summary, indent=1, sort_keys=True).encode())
+    atomic_write_bytes(out / "summary.json", json.dumps(summary, indent=1, sort_keys=True).encode())
 
     from workflows.report import fmu_validation_log, write_evidence, write_report
 

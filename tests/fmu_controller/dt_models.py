@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from training.export import dt_step_onnx, random_dt_weights
+from training.dt_graph import dt_step_onnx, random_dt_weights
 
 # Typical magnitudes of the 17 features (e_h ft, e_psi rad, e_vt ft/s, h ft, angles rad, rates rad/s,
 # velocities ft/s, load factors g), used as normalization so random weights see O(1) inputs.

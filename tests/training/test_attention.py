@@ -11,7 +11,7 @@ import onnxruntime as ort  # noqa: E402
 
 from training.attention import export_dt_attention_onnx, key_layout, probe_steps, window_inputs  # noqa: E402
 from training.dt import QUERY_CHUNK_TOKENS, DecisionTransformer, DTConfig  # noqa: E402
-from training.export import controller_features, normalize  # noqa: E402
+from training.onnx_graph import controller_features, normalize  # noqa: E402
 from training.train_dt import TrainDTConfig, burn_in_steps, export  # noqa: E402
 
 ATOL = 1e-5

@@ -14,12 +14,9 @@ import onnxruntime as ort  # noqa: E402
 from fmu_controller import read_contract  # noqa: E402
 from plant.signals import ACTION_NAMES, CONTROLLER_INPUT_NAMES  # noqa: E402
 from training.dt import DecisionTransformer, DTConfig, banded_forward_reference  # noqa: E402
-from training.export import (  # noqa: E402
-    controller_features,
-    dt_window_onnx,
-    export_dt_step_model,
-    normalize,
-)
+from training.dt_graph import dt_window_onnx  # noqa: E402
+from training.export import export_dt_step_model  # noqa: E402
+from training.onnx_graph import controller_features, normalize  # noqa: E402
 
 ATOL = 1e-5
 TARGET_RTG = 0.7

@@ -16,10 +16,10 @@ from fmu_controller import build_fmu, read_contract  # noqa: E402
 from plant.signals import ACTION_NAMES, CONTROLLER_INPUT_NAMES  # noqa: E402
 from training.collect import CollectConfig, collect  # noqa: E402
 from training.dt import DecisionTransformer  # noqa: E402
-from training.export import controller_features, normalize  # noqa: E402
 from training.export_students import export_student_step_model, raw_inputs_for  # noqa: E402
 from training.lstm import LSTMConfig, LSTMStudent  # noqa: E402
 from training.mlp import MLPConfig, MLPStudent, squash_commands  # noqa: E402
+from training.onnx_graph import controller_features, normalize  # noqa: E402
 from training.tcn import TCNConfig, TCNStudent  # noqa: E402
 from training.train_student import (  # noqa: E402
     TrainStudentConfig,

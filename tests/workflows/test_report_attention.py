@@ -12,7 +12,7 @@ import pytest
 
 from tests.fmu_controller.dt_models import FEATURE_MEAN, FEATURE_STD
 from training.attention import dt_attention_onnx
-from training.export import dt_step_onnx, random_dt_weights
+from training.dt_graph import dt_step_onnx, random_dt_weights
 from workflows.cli import main
 from workflows.errors import UsageError
 from workflows.report import attention_window_ends, write_report

@@ -146,6 +146,16 @@ class Pipeline:
     """manifest to add this pipeline's artifacts to"""
 
 
+def _config(cls, stage: TrainStage, **given):
+    """``cls`` (a trainer's config dataclass) from the train stage's keys of the same name, plus
+    ``given``: the stage keys are the trainers' own names, so no key is mapped by hand. ``model``
+    (the stage's student kind) and ``out`` are the stage's own."""
+    from dataclasses import fields
+
+    names = {f.name for f in fields(cls)} - {"model", "out"} - set(given)
+    return cls(**{f.name: getattr(stage, f.name) for f in fields(stage) if f.name in names}, **given)
+
+
 def _relative(path: Path, base: Path) -> str:
     try:
         return str(path.resolve().relative_to(base.resolve()))
@@ -297,13 +307,7 @@ def run_pipeline(pl: Pipeline, wf_path: Path, wf_sha: str, root: Path | None = N
     first_validation = None
     total_steps = t.steps
     if t.model == "dt":
-        cfg = TrainDTConfig(steps=t.steps, batch_size=t.batch_size, lr=t.lr, weight_decay=t.weight_decay,
-                            lyapunov_gamma=t.lyapunov_gamma, lyapunov=LyapunovConfig(steps=t.lyapunov_steps),
-                            model=DTConfig(d_model=t.d_model, n_layer=t.n_layer, n_head=t.n_head,
-                                           context_steps=t.context_steps, action_tokens=t.action_tokens),
-                            start_windows=t.start_windows, burn_in_weight=t.burn_in_weight,
-                            lr_schedule=t.lr_schedule, lr_min_ratio=t.lr_min_ratio, ema_decay=t.ema_decay,
-                            seed=t.seed)
+        cfg = _config(TrainDTConfig, t, lyapunov=LyapunovConfig(steps=t.lyapunov_steps), model=_config(DTConfig, t))
         res = train(ds_dir, run_dir, cfg, log=lambda m: log(f"  {m}"))
         if pl.dagger is not None:
             run_dir, res, dagger_parts, shipped, first_validation = _dagger_rounds(
@@ -316,8 +320,7 @@ def run_pipeline(pl: Pipeline, wf_path: Path, wf_sha: str, root: Path | None = N
 
         if pl.dagger is not None:
             raise UsageError(f"{wf_path}: dagger: rounds are implemented for the DT only (train.model: dt)")
-        scfg = train_student.TrainStudentConfig(kind=t.model, steps=t.steps, batch_size=t.batch_size, lr=t.lr,
-                                                weight_decay=t.weight_decay, seed=t.seed)
+        scfg = _config(train_student.TrainStudentConfig, t, kind=t.model)
         folders = [ds_dir] + [_resolve(base, f) for f in t.include]
         res = train_student.train(folders if t.include else ds_dir, run_dir, scfg, log=lambda m: log(f"  {m}"))
         log(f"[3/4] export -> {onnx_path}")

@@ -218,7 +218,30 @@ def test_model_card_names_each_jam_share_of_the_training_data():
           "dagger_rounds": [{"round": 1, "airframe_jam": 0.2}, {"round": 2, "airframe_jam": 0.2},
                             {"round": 3, "airframe_jam": 0.5}]}
     text = jam_deviation(dt)
-    assert "20 % of the randomized episodes of the expert data, 20 % in DAgger rounds 1-2, 50 % in DAgger round 3" in text
+    assert ("20 % of the randomized episodes of the expert data, 20 % in DAgger rounds 1-2, "
+            "50 % in DAgger round 3") in text
     # rounds of a manifest from before the per-round share draw the expert data's
     del dt["dagger_rounds"][2]["airframe_jam"]
     assert "20 % in DAgger rounds 1-3" in jam_deviation(dt)
+
+
+def test_train_stage_keys_reach_the_trainer_configs_by_name():
+    from dataclasses import fields
+
+    from training.dt import DTConfig
+    from training.lyapunov import LyapunovConfig
+    from training.train_dt import TrainDTConfig
+    from training.train_student import TrainStudentConfig
+    from workflows.pipeline import TrainStage, _config
+
+    t = TrainStage(out="x", steps=7, batch_size=3, lr=2e-3, weight_decay=0.5, lyapunov_gamma=0.2, context_steps=9,
+                   d_model=64, n_layer=2, n_head=8, action_tokens=False, start_windows="long", burn_in_weight=0.3,
+                   lr_schedule="cosine", lr_min_ratio=0.2, ema_decay=0.9, seed=5)
+    cfg = _config(TrainDTConfig, t, lyapunov=LyapunovConfig(steps=4), model=_config(DTConfig, t))
+    for f in fields(t):
+        for target in (cfg, cfg.model):
+            if f.name in {g.name for g in fields(target)} and f.name not in ("model", "out"):
+                assert getattr(target, f.name) == getattr(t, f.name), f.name
+    assert (cfg.model.d_model, cfg.model.action_tokens, cfg.lyapunov.steps, cfg.ema_decay) == (64, False, 4, 0.9)
+    s = _config(TrainStudentConfig, TrainStage(out="x", model="tcn", steps=11, lr=1e-3, seed=2), kind="tcn")
+    assert (s.kind, s.steps, s.lr, s.seed) == ("tcn", 11, 1e-3, 2)

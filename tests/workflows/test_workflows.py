@@ -502,6 +502,11 @@ def test_shipped_dt_pipeline_is_the_jam_recipe_with_three_rounds_flown_half_jamm
     assert windows["dataset"] == ship["dataset"] and windows["train"] == ship["train"]
     assert diff(windows["dagger"], ship["dagger"]) == {"rounds", "jam_window_fraction", "jam_window_from_round"}
     assert windows["dagger"]["jam_window_from_round"] == ship["dagger"]["rounds"] + 1
+    for student in ("lstm", "tcn", "mlp"):  # the baselines learn from exactly the shipped DT's data
+        st = load_workflow(f"train_{student}.yaml")[0]
+        assert asdict(st.dataset) == ship["dataset"]
+        rounds = range(1, ship["dagger"]["rounds"] + 1)
+        assert st.train.include == [f"{ship['dagger']['out']}/round-{i}" for i in rounds]
     for arm in (jam, nojam, windows):
         assert all(not str(v).startswith("artifacts/") for v in arm["export"].values() if v)
         assert arm["manifest"].startswith("runs/")
@@ -510,7 +515,7 @@ def test_shipped_dt_pipeline_is_the_jam_recipe_with_three_rounds_flown_half_jamm
 def test_no_jam_dt_pipeline_differs_from_the_paper_airframes_recipe_where_documented():
     """train_dt_nojam.yaml (shipped until 2026-12-16) changes the airframe distribution, turns the
     command tokens on, flies fewer design-airframe DAgger flights and validates on 80 cases; its
-    no-command-tokens arm changes only the tokens and its folders; the baselines train on its data."""
+    no-command-tokens arm changes only the tokens and its folders."""
     from dataclasses import asdict
 
     ship, paper, notok = (asdict(load_workflow(n)[0]) for n in
@@ -531,8 +536,7 @@ def test_no_jam_dt_pipeline_differs_from_the_paper_airframes_recipe_where_docume
     assert diff(notok["dagger"], ship["dagger"]) == {"out"}
     assert all(not str(v).startswith("artifacts/") for v in notok["export"].values() if v)
     assert notok["manifest"].startswith("runs/")
-    for student in ("lstm", "tcn", "mlp"):
-        assert load_workflow(f"train_{student}.yaml")[0].dataset == load_workflow("train_dt_nojam.yaml")[0].dataset
+
 
 
 def test_distribution_arm_changes_only_the_airframe_mixture_and_its_folders():

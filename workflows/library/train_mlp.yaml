@@ -4,8 +4,9 @@
 # again) and the DAgger rounds 1-10 that the shipped DT (round 10) trained on, labelled by the same
 # teacher (train.include; run train_dt.yaml first). Plain
 # behaviour cloning on that aggregate (DAgger rounds of its own exist for the DT only), at a CPU
-# budget of a minute or two on the 2-core machine (8,000 steps at batch 256, 0.012 s a step; with
-# 1,500 it crashed in 2 of 10 nominal cases of student_comparison.yaml).
+# budget of a few minutes on the 2-core machine (16,000 steps at batch 256, 0.012 s a step; on the
+# no-jam recipe's data 1,500 steps crashed in 2 of 10 nominal cases of student_comparison.yaml and
+# 8,000 in none; on this larger aggregate 8,000 crashed in 1 of 10, 16,000 in none).
 workflow: train_mlp
 kind: pipeline
 description: The paper's mlp baseline at the shipped CPU budget, exported as an FMU.
@@ -23,7 +24,7 @@ dataset:
 train:
   out: runs/train/mlp
   model: mlp
-  steps: 8000
+  steps: 16000
   batch_size: 256
   lr: 0.0003
   include: [runs/data/dagger_jam/round-1, runs/data/dagger_jam/round-2, runs/data/dagger_jam/round-3, runs/data/dagger_jam/round-4, runs/data/dagger_jam/round-5, runs/data/dagger_jam/round-6, runs/data/dagger_jam/round-7, runs/data/dagger_jam/round-8, runs/data/dagger_jam/round-9, runs/data/dagger_jam/round-10]

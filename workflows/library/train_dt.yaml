@@ -21,8 +21,8 @@
 # train_dt_jam_windows.yaml (three more rounds that also draw a quarter of the windows among the
 # jammed ones) validated worse (-200 to -220) and is kept as an arm; train_dt_nojam.yaml,
 # train_dt_jam.yaml and train_dt_paper_airframes.yaml are the ablation's other arms
-# (training_ablation.yaml). The baselines train_{lstm,tcn,mlp}.yaml still learn from
-# train_dt_nojam.yaml's data.
+# (training_ablation.yaml). The baselines train_{lstm,tcn,mlp}.yaml learn from this recipe's
+# expert data and rounds 1-10.
 # Deviations from the paper: batch 16 at lr 3e-4 for 500 steps instead of 256 at 1e-4. Each window
 # is 239 steps (179 burn-in + 60 scored, so training is exactly the FMU's step model); batch 256
 # would take about 15 s per step on this CPU. On a GPU raise batch_size and steps (device: auto).

@@ -1,6 +1,6 @@
-# The recipe of the DT shipped until 2026-12-16 (train_dt.yaml now adds rudder jams and six more
-# DAgger rounds), kept as the ablation's no-jam arm and as the source of the LSTM, TCN and MLP
-# baselines' data (train_{lstm,tcn,mlp}.yaml include its folders). It made, on the 2-core CPU machine: 600 episodes of the anchored teacher (582k steps, not the paper's 2M) on a mixture of
+# The recipe of the DT shipped until 2026-12-16 (train_dt.yaml now adds rudder jams and three more
+# DAgger rounds), kept as the ablation's no-jam arm (the baselines learned from its data until
+# 2026-12-16). It made, on the 2-core CPU machine: 600 episodes of the anchored teacher (582k steps, not the paper's 2M) on a mixture of
 # airframes within the paper's randomization ranges (15 % the design airframe, 65 % sparse draws of
 # 1-3 rows of the paper's table, 20 % the paper's all-rows draws; redrawn every 20 s; the same mix in
 # every DAgger round), the paper-size Decision Transformer whose a-tokens carry the flown command,

@@ -3,9 +3,10 @@ linear learning-rate warm-up, then a constant or cosine-decayed rate, gradient c
 an optional exponential moving average of the weights, a JSON log line every 50 steps and a
 checkpoint every ``checkpoint_every`` steps and at the end.
 
-The moving average is what a closed-loop student wants from a short, small-batch run: a snapshot of
-the raw weights at a constant rate is one draw of a noisy walk (the jam recipe's seven DAgger rounds
-validated between -186 and -691), the average is its centre."""
+The moving average and the cosine decay are meant to damp the noise of a short, small-batch run (the
+jam recipe's seven DAgger rounds validated between -186 and -691). Measured once, as 400 more
+fine-tuning steps from that recipe's round 7, they did not help (-228.3 with 11 % crashes against
+the round's own -186.1), so no shipped recipe turns them on."""
 
 from __future__ import annotations
 

@@ -78,7 +78,8 @@ class TrainDTConfig:
     (training.dataset.Dataset.jammed); 0: windows drawn as the parts' balance gives them. A jam
     holds the airframe far from its design trim, where the anchored teacher's labels saturate; drawn
     at their share of the data (a tenth), the paper-size DT fitted them to 0.32 (aileron, mean
-    absolute error on its own training round) where an MLP of the current observation reaches 0.08"""
+    absolute error on its own training round) where an MLP of the current observation reaches 0.08.
+    A quarter in three rounds (train_dt_jam_windows.yaml) fitted them no better and validated worse"""
     lr_schedule: str = "constant"
     """constant (after warm-up), or cosine: decay to lr_min_ratio * lr at the run's last step (each
     DAgger round is a run of its own, so each round decays)"""
@@ -168,10 +169,10 @@ def prepare(ds: Dataset, cfg: TrainDTConfig, normalization: tuple[np.ndarray, np
         w = np.ones(4)
     else:
         raise ValueError(f"action_weighting {cfg.action_weighting!r} is not inverse_variance or uniform")
+    if not 0.0 <= cfg.jam_window_fraction <= 1.0:
+        raise ValueError(f"jam_window_fraction {cfg.jam_window_fraction!r} is not in [0, 1]")
     jam_starts = None
     if cfg.jam_window_fraction > 0:
-        if not 0.0 < cfg.jam_window_fraction <= 1.0:
-            raise ValueError(f"jam_window_fraction {cfg.jam_window_fraction!r} is not in [0, 1]")
         jam_starts = window_starts[ds.jammed[window_starts + n - 1]]
         if len(jam_starts) == 0:
             raise ValueError("jam_window_fraction > 0, but no window of the dataset ends with a jammed surface")

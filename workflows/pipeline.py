@@ -206,17 +206,18 @@ def _dagger_rounds(dg: DaggerStage, cfg, d: DatasetStage, expert_dir: Path, run_
         beta = dg.teacher_fraction * dg.teacher_fraction_decay ** (i - 1)
         ds_i = _resolve(base, dg.out) / f"round-{i}"
         log(f"  dagger round {i}/{dg.rounds}: {dg.episodes} episodes, teacher flies {beta:.0%} of steps -> {ds_i}")
+        airframes = _round_airframe_keys(dg, d, i)
         m = collect(DaggerConfig(episodes=dg.episodes, episode_steps=d.steps, seed=dg.seed + 10000 * i,
                                  episodes_per_shard=d.episodes_per_shard, student_onnx=str(student),
                                  student_sha256=sha256_file(student), teacher_fraction=beta,
                                  nominal_fraction=dg.nominal_fraction, teacher=d.teacher,
-                                 **_round_airframe_keys(dg, d, i)),
+                                 **airframes),
                     ds_i, command=f"workflows run {wf_path}")
         crashes = sum(s.get("crashes", 0) for s in m["shards"])
         log(f"  dagger round {i}: {m['n_steps']} steps, {crashes} of {m['n_episodes']} episodes crashed")
         parts.append({"round": i, "dataset_sha256": m["dataset_sha256"], "steps": m["n_steps"],
                       "episodes": m["n_episodes"], "crashed_episodes": crashes, "teacher_fraction": beta,
-                      "airframe_jam": _round_airframe_keys(dg, d, i).get("airframe_jam", 0.0)})
+                      "airframe_jam": airframes.get("airframe_jam", 0.0)})
         folders.append(ds_i)
         jam_windows = dg.jam_window_fraction if i >= dg.jam_window_from_round else 0.0
         res = train(folders, rdir, replace(cfg, steps=dg.steps, warmup_steps=min(cfg.warmup_steps, 20),

@@ -89,6 +89,31 @@ SURFACES: tuple[Surface, ...] = (
 THROTTLE_RATE_LIMIT_NORM_S = 0.5
 THROTTLE_LAG_RAD_S = 5.0
 
+FLOAT_RATIO = 0.5
+"""A free (floating) surface, its actuator disconnected, trails at the angle where its hinge moment
+vanishes: delta = -(Ch_alpha / Ch_delta) * alpha_local. Plain unbalanced flaps have Ch_alpha about
+-0.3 and Ch_delta about -0.6 per rad (Etkin and Reid, *Dynamics of Flight*, sec. 2.6; Roskam Part VI
+fig. 10.69), a floating ratio of 0.5."""
+AILERON_STATION = 0.75
+"""spanwise station of the aileron's centre, fraction of the semi-span: a roll rate p changes its
+local angle of attack by p * (0.75 b / 2) / V"""
+
+
+def float_flow_angle(surface: str) -> str:
+    """The local flow angle (rad) a floating surface trails with, in JSBSim function syntax, signed so
+    that the surface floats to ``FLOAT_RATIO`` times it (normalized units follow by max deflection):
+    a free elevator floats trailing edge up with alpha (-alpha), a free rudder trailing edge left with
+    sideslip (+beta), free ailerons antisymmetrically with the roll rate (the down-going wing's aileron
+    trailing edge up: +p b / 2V at the aileron station). Each reduces the stick-free stability or damping
+    of its axis, as a floating surface does."""
+    if surface == "elevator":
+        return f"<product>{_v(-1.0)}{_p('aero/alpha-rad')}</product>"
+    if surface == "rudder":
+        return _p("aero/beta-rad")
+    if surface == "aileron":
+        return f"<product>{_v(AILERON_STATION)}{_p('velocities/p-aero-rad_sec')}{_p('aero/bi2vel')}</product>"
+    raise ValueError(f"no float law for surface {surface!r}")
+
 
 @dataclass(frozen=True)
 class Thrust:
@@ -228,14 +253,31 @@ def generate_xml(af: Airframe = AIRFRAME) -> str:
 
     fcs_channels = []
     for s in SURFACES:
+        # a runaway replaces the command by its stop upstream of the actuator, so the surface runs there
+        # at the actuator's rate and lag; rate limit and lag are properties (actuator degradation); a jam
+        # or a floating surface replaces the position downstream of the travel limits
         fcs_channels.append(f"""    <channel name="{s.name}">
+      <switch name="fcs/{s.name}-runaway">
+        <default value="fcs/{s.name}-cmd-norm"/>
+        <test value="fcs/runaway/{s.name}-pos-norm">
+          fcs/runaway/{s.name}-active GT 0.5
+        </test>
+        <output>fcs/{s.name}-act-input-norm</output>
+      </switch>
       <actuator name="fcs/{s.name}-actuator">
-        <input>fcs/{s.name}-cmd-norm</input>
-        <lag>{s.lag_rad_s}</lag>
-        <rate_limit>{s.rate_limit_norm_s:.10g}</rate_limit>
+        <input>fcs/{s.name}-act-input-norm</input>
+        <lag>fcs/degrade/{s.name}-lag-rad_s</lag>
+        <rate_limit>fcs/degrade/{s.name}-rate-limit-norm_s</rate_limit>
         <clipto><min>-1</min><max>1</max></clipto>
         <output>fcs/{s.name}-act-norm</output>
       </actuator>
+      <fcs_function name="fcs/{s.name}-float">
+        <function>
+          <product>{_v(FLOAT_RATIO / math.radians(s.max_deflection_deg))}{float_flow_angle(s.name)}</product>
+        </function>
+        <clipto><min>-1</min><max>1</max></clipto>
+        <output>fcs/float/{s.name}-pos-norm</output>
+      </fcs_function>
       <pure_gain name="fcs/{s.name}-travel">
         <input>fcs/{s.name}-act-norm</input>
         <gain>1</gain>
@@ -246,6 +288,9 @@ def generate_xml(af: Airframe = AIRFRAME) -> str:
         <default value="fcs/{s.name}-lim-norm"/>
         <test value="fcs/jam/{s.name}-pos-norm">
           fcs/jam/{s.name}-active GT 0.5
+        </test>
+        <test value="fcs/float/{s.name}-pos-norm">
+          fcs/float/{s.name}-active GT 0.5
         </test>
         <output>fcs/{s.name}-pos-norm</output>
       </switch>
@@ -262,9 +307,15 @@ def generate_xml(af: Airframe = AIRFRAME) -> str:
         f'    <property value="1">fcs/limit/{s.name}-max-norm</property>\n'
         f'    <property value="0">fcs/jam/{s.name}-active</property>\n'
         f'    <property value="0">fcs/jam/{s.name}-pos-norm</property>\n'
+        f'    <property value="{s.rate_limit_norm_s:.10g}">fcs/degrade/{s.name}-rate-limit-norm_s</property>\n'
+        f'    <property value="{s.lag_rad_s:.10g}">fcs/degrade/{s.name}-lag-rad_s</property>\n'
+        f'    <property value="0">fcs/float/{s.name}-active</property>\n'
+        f'    <property value="0">fcs/runaway/{s.name}-active</property>\n'
+        f'    <property value="0">fcs/runaway/{s.name}-pos-norm</property>\n'
         for s in SURFACES
     )
     fcs_props += '    <property value="0">fcs/throttle-cmd-norm</property>\n'
+    fcs_props += '    <property value="1">propulsion/thrust-scale</property>\n'
 
     return f"""<?xml version="1.0"?>
 <!-- GENERATED from plant/aircraft_data.py (python -m plant.aircraft_data with the write flag). Do not edit. -->
@@ -339,7 +390,7 @@ def generate_xml(af: Airframe = AIRFRAME) -> str:
       </actuator>
       <fcs_function name="propulsion/thrust-lbs">
         <function>
-          <product>{_p('fcs/throttle-pos-norm')}{_v(t.max_thrust_sl_lbs)}<pow><quotient>{_p('atmosphere/rho-slugs_ft3')}{_v(RHO_SL_SLUG_FT3)}</quotient>{_v(t.density_lapse)}</pow></product>
+          <product>{_p('fcs/throttle-pos-norm')}{_p('propulsion/thrust-scale')}{_v(t.max_thrust_sl_lbs)}<pow><quotient>{_p('atmosphere/rho-slugs_ft3')}{_v(RHO_SL_SLUG_FT3)}</quotient>{_v(t.density_lapse)}</pow></product>
         </function>
         <output>external_reactions/thrust/magnitude</output>
       </fcs_function>

@@ -33,12 +33,13 @@ class FaultScenario:
 
     def at_severity(self, severity: float) -> dict[str, float]:
         """Overrides for a partial fault: every parameter moves linearly from its default
-        (severity 0) to the scenario value (severity 1); a jam engages for any severity > 0."""
+        (severity 0) to the scenario value (severity 1); a switch (jam, float, runaway, engine out)
+        engages for any severity > 0."""
         s = min(max(float(severity), 0.0), 1.0)
         out: dict[str, float] = {}
         for name, value in self.parameters.items():
-            if name.endswith(".jam"):
-                out[name] = 1.0 if s > 0.0 else 0.0
+            if name in parameters.SWITCHES:
+                out[name] = 1.0 if s > 0.0 and value > 0.5 else 0.0
             elif name in parameters.MULTIPLICATIVE:
                 out[name] = 1.0 + s * (value - 1.0)
             elif name in parameters.ADDITIVE:
@@ -219,7 +220,74 @@ HELD_OUT_SCENARIOS: dict[str, FaultScenario] = {
 """faults outside the training distribution and the matrix, for the unseen-fault campaign
 (workflows/library/unseen_faults.yaml). Never used in training or its validation."""
 
-ALL_SCENARIO_NAMES: tuple[str, ...] = SCENARIO_NAMES + tuple(HELD_OUT_SCENARIOS)
+_ELEVATOR = next(s for s in SURFACES if s.name == "elevator")
+_AILERON = next(s for s in SURFACES if s.name == "aileron")
+
+
+def _by_name(*scenarios: FaultScenario) -> dict[str, FaultScenario]:
+    return {s.name: s for s in scenarios}
+
+
+ENGINE_ACTUATOR_SCENARIOS: dict[str, FaultScenario] = _by_name(
+        _scenario(
+            "thrust_loss",
+            "Thrust loss",
+            "The engine gives half its thrust (engine.thrust_scale = 0.5).",
+            notes="JSBSim: propulsion/thrust-scale multiplies the thrust function (throttle x 1,200 lbf x "
+                  "density lapse); the throttle still commands the rest.",
+            engine__thrust_scale=0.5,
+        ),
+        _scenario(
+            "engine_out",
+            "Engine out",
+            "The engine stops: no thrust whatever the throttle (engine.out = 1); the aircraft must glide.",
+            notes="JSBSim: propulsion/thrust-scale = 0. A feathered propeller: no windmilling drag is added.",
+            engine__out=1.0,
+        ),
+        _scenario(
+            "slow_elevator",
+            "Slow elevator actuator",
+            f"Elevator servo rate limit at 10 % ({0.1 * _ELEVATOR.rate_limit_norm_s * _ELEVATOR.max_deflection_deg:g} "
+            "deg/s instead of "
+            f"{_ELEVATOR.rate_limit_norm_s * _ELEVATOR.max_deflection_deg:g} deg/s).",
+            notes="JSBSim: the actuator's <rate_limit> reads fcs/degrade/elevator-rate-limit-norm_s, written as "
+                  "the nominal rate times elevator.rate_scale.",
+            elevator__rate_scale=0.1,
+        ),
+        _scenario(
+            "sluggish_aileron",
+            "Sluggish aileron actuator",
+            f"Aileron servo lag bandwidth at 10 % ({0.1 * _AILERON.lag_rad_s:g} rad/s, a time constant of "
+            f"{1 / (0.1 * _AILERON.lag_rad_s):g} s instead of {1 / _AILERON.lag_rad_s:g} s).",
+            notes="JSBSim: the actuator's <lag> reads fcs/degrade/aileron-lag-rad_s, written as the nominal "
+                  "bandwidth times aileron.lag_scale; JSBSim recomputes the filter when it changes.",
+            aileron__lag_scale=0.1,
+        ),
+        _scenario(
+            "floating_rudder",
+            "Floating rudder",
+            "Rudder disconnected from its actuator: it floats free with the sideslip (half the sideslip angle, "
+            "trailing edge downwind), which reduces the directional stability.",
+            notes="JSBSim: a switch after the travel limits selects fcs/float/rudder-pos-norm = 0.5 beta / "
+                  "25 deg (plant/aircraft_data.py FLOAT_RATIO, float_flow_angle) instead of the actuator.",
+            rudder__float=1.0,
+        ),
+        _scenario(
+            "rudder_runaway",
+            "Rudder runaway",
+            "The rudder servo runs away to its trailing-edge-left stop (rudder.runaway_norm = 1, 25 deg) at its "
+            "rate limit, and stays there.",
+            notes="JSBSim: a switch ahead of the actuator replaces the command by fcs/runaway/rudder-pos-norm, "
+                  "so the surface travels at the actuator's rate and lag, then the travel limits clip it. At "
+                  "severity s the stop is s x 25 deg.",
+            rudder__runaway=1.0,
+            rudder__runaway_norm=1.0,
+        ),
+)
+"""built-in examples of the engine and actuator fault kinds (never in training, its validation or the
+matrix); every kind is also a parameter a workflow's own ``faults:`` may set (plant/parameters.py)"""
+
+ALL_SCENARIO_NAMES: tuple[str, ...] = SCENARIO_NAMES + tuple(HELD_OUT_SCENARIOS) + tuple(ENGINE_ACTUATOR_SCENARIOS)
 
 
 _USER_SCENARIOS: dict[str, FaultScenario] = {}
@@ -234,7 +302,7 @@ def define_scenario(name: str, title: str, parameters_: dict[str, float], descri
     definition again is a no-op, a different one under a registered name is refused."""
     from plant.errors import InvalidValueError
 
-    if name in SCENARIOS or name in HELD_OUT_SCENARIOS:
+    if name in SCENARIOS or name in HELD_OUT_SCENARIOS or name in ENGINE_ACTUATOR_SCENARIOS:
         raise InvalidValueError(f"fault {name!r} is a built-in scenario; give the user-defined fault another name")
     if not (0.0 <= float(severity) <= 1.0):
         raise InvalidValueError(f"fault {name!r}: severity = {severity!r} is outside [0, 1]")
@@ -253,7 +321,8 @@ def define_scenario(name: str, title: str, parameters_: dict[str, float], descri
 
 
 def get_scenario(name: str) -> FaultScenario:
-    found = SCENARIOS.get(name) or HELD_OUT_SCENARIOS.get(name) or _USER_SCENARIOS.get(name)
+    found = (SCENARIOS.get(name) or HELD_OUT_SCENARIOS.get(name) or ENGINE_ACTUATOR_SCENARIOS.get(name)
+             or _USER_SCENARIOS.get(name))
     if found is None:
         raise UnknownScenarioError(name, ALL_SCENARIO_NAMES + tuple(_USER_SCENARIOS))
     return found

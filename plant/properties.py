@@ -72,6 +72,9 @@ SURFACE_NAMES = ("aileron", "elevator", "rudder")
 THROTTLE_CMD_NORM = "fcs/throttle-cmd-norm"
 THROTTLE_POS_NORM = "fcs/throttle-pos-norm"
 GEAR_POS_NORM = "aero/gear-pos-norm"
+THRUST_SCALE = "propulsion/thrust-scale"
+"""multiplies the engine's thrust (engine faults: thrust loss, engine out)"""
+THRUST_LBS = "external_reactions/thrust/magnitude"
 
 
 def surface_cmd_norm(surface: str) -> str:
@@ -104,6 +107,35 @@ def surface_jam_active(surface: str) -> str:
 
 def surface_jam_pos_norm(surface: str) -> str:
     return f"fcs/jam/{surface}-pos-norm"
+
+
+def surface_actuator_input_norm(surface: str) -> str:
+    """what the actuator drives toward: the command, or the stop of a runaway"""
+    return f"fcs/{surface}-act-input-norm"
+
+
+def surface_rate_limit_norm_s(surface: str) -> str:
+    return f"fcs/degrade/{surface}-rate-limit-norm_s"
+
+
+def surface_lag_rad_s(surface: str) -> str:
+    return f"fcs/degrade/{surface}-lag-rad_s"
+
+
+def surface_float_active(surface: str) -> str:
+    return f"fcs/float/{surface}-active"
+
+
+def surface_float_pos_norm(surface: str) -> str:
+    return f"fcs/float/{surface}-pos-norm"
+
+
+def surface_runaway_active(surface: str) -> str:
+    return f"fcs/runaway/{surface}-active"
+
+
+def surface_runaway_pos_norm(surface: str) -> str:
+    return f"fcs/runaway/{surface}-pos-norm"
 
 
 def aero_scale(coefficient: str) -> str:

@@ -176,7 +176,8 @@ def forces_moments(x, u, params: Mapping[str, float], cfg: Configuration, adot=0
         ca.horzcat(sb, cb, 0),
         ca.horzcat(sa * cb, -sa * sb, caa),
     )
-    thrust = dt * th.max_thrust_sl_lbs * (cfg.rho_slug_ft3 / RHO_SL_SLUG_FT3) ** th.density_lapse
+    thrust = (dt * th.max_thrust_sl_lbs * (cfg.rho_slug_ft3 / RHO_SL_SLUG_FT3) ** th.density_lapse
+              * parameters.thrust_factor(params))
     f_body = tw2b @ fw + ca.vertcat(thrust, 0, 0)
     m_rp = ca.vertcat(qbar * S * b * Cl, qbar * S * c * Cm, qbar * S * b * Cn)
     # aero reference point and thrust line at the nominal CG; arm from the actual CG, body axes (ft)
@@ -232,12 +233,24 @@ def _state_from_unknowns(z, h_ft: float, vt_fps: float, psi_rad: float):
     )
 
 
+def held_position(params: Mapping[str, float], surface: str):
+    """Where a surface no command moves sits in steady flight: at its jam, or at the stop of its
+    runaway; None for a commanded surface. A floating surface is not modelled here (its position
+    follows the flow): a trim with one fails its JSBSim check."""
+    if params[f"{surface}.jam"] > 0.5:
+        return params[f"{surface}.jam_norm"]
+    if params[f"{surface}.runaway"] > 0.5:
+        return params[f"{surface}.runaway_norm"]
+    return None
+
+
 def effective_controls(cmd, params: Mapping[str, float]):
-    """Surface positions the airframe sees for commands ``cmd``: jams replace, limits clip
-    (the clip is applied through the NLP bounds, so only jams appear here)."""
+    """Surface positions the airframe sees for commands ``cmd``: jams and runaways replace, limits
+    clip (the clip is applied through the NLP bounds, so only held surfaces appear here)."""
     out = []
     for i, s in enumerate(("aileron", "elevator", "rudder")):
-        out.append(params[f"{s}.jam_norm"] if params[f"{s}.jam"] > 0.5 else cmd[i])
+        held = held_position(params, s)
+        out.append(cmd[i] if held is None else held)
     out.append(cmd[3])
     return ca.vertcat(*out)
 
@@ -286,7 +299,7 @@ class TrimResult:
 
 
 def _bounds(params: Mapping[str, float]) -> tuple[list[float], list[float]]:
-    jammed = any(params[f"{s}.jam"] > 0.5 for s in ("aileron", "rudder"))
+    jammed = any(held_position(params, s) is not None for s in ("aileron", "rudder"))
     b = _BOUNDS | (_JAMMED_BOUNDS if jammed else {})
     lo = [b[n][0] for n in _UNKNOWNS[:4]]
     hi = [b[n][1] for n in _UNKNOWNS[:4]]
@@ -323,12 +336,10 @@ def jsbsim_residuals(sim: Simulator, state: InitialState, controls: Controls,
 def _unpack(z: np.ndarray, h_ft: float, vt_fps: float, psi_rad: float,
             params: Mapping[str, float]) -> tuple[InitialState, Controls]:
     alpha, beta, phi, theta, de, da, dr, dt = (float(v) for v in z)
-    if params["rudder.jam"] > 0.5:
-        dr = params["rudder.jam_norm"]
-    if params["aileron.jam"] > 0.5:
-        da = params["aileron.jam_norm"]
-    if params["elevator.jam"] > 0.5:
-        de = params["elevator.jam_norm"]
+    held = {s: held_position(params, s) for s in ("aileron", "elevator", "rudder")}
+    dr = dr if held["rudder"] is None else held["rudder"]
+    da = da if held["aileron"] is None else held["aileron"]
+    de = de if held["elevator"] is None else held["elevator"]
     st = InitialState(
         h_ft=h_ft, u_fps=vt_fps * math.cos(alpha) * math.cos(beta), v_fps=vt_fps * math.sin(beta),
         w_fps=vt_fps * math.sin(alpha) * math.cos(beta), phi_rad=phi, theta_rad=theta, psi_rad=psi_rad,
@@ -356,10 +367,11 @@ def _describe_saturation(z: np.ndarray, lo: list[float], hi: list[float], residu
 
 # ------------------------------------------------------------------ the trim problem, built once
 
-_STRUCTURAL = tuple(f"{s}.jam" for s in ("aileron", "elevator", "rudder"))
-"""Parameters that change the problem's structure (a jammed surface's command is replaced by its
-jam position): one problem per combination. Every other parameter, the configuration read from
-JSBSim and the trim point (h, V_T, psi) are numeric inputs of the built problem."""
+_STRUCTURAL = (*(f"{s}.{k}" for k in ("jam", "runaway") for s in ("aileron", "elevator", "rudder")), "engine.out")
+"""Parameters that change the problem's structure (a jammed or run-away surface's command is replaced
+by its position, an engine out removes the thrust): one problem per combination. Every other
+parameter, the configuration read from JSBSim and the trim point (h, V_T, psi) are numeric inputs of
+the built problem."""
 _SYMBOLIC = tuple(n for n in parameters.PARAMETER_NAMES if n not in _STRUCTURAL)
 _OPTS = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.tol": 1e-12, "ipopt.max_iter": 500}
 
@@ -486,7 +498,7 @@ def _polish(sim, z, lo, hi, h_ft, vt_fps, psi_rad, params, max_iter: int = 6):
     """Gauss-Newton on JSBSim's own accelerations, finite-difference Jacobian, min-norm steps."""
     free = [i for i, (a, b) in enumerate(zip(lo, hi, strict=True)) if b - a > 1e-9]
     jam_index = {"elevator": 4, "aileron": 5, "rudder": 6}
-    free = [i for i in free if not any(params[f"{s}.jam"] > 0.5 and i == j for s, j in jam_index.items())]
+    free = [i for i in free if not any(held_position(params, s) is not None and i == j for s, j in jam_index.items())]
 
     def f(zz):
         st, ctl = _unpack(zz, h_ft, vt_fps, psi_rad, params)

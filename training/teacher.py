@@ -115,8 +115,8 @@ class LqrTeacher:
     def _design(self, tp: TrimResult, params: Mapping[str, float]) -> None:
         c = self.config
         A, B = tp.A.copy(), tp.B.copy()
-        for j, s in enumerate(_SURF):  # a jammed surface does nothing: design without it
-            if params.get(f"{s}.jam", 0.0) > 0.5:
+        for j, s in enumerate(_SURF):  # a jammed, run-away or floating surface does nothing: design without it
+            if any(params.get(f"{s}.{k}", 0.0) > 0.5 for k in ("jam", "runaway", "float")):
                 B[:, j] = 0.0
         st = tp.state
         V = tp.vt_fps

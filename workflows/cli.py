@@ -91,7 +91,7 @@ def cmd_label_gap(args: argparse.Namespace) -> int:
 
 
 def cmd_list(args: argparse.Namespace) -> int:
-    from plant.faults import HELD_OUT_SCENARIOS, SCENARIOS
+    from plant.faults import ENGINE_ACTUATOR_SCENARIOS, HELD_OUT_SCENARIOS, SCENARIOS
     from workflows.controllers import BUILTIN_CONTROLLERS
 
     if args.what == "scenarios":
@@ -99,6 +99,9 @@ def cmd_list(args: argparse.Namespace) -> int:
             print(f"{s.name:28s} {s.description}")
         print("held out (never in training or its validation; workflows/library/unseen_faults.yaml):")
         for s in HELD_OUT_SCENARIOS.values():
+            print(f"{s.name:28s} {s.description}")
+        print("engine and actuator faults (examples of the kinds a workflow's faults: may set):")
+        for s in ENGINE_ACTUATOR_SCENARIOS.values():
             print(f"{s.name:28s} {s.description}")
         if args.file:
             from workflows.schema import Workflow, load_workflow

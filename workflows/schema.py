@@ -104,7 +104,10 @@ class SensorFaultDef:
 class FaultDef:
     """A user-defined fault scenario: overrides of the physical-parameter vector (plant/parameters.py:
     ``scale.<coef>`` multiplies, ``bias.<coef>`` adds, ``cg.x|y|z``, ``weight``, ``gear``,
-    ``<surface>.jam`` with ``<surface>.jam_norm``, ``<surface>.min_norm|max_norm`` replace)."""
+    ``<surface>.jam`` with ``<surface>.jam_norm``, ``<surface>.min_norm|max_norm`` replace; actuator
+    faults ``<surface>.rate_scale|lag_scale`` (degraded servo), ``<surface>.float`` (free surface),
+    ``<surface>.runaway`` with ``<surface>.runaway_norm`` (runaway to a stop); engine faults
+    ``engine.thrust_scale``, ``engine.out``)."""
 
     title: str
     parameters: dict[str, float] = field(default_factory=dict)

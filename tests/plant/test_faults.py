@@ -17,7 +17,14 @@ from plant import parameters
 from plant import properties as P
 from plant.aircraft_data import AIRCRAFT_XML, AIRFRAME, BIASED, derivative
 from plant.errors import UnknownParameterError, UnknownScenarioError
-from plant.faults import ALL_SCENARIO_NAMES, HELD_OUT_SCENARIOS, SCENARIO_NAMES, SCENARIOS, get_scenario
+from plant.faults import (
+    ALL_SCENARIO_NAMES,
+    ENGINE_ACTUATOR_SCENARIOS,
+    HELD_OUT_SCENARIOS,
+    SCENARIO_NAMES,
+    SCENARIOS,
+    get_scenario,
+)
 from plant.sim import Controls, InitialState
 
 COEFFICIENTS = tuple(re.findall(r'function name="aero/coefficient/(\w+)"', AIRCRAFT_XML.read_text()))
@@ -244,7 +251,7 @@ def test_held_out_faults_are_apart_from_the_matrix_and_validation():
     from training.validate import validate_student
 
     assert not set(HELD_OUT_SCENARIOS) & set(SCENARIOS)
-    assert ALL_SCENARIO_NAMES == SCENARIO_NAMES + tuple(HELD_OUT_SCENARIOS)
+    assert ALL_SCENARIO_NAMES == SCENARIO_NAMES + tuple(HELD_OUT_SCENARIOS) + tuple(ENGINE_ACTUATOR_SCENARIOS)
     assert validate_student.__defaults__[1] == SCENARIO_NAMES  # training validation never flies them
     for name, sc in HELD_OUT_SCENARIOS.items():
         assert get_scenario(name) is sc and sc.parameters and sc.notes

@@ -796,8 +796,14 @@ USER_FAULTS = """\
 workflow: user_faults
 episodes: 1
 steps: 300
-scenarios: [nominal, half_rudder_jam, weak_elevator]
+scenarios: [nominal, half_rudder_jam, weak_elevator, weak_engine, rudder_hardover, thrust_loss]
 faults:
+  weak_engine:
+    title: Engine at 30 % thrust
+    parameters: {engine.thrust_scale: 0.3}
+  rudder_hardover:
+    title: Rudder runs away to 10 % of its travel on a slow servo
+    parameters: {rudder.runaway: 1, rudder.runaway_norm: 0.1, rudder.rate_scale: 0.5}
   half_rudder_jam:
     title: Rudder jammed at 5 deg
     parameters: {rudder.jam: 1.0, rudder.jam_norm: 0.2}
@@ -821,13 +827,20 @@ def test_user_defined_faults_fly_beside_the_built_in_ones(tmp_path, capsys):
     summary = json.loads((out / "summary.json").read_text())
     ret = {s: summary["scenarios"][s]["fcs"]["return_mean"] for s in summary["scenarios"]}
     assert ret["half_rudder_jam"] < ret["nominal"] - 1.0  # the jam costs the FCS return after 10 s
+    assert ret["weak_engine"] < ret["nominal"] and ret["rudder_hardover"] < ret["nominal"]  # engine, actuator kinds
+    assert ret["thrust_loss"] != ret["nominal"]  # a built-in example of the kind, beside the user's
     assert dict(get_scenario("weak_elevator").parameters) == {"scale.Cmde": 0.7, "scale.CLde": 0.7}  # severity 0.5
     assert main(["list", "scenarios", str(p)]) == 0
     listed = capsys.readouterr().out
     assert "half_rudder_jam" in listed and "rudder.jam_norm = 0.2" in listed and "at severity 0.5" in listed
+    assert "rudder.runaway_norm = 0.1" in listed
 
 
 @pytest.mark.parametrize("edit, needle", [
+    (("engine.thrust_scale: 0.3", "engine.thrust_scale: 2.0"),
+     "faults.weak_engine.parameters.engine.thrust_scale: physical parameter 'engine.thrust_scale' = 2.0 is outside"),
+    (("rudder.rate_scale: 0.5", "rudder.rate_scale: 0"), "faults.rudder_hardover.parameters.rudder.rate_scale"),
+    (("rudder.runaway: 1,", "rudder.run_away: 1,"), "faults.rudder_hardover.parameters.rudder.run_away: unknown"),
     (("rudder.jam_norm: 0.2", "rudder.jam_nrm: 0.2"), "faults.half_rudder_jam.parameters.rudder.jam_nrm: unknown"),
     (("rudder.jam_norm: 0.2", "rudder.jam_norm: 1.5"), "faults.half_rudder_jam.parameters.rudder.jam_norm"),
     (("scale.Cmde: 0.4", "scale.Cmde: .nan"), "faults.weak_elevator.parameters.scale.Cmde"),

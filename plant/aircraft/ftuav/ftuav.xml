@@ -65,23 +65,53 @@
     <property value="1">fcs/limit/aileron-max-norm</property>
     <property value="0">fcs/jam/aileron-active</property>
     <property value="0">fcs/jam/aileron-pos-norm</property>
+    <property value="3">fcs/degrade/aileron-rate-limit-norm_s</property>
+    <property value="20">fcs/degrade/aileron-lag-rad_s</property>
+    <property value="0">fcs/float/aileron-active</property>
+    <property value="0">fcs/runaway/aileron-active</property>
+    <property value="0">fcs/runaway/aileron-pos-norm</property>
     <property value="-1">fcs/limit/elevator-min-norm</property>
     <property value="1">fcs/limit/elevator-max-norm</property>
     <property value="0">fcs/jam/elevator-active</property>
     <property value="0">fcs/jam/elevator-pos-norm</property>
+    <property value="2.4">fcs/degrade/elevator-rate-limit-norm_s</property>
+    <property value="20">fcs/degrade/elevator-lag-rad_s</property>
+    <property value="0">fcs/float/elevator-active</property>
+    <property value="0">fcs/runaway/elevator-active</property>
+    <property value="0">fcs/runaway/elevator-pos-norm</property>
     <property value="-1">fcs/limit/rudder-min-norm</property>
     <property value="1">fcs/limit/rudder-max-norm</property>
     <property value="0">fcs/jam/rudder-active</property>
     <property value="0">fcs/jam/rudder-pos-norm</property>
+    <property value="2.4">fcs/degrade/rudder-rate-limit-norm_s</property>
+    <property value="20">fcs/degrade/rudder-lag-rad_s</property>
+    <property value="0">fcs/float/rudder-active</property>
+    <property value="0">fcs/runaway/rudder-active</property>
+    <property value="0">fcs/runaway/rudder-pos-norm</property>
     <property value="0">fcs/throttle-cmd-norm</property>
+    <property value="1">propulsion/thrust-scale</property>
     <channel name="aileron">
+      <switch name="fcs/aileron-runaway">
+        <default value="fcs/aileron-cmd-norm"/>
+        <test value="fcs/runaway/aileron-pos-norm">
+          fcs/runaway/aileron-active GT 0.5
+        </test>
+        <output>fcs/aileron-act-input-norm</output>
+      </switch>
       <actuator name="fcs/aileron-actuator">
-        <input>fcs/aileron-cmd-norm</input>
-        <lag>20.0</lag>
-        <rate_limit>3</rate_limit>
+        <input>fcs/aileron-act-input-norm</input>
+        <lag>fcs/degrade/aileron-lag-rad_s</lag>
+        <rate_limit>fcs/degrade/aileron-rate-limit-norm_s</rate_limit>
         <clipto><min>-1</min><max>1</max></clipto>
         <output>fcs/aileron-act-norm</output>
       </actuator>
+      <fcs_function name="fcs/aileron-float">
+        <function>
+          <product><value>1.432394488</value><product><value>0.75</value><property>velocities/p-aero-rad_sec</property><property>aero/bi2vel</property></product></product>
+        </function>
+        <clipto><min>-1</min><max>1</max></clipto>
+        <output>fcs/float/aileron-pos-norm</output>
+      </fcs_function>
       <pure_gain name="fcs/aileron-travel">
         <input>fcs/aileron-act-norm</input>
         <gain>1</gain>
@@ -93,6 +123,9 @@
         <test value="fcs/jam/aileron-pos-norm">
           fcs/jam/aileron-active GT 0.5
         </test>
+        <test value="fcs/float/aileron-pos-norm">
+          fcs/float/aileron-active GT 0.5
+        </test>
         <output>fcs/aileron-pos-norm</output>
       </switch>
       <pure_gain name="fcs/aileron-deflection">
@@ -102,13 +135,27 @@
       </pure_gain>
     </channel>
     <channel name="elevator">
+      <switch name="fcs/elevator-runaway">
+        <default value="fcs/elevator-cmd-norm"/>
+        <test value="fcs/runaway/elevator-pos-norm">
+          fcs/runaway/elevator-active GT 0.5
+        </test>
+        <output>fcs/elevator-act-input-norm</output>
+      </switch>
       <actuator name="fcs/elevator-actuator">
-        <input>fcs/elevator-cmd-norm</input>
-        <lag>20.0</lag>
-        <rate_limit>2.4</rate_limit>
+        <input>fcs/elevator-act-input-norm</input>
+        <lag>fcs/degrade/elevator-lag-rad_s</lag>
+        <rate_limit>fcs/degrade/elevator-rate-limit-norm_s</rate_limit>
         <clipto><min>-1</min><max>1</max></clipto>
         <output>fcs/elevator-act-norm</output>
       </actuator>
+      <fcs_function name="fcs/elevator-float">
+        <function>
+          <product><value>1.14591559</value><product><value>-1</value><property>aero/alpha-rad</property></product></product>
+        </function>
+        <clipto><min>-1</min><max>1</max></clipto>
+        <output>fcs/float/elevator-pos-norm</output>
+      </fcs_function>
       <pure_gain name="fcs/elevator-travel">
         <input>fcs/elevator-act-norm</input>
         <gain>1</gain>
@@ -120,6 +167,9 @@
         <test value="fcs/jam/elevator-pos-norm">
           fcs/jam/elevator-active GT 0.5
         </test>
+        <test value="fcs/float/elevator-pos-norm">
+          fcs/float/elevator-active GT 0.5
+        </test>
         <output>fcs/elevator-pos-norm</output>
       </switch>
       <pure_gain name="fcs/elevator-deflection">
@@ -129,13 +179,27 @@
       </pure_gain>
     </channel>
     <channel name="rudder">
+      <switch name="fcs/rudder-runaway">
+        <default value="fcs/rudder-cmd-norm"/>
+        <test value="fcs/runaway/rudder-pos-norm">
+          fcs/runaway/rudder-active GT 0.5
+        </test>
+        <output>fcs/rudder-act-input-norm</output>
+      </switch>
       <actuator name="fcs/rudder-actuator">
-        <input>fcs/rudder-cmd-norm</input>
-        <lag>20.0</lag>
-        <rate_limit>2.4</rate_limit>
+        <input>fcs/rudder-act-input-norm</input>
+        <lag>fcs/degrade/rudder-lag-rad_s</lag>
+        <rate_limit>fcs/degrade/rudder-rate-limit-norm_s</rate_limit>
         <clipto><min>-1</min><max>1</max></clipto>
         <output>fcs/rudder-act-norm</output>
       </actuator>
+      <fcs_function name="fcs/rudder-float">
+        <function>
+          <product><value>1.14591559</value><property>aero/beta-rad</property></product>
+        </function>
+        <clipto><min>-1</min><max>1</max></clipto>
+        <output>fcs/float/rudder-pos-norm</output>
+      </fcs_function>
       <pure_gain name="fcs/rudder-travel">
         <input>fcs/rudder-act-norm</input>
         <gain>1</gain>
@@ -146,6 +210,9 @@
         <default value="fcs/rudder-lim-norm"/>
         <test value="fcs/jam/rudder-pos-norm">
           fcs/jam/rudder-active GT 0.5
+        </test>
+        <test value="fcs/float/rudder-pos-norm">
+          fcs/float/rudder-active GT 0.5
         </test>
         <output>fcs/rudder-pos-norm</output>
       </switch>
@@ -165,7 +232,7 @@
       </actuator>
       <fcs_function name="propulsion/thrust-lbs">
         <function>
-          <product><property>fcs/throttle-pos-norm</property><value>1200</value><pow><quotient><property>atmosphere/rho-slugs_ft3</property><value>0.0023769</value></quotient><value>0.75</value></pow></product>
+          <product><property>fcs/throttle-pos-norm</property><property>propulsion/thrust-scale</property><value>1200</value><pow><quotient><property>atmosphere/rho-slugs_ft3</property><value>0.0023769</value></quotient><value>0.75</value></pow></product>
         </function>
         <output>external_reactions/thrust/magnitude</output>
       </fcs_function>

@@ -70,6 +70,9 @@ class EnvConfig:
     crash: CrashLimits = field(default_factory=CrashLimits)
     max_trim_attempts: int = 20
     """redraws of the randomized airframe when it has no trim at the drawn condition"""
+    trim_in_initial_fault: bool = False
+    """trim in the airframe with the fault an event switches on at t = 0 (an explicit case that starts
+    faulted: no trim there is reported, not flown); otherwise the trim is always of the airframe alone"""
 
     def __post_init__(self) -> None:
         get_scenario(self.scenario)
@@ -123,15 +126,23 @@ class FtUavEnv(gym.Env):
         get_scenario(scenario)
 
         # a randomized airframe that trims at the drawn condition
+        at_start = FaultSchedule(events, CONTROL_PERIOD_S).reset(Setpoints(h0, psi0, vt0)) \
+            if cfg.trim_in_initial_fault else None
+        initial_fault = at_start.fault_overrides if at_start is not None else {}
         last_err: TrimError | None = None
         for _ in range(cfg.max_trim_attempts):
             self._airframe = self.dr.reset(rng)
             try:
-                self.trim_point = trim(h0, vt0, "nominal", self._airframe, psi_rad=psi0)
+                trimmed_as = parameters.compose(self._airframe, initial_fault) if initial_fault else self._airframe
+                self.trim_point = trim(h0, vt0, "nominal", trimmed_as, psi_rad=psi0)
                 break
             except TrimError as e:
                 last_err = e
         else:
+            if not cfg.randomize:  # one airframe, drawn again the same: its own trim error says it all
+                if initial_fault:
+                    raise TrimError(f"with fault {at_start.fault_name!r} in force from t = 0: {last_err}")
+                raise last_err
             raise TrimError(f"no trimmable randomized airframe in {cfg.max_trim_attempts} draws: {last_err}")
 
         all_events = list(events)
@@ -176,7 +187,7 @@ class FtUavEnv(gym.Env):
         redraw = self.dr.update(t)
         if redraw is not None:
             self._airframe = redraw
-        if out.fired or redraw is not None:
+        if out.changed or redraw is not None:
             self._apply_schedule(out)
             self.sim.set_parameters(self._params)
 
@@ -201,10 +212,14 @@ class FtUavEnv(gym.Env):
         self._fault = out.fault_overrides
         self._fault_name = out.fault_name
         key = (out.fault_name, out.fault_severity)
-        if key != self._sensor_key:  # the fault scenario changed: its sensor faults start now
-            self._sensor_key = key
+        if key != self._sensor_key:
             sensors = get_scenario(out.fault_name).sensors_at_severity(out.fault_severity)
-            self._sensor_faults.switch(sensors, self.step_count * CONTROL_PERIOD_S, self._seed)
+            if out.fault_name != self._sensor_key[0] or not self._sensor_key[1] or not out.fault_severity:
+                # the fault scenario changed (or engaged from severity 0): its sensor faults start now
+                self._sensor_faults.switch(sensors, self.step_count * CONTROL_PERIOD_S, self._seed)
+            else:  # the same fault at another severity (a ramp): onset, held values and noise go on
+                self._sensor_faults.rescale(sensors)
+            self._sensor_key = key
         self._params = parameters.validate(parameters.compose(self._airframe, self._fault))
 
     def _observe(self) -> np.ndarray:

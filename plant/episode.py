@@ -5,6 +5,10 @@ A test case (the paper's "Testing Cases"): trimmed start at a random condition i
 envelope, the scenario's fault switched on at ``fault_time_s``, one set-point change at
 ``setpoint_time_s``, gusts and sensor noise on, no domain randomization (the fault is the only
 change of dynamics). The same seed gives the same case, noise and gusts for every controller.
+
+An explicit test case (``CaseSpec``) states all of it instead: the initial condition, any schedule of
+set-point and fault events (plant/schedule.py), gusts and noise on or off, and the seed of the
+disturbances.
 """
 
 from __future__ import annotations
@@ -66,6 +70,25 @@ class EpisodeSpec:
     sensor_noise: bool = True
 
 
+@dataclass(frozen=True)
+class CaseSpec:
+    """An explicit test case: trimmed start at (h_ft, vt_fps, psi_rad) in the nominal airframe (with the
+    fault of an event at t = 0, if any), then its events (set-point changes, fault onsets, clears and
+    ramps) in time order."""
+
+    scenario: str
+    """the case's id: its results are filed under it as a scenario's are"""
+    seed: int
+    """seeds the gusts and the sensor noise"""
+    h_ft: float
+    vt_fps: float
+    psi_rad: float
+    events: tuple[Event, ...] = ()
+    steps: int = 1000
+    gusts: bool = True
+    sensor_noise: bool = True
+
+
 def spec_from_seed(scenario: str, seed: int, steps: int = 1000, fault_time_s: float = 10.0,
                    setpoint_time_s: float = 20.0, gusts: bool = True, sensor_noise: bool = True) -> EpisodeSpec:
     """The seeded test case: condition and set-point change drawn from ``seed`` alone."""
@@ -98,7 +121,7 @@ class EpisodeResult:
     rms_psi_deg: float
     rms_vt_fps: float
     trajectory: dict[str, np.ndarray] = field(repr=False, default_factory=dict)
-    spec: EpisodeSpec | None = None
+    spec: EpisodeSpec | CaseSpec | None = None
     envelope: dict[str, float | None] = field(default_factory=dict)
     """ENVELOPE_METRICS of the flown steps (true state): the extremes a certification requirement bounds"""
 
@@ -150,18 +173,18 @@ the inputs of the step whose command is in row i, so a probe can replay the flig
 NaN in the row of a crash, which no controller step reads."""
 
 
-def make_env(spec: EpisodeSpec) -> FtUavEnv:
+def make_env(spec: EpisodeSpec | CaseSpec) -> FtUavEnv:
+    common = {"episode_steps": spec.steps, "randomize": False, "random_setpoints": SetpointChangeConfig(enabled=False),
+              "gusts": GustConfig(enabled=spec.gusts), "sensor_noise": SensorNoiseConfig(enabled=spec.sensor_noise)}
+    if isinstance(spec, CaseSpec):  # one airframe: a failed trim is not worth retrying
+        return FtUavEnv(EnvConfig(scenario="nominal", events=spec.events, max_trim_attempts=1,
+                                  trim_in_initial_fault=True, **common))
     events = (Event(spec.setpoint_time_s, "setpoint", h_ft=spec.setpoint_h_ft, psi_rad=spec.setpoint_psi_rad,
                     vt_fps=spec.setpoint_vt_fps),)
-    cfg = EnvConfig(
-        episode_steps=spec.steps, randomize=False, scenario=spec.scenario, fault_time_s=spec.fault_time_s,
-        events=events, random_setpoints=SetpointChangeConfig(enabled=False),
-        gusts=GustConfig(enabled=spec.gusts), sensor_noise=SensorNoiseConfig(enabled=spec.sensor_noise),
-    )
-    return FtUavEnv(cfg)
+    return FtUavEnv(EnvConfig(scenario=spec.scenario, fault_time_s=spec.fault_time_s, events=events, **common))
 
 
-def run_episode(spec: EpisodeSpec, controller: Controller) -> EpisodeResult:
+def run_episode(spec: EpisodeSpec | CaseSpec, controller: Controller) -> EpisodeResult:
     env = make_env(spec)
     try:
         obs, info = env.reset(seed=spec.seed, options={"h_ft": spec.h_ft, "vt_fps": spec.vt_fps,

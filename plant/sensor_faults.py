@@ -79,6 +79,12 @@ class SensorFaultBlock:
         self._held = {}
         self._rng = np.random.default_rng([int(seed), 4242, int(round(t_s * 10))])
 
+    def rescale(self, faults: tuple[SensorFault, ...]) -> None:
+        """The same faults at another severity (a ramp): onset, held values and noise stream go on."""
+        if tuple(f.signal for f in faults) != tuple(f.signal for f in self.faults):
+            raise InvalidValueError("rescale needs the same sensor faults; switch() starts new ones")
+        self.faults = tuple(faults)
+
     def apply(self, measured: np.ndarray, t_s: float) -> np.ndarray:
         if not self.faults:
             return measured

@@ -119,8 +119,40 @@ def test_unknown_scenario_is_refused_with_the_known_names():
         ({"time_s": 1.0, "kind": "explode"}, "explode"),
         ({"time_s": 1.0, "kind": "setpoint"}, "h_ft"),
         ({"time_s": 1.0, "kind": "setpoint", "vt_fps": math.nan}, "vt_fps"),
+        ({"time_s": 1.0, "kind": "fault_on", "scenario": "thrust_loss", "ramp_s": -1.0}, "ramp_s"),
+        ({"time_s": 1.0, "kind": "fault_off", "ramp_s": 2.0}, "ramp_s"),
     ],
 )
 def test_invalid_events_raise_naming_the_field(kwargs, message):
     with pytest.raises(InvalidValueError, match=message):
         Event(**kwargs)
+
+
+def test_a_severity_ramp_moves_linearly_and_reports_each_change():
+    sched = FaultSchedule([Event(1.0, "fault_on", scenario="thrust_loss", severity=0.8, ramp_s=2.0),
+                           Event(2.0, "setpoint", h_ft=11000.0), Event(5.0, "fault_off")])
+    assert not sched.reset(START).changed
+    assert not sched.update(9).changed  # nothing before the onset
+    sev = {k: sched.update(k) for k in range(10, 32)}
+    for k in range(10, 31):
+        assert sev[k].changed and sev[k].fault_severity == pytest.approx(0.8 * (k - 10) / 20.0), k
+        assert sev[k].fault_overrides == pytest.approx({"engine.thrust_scale": 1.0 - 0.5 * 0.8 * (k - 10) / 20.0})
+    assert sev[20].setpoints.h_ft == 11000.0  # a set-point change does not stop the ramp
+    assert not sev[31].changed and sev[31].fault_severity == pytest.approx(0.8)  # the ramp is over
+    off = sched.update(50)
+    assert off.changed and not off.fault_active
+
+
+def test_a_ramp_starts_from_the_severity_of_the_same_fault_in_force():
+    sched = FaultSchedule([Event(0.0, "fault_on", scenario="thrust_loss", severity=0.5),
+                           Event(1.0, "fault_on", scenario="thrust_loss", severity=1.0, ramp_s=1.0)])
+    sched.reset(START)
+    assert sched.update(10).fault_severity == pytest.approx(0.5)
+    assert sched.update(15).fault_severity == pytest.approx(0.75)
+    assert sched.update(20).fault_severity == pytest.approx(1.0)
+
+
+def test_without_ramps_changed_is_exactly_an_event_firing():
+    sched = FaultSchedule([Event(1.0, "fault_on", scenario="jammed_rudder")])
+    sched.reset(START)
+    assert [sched.update(k).changed for k in range(8, 13)] == [False, False, True, False, False]

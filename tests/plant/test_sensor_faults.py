@@ -11,6 +11,7 @@ from plant.env import EnvConfig, FtUavEnv
 from plant.errors import InvalidValueError
 from plant.faults import define_scenario
 from plant.observation import MEASURED_NAMES
+from plant.schedule import Event
 from plant.sensor_faults import SensorFault
 
 FAULT_T = 2.0
@@ -95,3 +96,24 @@ def test_bad_sensor_faults_are_refused(kw, needle):
 def test_a_fault_must_change_something():
     with pytest.raises(InvalidValueError, match="neither parameters nor sensors"):
         define_scenario("sf_empty", "nothing", {})
+
+
+def test_a_severity_ramp_of_a_drift_keeps_its_onset():
+    """Ramped (plant/schedule.py ramp_s): the drift still counts from the fault's onset, at the severity
+    in force; a re-onset (switch) would restart it."""
+    define_scenario("alpha_drift_ramp", "alpha drifts", {}, sensors=(SensorFault("alpha_rad", "drift", 0.01),))
+    env = FtUavEnv(EnvConfig(scenario="nominal", episode_steps=40, randomize=False,
+                             events=(Event(1.0, "fault_on", scenario="alpha_drift_ramp", severity=1.0, ramp_s=2.0),)))
+    try:
+        env.reset(seed=1, options={"h_ft": 10000.0, "vt_fps": 300.0, "psi_rad": 0.0})
+        u = env.trim_point.controls.as_array()
+        for _ in range(30):
+            info = env.step(u)[4]
+        faults = env._sensor_faults
+        assert faults._onset == pytest.approx(1.1, abs=1e-9)  # the first step at severity > 0 (0 at the onset)
+        assert faults.faults[0].value == pytest.approx(0.01)  # the ramp has reached full severity
+        assert info["fault"] == "alpha_drift_ramp"
+    finally:
+        env.close()
+    with pytest.raises(InvalidValueError, match="same sensor faults"):
+        faults.rescale((SensorFault("vt_fps", "bias", 1.0),))

@@ -142,9 +142,13 @@ def cmd_validate(args: argparse.Namespace) -> int:
         print(f"{path}: valid pipeline {wf.workflow!r}: dataset {wf.dataset.episodes} episodes x {wf.dataset.steps} "
               f"steps, {wf.train.steps} training steps, exports {wf.export.onnx} and {wf.export.fmu}")
         return 0
-    n = len(wf.scenarios) * len(wf.controllers) * wf.episodes
-    print(f"{path}: valid workflow {wf.workflow!r}: {len(wf.scenarios)} scenario(s) x {len(wf.controllers)} "
-          f"controller(s) x {wf.episodes} episode(s) = {n} episodes, {len(wf.requirements)} requirement(s)")
+    from workflows.cases import expand
+
+    n_cases = len(expand(wf))
+    n = (len(wf.scenarios) * wf.episodes + n_cases) * len(wf.controllers)
+    print(f"{path}: valid workflow {wf.workflow!r}: ({len(wf.scenarios)} scenario(s) x {wf.episodes} episode(s) + "
+          f"{n_cases} case(s)) x {len(wf.controllers)} controller(s) = {n} episodes, "
+          f"{len(wf.requirements)} requirement(s)")
     return 0
 
 
@@ -162,10 +166,11 @@ def cmd_run(args: argparse.Namespace) -> int:
     out = Path(args.out) if args.out else Path("runs") / Path(args.file).stem
     summary = run_workflow(args.file, out, episodes=args.episodes, workers=args.workers, steps=args.steps,
                            executor=args.executor, address=args.address)
-    for s, cells in summary["scenarios"].items():
+    for s, cells in (*summary["scenarios"].items(), *summary.get("cases", {}).items()):
         for c, cell in cells.items():
-            print(f"{s:20s} {c:10s} return {cell['return_mean']:8.1f} ± {cell['return_std']:6.1f}  "
-                  f"crash {100 * cell['crash_rate']:5.1f} %")
+            print(f"{s:20s} {c:10s} " + (f"no trim ({cell['no_trim']})" if not cell["episodes"] else
+                                         f"return {cell['return_mean']:8.1f} ± {cell['return_std']:6.1f}  "
+                                         f"crash {100 * cell['crash_rate']:5.1f} %"))
     failed = [k for k, v in summary["requirements"].items() if v != "pass"]
     print(f"requirements: {len(summary['requirements']) - len(failed)} pass, {len(failed)} fail"
           + (f" ({', '.join(failed)})" if failed else ""))

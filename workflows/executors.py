@@ -35,7 +35,8 @@ from contextlib import contextmanager, suppress
 from dataclasses import asdict, dataclass
 from multiprocessing.connection import wait as mp_wait
 
-from plant.episode import ENVELOPE_METRICS
+from plant.episode import ENVELOPE_METRICS, CaseSpec
+from plant.errors import TrimError
 from workflows.errors import UsageError, WorkflowError
 from workflows.schema import ControllerSpec, Workflow, episode_stem
 
@@ -53,6 +54,8 @@ class Task:
     fmu_path: str | None
     """the FMU, resolved to an absolute path (the same path must exist on every Ray node)"""
     seed: int
+    case: CaseSpec | None = None
+    """an explicit test case (``scenario`` is its id); None: the seeded case of ``scenario``"""
 
     @property
     def stem(self) -> str:
@@ -65,6 +68,8 @@ TaskFn = Callable[[tuple[Task, Workflow]], Outcome]
 def _spec(task: Task, wf: Workflow):
     from plant.episode import spec_from_seed
 
+    if task.case is not None:
+        return task.case
     return spec_from_seed(task.scenario, task.seed, steps=wf.steps, fault_time_s=wf.fault_time_s,
                           setpoint_time_s=wf.setpoint_time_s, gusts=wf.gusts, sensor_noise=wf.sensor_noise)
 
@@ -83,19 +88,33 @@ def run_task(args: tuple[Task, Workflow]) -> Outcome:
     ctl.name = task.controller.id
     try:
         res = run_episode(_spec(task, wf), ctl)
+    except TrimError as e:
+        if task.case is None:  # a seeded case starts inside the envelope: no trim there is a plant fault
+            raise
+        return no_trim_episode(task, wf, str(e))
     finally:
         ctl.close()
     return task.stem, res.summary(), res.trajectory
 
 
-def lost_episode(task: Task, wf: Workflow, why: str) -> Outcome:
-    """The record of an episode whose worker process died or was killed: a crash at step 0 (every step
-    scores -1)."""
-    summary = {"scenario": task.scenario, "controller": task.controller.id, "seed": task.seed,
-               "return": -float(wf.steps), "crashed": True, "crash_reason": f"controller_error: {why}", "steps": 0,
+def _unflown(task: Task, wf: Workflow, ret: float | None, crashed: bool, reason: str | None, **extra) -> Outcome:
+    """The record of an episode that flew no step (no tracking errors, no envelope, no trajectory)."""
+    summary = {"scenario": task.scenario, "controller": task.controller.id, "seed": task.seed, **extra,
+               "return": ret, "crashed": crashed, "crash_reason": reason, "steps": 0,
                "rms_h_ft": None, "rms_psi_deg": None, "rms_vt_fps": None,
                **dict.fromkeys(ENVELOPE_METRICS), "spec": asdict(_spec(task, wf))}
     return task.stem, summary, {}
+
+
+def no_trim_episode(task: Task, wf: Workflow, why: str) -> Outcome:
+    """The record of a case whose initial condition has no trim: not flown, and not a crash."""
+    return _unflown(task, wf, None, False, None, status="no_trim", trim_error=why)
+
+
+def lost_episode(task: Task, wf: Workflow, why: str) -> Outcome:
+    """The record of an episode whose worker process died or was killed: a crash at step 0 (every step
+    scores -1)."""
+    return _unflown(task, wf, -float(wf.steps), True, f"controller_error: {why}")
 
 
 def _died(task: Task, wf: Workflow, how: str) -> Outcome:

@@ -53,6 +53,41 @@ def _envelope_rows(wf: Workflow, summary: dict) -> tuple[list[str], list[list[st
     return head, rows
 
 
+def _case_cell(cell: dict | None) -> str:
+    if cell is None:
+        return "-"
+    if not cell["episodes"]:
+        return "no trim"
+    return f"{cell['return_mean']:.1f}" + (f" CRASH ({', '.join(cell['crash_reasons'])})" if cell["crash_rate"] else "")
+
+
+def _case_rows(wf: Workflow, summary: dict) -> tuple[list[str], list[list[str]]]:
+    """One row per explicit case (a sweep's points too): what it is, and each controller's return."""
+    from workflows.cases import describe, expand
+
+    head = ["case", "start", "set-points", "faults"] + [f"{c.id} return" for c in wf.controllers]
+    rows = []
+    for k in expand(wf):
+        cells = summary.get("cases", {}).get(k.case.id, {})
+        rows.append([k.case.id, *describe(k.case), *(_case_cell(cells.get(c.id)) for c in wf.controllers)])
+    return head, rows
+
+
+def _sweep_rows(wf: Workflow, summary: dict) -> tuple[list[str], list[list[str]]]:
+    head = ["sweep", "controller", "points", "no trim", "return mean", "crash %", "min h (ft)", "max bank (deg)"]
+    rows = []
+    for sw in wf.sweep:
+        for c in wf.controllers:
+            cell = summary.get("sweeps", {}).get(sw.id, {}).get(c.id)
+            if cell:
+                flown = cell["episodes"] > 0
+                rows.append([sw.id, c.id, str(cell["points"]), ", ".join(cell["no_trim"]) or "-",
+                             _num(cell.get("return_mean"), ".1f"),
+                             f"{100 * cell['crash_rate']:.0f}" if flown else "-",
+                             _num(cell.get("min_h_ft"), ".0f"), _num(cell.get("max_bank_deg"), ".1f")])
+    return head, rows
+
+
 def _window_text(w: dict | None) -> str:
     if not w:
         return ""
@@ -417,6 +452,16 @@ def write_report(out: Path, wf: Workflow, summary: dict, reqs: list[dict], wf_di
           "## Tracking error", "", _md_table(th, tr), "",
           "## Flight envelope (worst episode of each cell, true state)", "", _md_table(eh_, er_), "",
           "## Requirements", "", _md_table(rh, rr), ""]
+    case_html = ""
+    if wf.cases or wf.sweep:
+        kh, kr = _case_rows(wf, summary)
+        md += ["## Test cases", "", "Each case flown once by every controller (return over the flight; a point "
+               "without a trim is reported, not flown).", "", _md_table(kh, kr), ""]
+        case_html = f"<h2>Test cases</h2>{_html_table(kh, kr)}"
+        if wf.sweep:
+            sh, sr = _sweep_rows(wf, summary)
+            md += ["## Sweeps (over the points that trim)", "", _md_table(sh, sr), ""]
+            case_html += f"<h2>Sweeps (over the points that trim)</h2>{_html_table(sh, sr)}"
     V = _lyapunov_session(wf, wf_dir)
     energies = {sc: _energies(out, wf, sc, V) for sc in wf.scenarios} if V is not None else {}
     eh, er = _energy_rows(wf, energies)
@@ -445,6 +490,7 @@ td,th{{border:1px solid #999;padding:3px 8px;font-size:13px}}</style></head><bod
 <h2>Tracking error</h2>{_html_table(th, tr)}
 <h2>Flight envelope (worst episode of each cell, true state)</h2>{_html_table(eh_, er_)}
 <h2>Requirements</h2>{_html_table(rh, rr)}
+{case_html}
 {energy_html}
 <h2>Trajectories (h, psi, V_T with set-points; body rates after the fault) and Lyapunov energy V(s)</h2>{''.join(figs)}
 <h2>DT attention before and after the fault</h2>{''.join(attention_html)}

@@ -27,6 +27,7 @@ from plant.aircraft_data import AIRCRAFT_XML
 from plant.episode import ENVELOPE_METRICS
 from plant.signals import CONTROL_PERIOD_S
 from training.provenance import atomic_write_bytes, git, git_commit, sha256_file
+from workflows.cases import Case, case_spec, event_times, expand
 from workflows.errors import UsageError
 from workflows.executors import EXECUTORS, Task, TaskFn, execute, import_ray, ray_session, run_task
 from workflows.results import write_episode_files
@@ -78,6 +79,22 @@ def _worst(values: list, how: str) -> float | None:
     return None if not vals else float(max(vals) if how == "max" else min(vals))
 
 
+def _cell(rows: list[dict]) -> dict:
+    """One summary cell: the metrics over the flown episodes of a scenario, case or sweep and controller."""
+    ret = np.array([e["return"] for e in rows])
+    return {
+        "episodes": len(rows),
+        "return_mean": float(ret.mean()),
+        "return_std": float(ret.std()),
+        "crash_rate": float(np.mean([e["crashed"] for e in rows])),
+        "rms_h_ft": _mean([e["rms_h_ft"] for e in rows]),
+        "rms_psi_deg": _mean([e["rms_psi_deg"] for e in rows]),
+        "rms_vt_fps": _mean([e["rms_vt_fps"] for e in rows]),
+        **{k: _worst([e.get(k) for e in rows], how) for k, (how, _) in ENVELOPE_METRICS.items()},
+        "crash_reasons": sorted({e["crash_reason"] for e in rows if e["crash_reason"]}),
+    }
+
+
 def aggregate(wf: Workflow, episodes: dict[str, dict]) -> dict:
     scen: dict = {}
     for s in wf.scenarios:
@@ -85,21 +102,35 @@ def aggregate(wf: Workflow, episodes: dict[str, dict]) -> dict:
         for c in wf.controllers:
             rows = [e for e in episodes.values() if e["scenario"] == s and e["controller"] == c.id]
             rows.sort(key=lambda e: e["seed"])
-            if not rows:
-                continue
-            ret = np.array([e["return"] for e in rows])
-            scen[s][c.id] = {
-                "episodes": len(rows),
-                "return_mean": float(ret.mean()),
-                "return_std": float(ret.std()),
-                "crash_rate": float(np.mean([e["crashed"] for e in rows])),
-                "rms_h_ft": _mean([e["rms_h_ft"] for e in rows]),
-                "rms_psi_deg": _mean([e["rms_psi_deg"] for e in rows]),
-                "rms_vt_fps": _mean([e["rms_vt_fps"] for e in rows]),
-                **{k: _worst([e.get(k) for e in rows], how) for k, (how, _) in ENVELOPE_METRICS.items()},
-                "crash_reasons": sorted({e["crash_reason"] for e in rows if e["crash_reason"]}),
-            }
+            if rows:
+                scen[s][c.id] = _cell(rows)
     return scen
+
+
+def _no_trim(e: dict) -> bool:
+    return e.get("status") == "no_trim"
+
+
+def aggregate_cases(wf: Workflow, cases: list[Case], episodes: dict[str, dict]) -> tuple[dict, dict]:
+    """(cases, sweeps): a cell per case and controller (a case without a trim says so instead of metrics),
+    and per sweep and controller over the points that trimmed, naming those that did not."""
+    by_case: dict = {}
+    for c in cases:
+        by_case[c.case.id] = {}
+        for ctl in wf.controllers:
+            e = episodes.get(episode_stem(c.case.id, ctl.id, c.case.seed))
+            if e is not None:
+                by_case[c.case.id][ctl.id] = {"episodes": 0, "no_trim": e["trim_error"]} if _no_trim(e) else _cell([e])
+    sweeps: dict = {}
+    for sw in wf.sweep:
+        sweeps[sw.id] = {}
+        for ctl in wf.controllers:
+            rows = [episodes[stem] for c in cases if c.sweep == sw.id
+                    and (stem := episode_stem(c.case.id, ctl.id, c.case.seed)) in episodes]
+            flown = [e for e in rows if not _no_trim(e)]
+            sweeps[sw.id][ctl.id] = (_cell(flown) if flown else {"episodes": 0}) | {
+                "points": len(rows), "no_trim": [e["scenario"] for e in rows if _no_trim(e)]}
+    return by_case, sweeps
 
 
 def _window_metric(metric: str, cols: dict[str, np.ndarray]) -> float | None:
@@ -109,19 +140,33 @@ def _window_metric(metric: str, cols: dict[str, np.ndarray]) -> float | None:
     return envelope(cols)[metric] if metric in ENVELOPE_METRICS else tracking_rms(cols)[metric]
 
 
-def windowed_value(out: Path, wf: Workflow, r, controller: str) -> float | None:
+def _target_flights(wf: Workflow, target: str) -> list[tuple[str, int, dict[str, float | None]]]:
+    """(name, seed, event times) of every flight a requirement on ``target`` reads: a scenario's seeded
+    episodes, one case, or a sweep's points."""
+    if target in wf.scenarios:
+        times = {"start": 0.0, "fault": wf.fault_time_s, "setpoint": wf.setpoint_time_s}
+        return [(target, wf.seed + i, times) for i in range(wf.episodes)]
+    return [(c.case.id, c.case.seed, event_times(c.case)) for c in expand(wf) if target in (c.case.id, c.sweep)]
+
+
+def windowed_value(out: Path, wf: Workflow, r, controller: str, no_trim: frozenset[str] = frozenset()) -> float | None:
     """The requirement's metric over its window of every flight of (r.scenario, controller), from the
     trajectories: the mean over flights of each one's RMS error in the window, or the worst flight's
-    envelope extreme. None if a flight is missing or crashed before the window's end (no value)."""
+    envelope extreme. None if a flight is missing or crashed before the window's end (no value). A
+    sweep point without a trim (its stem in ``no_trim``) is not a flight."""
     import pyarrow.parquet as pq
 
     w = r.window
-    t_event = {"start": 0.0, "fault": wf.fault_time_s, "setpoint": wf.setpoint_time_s}[w.event]
-    lo, hi = t_event + w.start_s, (np.inf if w.end_s is None else t_event + w.end_s)
     end = wf.steps * CONTROL_PERIOD_S
     values = []
-    for i in range(wf.episodes):
-        stem = episode_stem(r.scenario, controller, wf.seed + i)
+    for name, seed, times in _target_flights(wf, r.scenario):
+        stem = episode_stem(name, controller, seed)
+        if stem in no_trim:
+            continue
+        t_event = times[w.event]
+        if t_event is None:
+            return None
+        lo, hi = t_event + w.start_s, (np.inf if w.end_s is None else t_event + w.end_s)
         f = out / "trajectories" / f"{stem}.parquet"
         if not f.is_file():
             return None
@@ -134,35 +179,38 @@ def windowed_value(out: Path, wf: Workflow, r, controller: str) -> float | None:
             return None
         values.append(_window_metric(r.metric, {k: np.asarray(v, dtype=float)[m] for k, v in t.items()
                                                 if k != "time_s"}))
-    if any(v is None for v in values):
+    if not values or any(v is None for v in values):
         return None
     if r.metric in ENVELOPE_METRICS:
         return _worst(values, ENVELOPE_METRICS[r.metric][0])
     return float(np.mean(values))
 
 
-def _requirement_metric(out: Path | None, wf: Workflow, r, controller: str, cell: dict | None) -> float | None:
+def _requirement_metric(out: Path | None, wf: Workflow, r, controller: str, cell: dict | None,
+                        no_trim: frozenset[str]) -> float | None:
     if cell is None:
         return None
     if r.window is None:
-        return cell[r.metric]
-    return None if out is None else windowed_value(out, wf, r, controller)
+        return cell.get(r.metric)  # a case without a trim has no metrics
+    return None if out is None else windowed_value(out, wf, r, controller, no_trim)
 
 
-def evaluate_requirements(wf: Workflow, scen: dict, out: Path | None = None) -> list[dict]:
-    """Verdicts of the workflow's requirements; a windowed requirement reads the trajectories in ``out``."""
+def evaluate_requirements(wf: Workflow, scen: dict, out: Path | None = None,
+                          no_trim: frozenset[str] = frozenset()) -> list[dict]:
+    """Verdicts of the workflow's requirements on ``scen`` (cells by scenario, case or sweep id, then
+    controller); a windowed requirement reads the trajectories in ``out``."""
     res = []
     for r in wf.requirements:
         cells = scen.get(r.scenario, {})
         cell = cells.get(r.controller)
 
-        value = _requirement_metric(out, wf, r, r.controller, cell)
+        value = _requirement_metric(out, wf, r, r.controller, cell, no_trim)
         hi, lo = r.max, r.min
         refs = {}
         for key, ref in (("max_of", r.max_of), ("min_of", r.min_of)):
             if ref is None:
                 continue
-            rv = _requirement_metric(out, wf, r, ref, cells.get(ref))
+            rv = _requirement_metric(out, wf, r, ref, cells.get(ref), no_trim)
             refs[key] = {"controller": ref, "factor": r.factor, "value": rv}
             bound = None if rv is None else r.factor * rv
             if key == "max_of":
@@ -175,7 +223,8 @@ def evaluate_requirements(wf: Workflow, scen: dict, out: Path | None = None) -> 
                     "controller": r.controller, "max": hi, "min": lo, "relative_to": refs, "value": value,
                     "window": None if r.window is None else asdict(r.window),
                     "verdict": "pass" if ok else "fail",
-                    "test_cases": [episode_stem(r.scenario, r.controller, wf.seed + i) for i in range(wf.episodes)]})
+                    "test_cases": [episode_stem(name, r.controller, seed)
+                                   for name, seed, _ in _target_flights(wf, r.scenario)]})
     return res
 
 
@@ -252,6 +301,8 @@ def run_workflow(name: str, out: Path, episodes: int | None = None, workers: int
                              f"use another --out")
     tasks = [Task(s, c, fmus.get(c.id), wf.seed + i)
              for s in wf.scenarios for c in wf.controllers for i in range(wf.episodes)]
+    tasks += [Task(k.case.id, c, fmus.get(c.id), k.case.seed, case_spec(k.case, wf.steps))
+              for k in expand(wf) for c in wf.controllers]
     with contextlib.ExitStack() as stack:
         if executor == "ray" and not all(_done(out, t) for t in tasks):
             # before anything is written: a cluster that is not there is bad input (exit 2)
@@ -287,7 +338,16 @@ def finish(out: Path, wf: Workflow, wf_path: Path, wf_sha: str, config_sha: str,
     scen = aggregate(wf, episodes_data)
     summary = {"workflow": wf.workflow, "config_sha256": config_sha, "episodes_per_cell": wf.episodes,
                "scenarios": scen}
-    reqs = evaluate_requirements(wf, scen, out)
+    targets = dict(scen)
+    cases = expand(wf)
+    if cases:  # keys only where the workflow has cases: a seeded campaign's summary stays what it was
+        summary["cases"], sweeps = aggregate_cases(wf, cases, episodes_data)
+        targets |= summary["cases"]
+        if wf.sweep:
+            summary["sweeps"] = sweeps
+            targets |= sweeps
+    no_trim = frozenset(stem for stem, e in episodes_data.items() if _no_trim(e))
+    reqs = evaluate_requirements(wf, targets, out, no_trim)
     summary["requirements"] = {r["id"]: r["verdict"] for r in reqs}
     atomic_write_bytes(out / "summary.json", json.dumps(summary, indent=1, sort_keys=True).encode())
 

@@ -10,6 +10,7 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import math
+import re
 import types
 import typing
 from dataclasses import dataclass, field
@@ -55,7 +56,8 @@ class Window:
     """A time window of each flight, relative to an event of its test case."""
 
     event: str
-    """start (t = 0), fault (the fault's onset, fault_time_s) or setpoint (the set-point change)"""
+    """start (t = 0), fault (the fault's onset: fault_time_s, or a case's first fault onset) or setpoint
+    (the set-point change: setpoint_time_s, or a case's first set-point change)"""
     start_s: float = 0.0
     """window start, seconds after the event"""
     end_s: float | None = None
@@ -68,8 +70,11 @@ class Requirement:
     text: str
     """the requirement as a sentence"""
     metric: str
-    """one of crash_rate, return_mean, rms_h_ft, rms_psi_deg, rms_vt_fps"""
+    """one of crash_rate, return_mean, rms_h_ft, rms_psi_deg, rms_vt_fps and the envelope metrics
+    (max_bank_deg, max_alpha_deg, max_nz_g, min_nz_g, min_h_ft)"""
     scenario: str
+    """what the threshold bounds: a scenario (its seeded episodes), a case id (that one flight) or a
+    sweep id (every point of the sweep that trims)"""
     controller: str
     max: float | None = None
     """pass if metric <= max"""
@@ -122,11 +127,94 @@ class FaultDef:
 
 
 @dataclass(frozen=True)
+class InitialCondition:
+    """Where a case starts: trimmed, wings level, in the nominal airframe."""
+
+    h_ft: float | None = None
+    """altitude (ft), inside the envelope (4,000..24,000); a sweep over h_ft fills it in"""
+    vt_fps: float | None = None
+    """true airspeed (ft/s), inside the envelope (260..360); a sweep over vt_fps fills it in"""
+    psi_deg: float = 0.0
+    """heading (deg)"""
+
+
+@dataclass(frozen=True)
+class SetpointChange:
+    """One timed change of the set-points; the ones it does not name stay."""
+
+    time_s: float
+    h_ft: float | None = None
+    psi_deg: float | None = None
+    vt_fps: float | None = None
+    relative: bool = False
+    """add to the set-points in force (a climb of 1,000 ft: h_ft: 1000, relative: true)"""
+
+
+@dataclass(frozen=True)
+class Intermittent:
+    """A fault that comes and goes: on for ``on_s`` at the start of every ``period_s`` from its onset to
+    its clear (or the end of the flight)."""
+
+    period_s: float
+    on_s: float
+
+
+@dataclass(frozen=True)
+class FaultWindow:
+    """One fault of a case's schedule, from its onset to its clear."""
+
+    fault: str
+    """a built-in scenario or one of the workflow's ``faults:``"""
+    onset_s: float
+    clear_s: float | None = None
+    """the fault clears (the plant returns to nominal) at this time; none: it stays to the end"""
+    severity: float = 1.0
+    """0..1, as FaultScenario.at_severity scales it"""
+    ramp_s: float = 0.0
+    """seconds over which the severity ramps from 0 to ``severity`` after the onset (0: at once)"""
+    intermittent: Intermittent | None = None
+
+
+@dataclass(frozen=True)
+class CaseDef:
+    """An explicit test case, flown once by every controller."""
+
+    id: str = ""
+    """the case's name in results (letters, digits, _ . -); a sweep names the cases it makes"""
+    description: str = ""
+    initial: InitialCondition = field(default_factory=InitialCondition)
+    setpoints: list[SetpointChange] = field(default_factory=list)
+    """timed set-point changes, any number; the set-points start at the initial condition"""
+    faults: list[FaultWindow] = field(default_factory=list)
+    """the fault schedule; windows must not overlap (one fault scenario is in force at a time)"""
+    gusts: bool = True
+    sensor_noise: bool = True
+    seed: int = 0
+    """seeds the gusts and the sensor noise"""
+
+
+@dataclass(frozen=True)
+class SweepDef:
+    """A grid of cases: every combination of the values given, each a copy of ``case``."""
+
+    id: str
+    case: CaseDef
+    """the template (no id: the sweep names each point ``<id>-h<h>-v<v>`` or ``<id>-s<severity>``)"""
+    h_ft: list[float] = field(default_factory=list)
+    """altitudes (ft) of an envelope sweep (with vt_fps: the grid h x V)"""
+    vt_fps: list[float] = field(default_factory=list)
+    severity: list[float] = field(default_factory=list)
+    """severities (0..1) given to every fault of the template's schedule"""
+
+
+@dataclass(frozen=True)
 class Workflow:
     workflow: str
     """name of the workflow"""
-    scenarios: list[str]
     controllers: list[ControllerSpec]
+    scenarios: list[str] = field(default_factory=list)
+    """seeded scenarios: ``episodes`` test cases each, drawn from the seeds (a workflow needs scenarios,
+    cases or sweeps)"""
     description: str = ""
     episodes: int = 3
     """episodes per scenario and controller (paper: 100)"""
@@ -145,6 +233,10 @@ class Workflow:
     requirements: list[Requirement] = field(default_factory=list)
     faults: dict[str, FaultDef] = field(default_factory=dict)
     """user-defined fault scenarios by name, usable in ``scenarios`` beside the built-in ones"""
+    cases: list[CaseDef] = field(default_factory=list)
+    """explicit test cases, each flown once by every controller (beside the seeded scenarios)"""
+    sweep: list[SweepDef] = field(default_factory=list)
+    """grids of cases over altitude x airspeed or over fault severity"""
     lyapunov_onnx: str | None = None
     """neural Lyapunov function V(s) (training/lyapunov.py) for the report's energy plots"""
     attention_onnx: str | None = None
@@ -167,6 +259,41 @@ def resolve(name: str) -> Path:
         return lib
     raise UsageError(f"workflow file {name!r} not found (shipped workflows: "
                      f"{', '.join(sorted(x.name for x in LIBRARY.glob('*.yaml')))})")
+
+
+_LAST_KEY = re.compile(r"(\.[^.\[\]]*|\[\d+\])$")
+
+
+@dataclass(frozen=True)
+class Locator:
+    """``at(keypath)`` -> ``file:line: keypath``: where a key of the workflow file was written (the line
+    of the key itself, or of the nearest enclosing key the file has)."""
+
+    path: Path | str
+    lines: dict[str, int] = field(default_factory=dict)
+
+    def __call__(self, keypath: str, shown: str | None = None) -> str:
+        k = keypath
+        while k and k not in self.lines:
+            m = _LAST_KEY.search(k)
+            k = k[: m.start()] if m else ""
+        line = self.lines.get(k)
+        return f"{self.path}{'' if line is None else f':{line}'}: {shown or keypath}"
+
+
+def _line_map(node: yaml.Node, keypath: str = "", out: dict[str, int] | None = None) -> dict[str, int]:
+    """keypath (as the loader spells it: a.b[0].c) -> line of every key and list item of a YAML tree."""
+    out = {} if out is None else out
+    if isinstance(node, yaml.MappingNode):
+        for knode, vnode in node.value:
+            sub = f"{keypath}.{knode.value}" if keypath else str(knode.value)
+            out.setdefault(sub, knode.start_mark.line + 1)
+            _line_map(vnode, sub, out)
+    elif isinstance(node, yaml.SequenceNode):
+        for i, item in enumerate(node.value):
+            out.setdefault(f"{keypath}[{i}]", item.start_mark.line + 1)
+            _line_map(item, f"{keypath}[{i}]", out)
+    return out
 
 
 def _where(path: Path, node: yaml.Node | None, keypath: str) -> str:
@@ -234,93 +361,118 @@ def _convert(path: Path, node: yaml.Node, tp, keypath: str):
     raise UsageError(f"{_where(path, node, keypath)}: expected {tp.__name__}, got {node.value!r}")
 
 
-def register_faults(wf: Workflow, path: Path | str = "workflow") -> None:
+def register_faults(wf: Workflow, path: Path | str | Locator = "workflow") -> None:
     """Define the workflow's own faults in this process (plant.faults.define_scenario), each checked
-    parameter by parameter; an error names the file and the key. Idempotent: workers call it too."""
+    parameter by parameter; an error names the file, line and key. Idempotent: workers call it too."""
     from plant import parameters
     from plant.errors import InvalidValueError, UnknownParameterError
     from plant.faults import define_scenario
     from plant.sensor_faults import SensorFault
 
+    at = path if isinstance(path, Locator) else Locator(path)
     for name, f in wf.faults.items():
-        where = f"{path}: faults.{name}"
+        where = f"faults.{name}"
         for key, value in f.parameters.items():  # one by one, so the error names the key
             try:
                 parameters.validate({key: value})
             except (UnknownParameterError, InvalidValueError) as e:
-                raise UsageError(f"{where}.parameters.{key}: {e}") from None
+                raise UsageError(f"{at(f'{where}.parameters.{key}')}: {e}") from None
         sensors = []
         for i, sf in enumerate(f.sensors):
             try:
                 sensors.append(SensorFault(sf.signal, sf.kind, sf.value))
             except InvalidValueError as e:
-                raise UsageError(f"{where}.sensors[{i}]: {e}") from None
+                raise UsageError(f"{at(f'{where}.sensors[{i}]')}: {e}") from None
         try:
             define_scenario(name, f.title, dict(f.parameters), f.description, f.notes, f.severity, tuple(sensors))
         except (UnknownParameterError, InvalidValueError) as e:
-            raise UsageError(f"{where}: {e}") from None
+            raise UsageError(f"{at(where)}: {e}") from None
 
 
-def _check_semantics(path: Path, wf: Workflow) -> None:
-    register_faults(wf, path)
-    known = (*ALL_SCENARIO_NAMES, *wf.faults)
-    for i, s in enumerate(wf.scenarios):
-        if s not in known:
-            raise UsageError(f"{path}: scenarios[{i}]: unknown scenario {s!r} (known: {', '.join(known)})")
+def _check_requirements(wf: Workflow, at: Locator, cases: list) -> None:
+    from workflows.cases import event_times
+
     ids = [c.id for c in wf.controllers]
-    for i, c in enumerate(wf.controllers):
-        if c.kind not in CONTROLLER_KINDS:
-            raise UsageError(f"{path}: controllers[{i}].kind: {c.kind!r} is not one of {', '.join(CONTROLLER_KINDS)}")
-        if c.kind == "fmu" and not c.path:
-            raise UsageError(f"{path}: controllers[{i}].path: an fmu controller needs a path")
-        if ids.count(c.id) > 1:
-            raise UsageError(f"{path}: controllers[{i}].id: duplicate controller id {c.id!r}")
-    if not wf.controllers or not wf.scenarios:
-        raise UsageError(f"{path}: a workflow needs at least one scenario and one controller")
-    for name, v, lo in (("episodes", wf.episodes, 1), ("steps", wf.steps, 1), ("seed", wf.seed, 0)):
-        if v < lo:
-            raise UsageError(f"{path}: {name}: {v} must be >= {lo}")
-    if not wf.episode_timeout_s > 0:
-        raise UsageError(f"{path}: episode_timeout_s: {wf.episode_timeout_s} must be > 0")
+    targets = {s: {"start": 0.0, "fault": wf.fault_time_s, "setpoint": wf.setpoint_time_s} for s in wf.scenarios}
+    targets |= {c.case.id: event_times(c.case) for c in cases}
+    for sw in wf.sweep:  # every point shares the template's schedule
+        targets[sw.id] = event_times(sw.case)
     for i, r in enumerate(wf.requirements):
-        where = f"{path}: requirements[{i}] ({r.id})"
+        kp = f"requirements[{i}]"
+
+        def where(key: str = "", kp=kp, r=r) -> str:
+            return at(f"{kp}.{key}" if key else kp, f"{kp} ({r.id})" + (f".{key}" if key else ""))
+
         if r.metric not in METRICS:
-            raise UsageError(f"{where}.metric: {r.metric!r} is not one of {', '.join(METRICS)}")
-        if r.scenario not in wf.scenarios:
-            raise UsageError(f"{where}.scenario: {r.scenario!r} is not among the workflow's scenarios")
+            raise UsageError(f"{where('metric')}: {r.metric!r} is not one of {', '.join(METRICS)}")
+        if r.scenario not in targets:
+            raise UsageError(f"{where('scenario')}: {r.scenario!r} is not among the workflow's scenarios, cases "
+                             "or sweeps")
         if r.controller not in ids:
-            raise UsageError(f"{where}.controller: {r.controller!r} is not among the workflow's controllers")
+            raise UsageError(f"{where('controller')}: {r.controller!r} is not among the workflow's controllers")
         if r.max is None and r.min is None and r.max_of is None and r.min_of is None:
-            raise UsageError(f"{where}: needs a threshold: max, min, max_of or min_of")
+            raise UsageError(f"{where()}: needs a threshold: max, min, max_of or min_of")
         for key in ("max_of", "min_of"):
             ref = getattr(r, key)
             if ref is not None and ref not in ids:
-                raise UsageError(f"{where}.{key}: {ref!r} is not among the workflow's controllers")
+                raise UsageError(f"{where(key)}: {ref!r} is not among the workflow's controllers")
             if ref is not None and ref == r.controller:
-                raise UsageError(f"{where}.{key}: {ref!r} is the requirement's own controller")
+                raise UsageError(f"{where(key)}: {ref!r} is the requirement's own controller")
         if not (math.isfinite(r.factor) and r.factor > 0):
-            raise UsageError(f"{where}.factor: {r.factor!r} must be a finite number > 0")
+            raise UsageError(f"{where('factor')}: {r.factor!r} must be a finite number > 0")
         if r.window is not None:
             w = r.window
             if r.metric not in WINDOW_METRICS:
-                raise UsageError(f"{where}.window: metric {r.metric!r} has no windowed form (windowed metrics: "
+                raise UsageError(f"{where('window')}: metric {r.metric!r} has no windowed form (windowed metrics: "
                                  f"{', '.join(WINDOW_METRICS)})")
             if w.event not in WINDOW_EVENTS:
-                raise UsageError(f"{where}.window.event: {w.event!r} is not one of {', '.join(WINDOW_EVENTS)}")
+                raise UsageError(f"{where('window.event')}: {w.event!r} is not one of {', '.join(WINDOW_EVENTS)}")
             if not (math.isfinite(w.start_s) and w.start_s >= 0):
-                raise UsageError(f"{where}.window.start_s: {w.start_s!r} must be a finite time >= 0")
+                raise UsageError(f"{where('window.start_s')}: {w.start_s!r} must be a finite time >= 0")
             if w.end_s is not None and not (math.isfinite(w.end_s) and w.end_s > w.start_s):
-                raise UsageError(f"{where}.window.end_s: {w.end_s!r} must be a finite time > start_s")
-            t0 = {"start": 0.0, "fault": wf.fault_time_s, "setpoint": wf.setpoint_time_s}[w.event] + w.start_s
+                raise UsageError(f"{where('window.end_s')}: {w.end_s!r} must be a finite time > start_s")
+            t_event = targets[r.scenario][w.event]
+            if t_event is None:
+                raise UsageError(f"{where('window.event')}: {r.scenario!r} has no {w.event} event to start the "
+                                 "window from")
+            t0 = t_event + w.start_s
             if t0 >= wf.steps * 0.1:
-                raise UsageError(f"{where}.window: starts at {t0:g} s, after the flights end ({wf.steps * 0.1:g} s)")
+                raise UsageError(f"{where('window')}: starts at {t0:g} s, after the flights end ({wf.steps * 0.1:g} s)")
+
+
+def _check_semantics(at: Locator, wf: Workflow) -> None:
+    from workflows.cases import check as check_cases
+
+    register_faults(wf, at)
+    known = (*ALL_SCENARIO_NAMES, *wf.faults)
+    for i, s in enumerate(wf.scenarios):
+        if s not in known:
+            raise UsageError(f"{at(f'scenarios[{i}]')}: unknown scenario {s!r} (known: {', '.join(known)})")
+    ids = [c.id for c in wf.controllers]
+    for i, c in enumerate(wf.controllers):
+        if c.kind not in CONTROLLER_KINDS:
+            raise UsageError(f"{at(f'controllers[{i}].kind')}: {c.kind!r} is not one of {', '.join(CONTROLLER_KINDS)}")
+        if c.kind == "fmu" and not c.path:
+            raise UsageError(f"{at(f'controllers[{i}]', f'controllers[{i}].path')}: an fmu controller needs a path")
+        if ids.count(c.id) > 1:
+            raise UsageError(f"{at(f'controllers[{i}].id')}: duplicate controller id {c.id!r}")
+    if not wf.controllers or not (wf.scenarios or wf.cases or wf.sweep):
+        raise UsageError(f"{at('')}: a workflow needs at least one controller, and scenarios, cases or a sweep")
+    for name, v, lo in (("episodes", wf.episodes, 1), ("steps", wf.steps, 1), ("seed", wf.seed, 0)):
+        if v < lo:
+            raise UsageError(f"{at(name)}: {v} must be >= {lo}")
+    if not wf.episode_timeout_s > 0:
+        raise UsageError(f"{at('episode_timeout_s')}: {wf.episode_timeout_s} must be > 0")
+    cases = check_cases(wf, at, known)
+    _check_requirements(wf, at, cases)
     if wf.attention_onnx and wf.attention_controller is None:
-        raise UsageError(f"{path}: attention_controller: attention_onnx needs the id of the controller it explains")
+        raise UsageError(f"{at('attention_onnx', 'attention_controller')}: attention_onnx needs the id of the "
+                         "controller it explains")
     if wf.attention_controller is not None:
         if not wf.attention_onnx:
-            raise UsageError(f"{path}: attention_controller: has no effect without attention_onnx")
+            raise UsageError(f"{at('attention_controller')}: has no effect without attention_onnx")
         if wf.attention_controller not in ids:
-            raise UsageError(f"{path}: attention_controller: {wf.attention_controller!r} is not among the "
+            raise UsageError(f"{at('attention_controller')}: {wf.attention_controller!r} is not among the "
                              f"workflow's controllers")
 
 
@@ -355,7 +507,7 @@ def load_workflow(name: str) -> tuple[Workflow, Path, str]:
     if kind is not None:
         raise UsageError(f"{path}: kind: {kind!r} is not a workflow kind (pipeline, or omit it for a campaign)")
     wf = _convert(path, root, Workflow, "")
-    _check_semantics(path, wf)
+    _check_semantics(Locator(path, _line_map(root)), wf)
     return wf, path, hashlib.sha256(text.encode()).hexdigest()
 
 
@@ -381,7 +533,14 @@ def json_schema() -> dict:
                 bool: {"type": "boolean"}}[tp]
 
     s = sch(Workflow)
-    s["properties"]["scenarios"]["items"] = {"enum": list(ALL_SCENARIO_NAMES)}
+    scenario = {"type": "string", "description": "a built-in scenario (the examples) or a name from faults:",
+                "examples": list(ALL_SCENARIO_NAMES)}
+    s["properties"]["scenarios"]["items"] = scenario
+    fault_window = s["properties"]["cases"]["items"]["properties"]["faults"]["items"]
+    fault_window["properties"]["fault"] = scenario
+    s["properties"]["sweep"]["items"]["properties"]["case"]["properties"]["faults"]["items"] = fault_window
+    for axis in ("h_ft", "vt_fps", "severity"):
+        s["properties"]["sweep"]["items"]["properties"][axis]["minItems"] = 1
     s["properties"]["controllers"]["items"]["properties"]["kind"] = {"enum": list(CONTROLLER_KINDS)}
     s["properties"]["requirements"]["items"]["properties"]["metric"] = {"enum": list(METRICS)}
     s["properties"]["requirements"]["items"]["properties"]["window"]["anyOf"][0]["properties"]["event"] = {

@@ -299,10 +299,28 @@ def test_fmu_failing_mid_episode_is_recorded_and_the_campaign_goes_on(tmp_path, 
     assert sorted(index["fmus"]) == ["nan", "ok", "status"] and len(index["fmus"]["ok"]["sha256"]) == 64
 
 
+TINY_CASES = """\
+cases:
+  - id: tiny
+    initial: {h_ft: 9000, vt_fps: 290, psi_deg: 45}
+    setpoints: [{time_s: 1.0, psi_deg: 10, relative: true}]
+    faults: [{fault: thrust_loss, onset_s: 0.5, clear_s: 3.0, ramp_s: 1.0}]
+    seed: 7
+sweep:
+  - id: corner
+    vt_fps: [300, 358]
+    case:
+      initial: {h_ft: 23000}
+      faults: [{fault: thrust_loss, onset_s: 0}]
+"""
+
+
 def test_ray_executor_gives_the_same_summary_as_local(tmp_path, fmus):
-    """Also with an FMU that kills its worker: recorded as a controller error by both executors."""
+    """Also with an FMU that kills its worker: recorded as a controller error by both executors; and with
+    explicit cases, one of them a sweep point without a trim."""
     ray = pytest.importorskip("ray")
     p = _fmu_workflow(tmp_path, {"seg": fmus["segfault"]}, episodes=2)
+    p.write_text(p.read_text() + TINY_CASES)
     local, on_ray = tmp_path / "local", tmp_path / "ray"
     assert main(["run", str(p), "--out", str(local), "--workers", "2"]) == 0
     assert main(["run", str(p), "--out", str(on_ray), "--executor", "ray", "--workers", "2"]) == 0
@@ -314,6 +332,9 @@ def test_ray_executor_gives_the_same_summary_as_local(tmp_path, fmus):
     assert cells["fcs"]["crash_rate"] == 0.0 and cells["seg"]["crash_rate"] == 1.0
     assert cells["seg"]["crash_reasons"] == ["controller_error: the worker process died while controller FMU "
                                              "'seg' flew this episode"]
+    summary = json.loads((local / "summary.json").read_text())
+    assert summary["cases"]["tiny"]["fcs"]["episodes"] == 1 and summary["cases"]["tiny"]["seg"]["crash_rate"] == 1.0
+    assert summary["sweeps"]["corner"]["fcs"]["no_trim"] == ["corner-v358"]
 
 
 def test_ray_address_without_a_cluster_is_refused(tmp_path, capsys, monkeypatch):

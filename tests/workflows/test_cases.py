@@ -185,3 +185,29 @@ def test_json_schema_covers_cases_and_sweeps(tmp_path):
     with pytest.raises(jsonschema.ValidationError):
         jsonschema.validate(doc, schema)
     assert main(["validate", str(_write(tmp_path, CASES))]) == 0
+
+
+def test_certification_example_runs_end_to_end_at_a_few_steps(tmp_path):
+    """The shipped example, shortened to 6 s flights: every case and sweep point flies (or reports no trim)
+    with the shipped DT FMU, the FCS and the anchored teacher; the report shows the cases and verdicts."""
+    out = tmp_path / "cert"
+    rc = main(["run", "certification_example.yaml", "--out", str(out), "--steps", "60", "--workers", "2"])
+    wf = load_workflow("certification_example.yaml")[0]
+    summary = json.loads((out / "summary.json").read_text())
+    assert rc == (3 if any(v != "pass" for v in summary["requirements"].values()) else 0)
+    names = [c.case.id for c in expand(wf)]
+    assert len(names) == 5 + 6 + 3 + 4 and set(summary["cases"]) == set(names)
+    assert {c.id for c in wf.controllers} == {"dt", "fcs", "teacher_anchored"}
+    for name in names:
+        assert set(summary["cases"][name]) == {"dt", "fcs", "teacher_anchored"}, name
+    assert summary["sweeps"]["half_thrust_start"]["dt"]["no_trim"] == ["half_thrust_start-h8000-v350",
+                                                                       "half_thrust_start-h20000-v350"]
+    assert set(summary["requirements"]) == {r.id for r in wf.requirements}
+    report = (out / "report.md").read_text()
+    for needle in ("## Test cases", "## Sweeps", "climb_turn_thrust_loss", "thrust_loss from 5 s (ramp 10 s)",
+                   "floating_rudder 10-46 s (on 2 s every 6 s)", "REQ-CERT-002", "after fault"):
+        assert needle in report, needle
+    assert "<h2>Test cases</h2>" in (out / "report.html").read_text()
+    trace = json.loads((out / "evidence" / "requirements_trace.json").read_text())
+    assert {r["id"]: r["test_cases"] for r in trace}["REQ-CERT-001"] == [
+        f"envelope_slow_elevator-h{h}-v{v}__dt__seed00021" for h in (6000, 14000, 22000) for v in (275, 345)]

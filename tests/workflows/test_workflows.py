@@ -468,7 +468,7 @@ SHIPPED = sorted(f.name for f in LIBRARY.glob("*.yaml"))
 def test_library_holds_the_shipped_workflows():
     assert {"fault_matrix.yaml", "student_comparison.yaml", "lyapunov_ablation.yaml", "train_dt.yaml",
             "train_dt_tiny.yaml", "train_dt_cpu1h.yaml", "train_dt_cpu1h_nolyap.yaml", "train_lstm.yaml",
-            "train_tcn.yaml", "train_mlp.yaml"} <= set(SHIPPED)
+            "train_tcn.yaml", "train_mlp.yaml", "certification_example.yaml"} <= set(SHIPPED)
 
 
 def test_paper_airframe_pipelines_differ_only_where_documented():

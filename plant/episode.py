@@ -144,10 +144,58 @@ class EpisodeResult:
 
 def tracking_rms(traj: dict[str, np.ndarray]) -> dict[str, float]:
     """RMS tracking errors over a trajectory's rows (NaN rows skipped): rms_h_ft, rms_psi_deg, rms_vt_fps."""
-    err = {"rms_h_ft": traj["h_ref_ft"] - traj["h_ft"],
-           "rms_psi_deg": np.degrees(wrap_pi(traj["psi_ref_rad"] - traj["psi_rad"])),
-           "rms_vt_fps": traj["vt_ref_fps"] - traj["vt_fps"]}
+    err = {"rms_h_ft": tracking_error(traj, "h"), "rms_psi_deg": tracking_error(traj, "psi"),
+           "rms_vt_fps": tracking_error(traj, "vt")}
     return {k: float(np.sqrt(np.nanmean(e * e))) for k, e in err.items()}
+
+
+STEP_METRICS = {
+    "settling_time_h_s": ("h", "time until the altitude error stays within the band (s)"),
+    "settling_time_psi_s": ("psi", "time until the heading error stays within the band (s)"),
+    "settling_time_vt_s": ("vt", "time until the airspeed error stays within the band (s)"),
+    "overshoot_h_ft": ("h", "largest altitude excursion past the set-point (ft)"),
+    "overshoot_psi_deg": ("psi", "largest heading excursion past the set-point (deg)"),
+    "overshoot_vt_fps": ("vt", "largest airspeed excursion past the set-point (ft/s)"),
+}
+"""Step-response metrics of a window of a flight (after a set-point change, or a fault: the time to
+recover into a band): name -> (tracked axis, meaning). A campaign cell's value is the worst flight's."""
+
+
+def tracking_error(traj: dict[str, np.ndarray], axis: str) -> np.ndarray:
+    """Set-point minus state along a trajectory: h (ft), psi (deg, wrapped), vt (ft/s)."""
+    if axis == "h":
+        return traj["h_ref_ft"] - traj["h_ft"]
+    if axis == "psi":
+        return np.degrees(wrap_pi(traj["psi_ref_rad"] - traj["psi_rad"]))
+    return traj["vt_ref_fps"] - traj["vt_fps"]
+
+
+def settling_time_s(time_s: np.ndarray, error: np.ndarray, band: float) -> float | None:
+    """Seconds from the first row until |error| stays within ``band`` to the last row (0 if it always
+    does); None if the last row is outside (it has not settled). A NaN row counts as outside."""
+    outside = ~(np.abs(error) <= band)
+    if outside.size == 0 or outside[-1]:
+        return None
+    last = np.nonzero(outside)[0]
+    return 0.0 if last.size == 0 else float(time_s[last[-1] + 1] - time_s[0])
+
+
+def overshoot(error: np.ndarray) -> float | None:
+    """The largest excursion past the set-point, in the units of ``error`` (set-point minus state): how
+    far the state went beyond the set-point it was approaching at the first row; 0 if it never did."""
+    e = error[np.isfinite(error)]
+    nonzero = e[e != 0.0]
+    if nonzero.size == 0:
+        return None if e.size == 0 else 0.0
+    return float(max(0.0, np.max(-np.sign(nonzero[0]) * e)))
+
+
+def step_metric(traj: dict[str, np.ndarray], metric: str, band: float | None = None) -> float | None:
+    """One STEP_METRICS value over the rows of ``traj`` (a window of a flight)."""
+    err = tracking_error(traj, STEP_METRICS[metric][0])
+    if metric.startswith("settling_time"):
+        return settling_time_s(traj["time_s"], err, float(band))
+    return overshoot(err)
 
 
 def envelope(traj: dict[str, np.ndarray]) -> dict[str, float | None]:

@@ -24,7 +24,7 @@ import numpy as np
 from tqdm import tqdm
 
 from plant.aircraft_data import AIRCRAFT_XML
-from plant.episode import ENVELOPE_METRICS
+from plant.episode import ENVELOPE_METRICS, STEP_METRICS
 from plant.signals import CONTROL_PERIOD_S
 from training.provenance import atomic_write_bytes, git, git_commit, sha256_file
 from workflows.cases import Case, case_spec, event_times, expand
@@ -133,11 +133,14 @@ def aggregate_cases(wf: Workflow, cases: list[Case], episodes: dict[str, dict]) 
     return by_case, sweeps
 
 
-def _window_metric(metric: str, cols: dict[str, np.ndarray]) -> float | None:
-    """One flight's metric over the rows of a window: an RMS tracking error or an envelope extreme."""
-    from plant.episode import envelope, tracking_rms
+def _window_metric(r, cols: dict[str, np.ndarray]) -> float | None:
+    """One flight's metric over the rows of a window: an RMS tracking error, an envelope extreme or a
+    step-response metric."""
+    from plant.episode import envelope, step_metric, tracking_rms
 
-    return envelope(cols)[metric] if metric in ENVELOPE_METRICS else tracking_rms(cols)[metric]
+    if r.metric in STEP_METRICS:
+        return step_metric(cols, r.metric, r.band)
+    return envelope(cols)[r.metric] if r.metric in ENVELOPE_METRICS else tracking_rms(cols)[r.metric]
 
 
 def _target_flights(wf: Workflow, target: str) -> list[tuple[str, int, dict[str, float | None]]]:
@@ -177,12 +180,13 @@ def windowed_value(out: Path, wf: Workflow, r, controller: str, no_trim: frozens
         m = (time >= lo - 1e-9) & (time <= hi + 1e-9)
         if not m.any():
             return None
-        values.append(_window_metric(r.metric, {k: np.asarray(v, dtype=float)[m] for k, v in t.items()
-                                                if k != "time_s"}))
+        values.append(_window_metric(r, {k: np.asarray(v, dtype=float)[m] for k, v in t.items()}))
     if not values or any(v is None for v in values):
         return None
     if r.metric in ENVELOPE_METRICS:
         return _worst(values, ENVELOPE_METRICS[r.metric][0])
+    if r.metric in STEP_METRICS:  # the slowest, the largest excursion: a bound on every flight
+        return _worst(values, "max")
     return float(np.mean(values))
 
 

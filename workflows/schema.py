@@ -18,7 +18,7 @@ from pathlib import Path
 
 import yaml
 
-from plant.episode import ENVELOPE_METRICS
+from plant.episode import ENVELOPE_METRICS, STEP_METRICS
 from plant.faults import ALL_SCENARIO_NAMES
 from workflows.errors import UsageError
 
@@ -26,7 +26,7 @@ LIBRARY = Path(__file__).resolve().parent / "library"
 BUILTIN_CONTROLLERS = ("fcs", "teacher", "teacher_anchored")
 """controllers that need no file: the baseline FCS, the privileged teacher and its anchored form"""
 CONTROLLER_KINDS = (*BUILTIN_CONTROLLERS, "fmu")
-METRICS = ("crash_rate", "return_mean", "rms_h_ft", "rms_psi_deg", "rms_vt_fps", *ENVELOPE_METRICS)
+METRICS = ("crash_rate", "return_mean", "rms_h_ft", "rms_psi_deg", "rms_vt_fps", *ENVELOPE_METRICS, *STEP_METRICS)
 
 
 @dataclass(frozen=True)
@@ -47,8 +47,9 @@ def episode_stem(scenario: str, controller: str, seed: int) -> str:
 
 
 WINDOW_EVENTS = ("start", "fault", "setpoint")
-WINDOW_METRICS = ("rms_h_ft", "rms_psi_deg", "rms_vt_fps", *ENVELOPE_METRICS)
-"""metrics a requirement may evaluate over a time window (from each episode's trajectory)"""
+WINDOW_METRICS = ("rms_h_ft", "rms_psi_deg", "rms_vt_fps", *ENVELOPE_METRICS, *STEP_METRICS)
+"""metrics a requirement may evaluate over a time window (from each episode's trajectory); the step
+metrics (settling time, overshoot) exist only over a window"""
 
 
 @dataclass(frozen=True)
@@ -70,8 +71,9 @@ class Requirement:
     text: str
     """the requirement as a sentence"""
     metric: str
-    """one of crash_rate, return_mean, rms_h_ft, rms_psi_deg, rms_vt_fps and the envelope metrics
-    (max_bank_deg, max_alpha_deg, max_nz_g, min_nz_g, min_h_ft)"""
+    """one of crash_rate, return_mean, rms_h_ft, rms_psi_deg, rms_vt_fps, the envelope metrics
+    (max_bank_deg, max_alpha_deg, max_nz_g, min_nz_g, min_h_ft) and, over a window only, the step
+    metrics settling_time_h_s|psi_s|vt_s (with ``band``) and overshoot_h_ft|psi_deg|vt_fps"""
     scenario: str
     """what the threshold bounds: a scenario (its seeded episodes), a case id (that one flight) or a
     sweep id (every point of the sweep that trims)"""
@@ -87,6 +89,9 @@ class Requirement:
     """pass if metric >= factor x the same metric of this other controller on the same scenario"""
     factor: float = 1.0
     """scale of the max_of / min_of reference"""
+    band: float | None = None
+    """settling_time_*: the error band the flight must enter and stay in, in the tracked signal's units
+    (ft, deg, ft/s): the time to recover (after a fault) or to settle (after a set-point change)"""
     window: Window | None = None
     """evaluate the metric over this window of each flight only (e.g. the heading error from 30 s after
     the fault on: the error after settling). A flight that crashed before the window ends has no
@@ -420,6 +425,11 @@ def _check_requirements(wf: Workflow, at: Locator, cases: list) -> None:
                 raise UsageError(f"{where(key)}: {ref!r} is the requirement's own controller")
         if not (math.isfinite(r.factor) and r.factor > 0):
             raise UsageError(f"{where('factor')}: {r.factor!r} must be a finite number > 0")
+        if r.window is None and r.metric in STEP_METRICS:
+            raise UsageError(f"{where('metric')}: {r.metric} is a step-response metric: it needs a window (which "
+                             "event it responds to)")
+        if r.band is not None and not r.metric.startswith("settling_time"):
+            raise UsageError(f"{where('band')}: only a settling_time metric has a band")
         if r.window is not None:
             w = r.window
             if r.metric not in WINDOW_METRICS:
@@ -431,6 +441,9 @@ def _check_requirements(wf: Workflow, at: Locator, cases: list) -> None:
                 raise UsageError(f"{where('window.start_s')}: {w.start_s!r} must be a finite time >= 0")
             if w.end_s is not None and not (math.isfinite(w.end_s) and w.end_s > w.start_s):
                 raise UsageError(f"{where('window.end_s')}: {w.end_s!r} must be a finite time > start_s")
+            if r.metric.startswith("settling_time") and not (r.band is not None and math.isfinite(r.band)
+                                                             and r.band > 0):
+                raise UsageError(f"{where('band')}: {r.metric} needs a band > 0 (the error band to settle in)")
             t_event = targets[r.scenario][w.event]
             if t_event is None:
                 raise UsageError(f"{where('window.event')}: {r.scenario!r} has no {w.event} event to start the "

@@ -12,6 +12,7 @@ import numpy as np
 import pyarrow.parquet as pq
 import pytest
 
+from plant.episode import overshoot, settling_time_s
 from workflows.cases import case_spec, expand
 from workflows.cli import main
 from workflows.schema import json_schema, load_workflow
@@ -46,6 +47,10 @@ requirements:
      max: 30, window: {event: setpoint, start_s: 7}}
   - {id: R-NOTRIM, text: a point without trim, metric: crash_rate, scenario: weak-h20000-v355, controller: fcs,
      max: 0}
+  - {id: R-SETTLE, text: altitude settles, metric: settling_time_h_s, band: 50, scenario: climb_then_turn,
+     controller: fcs, max: 60, window: {event: setpoint, start_s: 0}}
+  - {id: R-OVERSHOOT, text: altitude overshoot, metric: overshoot_h_ft, scenario: climb_then_turn, controller: fcs,
+     max: 1000, window: {event: setpoint, start_s: 0, end_s: 7}}
 """
 
 
@@ -80,7 +85,8 @@ def test_cases_fly_their_schedules_and_a_point_without_trim_is_reported_not_cras
     sweep = summary["sweeps"]["weak"]["fcs"]
     assert sweep["points"] == 4 and "weak-h20000-v355" in sweep["no_trim"] and sweep["episodes"] == 4 - len(
         sweep["no_trim"]) and sweep["crash_rate"] == 0.0
-    assert summary["requirements"] == {"R-SWEEP": "pass", "R-CASE": "pass", "R-NOTRIM": "fail"}
+    assert summary["requirements"] == {"R-SWEEP": "pass", "R-CASE": "pass", "R-NOTRIM": "fail", "R-SETTLE": "pass",
+                                       "R-OVERSHOOT": "pass"}
     ep = json.loads((out / "episodes" / "weak-h20000-v355__fcs__seed00000.json").read_text())
     assert ep["status"] == "no_trim" and not ep["crashed"]
 
@@ -88,6 +94,12 @@ def test_cases_fly_their_schedules_and_a_point_without_trim_is_reported_not_cras
     time, h_ref, psi_ref = (np.array(t[k]) for k in ("time_s", "h_ref_ft", "psi_ref_rad"))
     assert h_ref[time < 4.95].max() == 12000.0 and np.all(h_ref[time > 5.05] == 12500.0)  # relative climb
     assert psi_ref[time > 12.05][0] == pytest.approx(math.radians(-150))
+    trace = {r["id"]: r for r in json.loads((out / "evidence" / "requirements_trace.json").read_text())}
+    after = time >= 5.0 - 1e-9  # the step metrics from the first set-point change, read from the trajectory
+    err = h_ref[after] - np.array(t["h_ft"])[after]
+    assert trace["R-SETTLE"]["value"] == pytest.approx(settling_time_s(time[after], err, 50.0))
+    first7 = (time >= 5.0 - 1e-9) & (time <= 12.0 + 1e-9)
+    assert trace["R-OVERSHOOT"]["value"] == pytest.approx(overshoot(h_ref[first7] - np.array(t["h_ft"])[first7]))
     on = np.array(t["fault_active"])
     expect = ((time >= 2.95) & (time < 11.95)) | np.any([(time >= a - 0.05) & (time < a + 0.95)
                                                         for a in (14, 18, 22)], axis=0)
@@ -148,6 +160,12 @@ BAD = [
      "requirements[0] (R-SWEEP).scenario: 'strong'"),
     (("{fault: thrust_loss, onset_s: 0}", "{fault: thrust_loss, onset_s: 0, severity: 1.2}"), 23,
      "sweep[0].case.faults[0].severity: 1.2 is outside [0, 1]"),
+    (("metric: settling_time_h_s, band: 50,", "metric: settling_time_h_s,"), 30,
+     "requirements[3] (R-SETTLE).band: settling_time_h_s needs a band > 0"),
+    (("max: 1000, window: {event: setpoint, start_s: 0, end_s: 7}}", "max: 1000}"), 32,
+     "requirements[4] (R-OVERSHOOT).metric: overshoot_h_ft is a step-response metric: it needs a window"),
+    (("metric: overshoot_h_ft,", "metric: overshoot_h_ft, band: 3,"), 32,
+     "requirements[4] (R-OVERSHOOT).band: only a settling_time metric has a band"),
 ]
 
 

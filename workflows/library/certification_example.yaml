@@ -164,3 +164,26 @@ requirements:
     scenario: runaway_severity
     controller: dt
     max: 60.0
+  - id: REQ-CERT-011
+    text: After the climb command, the DT's altitude settles within 50 ft of the set-point in at most 30 s, the engine losing thrust.
+    metric: settling_time_h_s
+    band: 50.0
+    scenario: climb_turn_thrust_loss
+    controller: dt
+    max: 30.0
+    window: {event: setpoint, start_s: 0.0}
+  - id: REQ-CERT-012
+    text: The DT's heading overshoots the 60 deg turn (15 s after the climb command) by at most 5 deg.
+    metric: overshoot_psi_deg
+    scenario: climb_turn_thrust_loss
+    controller: dt
+    max: 5.0
+    window: {event: setpoint, start_s: 15.0}
+  - id: REQ-CERT-013
+    text: Once the rudder servo recovers (25 s after the runaway), the DT is back within 5 deg of its heading in at most 25 s.
+    metric: settling_time_psi_s
+    band: 5.0
+    scenario: rudder_runaway_recovers
+    controller: dt
+    max: 25.0
+    window: {event: fault, start_s: 25.0}

@@ -70,13 +70,28 @@ def _fault_events(f: FaultWindow, end_s: float) -> list[Event]:
     return events
 
 
+def _setpoint_events(case: CaseDef) -> list[Event]:
+    """Absolute set-point events: a relative change is added here to the set-point in force (known, as
+    the schedule is data), and every heading is wrapped to [-pi, pi) as the seeded cases' are."""
+    init = case.initial
+    h, psi, vt = float(init.h_ft), math.radians(init.psi_deg), float(init.vt_fps)
+    events = []
+    for sp in sorted(case.setpoints, key=lambda x: x.time_s):
+        if sp.h_ft is not None:
+            h = h + sp.h_ft if sp.relative else sp.h_ft
+        if sp.psi_deg is not None:
+            psi = float(wrap_pi(psi + math.radians(sp.psi_deg) if sp.relative else math.radians(sp.psi_deg)))
+        if sp.vt_fps is not None:
+            vt = vt + sp.vt_fps if sp.relative else sp.vt_fps
+        events.append(Event(sp.time_s, "setpoint", h_ft=None if sp.h_ft is None else h,
+                            psi_rad=None if sp.psi_deg is None else psi, vt_fps=None if sp.vt_fps is None else vt))
+    return events
+
+
 def case_spec(case: CaseDef, steps: int) -> CaseSpec:
-    """The plant's test case: set-point changes (headings in radians) and fault windows as events in time
-    order, a clear before an onset at the same time."""
-    events = [Event(sp.time_s, "setpoint", h_ft=sp.h_ft, vt_fps=sp.vt_fps, relative=sp.relative,
-                    psi_rad=None if sp.psi_deg is None else
-                    (math.radians(sp.psi_deg) if sp.relative else float(wrap_pi(math.radians(sp.psi_deg)))))
-              for sp in case.setpoints]
+    """The plant's test case: set-point changes (absolute, headings in radians) and fault windows as
+    events in time order, a clear before an onset at the same time."""
+    events = _setpoint_events(case)
     for f in sorted(case.faults, key=lambda f: f.onset_s):
         events += _fault_events(f, steps * CONTROL_PERIOD_S)
     init = case.initial

@@ -71,7 +71,8 @@ def test_sweep_expands_to_a_named_grid_and_cases_become_event_schedules(tmp_path
     kinds = [(e.time_s, e.kind) for e in spec.events]
     assert kinds == [(5, "setpoint"), (12, "setpoint"), (3, "fault_on"), (12, "fault_off"), (14, "fault_on"),
                      (15, "fault_off"), (18, "fault_on"), (19, "fault_off"), (22, "fault_on"), (23, "fault_off")]
-    assert spec.events[1].psi_rad == pytest.approx(math.radians(-150)) and spec.events[0].relative
+    assert spec.events[0].h_ft == 12500.0 and not spec.events[0].relative  # relative, made absolute
+    assert spec.events[1].psi_rad == pytest.approx(math.radians(-150))
     assert spec.events[2].ramp_s == 4 and spec.events[2].severity == 0.8
 
 
@@ -121,6 +122,12 @@ def test_same_cases_same_summary_rerun_resumes(tmp_path):
     before = (a / "episodes" / "climb_then_turn__fcs__seed00003.json").stat().st_mtime_ns
     main(["run", str(p), "--out", str(a), "--workers", "1", "--no-gate"])
     assert (a / "episodes" / "climb_then_turn__fcs__seed00003.json").stat().st_mtime_ns == before
+
+
+def test_a_relative_turn_across_south_is_wrapped_like_the_seeded_headings(tmp_path):
+    text = CASES.replace("{time_s: 12, psi_deg: -150}", "{time_s: 12, psi_deg: 60, relative: true}")
+    spec = case_spec(expand(load_workflow(str(_write(tmp_path, text)))[0])[0].case, 300)
+    assert spec.events[1].psi_rad == pytest.approx(math.radians(230 - 360))  # 170 + 60 deg
 
 
 def test_severity_sweep_gives_every_fault_the_swept_severity(tmp_path):

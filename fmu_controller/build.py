@@ -5,10 +5,13 @@
 The FMU holds:
     modelDescription.xml           generated from the ONNX metadata (model_description.py)
     binaries/linux64/<id>.so       needs only libc, libm (and the C library's loader, for thread-local storage)
+    binaries/win64/<id>.dll        with --platforms linux64,win64: the same sources cross-compiled with
+                                   mingw-w64, needs only KERNEL32.dll and msvcrt.dll
     resources/model.onnx           the step model the binary was generated from
     sources/                       all C sources, FMI headers and buildDescription.xml, to rebuild elsewhere
     documentation/index.html       semantics, ISA baseline, provenance
-Everything is built in a temporary folder; nothing needs the network.
+Everything is built in a temporary folder; nothing needs the network. A linux64-only build (the
+default) is byte for byte what it was before other platforms existed.
 """
 
 from __future__ import annotations
@@ -34,7 +37,7 @@ import numpy as np
 from fmu_controller.codegen import GENERATOR, generate_c, generator_version
 from fmu_controller.contract import Contract, load_model, read_contract
 from fmu_controller.errors import FmuBuildError
-from fmu_controller.model_description import BuildInfo, build_description_xml, model_description_xml
+from fmu_controller.model_description import BinaryInfo, BuildInfo, build_description_xml, model_description_xml
 
 BUILDER_VERSION = "1"
 NET_FUNCTION = "ftdt_net"
@@ -44,6 +47,13 @@ NET_SOURCE = "ftdt_net.c"
 CONFIG_HEADER = "ftdt_model_config.h"
 FMI_HEADERS = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
 PLATFORM_DIR = "linux64"
+"""The platform every FMU has: the reference the other platforms' binaries are tested against."""
+WIN64_CC = "x86_64-w64-mingw32-gcc"
+# Static libgcc (and libwinpthread, where the toolchain uses it): the DLL needs system DLLs only. No
+# automatic export: the FMI header's __declspec(dllexport) marks exactly the fmi2 functions. No time
+# stamp and a fixed image base (relocated at load time anyway): the same build gives the same bytes.
+WIN64_LDFLAGS = ("-static", "-static-libgcc",
+                 "-Wl,--exclude-all-symbols,--no-insert-timestamp,--disable-auto-image-base")
 
 ISA_BASELINE = "x86-64-v2"
 """Oldest x86-64 micro-architecture level the shipped binary runs on (SSE4.2, POPCNT; 2009 and later)."""
@@ -51,6 +61,38 @@ ISA_BASELINE = "x86-64-v2"
 # Reassociation lets gcc vectorize the reductions of matrix products. Not -ffast-math: its
 # finite-math assumption would break the -inf masks of attention and the NaN guards of the wrapper.
 REASSOCIATION_FLAGS = ("-fassociative-math", "-fno-signed-zeros", "-fno-trapping-math", "-fno-math-errno")
+
+
+@dataclass(frozen=True)
+class Platform:
+    """One FMI 2.0 platform the builder compiles for."""
+
+    name: str
+    """FMI 2.0 platform folder under binaries/."""
+    fmi3_platform: str
+    """The same platform as an FMI 3.0 platform tuple (sources/buildDescription.xml)."""
+    suffix: str
+    """Shared-library file suffix."""
+    defines: tuple[str, ...]
+    """Preprocessor definitions this platform's compile needs."""
+    ldflags: tuple[str, ...]
+    """Link flags after the sources."""
+    kernels: str
+    """How the network's kernels are chosen, as the modelDescription says it."""
+    needs: str
+    """The shared libraries the binary needs at run time."""
+
+
+PLATFORMS = {
+    "linux64": Platform("linux64", "x86_64-linux", ".so", (), (),
+                        "network kernels also for x86-64-v3/v4, chosen at load time",
+                        "libc.so.6, libm.so.6, ld-linux-x86-64.so.2"),
+    # GCC's target_clones needs ifunc, which PE/COFF does not have: the baseline kernels only.
+    "win64": Platform("win64", "x86_64-windows", ".dll", ("FTDT_NO_CLONES",), WIN64_LDFLAGS,
+                      "baseline kernels only, Windows has no ifunc", "KERNEL32.dll, msvcrt.dll"),
+}
+"""Every platform the builder makes, in archive order."""
+DEFAULT_PLATFORMS = (PLATFORM_DIR,)
 
 _IDENTIFIER_RE = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 
@@ -76,15 +118,34 @@ class BuildOptions:
     max_steps_per_call: int = DEFAULT_MAX_STEPS_PER_CALL
     """The most model steps one fmi2DoStep may run (communication step / sample period); a longer step
     is refused with fmi2Error. Recorded in the modelDescription (VendorAnnotations, Limits)."""
+    platforms: tuple[str, ...] = DEFAULT_PLATFORMS
+    """FMI 2.0 platforms to compile for (PLATFORMS), linux64 among them; kept in archive order."""
+    win64_cc: str = WIN64_CC
+    """C compiler for win64 (the mingw-w64 cross compiler)."""
 
     def __post_init__(self) -> None:
         if not (isinstance(self.max_steps_per_call, int) and 1 <= self.max_steps_per_call <= MAX_STEPS_PER_CALL_LIMIT):
             raise FmuBuildError(f"max_steps_per_call = {self.max_steps_per_call!r} must be a whole number in "
                                 f"1..{MAX_STEPS_PER_CALL_LIMIT}")
+        asked = (self.platforms,) if isinstance(self.platforms, str) else tuple(self.platforms)
+        unknown = [p for p in asked if p not in PLATFORMS]
+        if unknown or len(set(asked)) != len(asked) or PLATFORM_DIR not in asked:
+            raise FmuBuildError(f"platforms {','.join(asked)!r}: give each of {', '.join(PLATFORMS)} at most once, "
+                                f"{PLATFORM_DIR} always, e.g. --platforms linux64,win64")
+        object.__setattr__(self, "platforms", tuple(p for p in PLATFORMS if p in asked))
 
-    def cflags(self) -> tuple[str, ...]:
-        flags = [self.opt_level, "-std=c99", "-fPIC", "-shared", f"-march={self.isa_baseline}", "-mtune=generic"]
-        flags += ["-fvisibility=hidden", "-Wall", "-Wno-unused-function", "-Wno-unused-variable"]
+    def compiler(self, platform: str) -> str:
+        """C compiler command of one platform."""
+        return self.win64_cc if platform == "win64" else self.cc
+
+    def cflags(self, platform: str = PLATFORM_DIR) -> tuple[str, ...]:
+        """Compiler flags of one platform's binary; linux64's are part of the GUID."""
+        if platform == PLATFORM_DIR:
+            flags = [self.opt_level, "-std=c99", "-fPIC", "-shared", f"-march={self.isa_baseline}", "-mtune=generic"]
+            flags += ["-fvisibility=hidden"]
+        else:  # PE/COFF: code is relocatable without -fPIC, and exports are chosen by dllexport, not visibility
+            flags = [self.opt_level, "-std=c99", "-shared", f"-march={self.isa_baseline}", "-mtune=generic"]
+        flags += ["-Wall", "-Wno-unused-function", "-Wno-unused-variable"]
         if self.reassociate:
             flags += REASSOCIATION_FLAGS
         flags += self.extra_cflags
@@ -121,9 +182,7 @@ def build_fmu(
     out_path = Path(out_path)
     if out_path.suffix != ".fmu":
         raise FmuBuildError(f"{out_path}: the output file must end in .fmu")
-    _check_host()
-    if shutil.which(options.cc) is None:
-        raise FmuBuildError(f"C compiler {options.cc!r} not found; install gcc or pass BuildOptions(cc=...)")
+    check_toolchains(options)
     identifier = model_identifier or _identifier_from(out_path.stem)
     if not _IDENTIFIER_RE.match(identifier):
         raise FmuBuildError(f"model identifier {identifier!r} is not a C identifier; pass model_identifier='...'")
@@ -150,19 +209,28 @@ def build_fmu(
         (sources / CONFIG_HEADER).write_text(
             _config_header(contract, guid, options.max_steps_per_call), encoding="utf-8")
         source_files = (WRAPPER_SOURCE, NET_UNIT_SOURCE)  # NET_SOURCE is #included, not compiled alone
-        (sources / "buildDescription.xml").write_bytes(build_description_xml(identifier, source_files))
 
-        binary = root / "binaries" / PLATFORM_DIR / f"{identifier}.so"
-        binary.parent.mkdir(parents=True)
         t0 = time.perf_counter()
-        _compile(options.cc, cflags, [sources / f for f in source_files], sources, binary)
+        binaries = []
+        for name in options.platforms:
+            target = PLATFORMS[name]
+            binary = root / "binaries" / name / f"{identifier}{target.suffix}"
+            binary.parent.mkdir(parents=True)
+            flags = (*options.cflags(name), *(f"-D{d}" for d in target.defines))
+            _compile(options.compiler(name), flags, [sources / f for f in source_files], sources, binary,
+                     target.ldflags)
+            binaries.append(_binary_info(options, target, binary.relative_to(root).as_posix()))
         compile_s = time.perf_counter() - t0
+        # A linux64-only FMU records its binary as it always did, in Build's own attributes.
+        recorded = tuple(binaries) if len(binaries) > 1 else ()
+        (sources / "buildDescription.xml").write_bytes(
+            build_description_xml(identifier, source_files, binaries=recorded))
 
         (root / "resources").mkdir()
         (root / "resources" / "model.onnx").write_bytes(onnx_bytes)
         build = BuildInfo(
             isa_baseline=options.isa_baseline, cflags=cflags, generator=gen, builder_version=BUILDER_VERSION,
-            max_steps_per_call=options.max_steps_per_call,
+            max_steps_per_call=options.max_steps_per_call, binaries=recorded,
         )
         (root / "modelDescription.xml").write_bytes(
             model_description_xml(
@@ -193,12 +261,34 @@ def build_fmu(
     )
 
 
-def _check_host() -> None:
+def check_toolchains(options: BuildOptions) -> None:
+    """Raise FmuBuildError unless this host can build every platform of `options`."""
     if platform.system() != "Linux" or platform.machine() not in {"x86_64", "AMD64"}:
         raise FmuBuildError(
-            f"the builder makes linux64 binaries and runs on x86-64 Linux only (this is {platform.system()} "
-            f"{platform.machine()}); rebuild from the FMU's sources/ with the platform's own compiler"
+            f"the builder runs on x86-64 Linux only (this is {platform.system()} {platform.machine()}); "
+            "rebuild from the FMU's sources/ with the platform's own compiler"
         )
+    if shutil.which(options.cc) is None:
+        raise FmuBuildError(f"C compiler {options.cc!r} not found; install gcc or pass BuildOptions(cc=...)")
+    if "win64" in options.platforms and shutil.which(options.win64_cc) is None:
+        raise FmuBuildError(f"win64 needs the mingw-w64 cross compiler {options.win64_cc!r}, not found; on Debian: "
+                            "apt-get install gcc-mingw-w64-x86-64 (or pass BuildOptions(win64_cc=...))")
+
+
+def fmu_platforms(fmu_path: str | os.PathLike) -> tuple[str, ...]:
+    """The platforms whose binaries an FMU holds (its binaries/ folders), in archive order."""
+    with zipfile.ZipFile(fmu_path) as zf:
+        found = {name.split("/")[1] for name in zf.namelist() if name.startswith("binaries/") and name.count("/") >= 2}
+    known = [p for p in PLATFORMS if p in found]
+    return (*known, *sorted(found - set(known)))
+
+
+def _binary_info(options: BuildOptions, target: Platform, path: str) -> BinaryInfo:
+    cc = options.compiler(target.name)
+    version = subprocess.run([cc, "--version"], capture_output=True, text=True).stdout.partition("\n")[0].strip()
+    return BinaryInfo(platform=target.name, fmi3_platform=target.fmi3_platform, path=path, compiler=cc,
+                      compiler_version=version, cflags=options.cflags(target.name), defines=target.defines,
+                      ldflags=target.ldflags, kernels=target.kernels, needs=target.needs)
 
 
 def _identifier_from(stem: str) -> str:
@@ -261,8 +351,9 @@ def _config_header(contract: Contract, guid: str, max_steps_per_call: int) -> st
     return "\n".join(lines) + "\n"
 
 
-def _compile(cc: str, cflags: tuple[str, ...], files: list[Path], include_dir: Path, binary: Path) -> None:
-    command = [cc, *cflags, f"-I{include_dir}", *map(str, files), "-o", str(binary), "-lm"]
+def _compile(cc: str, cflags: tuple[str, ...], files: list[Path], include_dir: Path, binary: Path,
+             ldflags: tuple[str, ...] = ()) -> None:
+    command = [cc, *cflags, f"-I{include_dir}", *map(str, files), "-o", str(binary), *ldflags, "-lm"]
     result = subprocess.run(command, capture_output=True, text=True)
     if result.returncode != 0:
         tail = "\n".join(result.stderr.strip().splitlines()[-20:])
@@ -275,7 +366,7 @@ def _zip_folder(root: Path, zip_path: Path) -> None:
         for path in sorted(p for p in root.rglob("*") if p.is_file()):
             info = zipfile.ZipInfo(path.relative_to(root).as_posix(), date_time=(2000, 1, 1, 0, 0, 0))
             info.compress_type = zipfile.ZIP_DEFLATED
-            info.external_attr = (0o755 if path.suffix == ".so" else 0o644) << 16
+            info.external_attr = (0o755 if path.suffix in {".so", ".dll"} else 0o644) << 16
             zf.writestr(info, path.read_bytes())
 
 
@@ -294,7 +385,7 @@ def _documentation(contract: Contract, identifier: str, build: BuildInfo, onnx_s
 {build.isa_baseline} (network kernels also compiled for x86-64-v3 and x86-64-v4 and chosen at load
 time), needs only the C library and libm. Compiled with: {html.escape(" ".join(build.cflags))}.
 Network C generated by {html.escape(build.generator)} from resources/model.onnx (sha256 {onnx_sha256}).</p>
-<h2>Semantics</h2>
+{_other_binaries(build)}<h2>Semantics</h2>
 <ul>
 <li>Sample period {contract.sample_period_text} s (the default experiment step). fmi2DoStep with a
 communication step of n whole sample periods runs n model steps on the inputs set before the call
@@ -319,3 +410,14 @@ sample grid, finite outputs and network state) and a bad one is refused. Instanc
 <h2>Provenance</h2><pre>{provenance}</pre>
 </body></html>
 """
+
+
+def _other_binaries(build: BuildInfo) -> str:
+    """One paragraph per binary besides linux64's (none for a linux64-only FMU: its page is unchanged)."""
+    return "".join(
+        f"<p>Binary: {html.escape(b.path)}, built from the same sources/ with {html.escape(b.compiler_version)}, "
+        f"ISA baseline {build.isa_baseline}, {html.escape(b.kernels)}; needs only {html.escape(b.needs)}. "
+        f"Compiled with: {html.escape(' '.join((*b.cflags, *(f'-D{d}' for d in b.defines), *b.ldflags)))}."
+        "</p>\n"
+        for b in build.binaries if b.platform != PLATFORM_DIR
+    )

@@ -1,4 +1,4 @@
-"""`workflows build-fmu MODEL.onnx [-o OUT.fmu]`: argument parsing and error reporting only.
+"""`workflows build-fmu MODEL.onnx [-o OUT.fmu] [--platforms linux64,win64]`: argument parsing and error reporting only.
 
 `build_fmu_main(argv)` returns the exit status: 0 on success, 2 for bad input (message on stderr,
 nothing written), as the workflows CLI does for every sub-command.
@@ -12,7 +12,15 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-from fmu_controller.build import DEFAULT_MAX_STEPS_PER_CALL, ISA_BASELINE, BuildOptions, build_fmu
+from fmu_controller.build import (
+    DEFAULT_MAX_STEPS_PER_CALL,
+    DEFAULT_PLATFORMS,
+    ISA_BASELINE,
+    PLATFORMS,
+    WIN64_CC,
+    BuildOptions,
+    build_fmu,
+)
 from fmu_controller.errors import FmuControllerError
 
 EXIT_OK = 0
@@ -30,6 +38,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--no-reassociate", action="store_true", help="compile without floating-point reassociation")
     parser.add_argument("--cc", default="gcc", help="C compiler (default gcc)")
     parser.add_argument(
+        "--platforms", default=",".join(DEFAULT_PLATFORMS),
+        help=f"comma-separated FMI platforms to compile for, linux64 always among them ({', '.join(PLATFORMS)}; "
+             f"default {','.join(DEFAULT_PLATFORMS)}; win64 is cross-compiled with mingw-w64)",
+    )
+    parser.add_argument("--win64-cc", default=WIN64_CC, help=f"C compiler for win64 (default {WIN64_CC})")
+    parser.add_argument(
         "--max-steps-per-call", type=int, default=DEFAULT_MAX_STEPS_PER_CALL,
         help="most model steps one fmi2DoStep may run; a longer step is refused "
              f"(default {DEFAULT_MAX_STEPS_PER_CALL})",
@@ -42,7 +56,8 @@ def run(args: argparse.Namespace) -> int:
     out = args.out if args.out is not None else args.model.with_suffix(".fmu")
     try:
         options = BuildOptions(cc=args.cc, isa_baseline=args.isa, reassociate=not args.no_reassociate,
-                               max_steps_per_call=args.max_steps_per_call)
+                               max_steps_per_call=args.max_steps_per_call, win64_cc=args.win64_cc,
+                               platforms=tuple(p.strip() for p in args.platforms.split(",")))
         result = build_fmu(args.model, out, model_identifier=args.model_identifier, options=options)
     except FmuControllerError as exc:
         print(f"build-fmu: {exc}", file=sys.stderr)
@@ -61,6 +76,7 @@ def run(args: argparse.Namespace) -> int:
                     "sample_period_s": result.contract.sample_period_s,
                     "isa_baseline": options.isa_baseline,
                     "max_steps_per_call": options.max_steps_per_call,
+                    "platforms": list(options.platforms),
                     "codegen_s": round(result.codegen_s, 3),
                     "compile_s": round(result.compile_s, 3),
                 }

@@ -1,7 +1,8 @@
 """modelDescription.xml and sources/buildDescription.xml of a controller FMU, from its Contract.
 
 Value references: input i (column i of `obs`) is i; output j (column j of `action`) is N_OBS + j.
-The C wrapper (c/ftdt_fmi2.c) relies on the same numbering.
+The C wrapper (c/ftdt_fmi2.c) relies on the same numbering. An FMU with binaries for more platforms
+than linux64 lists each binary (BinaryInfo); a linux64-only one keeps the form it had before.
 """
 
 from __future__ import annotations
@@ -37,6 +38,30 @@ _BASE_UNITS: dict[str, dict[str, str]] = {
 
 
 @dataclass(frozen=True)
+class BinaryInfo:
+    """How one platform's binary of a multi-platform FMU was made."""
+
+    platform: str
+    """FMI 2.0 platform folder, e.g. "win64"."""
+    fmi3_platform: str
+    """The same as an FMI 3.0 platform tuple, e.g. "x86_64-windows" (buildDescription.xml)."""
+    path: str
+    """Path in the archive, e.g. "binaries/win64/dt_controller.dll"."""
+    compiler: str
+    """Compiler command."""
+    compiler_version: str
+    """First line of `compiler --version`."""
+    cflags: tuple[str, ...]
+    defines: tuple[str, ...]
+    """Preprocessor definitions (given to the compiler as -D)."""
+    ldflags: tuple[str, ...]
+    kernels: str
+    """How the network's kernels are chosen."""
+    needs: str
+    """Shared libraries the binary needs at run time."""
+
+
+@dataclass(frozen=True)
 class BuildInfo:
     """How the binary was made, recorded in the modelDescription's VendorAnnotations."""
 
@@ -50,6 +75,12 @@ class BuildInfo:
     """Version of this package."""
     max_steps_per_call: int = 6000
     """The most model steps one fmi2DoStep runs (fmu_controller.build.BuildOptions.max_steps_per_call)."""
+    binaries: tuple[BinaryInfo, ...] = ()
+    """Every binary of a multi-platform FMU, linux64's first; empty for a linux64-only FMU."""
+
+    @property
+    def platforms(self) -> tuple[str, ...]:
+        return tuple(b.platform for b in self.binaries) or ("linux64",)
 
 
 def model_description_xml(
@@ -62,13 +93,17 @@ def model_description_xml(
     onnx_sha256: str,
 ) -> bytes:
     """Return the modelDescription.xml of a controller FMU."""
+    if build.binaries:
+        native = (f"Native code for {' and '.join(build.platforms)}, ISA baseline {build.isa_baseline} ("
+                  + "; ".join(f"{b.platform}: {b.kernels}" for b in build.binaries) + "); ")
+    else:
+        native = (f"Native code for linux64, ISA baseline {build.isa_baseline} "
+                  "(network kernels also for x86-64-v3/v4, chosen at load time); ")
     description = (
         f"Controller '{contract.controller_id}' as an FMI 2.0 Co-Simulation FMU: {contract.n_obs} inputs, "
         f"{contract.n_action} normalized commands, sample period {contract.sample_period_text} s, "
         f"{contract.state_size} state values. One fmi2DoStep runs at most {build.max_steps_per_call} model steps. "
-        f"Native code for linux64, ISA baseline {build.isa_baseline} "
-        "(network kernels also for x86-64-v3/v4, chosen at load time); "
-        f"network in resources/model.onnx (sha256 {onnx_sha256}), C sources in sources/."
+        + native + f"network in resources/model.onnx (sha256 {onnx_sha256}), C sources in sources/."
     )
     root = ET.Element(
         "fmiModelDescription",
@@ -121,7 +156,7 @@ def model_description_xml(
         tool,
         "Build",
         {
-            "platform": "linux64",
+            "platform": " ".join(build.platforms),  # the binaries/ folders in the archive
             "isaBaseline": build.isa_baseline,
             "cflags": " ".join(build.cflags),
             "generator": build.generator,
@@ -138,6 +173,20 @@ def model_description_xml(
             "fatalStatus": "never returned",
         },
     )
+    for b in build.binaries:
+        ET.SubElement(
+            build_el,
+            "Binary",
+            {
+                "platform": b.platform,
+                "file": b.path,
+                "compiler": b.compiler_version,
+                "cflags": " ".join((*b.cflags, *(f"-D{d}" for d in b.defines))),
+                "ldflags": " ".join(b.ldflags),
+                "kernels": b.kernels,
+                "needs": b.needs,
+            },
+        )
 
     variables = ET.SubElement(root, "ModelVariables")
     for vr, spec in enumerate(contract.obs):
@@ -178,8 +227,13 @@ def model_description_xml(
     return b'<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root, encoding="utf-8") + b"\n"
 
 
-def build_description_xml(model_identifier: str, source_files: Sequence[str], defines: Sequence[str] = ()) -> bytes:
-    """Return sources/buildDescription.xml (FMI 3.0 build-description format, also read for FMI 2.0)."""
+def build_description_xml(model_identifier: str, source_files: Sequence[str], defines: Sequence[str] = (),
+                          binaries: Sequence[BinaryInfo] = ()) -> bytes:
+    """Return sources/buildDescription.xml (FMI 3.0 build-description format, also read for FMI 2.0).
+
+    The first configuration is for any platform (no platform attribute). A multi-platform FMU adds one
+    configuration per shipped binary, with the compiler and options that made it.
+    """
     root = ET.Element("fmiBuildDescription", {"fmiVersion": "3.0"})
     config = ET.SubElement(root, "BuildConfiguration", {"modelIdentifier": model_identifier})
     file_set = ET.SubElement(config, "SourceFileSet", {"language": "C99"})
@@ -187,5 +241,16 @@ def build_description_xml(model_identifier: str, source_files: Sequence[str], de
         ET.SubElement(file_set, "SourceFile", {"name": name})
     for define in defines:
         ET.SubElement(file_set, "PreprocessorDefinition", {"name": define})
+    for b in binaries:
+        config = ET.SubElement(root, "BuildConfiguration", {
+            "modelIdentifier": model_identifier, "platform": b.fmi3_platform,
+            "description": f"{b.path} as shipped: {b.compiler_version}; {b.kernels}; needs only {b.needs}"})
+        file_set = ET.SubElement(config, "SourceFileSet", {
+            "language": "C99", "compiler": b.compiler, "compilerOptions": " ".join((*b.cflags, *b.ldflags))})
+        for name in source_files:
+            ET.SubElement(file_set, "SourceFile", {"name": name})
+        for define in (*defines, *b.defines):
+            ET.SubElement(file_set, "PreprocessorDefinition", {"name": define})
+        ET.SubElement(config, "Library", {"name": "m"})
     ET.indent(root)
     return b'<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root, encoding="utf-8") + b"\n"

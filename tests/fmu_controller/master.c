@@ -1,5 +1,7 @@
 /*
- * A minimal non-Python FMI 2.0 importer for the controller FMU tests: dlopen + dlsym, nothing else.
+ * A minimal non-Python FMI 2.0 importer for the controller FMU tests: dlopen + dlsym, nothing else
+ * (LoadLibrary + GetProcAddress when built for Windows with mingw-w64; test_portable.py runs it
+ * under wine, and built for aarch64 under qemu).
  *
  *   master run  LIB.so GUID RESOURCE_URI N_OBS N_ACTION IN.bin OUT.bin
  *       reads N_STEPS x N_OBS doubles from IN.bin, does one fmi2DoStep per row with the default
@@ -15,7 +17,6 @@
  * Exit status 0 on success; 1 with a message on stderr otherwise.
  */
 
-#include <dlfcn.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdint.h>
@@ -24,6 +25,27 @@
 #include <string.h>
 
 #include "fmi2Functions.h"
+
+/* The one platform difference an importer has: how it opens a shared library. */
+#ifdef _WIN32
+#include <windows.h>
+typedef HMODULE Library;
+static Library lib_open(const char *path) { return LoadLibraryA(path); }
+static void *lib_sym(Library lib, const char *name) { return (void *)GetProcAddress(lib, name); }
+static void lib_close(Library lib) { FreeLibrary(lib); }
+static const char *lib_error(void) {
+    static char text[48];
+    snprintf(text, sizeof text, "Windows error %lu", (unsigned long)GetLastError());
+    return text;
+}
+#else
+#include <dlfcn.h>
+typedef void *Library;
+static Library lib_open(const char *path) { return dlopen(path, RTLD_NOW | RTLD_LOCAL); }
+static void *lib_sym(Library lib, const char *name) { return dlsym(lib, name); }
+static void lib_close(Library lib) { dlclose(lib); }
+static const char *lib_error(void) { return dlerror(); }
+#endif
 
 #define N_INST 3
 #define N_SNAP 4
@@ -43,7 +65,7 @@ static void logger(fmi2ComponentEnvironment env, fmi2String name, fmi2Status sta
 }
 
 typedef struct {
-    void *lib;
+    Library lib;
     fmi2InstantiateTYPE *instantiate;
     fmi2FreeInstanceTYPE *free_instance;
     fmi2SetupExperimentTYPE *setup;
@@ -66,8 +88,8 @@ typedef struct {
     fmi2GetVersionTYPE *get_version;
 } Api;
 
-static void *sym(void *lib, const char *name) {
-    void *p = dlsym(lib, name);
+static void *sym(Library lib, const char *name) {
+    void *p = lib_sym(lib, name);
     if (p == NULL) {
         fprintf(stderr, "missing symbol %s\n", name);
         exit(1);
@@ -76,9 +98,9 @@ static void *sym(void *lib, const char *name) {
 }
 
 static void load(Api *api, const char *path) {
-    api->lib = dlopen(path, RTLD_NOW | RTLD_LOCAL);
+    api->lib = lib_open(path);
     if (api->lib == NULL) {
-        fprintf(stderr, "dlopen failed: %s\n", dlerror());
+        fprintf(stderr, "cannot load %s: %s\n", path, lib_error());
         exit(1);
     }
     api->instantiate = (fmi2InstantiateTYPE *)sym(api->lib, "fmi2Instantiate");
@@ -585,6 +607,6 @@ int main(int argc, char **argv) {
         fprintf(stderr, "bad arguments\n");
         rc = 1;
     }
-    dlclose(api.lib);
+    lib_close(api.lib);
     return rc;
 }

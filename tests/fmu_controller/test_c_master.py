@@ -17,32 +17,13 @@ import numpy as np
 import pytest
 
 from fmu_controller import BuildOptions, build_fmu
+from tests.fmu_controller.cross import compile_master
 from tests.fmu_controller.fmu_runner import OrtStepper
 from tests.fmu_controller.test_fmu_semantics import input_sequence
 
-HERE = Path(__file__).parent
-FMI_HEADERS = Path(fmpy.__file__).parent / "c-code"
-
 
 def _compile_master(out: Path, extra: tuple[str, ...] = ()) -> Path:
-    subprocess.run(
-        [
-            "gcc",
-            "-O1",
-            "-g",
-            "-Wall",
-            "-Wextra",
-            f"-I{FMI_HEADERS}",
-            *extra,
-            str(HERE / "master.c"),
-            "-o",
-            str(out),
-            "-ldl",
-            "-lm",
-        ],
-        check=True,
-    )
-    return out
+    return compile_master("gcc", out, ("-ldl", "-lm"), ("-g", *extra))
 
 
 class Unzipped:
@@ -51,14 +32,17 @@ class Unzipped:
         with zipfile.ZipFile(fmu) as zf:
             zf.extractall(where)
         md = fmpy.read_model_description(str(fmu))
+        self.root = where
         self.guid = md.guid
-        self.lib = where / "binaries" / "linux64" / f"{md.coSimulation.modelIdentifier}.so"
+        self.model_identifier = md.coSimulation.modelIdentifier
+        self.lib = where / "binaries" / "linux64" / f"{self.model_identifier}.so"
         self.uri = (where / "resources").as_uri()
         self.n_obs = sum(v.causality == "input" for v in md.modelVariables)
         self.n_action = sum(v.causality == "output" for v in md.modelVariables)
 
-    def args(self, mode: str) -> list[str]:
-        return [mode, str(self.lib), self.guid, self.uri, str(self.n_obs), str(self.n_action)]
+    def args(self, mode: str, lib: Path | None = None) -> list[str]:
+        """The master's first arguments; `lib` replaces the linux64 binary (another platform's)."""
+        return [mode, str(lib or self.lib), self.guid, self.uri, str(self.n_obs), str(self.n_action)]
 
 
 @pytest.fixture(scope="module")

@@ -126,8 +126,10 @@ def cmd_list(args: argparse.Namespace) -> int:
 def cmd_rebuild_fmus(args: argparse.Namespace) -> int:
     from workflows.rebuild import rebuild_fmus
 
-    for r in rebuild_fmus(Path(args.manifest), args.fmus or None):
-        print(f"{r['fmu']}: {r['previous_sha256'][:16]} -> {r['sha256'][:16]} (network {r['network_sha256'][:16]})")
+    platforms = tuple(p.strip() for p in args.platforms.split(",")) if args.platforms else None
+    for r in rebuild_fmus(Path(args.manifest), args.fmus or None, platforms=platforms):
+        print(f"{r['fmu']}: {r['previous_sha256'][:16]} -> {r['sha256'][:16]} (network {r['network_sha256'][:16]}, "
+              f"{','.join(r['platforms'])})")
     return 0
 
 
@@ -239,6 +241,8 @@ def build_parser() -> argparse.ArgumentParser:
                                              "change of the FMI wrapper or builder), recorded in the manifest")
     rb.add_argument("fmus", nargs="*", help="FMU entries to rebuild (default: every FMU of the manifest)")
     rb.add_argument("--manifest", default="artifacts/MANIFEST.json")
+    rb.add_argument("--platforms", default=None, help="comma-separated FMI platforms, e.g. linux64,win64 (default: "
+                                                      "the platforms each FMU has)")
     rb.set_defaults(func=cmd_rebuild_fmus)
     return p
 

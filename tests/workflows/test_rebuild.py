@@ -10,7 +10,9 @@ from pathlib import Path
 import pytest
 
 from fmu_controller import BuildOptions, build_fmu
+from fmu_controller.build import fmu_platforms
 from tests.fmu_controller import models
+from tests.fmu_controller.cross import needs_mingw
 from workflows.cli import main
 from workflows.errors import UsageError
 from workflows.rebuild import rebuild_fmus
@@ -69,3 +71,24 @@ def test_rebuild_refuses_an_fmu_whose_network_is_not_the_manifests(shipped, monk
     monkeypatch.chdir(shipped)
     assert main(["rebuild-fmus", "--manifest", str(mpath), "nope.fmu"]) == 2
     assert "no FMU entry named nope.fmu" in capsys.readouterr().err
+
+
+@needs_mingw
+def test_rebuild_adds_platforms_and_then_keeps_them(shipped):
+    """--platforms linux64,win64 adds the DLL; a later plain rebuild keeps both platforms (issue 17)."""
+    fmu, mpath = shipped / "artifacts" / "x_controller.fmu", shipped / "artifacts" / "MANIFEST.json"
+    [rec] = rebuild_fmus(mpath, base=shipped, platforms=("linux64", "win64"))
+    assert fmu_platforms(fmu) == ("linux64", "win64") and rec["platforms"] == ["linux64", "win64"]
+    assert "--platforms linux64,win64" in rec["command"]
+    [again] = rebuild_fmus(mpath, base=shipped)
+    assert fmu_platforms(fmu) == ("linux64", "win64") and again["sha256"] == rec["sha256"]  # the same bytes
+    assert "--platforms" not in again["command"]
+
+
+def test_rebuild_refuses_unknown_platforms_before_touching_anything(shipped, monkeypatch, capsys):
+    fmu, mpath = shipped / "artifacts" / "x_controller.fmu", shipped / "artifacts" / "MANIFEST.json"
+    before = fmu.read_bytes(), mpath.read_bytes()
+    monkeypatch.chdir(shipped)
+    assert main(["rebuild-fmus", "--manifest", str(mpath), "--platforms", "linux64,darwin64"]) == 2
+    assert "linux64 always" in capsys.readouterr().err
+    assert (fmu.read_bytes(), mpath.read_bytes()) == before

@@ -12,7 +12,7 @@ import json
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from training.provenance import sha256_file
+from training.provenance import atomic_write_bytes, sha256_file
 from workflows.errors import UsageError
 
 
@@ -118,6 +118,13 @@ class DaggerStage:
     last round's"""
     validation_steps: int = 1000
     """length of a validation case"""
+    validation_final_episodes: int = 0
+    """> 0: a second, larger stage. The ``validation_final_top`` best candidates of the first stage fly
+    that many cases per scenario (the first stage's seeds and more), and the best of them there ships.
+    A failure that strikes a few cases in a hundred, such as a departure after semi-wing damage,
+    rarely shows in ten cases a scenario; the second stage is sized to see it"""
+    validation_final_top: int = 3
+    """how many first-stage candidates fly the second stage"""
     seed: int = 100000
     """episode seeds of round i start at seed + i * 10000 (apart from the expert data's)"""
 
@@ -233,10 +240,12 @@ def _dagger_rounds(dg: DaggerStage, cfg, d: DatasetStage, expert_dir: Path, run_
 
 def _select_round(dg: DaggerStage, run_dir: Path, last: Path, parts: list[dict], log) -> tuple[Path, int, dict]:
     """The checkpoint folder whose student flies the validation cases best (fewest crashes, then the
-    highest mean return), its round and the first training's validation. Each student's result is
-    kept in ``run_dir/validation.json`` by sha256; each round's goes into its ``parts`` entry."""
+    highest mean return), its round and the first training's validation. With
+    ``validation_final_episodes``, the first stage's best ``validation_final_top`` fly a second, larger
+    stage and the best there ships. Each student's result is kept in ``run_dir/validation.json`` by
+    sha256 and stage size; each round's goes into its ``parts`` entry (``validation``, and
+    ``validation_final`` for the finalists)."""
     from training.train_dt import export
-    from training.validate import validate_student
 
     final = last / "student_out.onnx"  # the last round's own student (the others were flown in the next round)
     if not final.exists():
@@ -248,26 +257,44 @@ def _select_round(dg: DaggerStage, run_dir: Path, last: Path, parts: list[dict],
     candidates.append((last, final))
     cache_path = run_dir / "validation.json"
     cache = json.loads(cache_path.read_text()) if cache_path.is_file() else {}
-    rows = []
-    for i, (folder, onnx_file) in enumerate(candidates):
-        sha = sha256_file(onnx_file)
-        key = f"{sha}:{dg.validation_episodes}x{dg.validation_steps}"
-        if key not in cache:
-            cache[key] = validate_student(onnx_file, dg.validation_episodes, steps=dg.validation_steps).as_dict()
-            cache_path.write_text(json.dumps(cache, indent=1, sort_keys=True))
-        v = cache[key]
-        rows.append((v["crash_rate"], -v["return_mean"], i, folder))
-        log(f"  validation of round {i} ({'first training' if i == 0 else f'after DAgger round {i}'}): "
-            f"crash {100 * v['crash_rate']:.0f} %, return {v['return_mean']:.1f} over {v['episodes']} cases")
-        if i > 0:
-            parts[i - 1]["validation"] = v
-        else:
-            first = v
+
+    def stage(indices: list[int], episodes: int, field: str, title: str) -> list[tuple]:
+        rows = []
+        for i in indices:
+            folder, onnx_file = candidates[i]
+            v = _validation(cache, cache_path, onnx_file, episodes, dg.validation_steps)
+            rows.append((v["crash_rate"], -v["return_mean"], i, folder))
+            log(f"  {title} of round {i} ({'first training' if i == 0 else f'after DAgger round {i}'}): "
+                f"crash {100 * v['crash_rate']:.1f} %, return {v['return_mean']:.1f} over {v['episodes']} cases")
+            if i > 0:
+                parts[i - 1][field] = v
+        return rows
+
+    rows = stage(list(range(len(candidates))), dg.validation_episodes, "validation", "validation")
+    first = cache[_validation_key(candidates[0][1], dg.validation_episodes, dg.validation_steps)]
     best = min(rows)
+    if dg.validation_final_episodes > 0:
+        finalists = [r[2] for r in sorted(rows)[:max(1, dg.validation_final_top)]]
+        best = min(stage(finalists, dg.validation_final_episodes, "validation_final", "final validation"))
     log(f"  shipping round {best[2]} ({best[3]})")
     for p in parts:
         p["shipped"] = p["round"] == best[2]
     return best[3], best[2], first
+
+
+def _validation_key(onnx_file: Path, episodes: int, steps: int) -> str:
+    return f"{sha256_file(onnx_file)}:{episodes}x{steps}"
+
+
+def _validation(cache: dict, cache_path: Path, onnx_file: Path, episodes: int, steps: int) -> dict:
+    """A student's validation over ``episodes`` cases per scenario, flown once and kept in the cache file."""
+    from training.validate import validate_student
+
+    key = _validation_key(onnx_file, episodes, steps)
+    if key not in cache:
+        cache[key] = validate_student(onnx_file, episodes, steps=steps).as_dict()
+        atomic_write_bytes(cache_path, json.dumps(cache, indent=1, sort_keys=True).encode())
+    return cache[key]
 
 
 def run_pipeline(pl: Pipeline, wf_path: Path, wf_sha: str, root: Path | None = None, log=print) -> dict:

@@ -28,7 +28,16 @@ def test_tiny_pipeline_end_to_end(tmp_path, monkeypatch, capsys):
     assert rnd["validation"]["episodes"] == 8 and 0.0 <= rnd["validation"]["crash_rate"] <= 1.0
     assert isinstance(rnd["shipped"], bool)
     assert entry["training_steps"] == 4 + (2 if rnd["shipped"] else 0)
-    assert len(json.loads((tmp_path / "runs/tiny/train/validation.json").read_text())) == 2
+    # both then flew the second stage's 16 cases, and the better one there shipped
+    assert rnd["validation_final"]["episodes"] == 16
+    from training.provenance import sha256_file
+
+    cache = json.loads((tmp_path / "runs/tiny/train/validation.json").read_text())
+    assert len(cache) == 4
+    first, last = (cache[f"{sha256_file(tmp_path / 'runs/tiny/train/round-1' / f)}:2x20"]
+                   for f in ("student.onnx", "student_out.onnx"))
+    assert last == rnd["validation_final"]
+    assert rnd["shipped"] == ((last["crash_rate"], -last["return_mean"]) < (first["crash_rate"], -first["return_mean"]))
     # the anchored teacher flew the expert data and labelled the DAgger round
     for data in ("runs/tiny/data", "runs/tiny/dagger/round-1"):
         m = json.loads((tmp_path / data / "manifest.json").read_text())

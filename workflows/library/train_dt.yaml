@@ -7,8 +7,10 @@
 # carry the flown command, with the neural Lyapunov loss (500 steps), ten DAgger rounds (the student
 # flies, the anchored teacher labels; 100 flights and 300 fine-tuning steps each; rounds 8-10 jam
 # the rudder in half of their randomized flights), closed-loop validation of the first training and
-# every round on 80 cases (10 per scenario, seeds from 100,000) that ships the best (fewest
-# crashes, then the best return: round 10, -158.1, no crash), ONNX step model and native FMU.
+# every round on 80 cases (10 per scenario, seeds from 100,000), then the best three again on 320
+# cases (40 per scenario), which ships the best there (fewest crashes, then the best return: round
+# 10, -161.5, no crash; round 8 -171.9, no crash; round 6 -248.8, 2 crashes), ONNX step model and
+# native FMU.
 # Rounds 1-7 are train_dt_jam.yaml's (the same folders: a run of either resumes the other's), and a
 # run from scratch takes about 105 min on the 2-core machine (collection 5 min; first training
 # 6.5 min at 0.7-0.8 s a step; 5-8 min a DAgger round; about 1 min per validated student). Each
@@ -67,6 +69,8 @@ dagger:
   airframe_jam: 0.5
   airframe_jam_from_round: 8
   validation_episodes: 10
+  validation_final_episodes: 40
+  validation_final_top: 3
 export:
   controller_id: dt
   onnx: artifacts/dt_controller.onnx

@@ -30,6 +30,8 @@ dagger:
   episodes: 2
   steps: 2
   validation_episodes: 1
+  validation_final_episodes: 2
+  validation_final_top: 2
   validation_steps: 20
 export:
   controller_id: dt_tiny

@@ -41,6 +41,8 @@ EXEC_COLS = tuple(f"exec.{n}" for n in ACTION_NAMES)
 LYAP_COLS = tuple(f"lyap.{n}" for n in LYAPUNOV_STATE_NAMES)
 PRIV_COLS = tuple(f"priv.{n}" for n in PARAMETER_NAMES)
 JAM_COLS = tuple(c for c in PRIV_COLS if c.endswith(".jam"))
+CHANNEL_JAM_COLS = tuple(f"priv.{a.split('_')[0]}.jam" for a in ACTION_NAMES)
+"""per command, the jam flag of the surface it moves (throttle's does not exist: never jammed)"""
 
 
 class DatasetError(ValueError):
@@ -93,15 +95,20 @@ class Dataset:
     sha256: str
     part_offsets: np.ndarray | None = None
     """row offsets of the aggregated parts, last = N (one part: [0, N])"""
+    jammed_channels: np.ndarray | None = None
+    """(N, 4) bool: the surface that command j moves is jammed at that step (priv.<surface>.jam), for
+    weighting that command's label (training.train_dt.TrainDTConfig.jammed_label_weight)"""
     jammed: np.ndarray | None = None
-    """(N,) bool: a control surface is jammed at that step (priv.<surface>.jam), for drawing windows
-    of the fault the students fit worst (training.train_dt.TrainDTConfig.jam_window_fraction)"""
+    """(N,) bool: a control surface is jammed at that step, for drawing windows of the fault the
+    students fit worst (training.train_dt.TrainDTConfig.jam_window_fraction)"""
 
     def __post_init__(self) -> None:
         if self.part_offsets is None:
             self.part_offsets = np.array([0, len(self.inputs)])
+        if self.jammed_channels is None:
+            self.jammed_channels = np.zeros((len(self.inputs), len(ACTION_NAMES)), dtype=bool)
         if self.jammed is None:
-            self.jammed = np.zeros(len(self.inputs), dtype=bool)
+            self.jammed = self.jammed_channels.any(axis=1)
 
     @property
     def n_steps(self) -> int:
@@ -146,7 +153,8 @@ def load_datasets(folders, verify: bool = True) -> Dataset:
         inputs=cat("inputs"), labels=cat("labels"), executed=cat("executed"), rewards=cat("rewards"),
         lyap=cat("lyap"), episode=np.concatenate([p.episode + o for p, o in zip(parts, ep_offsets, strict=False)]),
         starts=np.concatenate([p.starts[:-1] + o for p, o in zip(parts, offsets, strict=False)] + [offsets[-1:]]),
-        manifest={"parts": [p.manifest for p in parts]}, sha256=h, part_offsets=offsets, jammed=cat("jammed"),
+        manifest={"parts": [p.manifest for p in parts]}, sha256=h, part_offsets=offsets,
+        jammed_channels=cat("jammed_channels"),
     )
 
 
@@ -182,7 +190,8 @@ def load_dataset(folder: str | Path, verify: bool = True) -> Dataset:
         inputs=block(INPUT_COLS)[order], labels=block(LABEL_COLS)[order], executed=block(EXEC_COLS)[order],
         rewards=t.column("reward").to_numpy().astype(np.float32)[order], lyap=block(LYAP_COLS)[order],
         episode=ep_sorted, starts=np.r_[starts, len(order)], manifest=m, sha256=dataset_hash(m),
-        jammed=np.any(block(JAM_COLS) > 0.5, axis=1)[order],
+        jammed_channels=np.stack([t.column(c).to_numpy() > 0.5 if c in JAM_COLS else np.zeros(t.num_rows, dtype=bool)
+                                  for c in CHANNEL_JAM_COLS], axis=1)[order],
     )
     for name, arr in (("inputs", ds.inputs), ("labels", ds.labels), ("rewards", ds.rewards)):
         if not np.all(np.isfinite(arr)):

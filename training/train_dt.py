@@ -80,6 +80,12 @@ class TrainDTConfig:
     at their share of the data (a tenth), the paper-size DT fitted them to 0.32 (aileron, mean
     absolute error on its own training round) where an MLP of the current observation reaches 0.08.
     A quarter in three rounds (train_dt_jam_windows.yaml) fitted them no better and validated worse"""
+    jammed_label_weight: float = 1.0
+    """loss weight of a jammed surface's own command label (training.dataset.Dataset.jammed_channels;
+    the other commands' labels keep weight 1). The anchored teacher designs without a jammed surface,
+    so its label for it is the trim it holds: the jam's position. Meeting that label asks the student
+    to estimate the jam from how the airframe answers its own commands, a loop that can run away when
+    it reads another fault as a jam. 0 drops the label: the command does nothing while jammed"""
     lr_schedule: str = "constant"
     """constant (after warm-up), or cosine: decay to lr_min_ratio * lr at the run's last step (each
     DAgger round is a run of its own, so each round decays)"""
@@ -129,6 +135,7 @@ class Prepared:
     action_weights: np.ndarray  # (4,) per-command loss weights, mean 1
     window_p: np.ndarray | None = None  # sampling probabilities of window_starts (None: uniform)
     jam_window_starts: np.ndarray | None = None  # window starts whose last step is jammed
+    label_weights: np.ndarray | None = None  # (N, 4) per-step label weights (None: all 1)
 
 
 def prepare(ds: Dataset, cfg: TrainDTConfig, normalization: tuple[np.ndarray, np.ndarray, float] | None = None
@@ -176,8 +183,14 @@ def prepare(ds: Dataset, cfg: TrainDTConfig, normalization: tuple[np.ndarray, np
         jam_starts = window_starts[ds.jammed[window_starts + n - 1]]
         if len(jam_starts) == 0:
             raise ValueError("jam_window_fraction > 0, but no window of the dataset ends with a jammed surface")
+    if not 0.0 <= cfg.jammed_label_weight <= 1.0:
+        raise ValueError(f"jammed_label_weight {cfg.jammed_label_weight!r} is not in [0, 1]")
+    label_weights = None
+    if cfg.jammed_label_weight != 1.0:
+        label_weights = np.where(ds.jammed_channels, np.float32(cfg.jammed_label_weight), np.float32(1.0))
     return Prepared(((f - mean) / std).astype(np.float32), mean.astype(np.float32), std.astype(np.float32), rtg,
-                    target, window_starts, burn, first_rows, first_len, w.astype(np.float32), window_p, jam_starts)
+                    target, window_starts, burn, first_rows, first_len, w.astype(np.float32), window_p, jam_starts,
+                    label_weights)
 
 
 def burn_in_steps(cfg: TrainDTConfig) -> int:
@@ -208,7 +221,7 @@ def _batch(p: Prepared, ds: Dataset, rng: np.random.Generator, bsz: int, k: int,
     idx = s[:, None] + np.minimum(steps, length[:, None] - 1)  # (B, burn-in + K)
     t = lambda a: torch.from_numpy(a[idx]).to(device)  # noqa: E731
     return (t(p.rtg)[..., None], t(p.feats), t(ds.executed), t(ds.labels), t(ds.lyap),
-            torch.from_numpy(scored).to(device))
+            torch.from_numpy(scored).to(device), None if p.label_weights is None else t(p.label_weights))
 
 
 def train(dataset_dir: str | Path | list, out_dir: str | Path, cfg: TrainDTConfig, log=print,
@@ -290,11 +303,13 @@ def train(dataset_dir: str | Path | list, out_dir: str | Path, cfg: TrainDTConfi
     log(f"action loss weights {p.action_weights.round(3).tolist()}")
 
     def loss_fn() -> tuple[torch.Tensor, dict]:
-        rtg, obs, act, label, lyap, scored = _batch(p, ds, rng, cfg.batch_size, k, device, cfg.start_fraction,
-                                                        cfg.burn_in_weight, cfg.jam_window_fraction)
+        rtg, obs, act, label, lyap, scored, label_w = _batch(p, ds, rng, cfg.batch_size, k, device,
+                                                                 cfg.start_fraction, cfg.burn_in_weight,
+                                                                 cfg.jam_window_fraction)
         pred = model(rtg, obs, act)  # (B, burn-in + K, 4); only the scored (exact) positions count
         w = scored / scored.sum()
-        loss_dt = torch.sum(w * torch.mean(aw * (pred - label) ** 2, dim=-1))
+        sq = (pred - label) ** 2 if label_w is None else label_w * (pred - label) ** 2
+        loss_dt = torch.sum(w * torch.mean(aw * sq, dim=-1))
         loss = loss_dt
         loss_lyap = torch.zeros(())
         if V is not None and cfg.lyapunov_gamma > 0:

@@ -136,7 +136,7 @@ def test_start_windows_of_short_flights_are_scored_to_their_end():
     rng = np.random.default_rng(0)
     seen = set()
     for _ in range(20):
-        _, obs, *_, scored = _batch(p, DS, rng, 4, 5, "cpu", start_fraction=0.5)
+        _, obs, *_, scored, _ = _batch(p, DS, rng, 4, 5, "cpu", start_fraction=0.5)
         for i in range(2):  # start windows
             first = int(obs[i, 0, 0])
             seen.add(first)
@@ -206,7 +206,7 @@ def test_burn_in_weight_scores_the_cut_context_steps_of_mid_flight_windows():
         executed = labels = np.zeros((n_obs, 4), np.float32)
         lyap = np.zeros((n_obs, 7), np.float32)
 
-    *_, scored = _batch(p, DS, np.random.default_rng(0), 4, 5, "cpu", start_fraction=0.25, burn_in_weight=0.5)
+    *_, scored, _ = _batch(p, DS, np.random.default_rng(0), 4, 5, "cpu", start_fraction=0.25, burn_in_weight=0.5)
     assert scored[0].tolist() == [1.0] * 9  # the start window: exact throughout
     assert scored[1:].tolist() == [[0.5] * 4 + [1.0] * 5] * 3
 
@@ -235,3 +235,42 @@ def test_jam_windows_take_their_share_of_the_mid_flight_windows(round0):
     b = _batch(plain, ds, np.random.default_rng(3), 8, cfg.model.context_steps, "cpu", start_fraction=0.25,
                jam_fraction=0.5)[1]
     assert torch.equal(a, b)
+
+
+def test_jammed_label_weight_drops_only_the_jammed_surfaces_label(round0):
+    """jammed_label_weight scales the label of the jammed surface's own command, on the jammed steps
+    only; the default leaves the batch without weights (the recipes before it, unchanged)."""
+    from training.train_dt import prepare
+
+    root, cfg = round0
+    ds = load_dataset(root / "expert")
+    assert ds.jammed_channels.shape == (ds.n_steps, 4) and not ds.jammed_channels.any()
+    assert prepare(ds, cfg).label_weights is None
+    assert _batch(prepare(ds, cfg), ds, np.random.default_rng(0), 4, 5, "cpu", start_fraction=0.5)[-1] is None
+    ds.jammed_channels = np.zeros((ds.n_steps, 4), dtype=bool)
+    ds.jammed_channels[5:20, 2] = True  # rudder jammed on 15 steps
+    p = prepare(ds, TrainDTConfig(**{**cfg.__dict__, "jammed_label_weight": 0.0}))
+    expect = np.ones((ds.n_steps, 4), dtype=np.float32)
+    expect[5:20, 2] = 0.0
+    np.testing.assert_array_equal(p.label_weights, expect)
+    *_, label_w = _batch(p, ds, np.random.default_rng(0), 4, 5, "cpu", start_fraction=1.0)
+    assert label_w.shape[-1] == 4 and float(label_w[..., [0, 1, 3]].min()) == 1.0
+    with pytest.raises(ValueError, match="jammed_label_weight -0.5"):
+        prepare(ds, TrainDTConfig(**{**cfg.__dict__, "jammed_label_weight": -0.5}))
+
+
+def test_the_loader_flags_the_jammed_surface_per_command(tmp_path):
+    """Collected jam flights: jammed_channels marks the rudder's command exactly where
+    priv.rudder.jam is set, never another command."""
+    # a jam sets in 5-60 s into a flight (plant.randomization.JAM_ONSET_S): 61 s flights all see it
+    collect(CollectConfig(episodes=2, episode_steps=610, episodes_per_shard=2, seed=3, airframe_design=0.0,
+                          airframe_sparse=1.0, airframe_sparse_rows=1, airframe_jam=1.0), tmp_path / "jam",
+            workers=1, progress=False)
+    ds = load_dataset(tmp_path / "jam")
+    t = pq.read_table(tmp_path / "jam" / "shard-00000.parquet")
+    order = np.lexsort((t.column("step").to_numpy(), t.column("episode").to_numpy()))
+    rudder = t.column("priv.rudder.jam").to_numpy()[order] > 0.5
+    assert 0 < rudder.sum() < ds.n_steps
+    np.testing.assert_array_equal(ds.jammed_channels[:, 2], rudder)
+    assert not ds.jammed_channels[:, [0, 1, 3]].any()
+    np.testing.assert_array_equal(ds.jammed, rudder)

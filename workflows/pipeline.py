@@ -108,6 +108,9 @@ class DaggerStage:
     (None: the dataset's airframe_jam in every round). Lets the last rounds fly more of the fault the
     student handles worst while the earlier rounds, and their data, stay as they were"""
     airframe_jam_from_round: int = 1
+    airframe_jam_to_round: int | None = None
+    """last round that flies ``airframe_jam`` (None: every round from ``airframe_jam_from_round`` on);
+    the rounds after it fly the dataset's share again"""
     jam_window_fraction: float = 0.0
     """fine-tuning of the rounds from ``jam_window_from_round`` on: share of the mid-flight windows
     that end with a jammed surface (training.train_dt.TrainDTConfig.jam_window_fraction)"""
@@ -177,7 +180,8 @@ def _resolve(base: Path, p: str) -> Path:
 
 def _round_airframe_keys(dg: DaggerStage, d: DatasetStage, i: int) -> dict:
     """The airframe mixture of DAgger round ``i``: the dataset's, with the round's jam share."""
-    if dg.airframe_jam is None or i < dg.airframe_jam_from_round:
+    last = dg.airframe_jam_to_round
+    if dg.airframe_jam is None or i < dg.airframe_jam_from_round or (last is not None and i > last):
         return d.airframe_keys()
     from dataclasses import replace
 

@@ -214,6 +214,9 @@ def test_dagger_rounds_switch_to_their_own_jam_share():
     dg = DaggerStage(out="y", rounds=10, airframe_jam=0.5, airframe_jam_from_round=8)
     assert _round_airframe_keys(dg, d, 7) == d.airframe_keys()
     assert _round_airframe_keys(dg, d, 8) == {**d.airframe_keys(), "airframe_jam": 0.5}
+    # a window of rounds: after airframe_jam_to_round the dataset's share again
+    window = DaggerStage(out="y", rounds=12, airframe_jam=0.5, airframe_jam_from_round=8, airframe_jam_to_round=10)
+    assert [_round_airframe_keys(window, d, i)["airframe_jam"] for i in (7, 8, 10, 11, 12)] == [0.2, 0.5, 0.5, 0.2, 0.2]
     # a recipe without jams keeps its keys (and so its rounds' data) as they were
     plain = DatasetStage(out="x")
     assert _round_airframe_keys(DaggerStage(out="y"), plain, 3) == plain.airframe_keys()

@@ -58,6 +58,24 @@ def arrow_schema() -> pa.Schema:
     return pa.schema(fields)
 
 
+def _check_schema(path: Path, schema: pa.Schema) -> None:
+    """A shard of this format: every column of today's schema with its type, except privileged
+    parameters added to the plant after the shard was written (they are for analysis only; the
+    jam flags the loader reads have been there from the start). Refuses any other difference."""
+    want = arrow_schema()
+    for f in want:
+        if f.name not in schema.names:
+            if f.name.startswith("priv.") and f.name not in JAM_COLS:
+                continue
+            raise DatasetError(f"{path}: schema differs from {FORMAT_VERSION}: no column {f.name!r}")
+        if schema.field(f.name).type != f.type:
+            raise DatasetError(f"{path}: schema differs from {FORMAT_VERSION}: column {f.name!r} is "
+                               f"{schema.field(f.name).type}, not {f.type}")
+    extra = [n for n in schema.names if n not in want.names]
+    if extra:
+        raise DatasetError(f"{path}: schema differs from {FORMAT_VERSION}: unknown columns {extra[:5]}")
+
+
 def write_shard(path: Path, columns: dict[str, np.ndarray]) -> dict:
     """Write one shard atomically; returns its manifest entry."""
     schema = arrow_schema()
@@ -174,10 +192,9 @@ def load_dataset(folder: str | Path, verify: bool = True) -> Dataset:
             t = pq.read_table(p)
         except (pa.ArrowInvalid, OSError) as e:
             raise DatasetError(f"{p}: unreadable shard: {e}") from None
-        if not t.schema.equals(arrow_schema()):
-            raise DatasetError(f"{p}: schema differs from {FORMAT_VERSION}")
+        _check_schema(p, t.schema)
         tables.append(t)
-    t = pa.concat_tables(tables)
+    t = pa.concat_tables(tables, promote_options="default")
 
     def block(cols):
         return np.stack([t.column(c).to_numpy() for c in cols], axis=1).astype(np.float32)

@@ -178,3 +178,42 @@ def test_code_state_ignores_what_pipelines_write(tmp_path):
     (tmp_path / "code.py").write_text("x = 2\n")
     assert code_state(tmp_path)["dirty"] is True
     assert code_state(tmp_path / "nowhere") == {"commit": None, "dirty": None}
+
+
+def test_shards_written_before_newer_plant_parameters_still_load(tiny_dataset, tmp_path):
+    """A shard without the privileged columns of parameters added to the plant later (the engine and
+    actuator faults) loads beside today's shards; a shard without a column the loader needs, or
+    with a column of the wrong type, is refused by name."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    from training.dataset import JAM_COLS, PRIV_COLS
+    from training.provenance import sha256_file
+
+    folder, _ = tiny_dataset
+    old = tmp_path / "old"
+    shutil.copytree(folder, old)
+    m = json.loads((old / "manifest.json").read_text())
+    first = old / m["shards"][0]["file"]
+    later = [c for c in PRIV_COLS if c.endswith((".rate_scale", ".float", ".runaway_norm")) or c.startswith("priv.engine")]
+    assert later and not set(later) & set(JAM_COLS)
+
+    def rewrite(table: pa.Table) -> None:
+        pq.write_table(table, first)
+        m["shards"][0]["sha256"] = sha256_file(first)
+        (old / "manifest.json").write_text(json.dumps(m))
+
+    t = pq.read_table(first)
+    rewrite(t.drop_columns(later))
+    ds, today = load_dataset(old), load_dataset(folder)
+    np.testing.assert_array_equal(ds.inputs, today.inputs)
+    np.testing.assert_array_equal(ds.jammed_channels, today.jammed_channels)
+    rewrite(t.drop_columns(["in.h_ft"]))
+    with pytest.raises(DatasetError, match="no column 'in.h_ft'"):
+        load_dataset(old)
+    rewrite(t.drop_columns([JAM_COLS[0]]))
+    with pytest.raises(DatasetError, match=f"no column '{JAM_COLS[0]}'"):
+        load_dataset(old)
+    rewrite(t.set_column(t.schema.get_field_index("reward"), "reward", t.column("reward").cast(pa.float64())))
+    with pytest.raises(DatasetError, match="column 'reward' is double"):
+        load_dataset(old)

@@ -514,14 +514,17 @@ def test_shipped_dt_pipeline_is_the_jam_recipe_with_three_rounds_flown_half_jamm
         return {k for k in a if a[k] != b[k]}
 
     assert ship["dataset"] == jam["dataset"] and ship["train"] == jam["train"]
-    assert diff(ship["dagger"], jam["dagger"]) == {"rounds", "airframe_jam", "airframe_jam_from_round"}
+    assert diff(ship["dagger"], jam["dagger"]) == {"rounds", "airframe_jam", "airframe_jam_from_round",
+                                                   "validation_final_episodes"}
+    assert ship["dagger"]["validation_final_episodes"] == 100 and ship["dagger"]["validation_final_top"] == 3
     assert (jam["dagger"]["rounds"], ship["dagger"]["rounds"]) == (7, 10)
     assert ship["dagger"]["airframe_jam_from_round"] == 8 and ship["dagger"]["airframe_jam"] == 0.5
     assert diff(jam["dataset"], nojam["dataset"]) == {"out", "airframe_jam"} and jam["dataset"]["airframe_jam"] == 0.2
     assert diff(jam["train"], nojam["train"]) == {"out"} and diff(jam["dagger"], nojam["dagger"]) == {"out"}
     assert ship["export"]["fmu"] == "artifacts/dt_controller.fmu" and ship["manifest"] == "artifacts/MANIFEST.json"
     assert windows["dataset"] == ship["dataset"] and windows["train"] == ship["train"]
-    assert diff(windows["dagger"], ship["dagger"]) == {"rounds", "jam_window_fraction", "jam_window_from_round"}
+    assert diff(windows["dagger"], ship["dagger"]) == {"rounds", "jam_window_fraction", "jam_window_from_round",
+                                                       "validation_final_episodes"}
     assert windows["dagger"]["jam_window_from_round"] == ship["dagger"]["rounds"] + 1
     for student in ("lstm", "tcn", "mlp"):  # the baselines learn from exactly the shipped DT's data
         st = load_workflow(f"train_{student}.yaml")[0]

@@ -69,7 +69,7 @@ dagger:
   airframe_jam: 0.5
   airframe_jam_from_round: 8
   validation_episodes: 10
-  validation_final_episodes: 40
+  validation_final_episodes: 100
   validation_final_top: 3
 export:
   controller_id: dt

@@ -63,6 +63,28 @@ def dt_two(tmp_path_factory) -> Path:
     return _build(folder / "dt.onnx", folder / "dt_controller.fmu")
 
 
+ARTIFACTS = Path(__file__).resolve().parents[2] / "artifacts"
+
+
+def _shipped(name: str) -> Path:
+    """A shipped FMU: it must carry the win64 binary beside linux64 (issue 17)."""
+    fmu = ARTIFACTS / f"{name}_controller.fmu"
+    with zipfile.ZipFile(fmu) as z:
+        names = set(z.namelist())
+    assert {f"binaries/linux64/{name}_controller.so", f"binaries/win64/{name}_controller.dll"} <= names, fmu
+    return fmu
+
+
+@pytest.fixture(scope="module")
+def shipped_dt_two() -> Path:
+    return _shipped("dt")
+
+
+@pytest.fixture(scope="module")
+def shipped_lstm_two() -> Path:
+    return _shipped("lstm")
+
+
 def _inputs(model: str) -> np.ndarray:
     xs = input_sequence(N_STEPS, seed=21) if model == "rnn" else dt_models.flight_inputs(N_STEPS, seed=5)
     xs[400, 4] = np.nan  # one held step
@@ -70,6 +92,7 @@ def _inputs(model: str) -> np.ndarray:
 
 
 MODELS = ["rnn", pytest.param("dt", marks=pytest.mark.slow)]
+SHIPPED = [pytest.param("shipped_dt", marks=pytest.mark.slow), pytest.param("shipped_lstm", marks=pytest.mark.slow)]
 
 
 @pytest.fixture(scope="module")
@@ -178,7 +201,7 @@ def test_platforms_are_checked_before_anything_is_built(rnn_onnx, tmp_path, caps
 
 @needs_wine
 @pytest.mark.slow  # the first start of wine in a new prefix takes about 10 s
-@pytest.mark.parametrize("case", MODELS, indirect=True)
+@pytest.mark.parametrize("case", MODELS + SHIPPED, indirect=True)
 def test_win64_dll_under_wine_matches_linux64(case, wine, tmp_path):
     master = cross.win64_master(tmp_path / "master.exe")
     ys = case.run([str(master)], case.dll, "win64", runner=wine.run)

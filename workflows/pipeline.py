@@ -140,6 +140,8 @@ class ExportStage:
     lyapunov_onnx: str | None = None
     attention_onnx: str | None = None
     """DT only: the attention probe (training/attention.py) for a campaign's ``attention_onnx``"""
+    platforms: list[str] = field(default_factory=lambda: ["linux64"])
+    """FMI platforms the FMU carries binaries for (fmu_controller.build.PLATFORMS: linux64, win64)"""
 
 
 @dataclass(frozen=True)
@@ -308,6 +310,8 @@ def run_pipeline(pl: Pipeline, wf_path: Path, wf_sha: str, root: Path | None = N
         raise UsageError("training pipelines need torch: pip install torch==2.13.0, "
                          "then pip install -e '.[training]'") from None
     from fmu_controller import build_fmu
+    from fmu_controller.build import BuildOptions, check_toolchains
+    from fmu_controller.errors import FmuBuildError
     from training.collect import CollectConfig, collect
     from training.dt import DTConfig
     from training.lyapunov import LyapunovConfig
@@ -316,6 +320,10 @@ def run_pipeline(pl: Pipeline, wf_path: Path, wf_sha: str, root: Path | None = N
 
     base = root or Path.cwd()
     d, t, e = pl.dataset, pl.train, pl.export
+    try:  # before hours of training: the FMU's platforms must be buildable here
+        check_toolchains(BuildOptions(platforms=tuple(e.platforms)))
+    except FmuBuildError as err:
+        raise UsageError(f"{wf_path}: export.platforms: {err}") from None
     if d.teacher not in TEACHER_PRESETS:
         raise UsageError(f"{wf_path}: dataset.teacher: {d.teacher!r} is not one of {', '.join(TEACHER_PRESETS)}")
     if t.include and t.model == "dt":
@@ -361,8 +369,8 @@ def run_pipeline(pl: Pipeline, wf_path: Path, wf_sha: str, root: Path | None = N
         lyap_path = None
     else:
         raise UsageError(f"{wf_path}: train.model: {t.model!r} is not one of dt, lstm, tcn, mlp")
-    log(f"[4/4] FMU -> {fmu_path}")
-    build_fmu(onnx_path, fmu_path)
+    log(f"[4/4] FMU ({', '.join(e.platforms)}) -> {fmu_path}")
+    build_fmu(onnx_path, fmu_path, options=BuildOptions(platforms=tuple(e.platforms)))
 
     from training.provenance import code_state
 
@@ -383,6 +391,8 @@ def run_pipeline(pl: Pipeline, wf_path: Path, wf_sha: str, root: Path | None = N
             "training_dataset_sha256": res["dataset_sha256"],
             "included_datasets": [_relative(_resolve(base, f), base) for f in t.include],
         }
+        if f == fmu_path:
+            entries["artifacts"][f.name]["platforms"] = list(e.platforms)
     mpath.parent.mkdir(parents=True, exist_ok=True)
     mpath.write_text(json.dumps(entries, indent=1, sort_keys=True) + "\n")
     summary = {"workflow": pl.workflow, "dataset_sha256": manifest["dataset_sha256"],

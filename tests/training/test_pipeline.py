@@ -205,6 +205,26 @@ def test_student_pipeline_mlp(tmp_path, monkeypatch, capsys):
     bad.write_text((tmp_path / "p.yaml").read_text().replace("model: mlp", "model: gru"))
     assert main(["run", str(bad)]) == 2
     assert "train.model" in capsys.readouterr().err
+    # an FMU platform that cannot be built is refused before anything is collected or trained
+    bad.write_text((tmp_path / "p.yaml").read_text().replace("fmu: runs/mlp.fmu}", "fmu: runs/mlp.fmu, platforms: [linux64, macos]}"))
+    assert "platforms" in bad.read_text()
+    assert main(["run", str(bad)]) == 2
+    assert "export.platforms: platforms 'linux64,macos'" in capsys.readouterr().err
+
+
+def test_pipeline_fmu_carries_the_export_platforms(tmp_path, monkeypatch, capsys):
+    from fmu_controller.build import fmu_platforms
+    from tests.fmu_controller import cross
+
+    if cross.MINGW_CC is None:
+        pytest.skip("x86_64-w64-mingw32-gcc not installed")
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "p.yaml").write_text(_mlp_pipeline("mlp_tiny", "", 4, "").replace(
+        "fmu: runs/mlp.fmu}", "fmu: runs/mlp.fmu, platforms: [linux64, win64]}"))
+    assert main(["run", "p.yaml"]) == 0
+    capsys.readouterr()
+    assert fmu_platforms(tmp_path / "runs/mlp.fmu") == ("linux64", "win64")
+    assert json.loads((tmp_path / "runs/M.json").read_text())["artifacts"]["mlp.fmu"]["platforms"] == ["linux64", "win64"]
 
 
 def test_dagger_rounds_switch_to_their_own_jam_share():

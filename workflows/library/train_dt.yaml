@@ -77,3 +77,4 @@ export:
   fmu: artifacts/dt_controller.fmu
   lyapunov_onnx: artifacts/lyapunov.onnx
   attention_onnx: artifacts/dt_attention.onnx
+  platforms: [linux64, win64]

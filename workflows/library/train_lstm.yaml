@@ -30,3 +30,4 @@ export:
   controller_id: lstm
   onnx: runs/train/lstm/lstm_controller.onnx  # also inside the FMU (resources/); not kept in artifacts/
   fmu: artifacts/lstm_controller.fmu
+  platforms: [linux64, win64]

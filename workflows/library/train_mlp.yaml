@@ -32,3 +32,4 @@ export:
   controller_id: mlp
   onnx: runs/train/mlp/mlp_controller.onnx  # also inside the FMU (resources/); not kept in artifacts/
   fmu: artifacts/mlp_controller.fmu
+  platforms: [linux64, win64]

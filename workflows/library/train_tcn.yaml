@@ -30,3 +30,4 @@ export:
   controller_id: tcn
   onnx: runs/train/tcn/tcn_controller.onnx  # also inside the FMU (resources/); not kept in artifacts/
   fmu: artifacts/tcn_controller.fmu
+  platforms: [linux64, win64]

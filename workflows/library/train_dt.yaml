@@ -7,13 +7,17 @@
 # carry the flown command, with the neural Lyapunov loss (500 steps), ten DAgger rounds (the student
 # flies, the anchored teacher labels; 100 flights and 300 fine-tuning steps each; rounds 8-10 jam
 # the rudder in half of their randomized flights), closed-loop validation of the first training and
-# every round on 80 cases (10 per scenario, seeds from 100,000), then the best three again on 320
-# cases (40 per scenario), which ships the best there (fewest crashes, then the best return: round
-# 10, -161.5, no crash; round 8 -171.9, no crash; round 6 -248.8, 2 crashes), ONNX step model and
-# native FMU.
+# every round on 80 cases (10 per scenario, seeds from 100,000), then the best three again on 800
+# cases (100 per scenario, the paper's scale), which ships the best there (fewest crashes, then the
+# best return): round 8, no crash, -173.6; round 10, the best of the first stage (-158.1), loses
+# control in 5 of the 800 (0.6 %, -166.7); round 6, 4 of 800 lost (0.5 %), -248.4. Then the ONNX step model
+# and the native FMU, for linux64 and win64 (export.platforms).
+# Why 100 cases a scenario: round 10 departs in 5 of 100 semi-wing-damage cases (6 of 100 on the
+# matrix's seeds 0-99), none among the first 40, so a second stage of 40 a scenario shipped it.
 # Rounds 1-7 are train_dt_jam.yaml's (the same folders: a run of either resumes the other's), and a
-# run from scratch takes about 105 min on the 2-core machine (collection 5 min; first training
-# 6.5 min at 0.7-0.8 s a step; 5-8 min a DAgger round; about 1 min per validated student). Each
+# run from scratch takes about 125 min on the 2-core machine (collection 5 min; first training
+# 6.5 min at 0.7-0.8 s a step; 5-8 min a DAgger round; about 1 min per student in the first
+# validation stage, 7 min in the second, 21 min for its three). Each
 # stage resumes after an interruption.
 # Why the jams: the DT of train_dt_nojam.yaml (the recipe shipped before, same mixture without
 # jams) never saw a jammed surface and lost its heading on the matrix's jammed rudder (heading RMS
@@ -32,7 +36,7 @@
 # and distils teacher data only.
 workflow: train_dt
 kind: pipeline
-description: Teacher dataset on a mixture of design, sparse and all-rows airframes with rudder jams in a fifth of the randomized flights, DT student with command tokens and the Lyapunov loss, ten DAgger rounds (the last three jam the rudder in half of their randomized flights), validation on 80 cases, ONNX step model, FMU (the shipped DT).
+description: Teacher dataset on a mixture of design, sparse and all-rows airframes with rudder jams in a fifth of the randomized flights, DT student with command tokens and the Lyapunov loss, ten DAgger rounds (the last three jam the rudder in half of their randomized flights), validation on 80 cases and of the best three on 800, ONNX step model, FMU for linux64 and win64 (the shipped DT).
 dataset:
   out: runs/data/expert_jam
   episodes: 600

@@ -36,13 +36,19 @@ def extraction_root() -> Path:
 
 
 def _process_alive(pid: int) -> bool:
+    """Whether ``pid`` still runs. A zombie does not: a killed campaign's workers stay zombies until
+    their new parent reaps them, which a container's init may never do."""
     try:
         os.kill(pid, 0)
     except ProcessLookupError:
         return False
     except PermissionError:  # another user's process: alive
         return True
-    return True
+    try:
+        stat = Path(f"/proc/{pid}/stat").read_text()
+    except OSError:  # no procfs: trust the signal
+        return True
+    return stat.rsplit(")", 1)[-1].split()[0] != "Z"
 
 
 def sweep_stale_extractions(root: Path | None = None) -> list[Path]:

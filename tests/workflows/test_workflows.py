@@ -444,7 +444,28 @@ def test_a_killed_campaign_leaves_no_fmu_extraction_behind(tmp_path, fmus):
     assert not list(tmp.glob("ftdt-fmu-*"))  # and nothing beside the root
     subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)
     assert len(list((out / "episodes").glob("*.json"))) == 8
-    assert not list(root.iterdir()), [d.name for d in root.iterdir()]
+    assert not list(root.iterdir()), ([d.name for d in root.iterdir()], [d.name for d in left])
+
+
+def test_a_zombie_process_counts_as_gone(tmp_path):
+    """A killed campaign's workers can stay zombies (unreaped) for a while: their extraction folders
+    are stale all the same, and the sweep removes them."""
+    from workflows.controllers import _process_alive, sweep_stale_extractions
+
+    child = subprocess.Popen(["true"])
+    try:
+        deadline = time.monotonic() + 10
+        stat = Path(f"/proc/{child.pid}/stat")
+        while stat.read_text().rsplit(")", 1)[-1].split()[0] != "Z":  # exited, not reaped: a zombie
+            assert time.monotonic() < deadline
+            time.sleep(0.01)
+        assert not _process_alive(child.pid)
+        (tmp_path / f"{child.pid}-abc").mkdir()
+        (tmp_path / f"{os.getppid()}-def").mkdir()  # a live process's folder stays
+        assert sweep_stale_extractions(tmp_path) == [tmp_path / f"{child.pid}-abc"]
+        assert [d.name for d in tmp_path.iterdir()] == [f"{os.getppid()}-def"]
+    finally:
+        child.wait()
 
 
 def test_sweep_keeps_the_folders_of_live_processes(tmp_path):

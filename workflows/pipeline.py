@@ -264,6 +264,8 @@ def _select_round(dg: DaggerStage, run_dir: Path, last: Path, parts: list[dict],
     cache_path = run_dir / "validation.json"
     cache = json.loads(cache_path.read_text()) if cache_path.is_file() else {}
 
+    first: dict = {}
+
     def stage(indices: list[int], episodes: int, field: str, title: str) -> list[tuple]:
         rows = []
         for i in indices:
@@ -274,10 +276,11 @@ def _select_round(dg: DaggerStage, run_dir: Path, last: Path, parts: list[dict],
                 f"crash {100 * v['crash_rate']:.1f} %, return {v['return_mean']:.1f} over {v['episodes']} cases")
             if i > 0:
                 parts[i - 1][field] = v
+            elif field == "validation":
+                first.update(v)
         return rows
 
     rows = stage(list(range(len(candidates))), dg.validation_episodes, "validation", "validation")
-    first = cache[_validation_key(candidates[0][1], dg.validation_episodes, dg.validation_steps)]
     best = min(rows)
     if dg.validation_final_episodes > 0:
         finalists = [r[2] for r in sorted(rows)[:max(1, dg.validation_final_top)]]
@@ -288,15 +291,11 @@ def _select_round(dg: DaggerStage, run_dir: Path, last: Path, parts: list[dict],
     return best[3], best[2], first
 
 
-def _validation_key(onnx_file: Path, episodes: int, steps: int) -> str:
-    return f"{sha256_file(onnx_file)}:{episodes}x{steps}"
-
-
 def _validation(cache: dict, cache_path: Path, onnx_file: Path, episodes: int, steps: int) -> dict:
     """A student's validation over ``episodes`` cases per scenario, flown once and kept in the cache file."""
     from training.validate import validate_student
 
-    key = _validation_key(onnx_file, episodes, steps)
+    key = f"{sha256_file(onnx_file)}:{episodes}x{steps}"
     if key not in cache:
         cache[key] = validate_student(onnx_file, episodes, steps=steps).as_dict()
         atomic_write_bytes(cache_path, json.dumps(cache, indent=1, sort_keys=True).encode())

@@ -87,6 +87,7 @@ def dt_attention_onnx(
     obs_std: np.ndarray,
     target_rtg: float,
     provenance: Mapping[str, Any],
+    command_margin: float = 0.0,
 ) -> onnx.ModelProto:
     """The probe graph (module docstring) from DecisionTransformer.state_dict() arrays."""
     w, dims = dt_weights(weights, n_head, context_steps, target_rtg)
@@ -132,7 +133,8 @@ def dt_attention_onnx(
         maps.append(g.reshape(s_row, [1, dims.n_head, n_keys]))
     g.op("Concat", maps, output="attention", axis=0)
     s_out = g.layer_norm(g.slice(x, n_tok - 1, n_tok, 0), w["ln_f.weight"], w["ln_f.bias"])
-    g.op("Identity", [g.squash_action(g.linear(s_out, w["head.weight"], w["head.bias"], "head"))], output="action")
+    action = g.squash_action(g.linear(s_out, w["head.weight"], w["head.bias"], "head"), command_margin)
+    g.op("Identity", [action], output="action")
 
     graph = helper.make_graph(
         g.nodes,
@@ -180,7 +182,8 @@ def export_dt_attention_onnx(
     weights = state_dict_arrays(model)
     cfg = model.config
     probe = dt_attention_onnx(weights, n_head=cfg.n_head, context_steps=cfg.context_steps, obs_mean=obs_mean,
-                              obs_std=obs_std, target_rtg=target_rtg, provenance=provenance)
+                              obs_std=obs_std, target_rtg=target_rtg, provenance=provenance,
+                              command_margin=cfg.command_margin)
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     onnx.save(probe, path)

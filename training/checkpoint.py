@@ -23,19 +23,28 @@ def save_checkpoint(ck: dict, path: Path) -> None:
     tmp.replace(path)
 
 
+def _with_defaults(saved: dict, config: dict, defaults: dict) -> dict:
+    """``saved`` with the keys it lacks taken from ``config`` where ``config`` holds their default."""
+    for k, v in config.items():
+        if k not in saved:
+            if k in defaults and v == defaults[k]:
+                saved[k] = v
+        elif isinstance(v, dict) and isinstance(saved[k], dict) and isinstance(defaults.get(k), dict):
+            saved[k] = _with_defaults(dict(saved[k]), v, defaults[k])
+    return saved
+
+
 def load_for_resume(path: Path, device: str, dataset_sha256: str, config: dict,
                     key: Callable[[dict], dict] = resumable, defaults: dict | None = None) -> dict | None:
     """The checkpoint at ``path`` if there is one; ValueError if it belongs to another run.
 
     ``defaults``: the trainer's default config. A checkpoint written before a key existed lacks it;
-    it resumes when ``config`` leaves that key at its default (the behaviour it was trained with)."""
+    it resumes when ``config`` leaves that key at its default (the behaviour it was trained with),
+    also within a nested config such as the model's."""
     if not path.exists():
         return None
     ck = torch.load(path, map_location=device, weights_only=False)
-    saved = dict(ck["config"])
-    for k in set(config) - set(saved):
-        if defaults is not None and k in defaults and config[k] == defaults[k]:
-            saved[k] = config[k]
+    saved = _with_defaults(dict(ck["config"]), config, defaults or {})
     if ck["dataset_sha256"] != dataset_sha256 or key(saved) != key(config):
         raise ValueError(f"{path} was made from another dataset or configuration; use another --out")
     return ck

@@ -24,7 +24,7 @@ from torch import nn
 
 from plant.signals import N_ACTION, N_OBS
 from training.dt_layout import TOKENS_PER_STEP, DTDims, alibi_slopes
-from training.mlp import squash_commands
+from training.mlp import clip_commands, squash_commands
 
 QUERY_CHUNK_TOKENS = 60
 """queries per chunk of the training forward's banded attention (20 control steps): with the
@@ -55,6 +55,12 @@ class DTConfig:
     a-tokens carry only a learned constant (embed_action.weight fixed at zero): the student then
     cannot copy its own last command, the shortcut that makes behaviour cloning with action history
     drift in closed loop (teacher-forced error 0.02, closed loop diverged within 35 s)."""
+    command_margin: float = 0.0
+    """> 0: the output squash reaches 1 + margin times each command's half range, and the flown
+    command is clipped to the actuator's range. With a plain tanh a label at a stop (the anchored
+    teacher's throttle is at full power in 40 % of the steps of nominal and landing-gear flight) is an
+    infinite pre-activation whose gradient vanishes on the way: the student stops short of it
+    (0.94 where the label is 1). 0: the plain squash (the recipes before the margin)."""
 
     @property
     def dims(self) -> DTDims:
@@ -156,17 +162,23 @@ class DecisionTransformer(nn.Module):
     def num_parameters(self) -> int:
         return sum(p.numel() for p in self.parameters())
 
-    def squash(self, z: torch.Tensor) -> torch.Tensor:
-        """Pre-activations -> normalized commands (training.mlp.squash_commands, shared by every student)."""
-        return squash_commands(z)
+    def squash(self, z: torch.Tensor, clip: bool = True) -> torch.Tensor:
+        """Pre-activations -> normalized commands (training.mlp.squash_commands, shared by every student).
+        With a ``command_margin``, ``clip`` gives the flown command and ``clip=False`` the stretched
+        squash itself, which training fits (its gradient does not vanish at a stop)."""
+        m = self.config.command_margin
+        a = squash_commands(z, m)
+        return clip_commands(a) if m and clip else a
 
     def _bias(self, dist: torch.Tensor) -> torch.Tensor:
         return -self.slopes[:, None, None] * dist[None].to(self.slopes.dtype)  # (H, n, m)
 
-    def forward(self, rtg: torch.Tensor, obs_features: torch.Tensor, actions: torch.Tensor) -> torch.Tensor:
+    def forward(self, rtg: torch.Tensor, obs_features: torch.Tensor, actions: torch.Tensor,
+                clip: bool = True) -> torch.Tensor:
         """rtg (B, T, 1), obs_features (B, T, 17) normalized, actions (B, T, 4) -> predicted actions (B, T, 4).
 
         The prediction for step t sees R, s up to t and actions up to t - 1, within the window.
+        ``clip=False``: the unclipped squash (``squash``), for the training loss.
         """
         b, t, _ = obs_features.shape
         d = self.config.d_model
@@ -187,7 +199,7 @@ class DecisionTransformer(nn.Module):
             x = x + block.dropout(block.attn.attend_banded(q, k, v, w, q_len, bias))
             x = block.tail(x)
         s_tokens = self.ln_f(x[:, 1::TOKENS_PER_STEP])  # (B, T, D)
-        return self.squash(self.head(s_tokens))
+        return self.squash(self.head(s_tokens), clip)
 
     def _chunk_bias(self, q_len: int, w: int, device) -> torch.Tensor:
         """ALiBi bias of a query chunk over its keys, -inf outside the causal band: (H, q_len, q_len + w - 1).

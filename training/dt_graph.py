@@ -201,8 +201,11 @@ def dt_step_onnx(
     target_rtg: float,
     provenance: Mapping[str, Any],
     controller_id: str = "dt",
+    command_margin: float = 0.0,
 ) -> onnx.ModelProto:
-    """The DT as an ONNX step model (obs [1, 19], state [1, N_STATE]) -> (action [1, 4], state_out)."""
+    """The DT as an ONNX step model (obs [1, 19], state [1, N_STATE]) -> (action [1, 4], state_out).
+    ``command_margin``: the model's (training.dt.DTConfig.command_margin); the action and the a_{t-1}
+    kept in the state are the clipped, flown command."""
     w, dims = dt_weights(weights, n_head, context_steps, target_rtg)
     d, n_head, dh, c = dims.d_model, dims.n_head, dims.head_dim, dims.cache_tokens
     n_new = TOKENS_PER_STEP
@@ -259,7 +262,7 @@ def dt_step_onnx(
         new_caches.append(g.reshape(g.slice(vt_all, n_new, c + n_new, 2), [1, c * d]))
 
     s_out = g.layer_norm(g.slice(x, 2, 3, 0), w["ln_f.weight"], w["ln_f.bias"])  # the s_t token predicts a_t
-    action = g.squash_action(g.linear(s_out, w["head.weight"], w["head.bias"], "head"))
+    action = g.squash_action(g.linear(s_out, w["head.weight"], w["head.bias"], "head"), command_margin)
     g.op("Identity", [action], output="action")
     added = g.op(
         "Add", [g.op("Add", [count, g.const(np.float32(n_new - 1))]), g.op("Cast", [started], to=TensorProto.FLOAT)]
@@ -276,7 +279,8 @@ def dt_step_onnx(
 
 
 def dt_window_onnx(
-    weights: Mapping[str, np.ndarray], *, n_head: int, context_steps: int, target_rtg: float
+    weights: Mapping[str, np.ndarray], *, n_head: int, context_steps: int, target_rtg: float,
+    command_margin: float = 0.0,
 ) -> onnx.ModelProto:
     """Reference form that re-runs the whole window every step (what the key/value cache avoids).
 
@@ -305,7 +309,8 @@ def dt_window_onnx(
         att, _, _, _ = dt_attention(g, w, f"{p}.attn", h, n_tok, dims, None, None, allowed, bias)
         x = dt_block_tail(g, w, p, g.op("Add", [x, att]))
     s_out = g.layer_norm(g.slice(x, n_tok - 1, n_tok, 0), w["ln_f.weight"], w["ln_f.bias"])
-    g.op("Identity", [g.squash_action(g.linear(s_out, w["head.weight"], w["head.bias"], "head"))], output="action")
+    action = g.squash_action(g.linear(s_out, w["head.weight"], w["head.bias"], "head"), command_margin)
+    g.op("Identity", [action], output="action")
     graph = helper.make_graph(
         g.nodes,
         "dt_window",

@@ -43,6 +43,7 @@ def export_dt_step_model(
         obs_std=obs_std,
         target_rtg=target_rtg,
         provenance=provenance,
+        command_margin=cfg.command_margin,
     )
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)

@@ -19,14 +19,25 @@ from dataclasses import dataclass
 import torch
 from torch import nn
 
-from plant.signals import N_ACTION, N_OBS
+from plant.signals import ACTION_HIGH, ACTION_LOW, N_ACTION, N_OBS
 
 
-def squash_commands(z: torch.Tensor) -> torch.Tensor:
+def squash_commands(z: torch.Tensor, margin: float = 0.0) -> torch.Tensor:
     """Pre-activations -> normalized commands: tanh for surfaces, (tanh + 1) / 2 for the throttle
-    (every student's output layer, the DT's included)."""
+    (every student's output layer, the DT's included). ``margin`` > 0 stretches the tanh by 1 + margin,
+    so that a command at its stop is a finite pre-activation (training.dt.DTConfig.command_margin);
+    the result may then pass the stops by the margin, and ``clip_commands`` gives what flies."""
     t = torch.tanh(z)
+    if margin:
+        t = t * (1.0 + margin)
     return torch.cat([t[..., :3], (t[..., 3:] + 1.0) * 0.5], dim=-1)
+
+
+def clip_commands(a: torch.Tensor) -> torch.Tensor:
+    """Commands clipped to the actuators' ranges (plant.signals.ACTION_LOW / ACTION_HIGH)."""
+    lo = torch.tensor(ACTION_LOW, dtype=a.dtype, device=a.device)
+    hi = torch.tensor(ACTION_HIGH, dtype=a.dtype, device=a.device)
+    return torch.minimum(torch.maximum(a, lo), hi)
 
 
 @dataclass(frozen=True)
@@ -88,4 +99,4 @@ class MLPStudent(nn.Module):
         return action, action.clone()
 
 
-__all__ = ["MLPConfig", "MLPStudent", "squash_commands"]
+__all__ = ["MLPConfig", "MLPStudent", "clip_commands", "squash_commands"]

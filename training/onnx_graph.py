@@ -20,7 +20,16 @@ import onnx
 from onnx import TensorProto, helper, numpy_helper
 
 from fmu_controller.contract import write_metadata
-from plant.signals import ACTION, CONTROL_PERIOD_S, CONTROLLER_INPUTS, N_ACTION, N_CONTROLLER_INPUTS, N_OBS
+from plant.signals import (
+    ACTION,
+    ACTION_HIGH,
+    ACTION_LOW,
+    CONTROL_PERIOD_S,
+    CONTROLLER_INPUTS,
+    N_ACTION,
+    N_CONTROLLER_INPUTS,
+    N_OBS,
+)
 
 OPSET = 17
 IR_VERSION = 8
@@ -134,17 +143,23 @@ class GraphBuilder:
             raise ValueError("obs_mean must be finite and obs_std finite and positive, one value per feature")
         return self.op("Div", [self.op("Sub", [feats, self.const(mean32, "obs_mean")]), self.const(std32, "obs_std")])
 
-    def squash_action(self, z: str) -> str:
-        """[1, 4] pre-activations -> normalized commands: tanh for the surfaces, (tanh + 1) / 2 for the throttle."""
-        surfaces = self.op("Tanh", [self.slice(z, 0, 3, 1)])
-        throttle = self.op(
-            "Mul",
-            [
-                self.op("Add", [self.op("Tanh", [self.slice(z, 3, 4, 1)]), self.const(np.float32(1.0))]),
-                self.const(np.float32(0.5)),
-            ],
-        )
-        return self.op("Concat", [surfaces, throttle], "action_squashed", axis=1)
+    def squash_action(self, z: str, margin: float = 0.0) -> str:
+        """[1, 4] pre-activations -> normalized commands: tanh for the surfaces, (tanh + 1) / 2 for the
+        throttle. ``margin`` > 0: tanh stretched by 1 + margin, then clipped to the actuator ranges
+        (training.dt.DTConfig.command_margin)."""
+
+        def tanh(lo: int, hi: int) -> str:
+            t = self.op("Tanh", [self.slice(z, lo, hi, 1)])
+            return self.op("Mul", [t, self.const(np.float32(1.0 + margin))]) if margin else t
+
+        surfaces = tanh(0, 3)
+        throttle = self.op("Mul", [self.op("Add", [tanh(3, 4), self.const(np.float32(1.0))]), self.const(np.float32(0.5))])
+        action = self.op("Concat", [surfaces, throttle], "action_squashed", axis=1)
+        if not margin:
+            return action
+        lo = self.const(np.asarray([ACTION_LOW], np.float32), "action_low")
+        hi = self.const(np.asarray([ACTION_HIGH], np.float32), "action_high")
+        return self.op("Max", [self.op("Min", [action, hi]), lo], "action_clipped")
 
 
 def controller_model(

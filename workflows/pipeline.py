@@ -9,7 +9,7 @@ imported only here, when a pipeline runs; campaigns never need it.
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from training.provenance import atomic_write_bytes, sha256_file
@@ -66,6 +66,9 @@ class TrainStage:
     n_head: int = 4
     action_tokens: bool = True
     """DT only: False gives the a-tokens no command content (training.dt.DTConfig.action_tokens)"""
+    command_margin: float = 0.0
+    """DT only: > 0 stretches the output squash past the stops and clips the flown command
+    (training.dt.DTConfig.command_margin); 0: the plain tanh"""
     start_windows: str = "all"
     """DT only: which flights start windows, all or long (training.train_dt.TrainDTConfig)"""
     burn_in_weight: float = 0.0
@@ -115,6 +118,11 @@ class DaggerStage:
     """fine-tuning of the rounds from ``jam_window_from_round`` on: share of the mid-flight windows
     that end with a jammed surface (training.train_dt.TrainDTConfig.jam_window_fraction)"""
     jam_window_from_round: int = 1
+    command_margin: float | None = None
+    """DT output squash of the rounds from ``command_margin_from_round`` on (training.dt.DTConfig.
+    command_margin; None: the first training's in every round). The rounds fine-tune the previous
+    round's weights under the stretched squash, so a recipe can add it to rounds already trained"""
+    command_margin_from_round: int = 1
     validation_episodes: int = 0
     """> 0: fly the first training's student and every round's on that many validation cases per
     scenario (training/validate.py; seeds apart from any campaign's) and ship the best; 0: ship the
@@ -185,9 +193,17 @@ def _round_airframe_keys(dg: DaggerStage, d: DatasetStage, i: int) -> dict:
     last = dg.airframe_jam_to_round
     if dg.airframe_jam is None or i < dg.airframe_jam_from_round or (last is not None and i > last):
         return d.airframe_keys()
-    from dataclasses import replace
-
     return replace(d, airframe_jam=dg.airframe_jam).airframe_keys()
+
+
+def _round_train_config(dg: DaggerStage, cfg, i: int):
+    """The fine-tuning configuration of DAgger round ``i`` from the first training's ``cfg``."""
+    model = cfg.model
+    if dg.command_margin is not None and i >= dg.command_margin_from_round:
+        model = replace(model, command_margin=dg.command_margin)
+    return replace(cfg, model=model, steps=dg.steps, warmup_steps=min(cfg.warmup_steps, 20), start_windows="all",
+                   burn_in_weight=dg.burn_in_weight,
+                   jam_window_fraction=dg.jam_window_fraction if i >= dg.jam_window_from_round else 0.0)
 
 
 def _dagger_rounds(dg: DaggerStage, cfg, d: DatasetStage, expert_dir: Path, run_dir: Path, base: Path,
@@ -200,8 +216,6 @@ def _dagger_rounds(dg: DaggerStage, cfg, d: DatasetStage, expert_dir: Path, run_
     training result, the rounds' datasets, the number of the shipped round (0: the first training)
     and the first training's validation (None without validation).
     """
-    from dataclasses import replace
-
     from training.collect import DaggerConfig, collect
     from training.train_dt import export, train
 
@@ -232,10 +246,7 @@ def _dagger_rounds(dg: DaggerStage, cfg, d: DatasetStage, expert_dir: Path, run_
                       "episodes": m["n_episodes"], "crashed_episodes": crashes, "teacher_fraction": beta,
                       "airframe_jam": airframes.get("airframe_jam", 0.0)})
         folders.append(ds_i)
-        jam_windows = dg.jam_window_fraction if i >= dg.jam_window_from_round else 0.0
-        res = train(folders, rdir, replace(cfg, steps=dg.steps, warmup_steps=min(cfg.warmup_steps, 20),
-                                                start_windows="all", burn_in_weight=dg.burn_in_weight,
-                                                jam_window_fraction=jam_windows),
+        res = train(folders, rdir, _round_train_config(dg, cfg, i),
                     log=lambda msg: log(f"  {msg}"), init_checkpoint=prev / "checkpoint.pt")
         prev = rdir
     shipped, first = dg.rounds, None

@@ -196,3 +196,48 @@ def test_chunked_banded_attention_equals_the_dense_masked_form(paper_model, n_to
     grads_d = torch.autograd.grad((dense * weights).sum(), (q, k, v))
     for a, b in zip(grads_c, grads_d, strict=True):
         np.testing.assert_allclose(a.numpy(), b.numpy(), atol=ATOL)
+
+
+def test_command_margin_reaches_the_stops_and_flies_clipped(tmp_path):
+    """With a command margin the squash passes the stops (a label at a stop is a finite
+    pre-activation with a gradient that does not vanish), the flown command is clipped, and the ONNX
+    step model (action and the a_{t-1} kept in its state) equals the torch step over a flight that
+    saturates; the plain squash is the margin-0 case of the same function."""
+    z = torch.tensor([[-3.0, 0.0, 3.0, 3.0], [0.5, -0.5, 1.0, -3.0]])
+    plain = DecisionTransformer(DTConfig(d_model=32, n_layer=1, context_steps=3))
+    stretched = DecisionTransformer(DTConfig(d_model=32, n_layer=1, context_steps=3, command_margin=0.1))
+    free = stretched.squash(z, clip=False)
+    assert float(free[0, 2]) > 1.0 and float(free[0, 3]) > 1.0 and float(free[1, 3]) < 0.0
+    flown = stretched.squash(z)
+    assert torch.equal(flown[0, 2:], torch.ones(2)) and float(flown[1, 3]) == 0.0
+    torch.testing.assert_close(flown[1, :3], 1.1 * torch.tanh(z[1, :3]))
+    torch.testing.assert_close(plain.squash(z), plain.squash(z, clip=False))
+    # a label at full throttle: the stretched squash reaches it at z = atanh(1 / 1.1) = 1.52; at 0.94
+    # (where the plain-squash DT stopped) its gradient towards the label is 1.76x the plain squash's
+    target = torch.tensor(float(np.arctanh(1 / 1.1)))
+    torch.testing.assert_close(stretched.squash(torch.stack([target] * 4)[None], clip=False)[0, 3], torch.tensor(1.0))
+    grads = []
+    for net, tanh_at in ((stretched, 0.88 / 1.1), (plain, 0.88)):
+        zt = torch.full((1, 4), float(np.arctanh(tanh_at)), requires_grad=True)
+        thr = net.squash(zt, clip=False)[0, 3]
+        torch.testing.assert_close(thr.detach(), torch.tensor(0.94))
+        (thr - 1.0).pow(2).backward()
+        grads.append(float(zt.grad[0, 3]))
+    assert grads[0] < grads[1] < 0 and grads[0] / grads[1] == pytest.approx(1.1 * 0.36 / (1 - 0.88**2), rel=1e-3)
+
+    model = _model(DTConfig(d_model=32, n_layer=2, context_steps=4, command_margin=0.1), seed=7)
+    with torch.no_grad():
+        model.head.bias.copy_(torch.tensor([3.0, -3.0, 0.0, 3.0]))  # surfaces and throttle at their stops
+    path = export_dt_step_model(model, tmp_path / "dt_margin.onnx", MEAN, STD, TARGET_RTG, {"run": "test"})
+    raw = _raw_inputs(40, seed=8)
+    obs = torch.from_numpy(normalize(controller_features(raw), MEAN, STD))
+    step_actions, t_state = _rollout_step(model, obs)
+    assert float(step_actions[:, 0].max()) == 1.0 and float(step_actions[:, 3].max()) == 1.0
+    assert float(step_actions[:, 1].min()) == -1.0 and float(step_actions.abs().max()) <= 1.0
+    session = ort.InferenceSession(str(path), providers=["CPUExecutionProvider"])
+    state = np.zeros((1, model.state_size), np.float32)
+    for t in range(40):
+        a, state = session.run(None, {"obs": raw[t : t + 1], "state": state})
+        assert np.max(np.abs(a[0] - step_actions[t].numpy())) <= ATOL
+    np.testing.assert_allclose(state[0, :4], t_state[0, :4].numpy(), atol=ATOL)
+    assert np.max(np.abs(state[0, :4])) <= 1.0

@@ -24,6 +24,23 @@ def test_tiny_pipeline_end_to_end(tmp_path, monkeypatch, capsys):
     (rnd,) = entry["dagger_rounds"]  # one DAgger round: the student flew, the teacher labelled
     assert rnd["round"] == 1 and 1 <= rnd["episodes"] <= 2 and rnd["steps"] >= 2 and rnd["teacher_fraction"] == 0.5
     assert (tmp_path / "runs/tiny/train/round-1/checkpoint.pt").is_file()
+    # the round fine-tuned under the command margin (dagger.command_margin_from_round: 1), the first
+    # training without; the round's student clips its stretched squash in the graph
+    import onnx
+    import torch
+
+    margins = [torch.load(tmp_path / f"runs/tiny/train/{d}checkpoint.pt", weights_only=False)["model_args"]
+               ["command_margin"] for d in ("", "round-1/")]
+    assert margins == [0.0, 0.1]
+    ops = {n.op_type for n in onnx.load(tmp_path / "runs/tiny/train/round-1/student_out.onnx").graph.node}
+    assert {"Min", "Max"} <= ops
+    assert "Max" not in {n.op_type for n in onnx.load(tmp_path / "runs/tiny/train/round-1/student.onnx").graph.node}
+    from fmu_controller import build_fmu
+
+    build_fmu(tmp_path / "runs/tiny/train/round-1/student_out.onnx", tmp_path / "margin.fmu")  # native, clipped
+    assert main(["episode", "--controller", str(tmp_path / "margin.fmu"), "--scenario", "nominal", "--steps", "20",
+                 "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["steps"] >= 1
     # both candidates (first training, round 1) flew the 8 validation cases; the better one shipped
     assert rnd["validation"]["episodes"] == 8 and 0.0 <= rnd["validation"]["crash_rate"] <= 1.0
     assert isinstance(rnd["shipped"], bool)
@@ -243,6 +260,22 @@ def test_dagger_rounds_switch_to_their_own_jam_share():
     assert "airframe_jam" not in plain.airframe_keys()
 
 
+def test_dagger_rounds_switch_to_their_own_command_margin():
+    from training.dt import DTConfig
+    from training.train_dt import TrainDTConfig
+    from workflows.pipeline import DaggerStage, _round_train_config
+
+    cfg = TrainDTConfig(steps=500, warmup_steps=200, model=DTConfig(d_model=32))
+    dg = DaggerStage(out="y", rounds=10, steps=300, command_margin=0.1, command_margin_from_round=9,
+                     jam_window_fraction=0.25, jam_window_from_round=10)
+    r8, r9, r10 = (_round_train_config(dg, cfg, i) for i in (8, 9, 10))
+    assert r8.model == cfg.model and r8.model.command_margin == 0.0
+    assert r9.model.command_margin == r10.model.command_margin == 0.1 and r9.model.d_model == 32
+    assert (r9.steps, r9.warmup_steps, r9.start_windows) == (300, 20, "all")
+    assert (r9.jam_window_fraction, r10.jam_window_fraction) == (0.0, 0.25)
+    assert _round_train_config(DaggerStage(out="y"), cfg, 5).model == cfg.model  # None: the first training's
+
+
 def test_model_card_names_each_jam_share_of_the_training_data():
     from training.model_card import jam_deviation
 
@@ -268,12 +301,13 @@ def test_train_stage_keys_reach_the_trainer_configs_by_name():
 
     t = TrainStage(out="x", steps=7, batch_size=3, lr=2e-3, weight_decay=0.5, lyapunov_gamma=0.2, context_steps=9,
                    d_model=64, n_layer=2, n_head=8, action_tokens=False, start_windows="long", burn_in_weight=0.3,
-                   lr_schedule="cosine", lr_min_ratio=0.2, ema_decay=0.9, seed=5)
+                   lr_schedule="cosine", lr_min_ratio=0.2, ema_decay=0.9, seed=5, command_margin=0.1)
     cfg = _config(TrainDTConfig, t, lyapunov=LyapunovConfig(steps=4), model=_config(DTConfig, t))
     for f in fields(t):
         for target in (cfg, cfg.model):
             if f.name in {g.name for g in fields(target)} and f.name not in ("model", "out"):
                 assert getattr(target, f.name) == getattr(t, f.name), f.name
     assert (cfg.model.d_model, cfg.model.action_tokens, cfg.lyapunov.steps, cfg.ema_decay) == (64, False, 4, 0.9)
+    assert cfg.model.command_margin == 0.1
     s = _config(TrainStudentConfig, TrainStage(out="x", model="tcn", steps=11, lr=1e-3, seed=2), kind="tcn")
     assert (s.kind, s.steps, s.lr, s.seed) == ("tcn", 11, 1e-3, 2)

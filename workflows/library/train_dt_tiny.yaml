@@ -33,6 +33,8 @@ dagger:
   validation_final_episodes: 2
   validation_final_top: 2
   validation_steps: 20
+  command_margin: 0.1
+  command_margin_from_round: 1
 export:
   controller_id: dt_tiny
   onnx: runs/tiny/dt_tiny.onnx

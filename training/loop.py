@@ -20,6 +20,34 @@ import torch
 LOG_EVERY = 50
 LR_SCHEDULES = ("constant", "cosine")
 
+_M_TRIM_THRESHOLD, _M_TOP_PAD, _M_MMAP_THRESHOLD = -1, -2, -3  # glibc's mallopt parameters (malloc.h)
+ALLOCATOR_KEEP_BYTES = 1 << 30
+"""what glibc's allocator may keep of freed memory between optimizer steps (tune_allocator)"""
+
+
+def tune_allocator() -> bool:
+    """Let glibc keep the optimizer step's large temporaries instead of returning them to the kernel.
+
+    By default glibc serves every block over its mmap threshold with a fresh mmap and unmaps it when
+    freed, so each training step faults its activations in again page by page: the paper-size DT's
+    step took 90,000 minor page faults a second on the 2-core VM, 15-20 % of its time in the kernel
+    (benchmarks/train_step.py measures it). Raising the mmap and trim thresholds keeps the freed
+    blocks in the heap for the next step. Process-wide and idempotent; False where the C library is
+    not glibc (nothing changes there)."""
+    import ctypes
+    import ctypes.util
+
+    name = ctypes.util.find_library("c")
+    try:
+        libc = ctypes.CDLL(name) if name else None
+        mallopt = libc.mallopt if libc is not None else None
+    except (OSError, AttributeError):
+        return False
+    if mallopt is None:
+        return False
+    return all(mallopt(p, v) == 1 for p, v in ((_M_MMAP_THRESHOLD, 1 << 30), (_M_TRIM_THRESHOLD, ALLOCATOR_KEEP_BYTES),
+                                                (_M_TOP_PAD, 64 << 20)))
+
 
 def learning_rate(step: int, *, lr: float, warmup_steps: int, steps: int, schedule: str = "constant",
                   min_ratio: float = 0.1) -> float:
@@ -67,6 +95,7 @@ def optimize(model: torch.nn.Module, opt: torch.optim.Optimizer, *, lr: float, w
     to minimize and the scalars to log; ``save(step)`` writes the checkpoint; ``average`` (if any) is
     updated after every step. Returns the last log line's stats (empty when no step ran: a run
     resumed at its budget)."""
+    tune_allocator()
     t0 = time.perf_counter()
     stats: dict = {}
     step = start

@@ -153,7 +153,9 @@ class GraphBuilder:
             return self.op("Mul", [t, self.const(np.float32(1.0 + margin))]) if margin else t
 
         surfaces = tanh(0, 3)
-        throttle = self.op("Mul", [self.op("Add", [tanh(3, 4), self.const(np.float32(1.0))]), self.const(np.float32(0.5))])
+        throttle = self.op(
+            "Mul", [self.op("Add", [tanh(3, 4), self.const(np.float32(1.0))]), self.const(np.float32(0.5))]
+        )
         action = self.op("Concat", [surfaces, throttle], "action_squashed", axis=1)
         if not margin:
             return action

@@ -328,41 +328,6 @@ def train(dataset_dir: str | Path | list, out_dir: str | Path, cfg: TrainDTConfi
     return {"checkpoint": str(ckpt_path), "dataset_sha256": ds.sha256, "target_rtg": p.target_rtg, **stats}
 
 
-def average_checkpoints(folders: list[str | Path], out_dir: str | Path) -> dict:
-    """Write into ``out_dir`` a checkpoint whose DT flies the uniform average of the students of
-    ``folders`` (a "model soup" of DAgger rounds, each fine-tuned from the one before, so their
-    weights stay in one basin). The rounds must share the model, the normalization and the target
-    return-to-go (a fine-tuning round keeps its initial run's); the Lyapunov nets, the configuration
-    and the step are the last folder's. No optimizer: the average is for flying and export, not for
-    resuming. Returns the provenance: each source checkpoint's sha256 and step."""
-    from training.provenance import sha256_file
-
-    if len(folders) < 2:
-        raise ValueError(f"average_checkpoints: needs at least two checkpoint folders, got {len(folders)}")
-    paths = [Path(f) / "checkpoint.pt" for f in folders]
-    cks = [torch.load(p, map_location="cpu", weights_only=False) for p in paths]
-    ref = cks[-1]
-    for p, ck in zip(paths, cks, strict=True):
-        for key in ("model_args", "target_rtg"):
-            if ck[key] != ref[key]:
-                raise ValueError(f"{p}: {key} {ck[key]!r} differs from {paths[-1]}'s {ref[key]!r}; "
-                                 "only rounds of one run can be averaged")
-        for key in ("obs_mean", "obs_std"):
-            if not np.array_equal(ck[key], ref[key]):
-                raise ValueError(f"{p}: {key} differs from {paths[-1]}'s; only rounds of one run can be averaged")
-    states = [policy_weights(ck) for ck in cks]
-    avg = {k: (sum(s[k].double() for s in states) / len(states)).to(ref["model"][k].dtype)
-           if ref["model"][k].is_floating_point() else ref["model"][k] for k in ref["model"]}
-    sources = [{"checkpoint": str(p), "sha256": sha256_file(p), "step": ck["step"]}
-               for p, ck in zip(paths, cks, strict=True)]
-    out = {k: ref[k] for k in ("model_args", "config", "dataset_sha256", "dataset_dir", "obs_mean", "obs_std",
-                               "target_rtg", "lyapunov", "step")}
-    out.update(model=avg, averaged_from=sources, init_checkpoint=None)
-    Path(out_dir).mkdir(parents=True, exist_ok=True)
-    save_checkpoint(out, Path(out_dir) / "checkpoint.pt")
-    return {"averaged_from": sources}
-
-
 def export(out_dir: str | Path, onnx_path: str | Path, lyapunov_onnx: str | Path | None = None,
            controller_id: str = "dt", attention_onnx: str | Path | None = None) -> dict:
     """Export the checkpoint's DT as the ONNX step model (and V as ONNX); returns provenance.
@@ -379,8 +344,6 @@ def export(out_dir: str | Path, onnx_path: str | Path, lyapunov_onnx: str | Path
     model.eval()
     prov = {"controller_id": controller_id, "training_step": ck["step"], "dataset_sha256": ck["dataset_sha256"],
             "config": ck["config"], "target_rtg": ck["target_rtg"]}
-    if ck.get("averaged_from"):
-        prov["averaged_from"] = ck["averaged_from"]
     export_dt_step_model(model, onnx_path, ck["obs_mean"], ck["obs_std"], ck["target_rtg"], prov)
     if lyapunov_onnx and ck.get("lyapunov"):
         V = LyapunovNet()

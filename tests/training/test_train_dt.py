@@ -11,14 +11,7 @@ torch = pytest.importorskip("torch")
 from training.collect import CollectConfig, collect  # noqa: E402
 from training.dt import DTConfig  # noqa: E402
 from training.lyapunov import LyapunovConfig, LyapunovNet, koopman_targets, laplace_average  # noqa: E402
-from training.train_dt import (  # noqa: E402
-    TrainDTConfig,
-    average_checkpoints,
-    burn_in_steps,
-    export,
-    returns_to_go,
-    train,
-)
+from training.train_dt import TrainDTConfig, burn_in_steps, export, returns_to_go, train  # noqa: E402
 
 
 def test_returns_to_go_is_the_mean_of_the_next_rewards():
@@ -107,34 +100,3 @@ def test_lyapunov_ablation_trains_without_the_term(tiny):
     assert any(not torch.equal(a["model"][k], b["model"][k]) for k in a["model"])
     export(root / "abl_without", root / "dt_nolyap.onnx")  # exports without V
     assert (root / "dt_nolyap.onnx").stat().st_size > 0
-
-
-def test_average_of_rounds_is_the_mean_of_their_weights_and_flies_as_an_export(tiny):
-    """A soup of two fine-tuning runs from one start: every floating weight is their mean, the
-    normalization is the start's, the export's provenance names both sources; a run with another
-    normalization is refused by name."""
-    import onnxruntime as ort
-
-    root, cfg = tiny
-    train(root / "ds", root / "soup0", cfg, log=lambda *_: None)
-    ft = TrainDTConfig(**{**cfg.__dict__, "steps": 3, "seed": 1})
-    train(root / "ds", root / "soup1", ft, log=lambda *_: None, init_checkpoint=root / "soup0" / "checkpoint.pt")
-    train(root / "ds", root / "soup2", TrainDTConfig(**{**ft.__dict__, "seed": 2}), log=lambda *_: None,
-          init_checkpoint=root / "soup1" / "checkpoint.pt")
-    prov = average_checkpoints([root / "soup1", root / "soup2"], root / "soup_avg")
-    a, b, m = (torch.load(root / d / "checkpoint.pt", weights_only=False) for d in ("soup1", "soup2", "soup_avg"))
-    assert any(not torch.equal(a["model"][k], b["model"][k]) for k in a["model"])
-    for k, v in m["model"].items():
-        torch.testing.assert_close(v, (a["model"][k] + b["model"][k]) / 2, rtol=0, atol=1e-7)
-    assert [s["step"] for s in prov["averaged_from"]] == [3, 3] and np.array_equal(m["obs_mean"], a["obs_mean"])
-    onnx_path = root / "soup.onnx"
-    out = export(root / "soup_avg", onnx_path)
-    assert [s["sha256"] for s in out["averaged_from"]] == [s["sha256"] for s in prov["averaged_from"]]
-    assert ort.InferenceSession(str(onnx_path)) is not None
-    collect(CollectConfig(episodes=2, episode_steps=40, episodes_per_shard=2, seed=12), root / "ds_other",
-            workers=1, progress=False)
-    train(root / "ds_other", root / "other", cfg, log=lambda *_: None)
-    with pytest.raises(ValueError, match="only rounds of one run can be averaged"):
-        average_checkpoints([root / "other", root / "soup2"], root / "bad_avg")
-    with pytest.raises(ValueError, match="at least two"):
-        average_checkpoints([root / "soup2"], root / "bad_avg")

@@ -5,23 +5,29 @@ windows (no burn-in), i.e. what a trainer that ignores the step model's receptiv
 the shipped trainer scores the last 60 steps of 239-step windows (see training/train_dt.py).
 A second reference is the same exact windows with the whole window's attention in one chunk (every
 query against every key, masked to the band: what training/dt.py computed before its chunked
-banded attention).
+banded attention). A third, in a child process: the exact windows with glibc's default allocator,
+which maps and faults in the step's large temporaries afresh every step (the trainers call
+training.loop.tune_allocator; the measurement here runs with it, as they do).
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import subprocess
+import sys
 import time
 
 import torch
 
 import training.dt as dt_module
 from training.dt import DecisionTransformer, DTConfig
+from training.loop import tune_allocator
 from training.train_dt import TrainDTConfig, burn_in_steps
 
 
-def _time(model, opt, batch: int, steps_in_window: int, scored: int, reps: int) -> float:
+def _time(model, opt, batch: int, steps_in_window: int, scored: int, reps: int) -> tuple[float, float]:
+    """Median seconds of an optimizer step over ``reps`` (after one warm-up) and the last loss."""
     r = torch.zeros(batch, steps_in_window, 1)
     o = torch.randn(batch, steps_in_window, 17)
     a = torch.rand(batch, steps_in_window, 4)
@@ -35,25 +41,37 @@ def _time(model, opt, batch: int, steps_in_window: int, scored: int, reps: int) 
         loss.backward()
         opt.step()
         times.append(time.perf_counter() - t)
-    return sorted(times[1:])[len(times[1:]) // 2]
+    return sorted(times[1:])[len(times[1:]) // 2], float(loss)
 
 
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--batch-size", type=int, default=16)
     ap.add_argument("--reps", type=int, default=3)
+    ap.add_argument("--default-allocator", action="store_true",
+                    help="(the child's reference) time the exact windows only, glibc's allocator untouched")
     a = ap.parse_args()
     cfg = TrainDTConfig(batch_size=a.batch_size)
+    torch.manual_seed(0)
     model = DecisionTransformer(DTConfig())
     opt = torch.optim.AdamW(model.parameters(), lr=1e-4)
     k, burn = cfg.model.context_steps, burn_in_steps(cfg)
-    t_exact = _time(model, opt, a.batch_size, burn + k, k, a.reps)
-    t_plain = _time(model, opt, a.batch_size, k, k, a.reps)
+    if a.default_allocator:
+        t, loss = _time(model, opt, a.batch_size, burn + k, k, a.reps)
+        print(json.dumps({"s_per_step": t, "last_loss": loss}))
+        return
+    tuned = tune_allocator()
+    t_exact, loss_exact = _time(model, opt, a.batch_size, burn + k, k, a.reps)
+    t_plain, _ = _time(model, opt, a.batch_size, k, k, a.reps)
     chunk, dt_module.QUERY_CHUNK_TOKENS = dt_module.QUERY_CHUNK_TOKENS, 10**9
     try:
-        t_dense = _time(model, opt, a.batch_size, burn + k, k, a.reps)
+        t_dense, _ = _time(model, opt, a.batch_size, burn + k, k, a.reps)
     finally:
         dt_module.QUERY_CHUNK_TOKENS = chunk
+    child = subprocess.run([sys.executable, __file__, "--default-allocator", "--batch-size", str(a.batch_size),
+                            "--reps", str(a.reps)], capture_output=True, text=True, check=True)
+    ref = json.loads(child.stdout.strip().splitlines()[-1])
+    t_default = ref["s_per_step"]
     print(json.dumps({
         "benchmark": "train_step", "parameters": model.num_parameters(), "batch_size": a.batch_size,
         "threads": torch.get_num_threads(), "window_steps": burn + k, "scored_steps": k,
@@ -62,6 +80,9 @@ def main() -> None:
         "reference_s_per_step": round(t_plain, 3), "ratio": round(t_exact / t_plain, 2),
         "query_chunk_tokens": chunk, "reference_dense_attention_s_per_step": round(t_dense, 3),
         "speedup_vs_dense_attention": round(t_dense / t_exact, 2),
+        "allocator_tuned": tuned, "reference_default_allocator_s_per_step": round(t_default, 3),
+        "speedup_vs_default_allocator": round(t_default / t_exact, 2),
+        "same_losses_as_default_allocator": ref["last_loss"] == loss_exact,
         "paper_budget_3000_steps_at_this_batch_h": round(3000 * t_exact / 3600, 2),
     }))
 

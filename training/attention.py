@@ -35,7 +35,7 @@ import onnx
 from onnx import TensorProto, helper
 
 from plant.signals import N_ACTION, N_CONTROLLER_INPUTS
-from training.dt_graph import dt_attention, dt_block_tail, dt_weights, embed_token, rtg_token
+from training.dt_graph import dt_action_output, dt_attention, dt_block_tail, dt_weights, embed_token, rtg_token
 from training.dt_layout import TOKENS_PER_STEP, alibi_slopes
 from training.onnx_graph import IR_VERSION, OPSET, GraphBuilder, controller_features, normalize, state_dict_arrays
 
@@ -132,9 +132,7 @@ def dt_attention_onnx(
         s_row = g.slice(g.slice(probs, n_tok - 1, n_tok, 1), n_tok - n_keys, n_tok, 2)  # (H, 1, W)
         maps.append(g.reshape(s_row, [1, dims.n_head, n_keys]))
     g.op("Concat", maps, output="attention", axis=0)
-    s_out = g.layer_norm(g.slice(x, n_tok - 1, n_tok, 0), w["ln_f.weight"], w["ln_f.bias"])
-    action = g.squash_action(g.linear(s_out, w["head.weight"], w["head.bias"], "head"), command_margin)
-    g.op("Identity", [action], output="action")
+    dt_action_output(g, w, x, n_tok - 1, command_margin)
 
     graph = helper.make_graph(
         g.nodes,

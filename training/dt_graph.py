@@ -183,6 +183,15 @@ def embed_token(g: GraphBuilder, w: Mapping[str, np.ndarray], name: str, x: str,
     return g.op("Add", [e, g.const(w["type_embedding"][token_type : token_type + 1])])
 
 
+def dt_action_output(g: GraphBuilder, w: Mapping[str, np.ndarray], x: str, row: int, command_margin: float) -> str:
+    """The graph output ``action`` [1, 4] from token row ``row`` of the last block's output ``x``: final
+    LayerNorm, head, squash (with the model's command margin: clipped at the stops); returns its name."""
+    s_out = g.layer_norm(g.slice(x, row, row + 1, 0), w["ln_f.weight"], w["ln_f.bias"])
+    action = g.squash_action(g.linear(s_out, w["head.weight"], w["head.bias"], "head"), command_margin)
+    g.op("Identity", [action], output="action")
+    return action
+
+
 def rtg_token(w: Mapping[str, np.ndarray], target_rtg: float) -> np.ndarray:
     """Embedded constant return-to-go token [1, D], float32 as torch computes it."""
     r = np.float32(target_rtg)
@@ -261,9 +270,7 @@ def dt_step_onnx(
         new_caches.append(g.reshape(g.slice(k_all, n_new, c + n_new, 1), [1, c * d]))
         new_caches.append(g.reshape(g.slice(vt_all, n_new, c + n_new, 2), [1, c * d]))
 
-    s_out = g.layer_norm(g.slice(x, 2, 3, 0), w["ln_f.weight"], w["ln_f.bias"])  # the s_t token predicts a_t
-    action = g.squash_action(g.linear(s_out, w["head.weight"], w["head.bias"], "head"), command_margin)
-    g.op("Identity", [action], output="action")
+    action = dt_action_output(g, w, x, 2, command_margin)  # the s_t token (row 2) predicts a_t
     added = g.op(
         "Add", [g.op("Add", [count, g.const(np.float32(n_new - 1))]), g.op("Cast", [started], to=TensorProto.FLOAT)]
     )
@@ -308,9 +315,7 @@ def dt_window_onnx(
         h = g.layer_norm(x, w[f"{p}.ln1.weight"], w[f"{p}.ln1.bias"])
         att, _, _, _ = dt_attention(g, w, f"{p}.attn", h, n_tok, dims, None, None, allowed, bias)
         x = dt_block_tail(g, w, p, g.op("Add", [x, att]))
-    s_out = g.layer_norm(g.slice(x, n_tok - 1, n_tok, 0), w["ln_f.weight"], w["ln_f.bias"])
-    action = g.squash_action(g.linear(s_out, w["head.weight"], w["head.bias"], "head"), command_margin)
-    g.op("Identity", [action], output="action")
+    dt_action_output(g, w, x, n_tok - 1, command_margin)
     graph = helper.make_graph(
         g.nodes,
         "dt_window",
@@ -327,5 +332,5 @@ def dt_window_onnx(
     return model
 
 
-__all__ = ["check_dt_weights", "dt_attention", "dt_block_tail", "dt_step_onnx", "dt_weights", "dt_window_onnx",
-           "embed_token", "random_dt_weights", "rtg_token"]
+__all__ = ["check_dt_weights", "dt_action_output", "dt_attention", "dt_block_tail", "dt_step_onnx", "dt_weights",
+           "dt_window_onnx", "embed_token", "random_dt_weights", "rtg_token"]

@@ -603,6 +603,7 @@ def test_distribution_arm_changes_only_the_airframe_mixture_and_its_folders():
     fmus = {c.id: c.path for c in load_workflow("training_ablation.yaml")[0].controllers if c.kind == "fmu"}
     assert fmus == {"dt": load_workflow("train_dt.yaml")[0].export.fmu, "dt_nojam": ship["export"]["fmu"],
                     "dt_jam": load_workflow("train_dt_jam.yaml")[0].export.fmu,
+                    "dt_no_margin": load_workflow("train_dt_no_margin.yaml")[0].export.fmu,
                     "dt_paper_airframes": load_workflow("train_dt_paper_airframes.yaml")[0].export.fmu}
 
 

@@ -84,9 +84,13 @@ def cmd_label_gap(args: argparse.Namespace) -> int:
         _print_json({"controller": args.controller, "teacher": "teacher_anchored", "seed": args.seed,
                      "scenarios": {r.scenario: r.as_dict() for r in rows}})
     else:
-        print(f"{'scenario':28s} {'aileron':>8s} {'elevator':>8s} {'rudder':>8s} {'throttle':>8s}  crashes")
+        print(f"{'scenario':28s} {'aileron':>8s} {'elevator':>8s} {'rudder':>8s} {'throttle':>8s}  crashes"
+              "   (label at a stop: share, gap there)")
         for r in rows:
-            print(f"{r.scenario:28s} " + " ".join(f"{x:8.3f}" for x in r.mean_abs) + f"  {r.crashes}/{r.episodes}")
+            stops = ", ".join(f"{share:.0%} {gap:.3f}" for share, gap in zip(r.stop_share, r.stop_gap, strict=True)
+                              if share > 0)
+            print(f"{r.scenario:28s} " + " ".join(f"{x:8.3f}" for x in r.mean_abs) + f"  {r.crashes}/{r.episodes}"
+                  + (f"   ({stops})" if stops else ""))
     return 0
 
 

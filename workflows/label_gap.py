@@ -24,6 +24,8 @@ from workflows.controllers import make_controller
 
 CHANNELS = ("aileron", "elevator", "rudder", "throttle")
 """the four commands, in the action's order (plant.signals.ACTION)"""
+STOP_TOLERANCE = 1e-3
+"""a label within this of an actuator stop counts as at the stop"""
 
 
 class LabelProbe:
@@ -35,11 +37,12 @@ class LabelProbe:
         self.inner, self.name = inner, inner.name
         self._teacher = LqrTeacher(teacher_preset(teacher))
         self.gaps: list[np.ndarray] = []
+        self.at_stop: list[np.ndarray] = []
 
     def reset(self, trim: TrimResult) -> None:
         self.inner.reset(trim)
         self._trim, self._started = trim, False
-        self.gaps = []
+        self.gaps, self.at_stop = [], []
 
     def step(self, inputs: np.ndarray, plant_info: dict) -> np.ndarray:
         action = np.asarray(self.inner.step(inputs, plant_info), dtype=float)
@@ -51,6 +54,8 @@ class LabelProbe:
         # what flies is the command clipped to the actuator ranges (the env clips it the same way)
         flown = np.clip(action, ACTION_LOW, ACTION_HIGH)
         self.gaps.append(np.abs(flown - label))
+        self.at_stop.append((np.abs(label - ACTION_LOW) <= STOP_TOLERANCE)
+                            | (np.abs(label - ACTION_HIGH) <= STOP_TOLERANCE))
         return action
 
     def close(self) -> None:
@@ -67,14 +72,34 @@ class LabelGap:
     crashes: int
     mean_abs: tuple[float, float, float, float]
     """mean |command - label| over every step flown, per channel (CHANNELS order)"""
+    stop_share: tuple[float, float, float, float] = (np.nan,) * 4
+    """share of the steps whose label is at an actuator stop, per channel"""
+    stop_gap: tuple[float, float, float, float] = (np.nan,) * 4
+    """mean |command - label| over those steps (NaN where there are none): how far short of a stop
+    the controller stays where the teacher commands it (training.dt.DTConfig.command_margin)"""
+
+    @classmethod
+    def from_flights(cls, scenario: str, flights: list[tuple[np.ndarray, bool, str, np.ndarray]]) -> LabelGap:
+        """The scenario's row from its flights: (|gap| per step, crashed, controller name, label at a stop)."""
+        g = np.concatenate([f[0] for f in flights])
+        stop = np.concatenate([f[3] for f in flights])
+        n_stop = stop.sum(axis=0)
+        stop_gap = np.where(n_stop > 0, (g * stop).sum(axis=0) / np.maximum(n_stop, 1), np.nan)
+        mean = (lambda a: a.mean(axis=0)) if len(g) else (lambda a: np.full(4, np.nan))
+        return cls(scenario, flights[0][2], len(flights), len(g), sum(f[1] for f in flights),
+                   tuple(float(x) for x in mean(g)), tuple(float(x) for x in mean(stop)),
+                   tuple(float(x) for x in stop_gap))
 
     def as_dict(self) -> dict:
+        finite = lambda x: None if not np.isfinite(x) else x  # noqa: E731 (JSON has no NaN)
         return {"scenario": self.scenario, "controller": self.controller, "episodes": self.episodes,
                 "steps": self.steps, "crashes": self.crashes,
-                "mean_abs": dict(zip(CHANNELS, self.mean_abs, strict=True))}
+                "mean_abs": dict(zip(CHANNELS, self.mean_abs, strict=True)),
+                "label_at_stop_share": dict(zip(CHANNELS, self.stop_share, strict=True)),
+                "gap_at_stop": {c: finite(v) for c, v in zip(CHANNELS, self.stop_gap, strict=True)}}
 
 
-def _fly(args: tuple[str, str, int, int, str]) -> tuple[np.ndarray, bool, str]:
+def _fly(args: tuple[str, str, int, int, str]) -> tuple[np.ndarray, bool, str, np.ndarray]:
     spec_str, scenario, seed, steps, teacher = args
     probe = LabelProbe(make_controller(spec_str), teacher)
     try:
@@ -82,7 +107,8 @@ def _fly(args: tuple[str, str, int, int, str]) -> tuple[np.ndarray, bool, str]:
     finally:
         probe.close()
     gaps = np.array(probe.gaps) if probe.gaps else np.zeros((0, 4))
-    return gaps, res.crashed, res.controller
+    at_stop = np.array(probe.at_stop) if probe.at_stop else np.zeros((0, 4), bool)
+    return gaps, res.crashed, res.controller, at_stop
 
 
 def label_gap(controller: str, scenarios: list[str], episodes: int, steps: int = 1000, seed: int = 0,
@@ -92,13 +118,7 @@ def label_gap(controller: str, scenarios: list[str], episodes: int, steps: int =
     from training.validate import map_on_cores
 
     out = map_on_cores(_fly, tasks, workers)
-    rows = []
-    for j, s in enumerate(scenarios):
-        part = out[j * episodes:(j + 1) * episodes]
-        g = np.concatenate([p[0] for p in part])
-        rows.append(LabelGap(s, part[0][2], episodes, len(g), sum(p[1] for p in part),
-                             tuple(float(x) for x in (g.mean(axis=0) if len(g) else np.full(4, np.nan)))))
-    return rows
+    return [LabelGap.from_flights(s, out[j * episodes:(j + 1) * episodes]) for j, s in enumerate(scenarios)]
 
 
 __all__ = ["LabelGap", "LabelProbe", "label_gap"]

@@ -39,3 +39,40 @@ def test_cli_refuses_bad_input_naming_it(capsys, args, needle):
     argv = ["label-gap"] + [x for kv in base.items() for x in kv]
     assert main(argv) == 2
     assert needle in capsys.readouterr().err
+
+
+def test_the_gap_at_the_stops_is_taken_over_the_steps_whose_label_is_at_a_stop(capsys):
+    """With the landing gear out the anchored teacher holds full throttle: its label is at the stop
+    for a share of the steps and its own gap there is zero. A controller that never passes 0.9
+    throttle is 0.1 short wherever the label is at full throttle, whatever it does elsewhere."""
+    from plant.episode import run_episode, spec_from_seed
+    from workflows.controllers import make_controller
+    from workflows.label_gap import LabelGap, LabelProbe
+
+    own, = label_gap("teacher_anchored", ["landing_gear"], episodes=1, steps=300, workers=1)
+    assert 0.0 < own.stop_share[3] <= 1.0 and own.stop_gap[3] == pytest.approx(0.0, abs=1e-12)
+    assert all(np.isnan(g) for s, g in zip(own.stop_share, own.stop_gap, strict=True) if s == 0.0)
+
+    class Capped:
+        def __init__(self):
+            self.inner, self.name = make_controller("fcs"), "capped"
+
+        def reset(self, trim):
+            self.inner.reset(trim)
+
+        def step(self, inputs, info):
+            a = np.array(self.inner.step(inputs, info), dtype=float)
+            a[3] = min(a[3], 0.9)
+            return a
+
+        def close(self):
+            self.inner.close()
+
+    probe = LabelProbe(Capped())
+    res = run_episode(spec_from_seed("landing_gear", 0, steps=300), probe)
+    row = LabelGap.from_flights("landing_gear", [(np.array(probe.gaps), res.crashed, "capped",
+                                                  np.array(probe.at_stop))])
+    assert row.stop_share[3] > 0.2 and row.stop_gap[3] == pytest.approx(0.1, abs=1e-9)
+    d = row.as_dict()
+    assert d["gap_at_stop"]["throttle"] == pytest.approx(0.1) and d["label_at_stop_share"]["throttle"] > 0.2
+    assert all(v is None for c, v in d["gap_at_stop"].items() if d["label_at_stop_share"][c] == 0.0)

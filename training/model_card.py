@@ -61,7 +61,7 @@ TRAINING_ARMS = (
 def training_ablation_lines(ablation: dict, path: str) -> list[str]:
     """What each change of the recipe buys: every arm present in the campaign, per scenario, with the
     held-out faults marked."""
-    from plant.faults import HELD_OUT_SCENARIOS
+    from plant.faults import ENGINE_ACTUATOR_SCENARIOS, HELD_OUT_SCENARIOS
 
     arms = [(a, t) for a, t in TRAINING_ARMS if any(a in c for c in ablation["scenarios"].values())]
     if not any(a == "dt" for a, _ in arms) or len([a for a, _ in arms if a.startswith("dt")]) < 2:
@@ -69,11 +69,13 @@ def training_ablation_lines(ablation: dict, path: str) -> list[str]:
                          "(a training_ablation.yaml campaign's summary.json)")
     lines = [f"## Training ablation (`{path}`, {ablation.get('episodes_per_cell', '?')} episodes per cell)", "",
              "Return mean ± std (crash rate) of each arm from the same test cases; held-out faults (never in",
-             "training, its validation or the matrix) are marked *held out*. Arms: "
+             "training, its validation or the matrix) are marked *held out*, and the engine and actuator faults,",
+             "a kind no training flight has, *held out, engine/actuator*. Arms: "
              + "; ".join(f"`{a}` {t}" for a, t in arms) + ".", "",
              "| scenario | " + " | ".join(f"`{a}`" for a, _ in arms) + " |", "|---|" + "---|" * len(arms)]
     for s, c in ablation["scenarios"].items():
-        name = f"{s} (*held out*)" if s in HELD_OUT_SCENARIOS else s
+        name = (f"{s} (*held out*)" if s in HELD_OUT_SCENARIOS
+                else f"{s} (*held out, engine/actuator*)" if s in ENGINE_ACTUATOR_SCENARIOS else s)
         lines.append(f"| {name} | " + " | ".join(_cell(c[a]) if a in c else "-" for a, _ in arms) + " |")
     if "fcs" in dict(arms):
         cells = ablation["scenarios"].values()

@@ -15,7 +15,7 @@ import onnxruntime as ort  # noqa: E402
 from fmu_controller import build_fmu, read_contract  # noqa: E402
 from plant.signals import ACTION_NAMES, CONTROLLER_INPUT_NAMES  # noqa: E402
 from training.collect import CollectConfig, collect  # noqa: E402
-from training.dt import DecisionTransformer  # noqa: E402
+from training.dt import DecisionTransformer, DTConfig  # noqa: E402
 from training.export_students import export_student_step_model, raw_inputs_for  # noqa: E402
 from training.lstm import LSTMConfig, LSTMStudent  # noqa: E402
 from training.mlp import MLPConfig, MLPStudent, squash_commands  # noqa: E402
@@ -115,7 +115,7 @@ def test_tcn_sees_exactly_its_receptive_field():
 def test_squash_is_the_dts():
     z = torch.tensor([[-50.0, 0.0, 50.0, -50.0], [1.0, 2.0, 3.0, 50.0]])
     with torch.no_grad():
-        assert torch.equal(squash_commands(z), DecisionTransformer.squash(None, z))
+        assert torch.equal(squash_commands(z), DecisionTransformer(DTConfig(d_model=32, n_layer=1)).squash(z))
 
 
 def test_previous_actions_by_hand():

@@ -45,9 +45,9 @@ def ablation_lines(ablation: dict, path: str) -> list[str]:
 
 
 TRAINING_ARMS = (
-    ("dt", "shipped: airframe mixture, command tokens, rudder jams in 20 % of the training flights, eight DAgger "
-           "rounds under the command margin, of which the last flies half of its randomized flights jammed"),
-    ("dt_no_margin", "the same with a plain tanh: round 8 of ten DAgger rounds (shipped until the margin)"),
+    ("dt", "shipped: airframe mixture, command tokens, rudder jams in 20 % of the training flights, ten DAgger "
+           "rounds of which the last three fly half of their randomized flights jammed"),
+    ("dt_margin", "the same data, eight DAgger rounds under the command margin (train_dt_margin.yaml, not shipped)"),
     ("dt_jam", "airframe mixture, command tokens, rudder jams in 20 % of the training flights, seven DAgger rounds"),
     ("dt_nojam", "airframe mixture, command tokens, no jams (shipped until 2026-12-16)"),
     ("dt_allrows40", "airframe mixture with 40 % all-rows draws, command tokens"),
@@ -190,9 +190,6 @@ DEVIATIONS = (
     "No absolute timestep embedding: ALiBi over a banded causal mask, so the FMU flies for hours.",
     "Return-to-go is the mean reward over the next 5 s, a constant target at run time.",
     "Closed-loop validation of every training round picks the shipped one (fewest crashes, then return).",
-    "Output squash with a command margin in the DAgger rounds (train_dt.yaml's dagger.command_margin 0.1): "
-    "1.1 x tanh, clipped at the actuator stops, instead of a plain tanh, whose infinite pre-activation at a "
-    "stop kept the student short of the teacher's full throttle (0.94 against 1.0).",
 )
 
 

@@ -520,48 +520,63 @@ def test_paper_airframe_pipelines_differ_only_where_documented():
     assert abl["export"]["controller_id"] == "dt_no_lyapunov"
 
 
-def test_shipped_dt_pipeline_is_the_previous_recipe_fine_tuned_under_the_command_margin():
-    """train_dt.yaml (ships artifacts/) is train_dt_no_margin.yaml (the recipe shipped before) with
-    eight DAgger rounds fine-tuned under the command margin, in folders of its own; the previous
-    recipe is train_dt_jam.yaml with three more rounds that jam the rudder in half of their randomized
-    flights, in the same folders (its first seven rounds are the jam arm's); the jam arm is the no-jam
-    recipe plus jams; the jam-windows arm continues the previous recipe in its folders."""
+def test_shipped_dt_pipeline_is_the_jam_recipe_with_three_rounds_flown_half_jammed():
+    """train_dt.yaml (ships artifacts/) is train_dt_jam.yaml with three more DAgger rounds that jam
+    the rudder in half of their randomized flights, in the same folders (its first seven rounds are
+    the jam arm's); the jam arm is the no-jam recipe plus jams; the jam-windows arm continues the
+    shipped recipe in the same folders and exports elsewhere."""
     from dataclasses import asdict
 
-    ship, prev, jam, nojam, windows = (asdict(load_workflow(n)[0]) for n in
-                                       ("train_dt.yaml", "train_dt_no_margin.yaml", "train_dt_jam.yaml",
-                                        "train_dt_nojam.yaml", "train_dt_jam_windows.yaml"))
+    ship, jam, nojam, windows = (asdict(load_workflow(n)[0]) for n in
+                                 ("train_dt.yaml", "train_dt_jam.yaml", "train_dt_nojam.yaml",
+                                  "train_dt_jam_windows.yaml"))
 
     def diff(a, b):
         return {k for k in a if a[k] != b[k]}
 
-    assert ship["dataset"] == prev["dataset"] and diff(ship["train"], prev["train"]) == {"out"}
-    assert diff(ship["dagger"], prev["dagger"]) == {"out", "rounds", "validation_final_top", "command_margin"}
-    assert (ship["dagger"]["rounds"], ship["dagger"]["command_margin"], ship["dagger"]["command_margin_from_round"],
-            ship["dagger"]["validation_final_top"]) == (8, 0.1, 1, 2)
-    assert prev["dagger"]["command_margin"] is None and ship["train"]["command_margin"] == 0.0
-    assert prev["dataset"] == jam["dataset"] and prev["train"] == jam["train"]
-    assert diff(prev["dagger"], jam["dagger"]) == {"rounds", "airframe_jam", "airframe_jam_from_round",
+    assert ship["dataset"] == jam["dataset"] and ship["train"] == jam["train"]
+    assert diff(ship["dagger"], jam["dagger"]) == {"rounds", "airframe_jam", "airframe_jam_from_round",
                                                    "validation_final_episodes"}
-    assert prev["dagger"]["validation_final_episodes"] == 100 and prev["dagger"]["validation_final_top"] == 3
-    assert (jam["dagger"]["rounds"], prev["dagger"]["rounds"]) == (7, 10)
-    assert prev["dagger"]["airframe_jam_from_round"] == ship["dagger"]["airframe_jam_from_round"] == 8
-    assert prev["dagger"]["airframe_jam"] == ship["dagger"]["airframe_jam"] == 0.5
+    assert ship["dagger"]["validation_final_episodes"] == 100 and ship["dagger"]["validation_final_top"] == 3
+    assert (jam["dagger"]["rounds"], ship["dagger"]["rounds"]) == (7, 10)
+    assert ship["dagger"]["airframe_jam_from_round"] == 8 and ship["dagger"]["airframe_jam"] == 0.5
     assert diff(jam["dataset"], nojam["dataset"]) == {"out", "airframe_jam"} and jam["dataset"]["airframe_jam"] == 0.2
     assert diff(jam["train"], nojam["train"]) == {"out"} and diff(jam["dagger"], nojam["dagger"]) == {"out"}
     assert ship["export"]["fmu"] == "artifacts/dt_controller.fmu" and ship["manifest"] == "artifacts/MANIFEST.json"
-    assert windows["dataset"] == prev["dataset"] and windows["train"] == prev["train"]
-    assert diff(windows["dagger"], prev["dagger"]) == {"rounds", "jam_window_fraction", "jam_window_from_round",
+    assert windows["dataset"] == ship["dataset"] and windows["train"] == ship["train"]
+    assert diff(windows["dagger"], ship["dagger"]) == {"rounds", "jam_window_fraction", "jam_window_from_round",
                                                        "validation_final_episodes"}
-    assert windows["dagger"]["jam_window_from_round"] == prev["dagger"]["rounds"] + 1
-    for student in ("lstm", "tcn", "mlp"):  # the baselines learn from the previous recipe's data
+    assert windows["dagger"]["jam_window_from_round"] == ship["dagger"]["rounds"] + 1
+    for student in ("lstm", "tcn", "mlp"):  # the baselines learn from exactly the shipped DT's data
         st = load_workflow(f"train_{student}.yaml")[0]
-        assert asdict(st.dataset) == prev["dataset"]
-        rounds = range(1, prev["dagger"]["rounds"] + 1)
-        assert st.train.include == [f"{prev['dagger']['out']}/round-{i}" for i in rounds]
-    for arm in (prev, jam, nojam, windows):
+        assert asdict(st.dataset) == ship["dataset"]
+        rounds = range(1, ship["dagger"]["rounds"] + 1)
+        assert st.train.include == [f"{ship['dagger']['out']}/round-{i}" for i in rounds]
+    for arm in (jam, nojam, windows):
         assert all(not str(v).startswith("artifacts/") for v in arm["export"].values() if v)
         assert arm["manifest"].startswith("runs/")
+
+
+def test_margin_arm_is_the_shipped_recipe_with_eight_rounds_under_the_command_margin():
+    """train_dt_margin.yaml shares the shipped recipe's data and first training configuration and
+    changes only its folders, the rounds (eight, all under the command margin), the number of
+    finalists, and where it exports."""
+    from dataclasses import asdict
+
+    ship, arm = (asdict(load_workflow(n)[0]) for n in ("train_dt.yaml", "train_dt_margin.yaml"))
+
+    def diff(a, b):
+        return {k for k in a if a[k] != b[k]}
+
+    assert arm["dataset"] == ship["dataset"] and diff(arm["train"], ship["train"]) == {"out"}
+    assert diff(arm["dagger"], ship["dagger"]) == {"out", "rounds", "validation_final_top", "command_margin"}
+    assert (arm["dagger"]["rounds"], arm["dagger"]["command_margin"], arm["dagger"]["command_margin_from_round"],
+            arm["dagger"]["validation_final_top"]) == (8, 0.1, 1, 2)
+    assert ship["dagger"]["command_margin"] is None and ship["train"]["command_margin"] == 0.0
+    assert all(not str(v).startswith("artifacts/") for v in arm["export"].values() if v)
+    assert arm["manifest"].startswith("runs/")
+    fmus = {c.id: c.path for c in load_workflow("margin_ablation.yaml")[0].controllers if c.kind == "fmu"}
+    assert fmus == {"dt": ship["export"]["fmu"], "dt_margin": arm["export"]["fmu"]}
 
 
 def test_no_jam_dt_pipeline_differs_from_the_paper_airframes_recipe_where_documented():
@@ -603,7 +618,6 @@ def test_distribution_arm_changes_only_the_airframe_mixture_and_its_folders():
     fmus = {c.id: c.path for c in load_workflow("training_ablation.yaml")[0].controllers if c.kind == "fmu"}
     assert fmus == {"dt": load_workflow("train_dt.yaml")[0].export.fmu, "dt_nojam": ship["export"]["fmu"],
                     "dt_jam": load_workflow("train_dt_jam.yaml")[0].export.fmu,
-                    "dt_no_margin": load_workflow("train_dt_no_margin.yaml")[0].export.fmu,
                     "dt_paper_airframes": load_workflow("train_dt_paper_airframes.yaml")[0].export.fmu}
 
 

@@ -1,17 +1,16 @@
-# What the command margin buys, in closed loop: the shipped DT (train_dt.yaml: DAgger rounds that
-# fine-tune under the command margin, 1.1 x tanh clipped at the stops) against the DT shipped before
-# it (train_dt_no_margin.yaml, runs/no_margin/: the same expert data and first training, ten rounds
-# with a plain tanh, round 8 shipped; `git show 3387904:artifacts/dt_controller.fmu >
-# runs/no_margin/dt_controller.fmu` gives the FMU it shipped), with the baseline FCS and the anchored
-# teacher, from the same seeded test cases: the fault matrix's eight scenarios, the six held-out
-# faults of unseen_faults.yaml, and the six engine and actuator faults (plant/faults.py
+# What the command margin buys, in closed loop: the shipped DT (train_dt.yaml, round 8 of ten DAgger
+# rounds with a plain tanh) against the DT of the margin arm (train_dt_margin.yaml, runs/margin/:
+# the same expert data and first training, eight rounds that fine-tune under the command margin,
+# 1.1 x tanh clipped at the stops), with the baseline FCS and the anchored teacher, from the same
+# seeded test cases: the fault matrix's eight scenarios, the six held-out faults of
+# unseen_faults.yaml, and the six engine and actuator faults (plant/faults.py
 # ENGINE_ACTUATOR_SCENARIOS), which no training flight, validation case or matrix cell contains
 # either: a second held-out set, and the one that asks most of the throttle (half thrust, no thrust).
-# About 5 min on 2 cores. A missing FMU is named.
+# About 5 min on 2 cores. Run train_dt_margin.yaml first; a missing FMU is named.
 workflow: margin_ablation
 description: >-
-  The shipped DT (command margin) against the DT shipped before it (plain tanh), the FCS and the
-  anchored teacher, on the fault matrix, the held-out faults and the engine and actuator faults.
+  The shipped DT (plain tanh) against the DT of the command-margin arm, the FCS and the anchored
+  teacher, on the fault matrix, the held-out faults and the engine and actuator faults.
 episodes: 10
 seed: 0
 steps: 1000
@@ -25,23 +24,23 @@ controllers:
   - id: dt
     kind: fmu
     path: artifacts/dt_controller.fmu
-  - id: dt_no_margin
+  - id: dt_margin
     kind: fmu
-    path: runs/no_margin/dt_controller.fmu
+    path: runs/margin/dt_controller.fmu
   - id: fcs
     kind: fcs
   - id: teacher_anchored
     kind: teacher_anchored
 requirements:
   - id: REQ-MARGIN-001
-    text: The shipped DT keeps control in every semi-wing-damage test case.
+    text: The DT of the margin arm keeps control in every semi-wing-damage test case.
     metric: crash_rate
     scenario: damaged_wing
-    controller: dt
+    controller: dt_margin
     max: 0.0
   - id: REQ-MARGIN-002
-    text: After the landing gear deploys the shipped DT's RMS airspeed error is at most the DT's of the plain tanh.
+    text: After the landing gear deploys the margin arm's RMS airspeed error is at most the shipped DT's (plain tanh).
     metric: rms_vt_fps
     scenario: landing_gear
-    controller: dt
-    max_of: dt_no_margin
+    controller: dt_margin
+    max_of: dt

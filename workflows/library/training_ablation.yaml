@@ -1,9 +1,6 @@
 # What each step of the shipped recipe buys, in closed loop: the shipped DT (train_dt.yaml: airframe
-# mixture, command tokens, rudder jams in the data, DAgger rounds under the command margin, the
-# last flown half jammed), the DT shipped before the margin (train_dt_no_margin.yaml,
-# runs/no_margin/: round 8 of the same recipe's ten rounds with a plain tanh; or `git show
-# 3387904:artifacts/dt_controller.fmu`, the FMU it shipped), the DT shipped until the jams
-# (train_dt_nojam.yaml, runs/nojam/: the same mixture without jams),
+# mixture, command tokens, rudder jams in the data and three DAgger rounds flown half jammed), the
+# DT shipped until 2026-12-16 (train_dt_nojam.yaml, runs/nojam/: the same mixture without jams),
 # the DT of train_dt_jam.yaml (runs/jam/: jams, seven rounds only) and the DT of the
 # paper-airframes recipe (train_dt_paper_airframes.yaml, runs/paper_airframes/: all-rows airframes,
 # a-tokens without command), with the baseline FCS and the anchored teacher, on the fault matrix's
@@ -14,7 +11,7 @@
 # without command tokens) are defined but not yet flown here.
 workflow: training_ablation
 description: >-
-  Ablation of the shipped DT recipe: the command margin against the same recipe with a plain tanh, rudder jams and jam-flown DAgger rounds against the same
+  Ablation of the shipped DT recipe: rudder jams and jam-flown DAgger rounds against the same
   recipe without them and with seven rounds, and the airframe mixture and command tokens against
   the paper's all-rows airframes and token-less a-tokens, on the fault matrix and the held-out faults.
 episodes: 10
@@ -29,9 +26,6 @@ controllers:
   - id: dt
     kind: fmu
     path: artifacts/dt_controller.fmu
-  - id: dt_no_margin
-    kind: fmu
-    path: runs/no_margin/dt_controller.fmu
   - id: dt_nojam
     kind: fmu
     path: runs/nojam/dt_controller.fmu

@@ -41,7 +41,7 @@ def _time(model, opt, batch: int, steps_in_window: int, scored: int, reps: int) 
         loss.backward()
         opt.step()
         times.append(time.perf_counter() - t)
-    return sorted(times[1:])[len(times[1:]) // 2], float(loss)
+    return sorted(times[1:])[len(times[1:]) // 2], loss.item()
 
 
 def main() -> None:

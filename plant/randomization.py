@@ -8,7 +8,10 @@ draws is the design airframe itself, a share perturbs only a few rows (each with
 range, the rest at design values), and the rest are the paper's all-rows draws. Beyond the paper's
 table, a share ``jam`` of the episodes jams the rudder at a random time and deflection: a fault no
 row of the table can express (a lost surface and a standing moment at once), which a student must
-learn to identify in context from its commands and the response.
+learn to identify in context from its commands and the response. A share ``engine`` of the
+episodes loses engine thrust the same way (a random time, a random remaining thrust from none, the
+engine out, to ``engine_max_scale``): the throttle stops working, and holding altitude at the
+set-point speed becomes impossible, so the student must trade height for airspeed.
 """
 
 from __future__ import annotations
@@ -74,6 +77,8 @@ JAM_MIN_NORM = 0.1
 """smallest jam deflection, normalized"""
 JAM_ONSET_S = (5.0, 60.0)
 """range of the jam's onset time within the episode (uniform)"""
+ENGINE_ONSET_S = JAM_ONSET_S
+"""range of the engine fault's onset time within the episode (uniform)"""
 
 
 @dataclass(frozen=True)
@@ -91,6 +96,11 @@ class AirframeMix:
     JAM_ONSET_S) and stays jammed to the episode's end, across redraws of the airframe, at a normalized
     deflection of random sign and magnitude uniform in [JAM_MIN_NORM, jam_max_norm]"""
     jam_max_norm: float = 0.7
+    engine: float = 0.0
+    """share of the episodes without a jam whose engine loses thrust at a random time (uniform in
+    ENGINE_ONSET_S) to the episode's end, across redraws of the airframe: engine.thrust_scale uniform
+    in [0, engine_max_scale] (0 is the engine out)"""
+    engine_max_scale: float = 0.7
 
     def __post_init__(self) -> None:
         for name in ("design", "sparse"):
@@ -104,6 +114,11 @@ class AirframeMix:
         if not (np.isfinite(self.jam_max_norm) and JAM_MIN_NORM <= self.jam_max_norm <= 1.0):
             raise InvalidValueError(
                 f"airframe mix: jam_max_norm = {self.jam_max_norm!r} must be in [{JAM_MIN_NORM:g}, 1]")
+        if not (np.isfinite(self.engine) and 0.0 <= self.engine <= 1.0):
+            raise InvalidValueError(f"airframe mix: engine = {self.engine!r} must be in [0, 1]")
+        if not (np.isfinite(self.engine_max_scale) and 0.0 <= self.engine_max_scale < 1.0):
+            raise InvalidValueError(
+                f"airframe mix: engine_max_scale = {self.engine_max_scale!r} must be in [0, 1)")
         if not 1 <= self.sparse_rows <= len(PAPER_TABLE):
             raise InvalidValueError(
                 f"airframe mix: sparse_rows = {self.sparse_rows!r} must be in 1..{len(PAPER_TABLE)}")
@@ -164,28 +179,36 @@ class DomainRandomizer:
         self._rng = rng
         self.current = sample(rng, self.table, self.mix) if self.enabled else {}
         self._next_t = self.resample_period_s if self.enabled and self.resample_period_s > 0 else float("inf")
-        self._jam, self._jam_t, self._jam_on = {}, float("inf"), False
+        self._fault, self._fault_kind, self._fault_t, self._fault_on = {}, "", float("inf"), False
         if self.enabled and self.mix.jam > 0.0 and float(rng.random()) < self.mix.jam:
             surface = JAM_SURFACES[int(rng.integers(len(JAM_SURFACES)))]
             sign = 1.0 if rng.random() < 0.5 else -1.0
-            self._jam = {f"{surface}.jam": 1.0,
-                         f"{surface}.jam_norm": sign * float(rng.uniform(JAM_MIN_NORM, self.mix.jam_max_norm))}
-            self._jam_t = float(rng.uniform(*JAM_ONSET_S))
+            self._fault = {f"{surface}.jam": 1.0,
+                           f"{surface}.jam_norm": sign * float(rng.uniform(JAM_MIN_NORM, self.mix.jam_max_norm))}
+            self._fault_kind, self._fault_t = "jam", float(rng.uniform(*JAM_ONSET_S))
+        elif self.enabled and self.mix.engine > 0.0 and float(rng.random()) < self.mix.engine:
+            self._fault = {"engine.thrust_scale": float(rng.uniform(0.0, self.mix.engine_max_scale))}
+            self._fault_kind, self._fault_t = "engine", float(rng.uniform(*ENGINE_ONSET_S))
         return dict(self.current)
 
     @property
     def jam(self) -> dict[str, float]:
         """This episode's jam (empty if none) and its onset time in s."""
-        return dict(self._jam, onset_s=self._jam_t) if self._jam else {}
+        return dict(self._fault, onset_s=self._fault_t) if self._fault_kind == "jam" else {}
+
+    @property
+    def engine_fault(self) -> dict[str, float]:
+        """This episode's engine fault (empty if none) and its onset time in s."""
+        return dict(self._fault, onset_s=self._fault_t) if self._fault_kind == "engine" else {}
 
     def update(self, t_s: float) -> dict[str, float] | None:
-        """New draw if the period elapsed at time ``t_s`` or the episode's jam sets in, else None."""
-        onset = bool(self._jam) and not self._jam_on and t_s + 1e-9 >= self._jam_t
+        """New draw if the period elapsed at time ``t_s`` or the episode's fault sets in, else None."""
+        onset = bool(self._fault) and not self._fault_on and t_s + 1e-9 >= self._fault_t
         if t_s + 1e-9 < self._next_t and not onset:
             return None
         if t_s + 1e-9 >= self._next_t:
             self.current = sample(self._rng, self.table, self.mix)
             self._next_t += self.resample_period_s
         if onset:
-            self._jam_on = True
-        return dict(self.current, **(self._jam if self._jam_on else {}))
+            self._fault_on = True
+        return dict(self.current, **(self._fault if self._fault_on else {}))

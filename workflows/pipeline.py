@@ -37,14 +37,23 @@ class DatasetStage:
     """share of randomized episodes whose rudder jams at a random time (5-60 s) and deflection (0.1 to
     airframe_jam_max_norm of its travel, either sign) for the rest of the flight; 0: none (the paper)"""
     airframe_jam_max_norm: float = 0.7
+    airframe_engine: float = 0.0
+    """share of the randomized episodes without a jam whose engine loses thrust at a random time (5-60
+    s) for the rest of the flight, to a thrust scale uniform in [0, airframe_engine_max_scale] (0: the
+    engine out); 0: none (the paper)"""
+    airframe_engine_max_scale: float = 0.7
 
     def airframe_keys(self) -> dict:
         """The airframe mixture as the collection configs' keys (training.collect.CollectConfig). The
-        jam keys appear only when jams are drawn, so a mix without them reads as it did before."""
+        jam and engine keys appear only when such faults are drawn, so a mix without them reads as it
+        did before."""
         keys = {"airframe_design": self.airframe_design, "airframe_sparse": self.airframe_sparse,
                 "airframe_sparse_rows": self.airframe_sparse_rows}
         if self.airframe_jam > 0.0:
             keys.update(airframe_jam=self.airframe_jam, airframe_jam_max_norm=self.airframe_jam_max_norm)
+        if self.airframe_engine > 0.0:
+            keys.update(airframe_engine=self.airframe_engine,
+                        airframe_engine_max_scale=self.airframe_engine_max_scale)
         return keys
 
 
@@ -114,6 +123,10 @@ class DaggerStage:
     airframe_jam_to_round: int | None = None
     """last round that flies ``airframe_jam`` (None: every round from ``airframe_jam_from_round`` on);
     the rounds after it fly the dataset's share again"""
+    airframe_engine: float | None = None
+    """share of randomized flights with an engine fault (DatasetStage.airframe_engine) in the rounds
+    from ``airframe_engine_from_round`` on (None: the dataset's share in every round)"""
+    airframe_engine_from_round: int = 1
     jam_window_fraction: float = 0.0
     """fine-tuning of the rounds from ``jam_window_from_round`` on: share of the mid-flight windows
     that end with a jammed surface (training.train_dt.TrainDTConfig.jam_window_fraction)"""
@@ -136,6 +149,9 @@ class DaggerStage:
     rarely shows in ten cases a scenario; the second stage is sized to see it"""
     validation_final_top: int = 3
     """how many first-stage candidates fly the second stage"""
+    validation_from_round: int = 0
+    """the first candidate that may ship: 0 is the first training, i the student after round i. An
+    arm that adds rounds to trained ones (a new fault kind in its data) ships one of its own rounds"""
     seed: int = 100000
     """episode seeds of round i start at seed + i * 10000 (apart from the expert data's)"""
 
@@ -189,11 +205,14 @@ def _resolve(base: Path, p: str) -> Path:
 
 
 def _round_airframe_keys(dg: DaggerStage, d: DatasetStage, i: int) -> dict:
-    """The airframe mixture of DAgger round ``i``: the dataset's, with the round's jam share."""
+    """The airframe mixture of DAgger round ``i``: the dataset's, with the round's jam and engine-fault
+    shares."""
     last = dg.airframe_jam_to_round
-    if dg.airframe_jam is None or i < dg.airframe_jam_from_round or (last is not None and i > last):
-        return d.airframe_keys()
-    return replace(d, airframe_jam=dg.airframe_jam).airframe_keys()
+    if dg.airframe_jam is not None and i >= dg.airframe_jam_from_round and (last is None or i <= last):
+        d = replace(d, airframe_jam=dg.airframe_jam)
+    if dg.airframe_engine is not None and i >= dg.airframe_engine_from_round:
+        d = replace(d, airframe_engine=dg.airframe_engine)
+    return d.airframe_keys()
 
 
 def _round_train_config(dg: DaggerStage, cfg, i: int):
@@ -244,7 +263,8 @@ def _dagger_rounds(dg: DaggerStage, cfg, d: DatasetStage, expert_dir: Path, run_
         log(f"  dagger round {i}: {m['n_steps']} steps, {crashes} of {m['n_episodes']} episodes crashed")
         parts.append({"round": i, "dataset_sha256": m["dataset_sha256"], "steps": m["n_steps"],
                       "episodes": m["n_episodes"], "crashed_episodes": crashes, "teacher_fraction": beta,
-                      "airframe_jam": airframes.get("airframe_jam", 0.0)})
+                      "airframe_jam": airframes.get("airframe_jam", 0.0),
+                      **({"airframe_engine": airframes["airframe_engine"]} if "airframe_engine" in airframes else {})})
         folders.append(ds_i)
         res = train(folders, rdir, _round_train_config(dg, cfg, i),
                     log=lambda msg: log(f"  {msg}"), init_checkpoint=prev / "checkpoint.pt")
@@ -291,7 +311,8 @@ def _select_round(dg: DaggerStage, run_dir: Path, last: Path, parts: list[dict],
                 first.update(v)
         return rows
 
-    rows = stage(list(range(len(candidates))), dg.validation_episodes, "validation", "validation")
+    rows = stage(list(range(dg.validation_from_round, len(candidates))), dg.validation_episodes, "validation",
+                 "validation")
     best = min(rows)
     if dg.validation_final_episodes > 0:
         finalists = [r[2] for r in sorted(rows)[:max(1, dg.validation_final_top)]]
@@ -342,6 +363,10 @@ def run_pipeline(pl: Pipeline, wf_path: Path, wf_sha: str, root: Path | None = N
     for f in t.include:
         if not (_resolve(base, f) / "manifest.json").is_file():
             raise UsageError(f"{wf_path}: train.include: {f}: no dataset there (no manifest.json)")
+    dg = pl.dagger
+    if dg is not None and not 0 <= dg.validation_from_round <= dg.rounds:
+        raise UsageError(f"{wf_path}: dagger.validation_from_round: {dg.validation_from_round!r} must be in "
+                         f"0..{dg.rounds} (the first training, or a round)")
     ds_dir = _resolve(base, d.out)
     log(f"[1/4] dataset -> {ds_dir}")
     manifest = collect(CollectConfig(episodes=d.episodes, episode_steps=d.steps, seed=d.seed,

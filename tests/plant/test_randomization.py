@@ -193,9 +193,48 @@ def test_a_mix_without_jams_draws_as_before():
     assert a.reset(ra) == b.reset(rb) and ra.random() == rb.random() and b.jam == {}
 
 
+def test_engine_fault_episodes_lose_thrust_from_their_onset_and_never_also_jam():
+    from plant.randomization import ENGINE_ONSET_S
+
+    mix = AirframeMix(design=0.15, sparse=0.65, jam=0.3, engine=0.5, engine_max_scale=0.6)
+    counts, scales = {"jam": 0, "engine": 0, "none": 0}, []
+    for seed in range(300):
+        dr = DomainRandomizer(resample_period_s=20.0, mix=mix)
+        assert "engine.thrust_scale" not in dr.reset(np.random.default_rng(seed))
+        fault = dr.engine_fault
+        assert not (fault and dr.jam)  # one fault an episode
+        counts["engine" if fault else "jam" if dr.jam else "none"] += 1
+        seen = [(float(t), d) for t in np.arange(0.1, 100.0, 0.1) if (d := dr.update(float(t))) is not None]
+        hit = [t for t, d in seen if "engine.thrust_scale" in d]
+        if not fault:
+            assert not hit
+            continue
+        assert ENGINE_ONSET_S[0] <= fault["onset_s"] <= ENGINE_ONSET_S[1]
+        assert 0.0 <= fault["engine.thrust_scale"] <= 0.6
+        scales.append(fault["engine.thrust_scale"])
+        assert hit and abs(hit[0] - fault["onset_s"]) < 0.1 + 1e-9
+        after = [d for t, d in seen if t >= hit[0]]
+        assert len(after) >= 2 and all(d["engine.thrust_scale"] == fault["engine.thrust_scale"] for d in after)
+    # the engine share applies to the episodes without a jam: 0.7 x 0.5 of them
+    assert counts["jam"] / 300 == pytest.approx(0.3, abs=0.08)
+    assert counts["engine"] / 300 == pytest.approx(0.35, abs=0.08)
+    assert min(scales) < 0.1 and max(scales) > 0.5
+
+
+def test_a_mix_without_engine_faults_draws_as_before():
+    # with engine = 0 no number is drawn for it: the jam recipes' datasets stay the same
+    a = DomainRandomizer(mix=AirframeMix(design=0.1, sparse=0.5, jam=0.2))
+    b = DomainRandomizer(mix=AirframeMix(design=0.1, sparse=0.5, jam=0.2, engine=0.0, engine_max_scale=0.3))
+    for seed in range(20):
+        ra, rb = np.random.default_rng(seed), np.random.default_rng(seed)
+        assert a.reset(ra) == b.reset(rb) and a.jam == b.jam and ra.random() == rb.random()
+        assert b.engine_fault == {}
+
+
 @pytest.mark.parametrize("kw", [{"design": -0.1}, {"sparse": 1.5}, {"design": 0.6, "sparse": 0.6},
                                 {"sparse_rows": 0}, {"sparse_rows": 18}, {"design": float("nan")},
-                                {"jam": 1.5}, {"jam_max_norm": 0.05}, {"jam_max_norm": float("nan")}])
+                                {"jam": 1.5}, {"jam_max_norm": 0.05}, {"jam_max_norm": float("nan")},
+                                {"engine": -0.5}, {"engine": float("inf")}, {"engine_max_scale": 1.0}])
 def test_bad_mix_is_refused_with_its_key(kw):
     with pytest.raises(InvalidValueError, match=next(iter(kw)) if "design" not in kw or len(kw) == 1 else "design"):
         AirframeMix(**kw)

@@ -254,10 +254,16 @@ def test_dagger_rounds_switch_to_their_own_jam_share():
     # a window of rounds: after airframe_jam_to_round the dataset's share again
     window = DaggerStage(out="y", rounds=12, airframe_jam=0.5, airframe_jam_from_round=8, airframe_jam_to_round=10)
     assert [_round_airframe_keys(window, d, i)["airframe_jam"] for i in (7, 8, 10, 11, 12)] == [0.2, 0.5, 0.5, 0.2, 0.2]
+    # engine faults from their own round on, beside the jams
+    eng = DaggerStage(out="y", rounds=12, airframe_jam=0.5, airframe_jam_from_round=8, airframe_engine=0.3,
+                      airframe_engine_from_round=11)
+    assert "airframe_engine" not in _round_airframe_keys(eng, d, 10)
+    assert _round_airframe_keys(eng, d, 11) == {**d.airframe_keys(), "airframe_jam": 0.5, "airframe_engine": 0.3,
+                                                "airframe_engine_max_scale": 0.7}
     # a recipe without jams keeps its keys (and so its rounds' data) as they were
     plain = DatasetStage(out="x")
     assert _round_airframe_keys(DaggerStage(out="y"), plain, 3) == plain.airframe_keys()
-    assert "airframe_jam" not in plain.airframe_keys()
+    assert "airframe_jam" not in plain.airframe_keys() and "airframe_engine" not in plain.airframe_keys()
 
 
 def test_dagger_rounds_switch_to_their_own_command_margin():
@@ -311,3 +317,41 @@ def test_train_stage_keys_reach_the_trainer_configs_by_name():
     assert cfg.model.command_margin == 0.1
     s = _config(TrainStudentConfig, TrainStage(out="x", model="tcn", steps=11, lr=1e-3, seed=2), kind="tcn")
     assert (s.kind, s.steps, s.lr, s.seed) == ("tcn", 11, 1e-3, 2)
+
+
+def test_validation_from_round_ships_only_the_later_rounds(tmp_path, monkeypatch):
+    from workflows import pipeline
+    from workflows.pipeline import DaggerStage, _select_round
+
+    for i in range(1, 4):
+        (tmp_path / f"round-{i}").mkdir()
+        (tmp_path / f"round-{i}" / "student.onnx").write_bytes(f"student before round {i}".encode())
+    (tmp_path / "round-3" / "student_out.onnx").write_bytes(b"student after round 3")
+    # the first training flies best, then round 1; round 3 is the best from round 2 on
+    scores = {"student before round 1": -100.0, "student before round 2": -120.0,
+              "student before round 3": -300.0, "student after round 3": -200.0}
+    monkeypatch.setattr(pipeline, "_validation", lambda cache, path, onnx_file, episodes, steps: {
+        "crash_rate": 0.0, "return_mean": scores[onnx_file.read_text()], "episodes": 8 * episodes})
+    parts = [{"round": i} for i in range(1, 4)]
+    folder, shipped, _ = _select_round(DaggerStage(out="x", rounds=3, validation_episodes=1), tmp_path,
+                                       tmp_path / "round-3", parts, log=lambda m: None)
+    assert (folder, shipped) == (tmp_path, 0)
+    parts = [{"round": i} for i in range(1, 4)]
+    folder, shipped, _ = _select_round(DaggerStage(out="x", rounds=3, validation_episodes=1, validation_from_round=2),
+                                       tmp_path, tmp_path / "round-3", parts, log=lambda m: None)
+    assert (folder, shipped) == (tmp_path / "round-3", 3)
+    assert "validation" not in parts[0] and parts[1]["validation"]["return_mean"] == -300.0
+    assert [p["shipped"] for p in parts] == [False, False, True]
+
+
+def test_pipeline_refuses_a_validation_round_out_of_range(tmp_path, monkeypatch, capsys):
+    from workflows.schema import LIBRARY
+
+    monkeypatch.chdir(tmp_path)
+    bad = tmp_path / "bad.yaml"
+    text = (LIBRARY / "train_dt_tiny.yaml").read_text()
+    assert "\ndagger:\n" in text
+    bad.write_text(text.replace("\ndagger:\n", "\ndagger:\n  validation_from_round: 7\n"))
+    assert main(["run", str(bad)]) == 2
+    assert "dagger.validation_from_round: 7 must be in 0..1" in capsys.readouterr().err
+    assert not (tmp_path / "runs").exists()

@@ -557,10 +557,9 @@ def test_shipped_dt_pipeline_is_the_jam_recipe_with_three_rounds_flown_half_jamm
         assert arm["manifest"].startswith("runs/")
 
 
-def test_margin_arm_is_the_shipped_recipe_with_eight_rounds_under_the_command_margin():
+def test_margin_arm_is_the_shipped_recipe_under_the_command_margin():
     """train_dt_margin.yaml shares the shipped recipe's data and first training configuration and
-    changes only its folders, the rounds (eight, all under the command margin), the number of
-    finalists, and where it exports."""
+    changes only its folders, the command margin of its ten rounds and where it exports."""
     from dataclasses import asdict
 
     ship, arm = (asdict(load_workflow(n)[0]) for n in ("train_dt.yaml", "train_dt_margin.yaml"))
@@ -569,14 +568,33 @@ def test_margin_arm_is_the_shipped_recipe_with_eight_rounds_under_the_command_ma
         return {k for k in a if a[k] != b[k]}
 
     assert arm["dataset"] == ship["dataset"] and diff(arm["train"], ship["train"]) == {"out"}
-    assert diff(arm["dagger"], ship["dagger"]) == {"out", "rounds", "validation_final_top", "command_margin"}
+    assert diff(arm["dagger"], ship["dagger"]) == {"out", "command_margin"}
     assert (arm["dagger"]["rounds"], arm["dagger"]["command_margin"], arm["dagger"]["command_margin_from_round"],
-            arm["dagger"]["validation_final_top"]) == (8, 0.1, 1, 2)
+            arm["dagger"]["validation_final_top"]) == (10, 0.1, 1, 3)
     assert ship["dagger"]["command_margin"] is None and ship["train"]["command_margin"] == 0.0
     assert all(not str(v).startswith("artifacts/") for v in arm["export"].values() if v)
     assert arm["manifest"].startswith("runs/")
     fmus = {c.id: c.path for c in load_workflow("margin_ablation.yaml")[0].controllers if c.kind == "fmu"}
     assert fmus == {"dt": ship["export"]["fmu"], "dt_margin": arm["export"]["fmu"]}
+
+
+def test_engine_arm_is_the_margin_arm_plus_three_engine_fault_rounds():
+    """train_dt_engine.yaml shares the margin arm's folders (so each resumes the other's rounds 1-10),
+    adds rounds 11-13 that draw engine faults and may ship only one of them."""
+    from dataclasses import asdict
+
+    margin, arm = (asdict(load_workflow(n)[0]) for n in ("train_dt_margin.yaml", "train_dt_engine.yaml"))
+    assert arm["dataset"] == margin["dataset"] and arm["train"] == margin["train"]
+    assert {k for k in arm["dagger"] if arm["dagger"][k] != margin["dagger"][k]} == {
+        "rounds", "airframe_jam_to_round", "airframe_engine", "airframe_engine_from_round", "validation_final_top",
+        "validation_from_round"}
+    dg = arm["dagger"]
+    assert (dg["rounds"], dg["airframe_engine_from_round"], dg["validation_from_round"], dg["airframe_jam_to_round"]) == (
+        13, 11, 11, 10)
+    assert all(arm["export"][k].startswith("runs/engine/") for k in ("onnx", "fmu", "lyapunov_onnx", "attention_onnx"))
+    fmus = {c.id: c.path for c in load_workflow("engine_ablation.yaml")[0].controllers if c.kind == "fmu"}
+    assert fmus == {"dt": "artifacts/dt_controller.fmu", "dt_margin": margin["export"]["fmu"],
+                    "dt_engine": arm["export"]["fmu"]}
 
 
 def test_no_jam_dt_pipeline_differs_from_the_paper_airframes_recipe_where_documented():

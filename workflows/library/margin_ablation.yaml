@@ -6,7 +6,7 @@
 # unseen_faults.yaml, and the six engine and actuator faults (plant/faults.py
 # ENGINE_ACTUATOR_SCENARIOS), which no training flight, validation case or matrix cell contains
 # either: a second held-out set, and the one that asks most of the throttle (half thrust, no thrust).
-# About 5 min on 2 cores. Run train_dt_margin.yaml first; a missing FMU is named.
+# About 17 min on 2 cores (800 flights). Run train_dt_margin.yaml first; a missing FMU is named.
 workflow: margin_ablation
 description: >-
   The shipped DT (plain tanh) against the DT of the command-margin arm, the FCS and the anchored

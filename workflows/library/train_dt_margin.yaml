@@ -1,22 +1,23 @@
 # The command-margin arm of the shipped recipe (train_dt.yaml), a candidate to replace it; it writes
 # under runs/margin/. The same expert data and first training (a copy of train_dt.yaml's first
 # checkpoint, runs/train/dt_jam/checkpoint.pt, resumes here; a run from scratch trains it again, the
-# same to the last digit), then eight DAgger rounds (100 flights and 300 fine-tuning steps each;
-# round 8 jams the rudder in half of its randomized flights) that fine-tune under the command
-# margin (dagger key command_margin: the output tanh stretched to 1.1 times each command's half
-# range, the flown command clipped at the stops), closed-loop validation of the first training and
-# every round on 80 cases (10 per scenario, seeds from 100,000), then of the best two on 800 cases.
+# same to the last digit), then the shipped recipe's ten DAgger rounds (100 flights and 300
+# fine-tuning steps each; rounds 8-10 jam the rudder in half of their randomized flights), which here
+# fine-tune under the command margin (dagger key command_margin: the output tanh stretched to 1.1
+# times each command's half range, the flown command clipped at the stops), closed-loop validation
+# of the first training and every round on 80 cases (10 per scenario, seeds from 100,000), then of
+# the best three on 800 cases. It differs from train_dt.yaml only in the margin and its folders.
 # Why the margin: with a plain tanh a label at a stop is an infinite pre-activation whose gradient
 # vanishes on the way. The anchored teacher holds full throttle in 40 % of the steps of nominal and
 # landing-gear flight, and the shipped DT (round 8 of train_dt.yaml) stopped at 0.94 there on average
 # along its own flights; its airspeed error is above the FCS's in every scenario, and after the
 # landing gear deploys the throttle it withholds costs more return than the FCS loses.
-# About 100 min from scratch on the 2-core machine (collection 12 min, first training 10 min at
+# About 120 min from scratch on the 2-core machine (collection 12 min, first training 10 min at
 # about 1.1 s a step, about 9 min a DAgger round, 1.5 min per student in the first validation
 # stage, 7 min in the second). The README gives what it measured.
 workflow: train_dt_margin
 kind: pipeline
-description: The command-margin arm (not shipped yet). Teacher dataset on a mixture of design, sparse and all-rows airframes with rudder jams in a fifth of the randomized flights, DT student with command tokens and the Lyapunov loss, eight DAgger rounds fine-tuned under the command margin (the last jams the rudder in half of its randomized flights), validation on 80 cases and of the best two on 800, ONNX step model, FMU for linux64 and win64 (exports under runs/margin/).
+description: The command-margin arm (not shipped yet). Teacher dataset on a mixture of design, sparse and all-rows airframes with rudder jams in a fifth of the randomized flights, DT student with command tokens and the Lyapunov loss, ten DAgger rounds fine-tuned under the command margin (the last three jam the rudder in half of their randomized flights), validation on 80 cases and of the best three on 800, ONNX step model, FMU for linux64 and win64 (exports under runs/margin/).
 dataset:
   out: runs/data/expert_jam
   episodes: 600
@@ -43,7 +44,7 @@ train:
   start_windows: long
 dagger:
   out: runs/data/dagger_margin
-  rounds: 8
+  rounds: 10
   episodes: 100
   teacher_fraction: 0.5
   teacher_fraction_decay: 0.5
@@ -54,7 +55,7 @@ dagger:
   airframe_jam_from_round: 8
   validation_episodes: 10
   validation_final_episodes: 100
-  validation_final_top: 2
+  validation_final_top: 3
   command_margin: 0.1
 export:
   controller_id: dt

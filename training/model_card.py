@@ -178,6 +178,24 @@ def jam_deviation(dt: dict) -> str:
             "aileron jams stay unseen (the held-out jammed_aileron).")
 
 
+def engine_deviation(dt: dict) -> str:
+    """The deviation bullet of a DT whose training flights lose engine thrust (DAgger rounds with
+    ``airframe_engine``, or expert data whose mixture draws engine faults), or "" if none do."""
+    share = float((dt.get("airframes") or {}).get("engine", 0.0))
+    ids = [int(r["round"]) for r in dt.get("dagger_rounds") or [] if float(r.get("airframe_engine", share)) > 0]
+    where = [f"{100 * share:.0f} % of the randomized episodes without a jam in the expert data"] if share else []
+    if ids:
+        shares = sorted({float(r.get("airframe_engine", share)) for r in dt["dagger_rounds"] if int(r["round"]) in ids})
+        span = f"round {ids[0]}" if len(ids) == 1 else f"rounds {ids[0]}-{ids[-1]}"
+        where.append(f"{' / '.join(f'{100 * v:.0f} %' for v in shares)} of those in DAgger {span}")
+    if not where:
+        return ""
+    return (f"Engine faults in the training data ({', '.join(where)}): from a random time the thrust scale "
+            "falls to a random value in [0, 0.7], 0 being the engine out; the paper's table has no engine row. "
+            "The engine faults thrust_loss and engine_out lie inside this family, so for this student they are "
+            "not unseen faults.")
+
+
 DEVIATIONS = (
     "Airframe distribution: a mixture of design, sparse and all-rows draws within the paper's ranges instead "
     "of all rows at once (the paper's draws almost never come near the design airframe or a real fault).",
@@ -294,6 +312,7 @@ def render(manifest: dict, summary: dict, summary_path: str, ablation: dict | No
     if ablation is not None:
         lines += [""] + ablation_lines(ablation, ablation_path)
     deviations = DEVIATIONS + ((jam_deviation(dt),) if (dt.get("airframes") or {}).get("jam") else ())
+    deviations += tuple(d for d in (engine_deviation(dt),) if d)
     lines += ["", "## Deviations from the paper", ""] + [f"- {d}" for d in deviations]
     lines += [
         "",

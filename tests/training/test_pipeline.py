@@ -296,6 +296,18 @@ def test_model_card_names_each_jam_share_of_the_training_data():
     assert "20 % in DAgger rounds 1-3" in jam_deviation(dt)
 
 
+def test_model_card_names_the_engine_fault_rounds_and_only_when_there_are_some():
+    from training.model_card import engine_deviation
+
+    dt = {"airframes": {"design": 0.15, "sparse": 0.65, "sparse_rows": 3, "jam": 0.2},
+          "dagger_rounds": [{"round": i, "airframe_jam": 0.2} for i in range(1, 11)]}
+    assert engine_deviation(dt) == ""
+    dt["dagger_rounds"] += [{"round": i, "airframe_jam": 0.2, "airframe_engine": 0.6} for i in (11, 12, 13)]
+    text = engine_deviation(dt)
+    assert "60 % of those in DAgger rounds 11-13" in text and "engine_out" in text
+    assert "expert data" not in text
+
+
 def test_train_stage_keys_reach_the_trainer_configs_by_name():
     from dataclasses import fields
 

@@ -17,62 +17,17 @@ state layout (float32, DTConfig.state_size):
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import torch
 from torch import nn
 
-from plant.signals import N_ACTION, N_OBS
-from training.dt_layout import TOKENS_PER_STEP, DTDims, alibi_slopes
+from training.configs import DTConfig
+from training.dt_layout import TOKENS_PER_STEP, alibi_slopes
 from training.mlp import clip_commands, squash_commands
 
 QUERY_CHUNK_TOKENS = 60
 """queries per chunk of the training forward's banded attention (20 control steps): with the
 paper's 180-token window a chunk scores 60 x 239 keys instead of a whole 717-token window's row"""
-
-
-@dataclass(frozen=True)
-class DTConfig:
-    """Sizes of the Decision Transformer; the defaults are the paper's student (about 0.6M parameters
-    here: the paper's 0.8M include a 128k-entry absolute timestep embedding that this model drops)."""
-
-    obs_dim: int = N_OBS
-    """Normalized OBSERVATION features per step."""
-    act_dim: int = N_ACTION
-    """Normalized commands (aileron, elevator, rudder, throttle)."""
-    d_model: int = 128
-    """Embedding width."""
-    n_layer: int = 3
-    n_head: int = 4
-    ffn_mult: int = 4
-    """MLP hidden width as a multiple of d_model."""
-    context_steps: int = 60
-    """K: control steps in the attention window (3K tokens)."""
-    dropout: float = 0.0
-    """Dropout in training; the step form and export run without."""
-    action_tokens: bool = True
-    """Feed the flown commands as the a-tokens' content. False keeps the three-token layout but the
-    a-tokens carry only a learned constant (embed_action.weight fixed at zero): the student then
-    cannot copy its own last command, the shortcut that makes behaviour cloning with action history
-    drift in closed loop (teacher-forced error 0.02, closed loop diverged within 35 s)."""
-    command_margin: float = 0.0
-    """> 0: the output squash reaches 1 + margin times each command's half range, and the flown
-    command is clipped to the actuator's range. With a plain tanh a label at a stop (the anchored
-    teacher's throttle is at full power in 40 % of the steps of nominal and landing-gear flight) is an
-    infinite pre-activation whose gradient vanishes on the way: the student stops short of it
-    (0.94 where the label is 1). 0: the plain squash (the recipes before the margin)."""
-
-    @property
-    def dims(self) -> DTDims:
-        return DTDims(d_model=self.d_model, n_layer=self.n_layer, n_head=self.n_head, context_steps=self.context_steps)
-
-    @property
-    def window_tokens(self) -> int:
-        return self.dims.window_tokens
-
-    @property
-    def state_size(self) -> int:
-        return self.dims.state_size
 
 
 class CausalSelfAttention(nn.Module):

@@ -16,13 +16,13 @@ reaches the DT only through a_hat.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 import torch
 from torch import nn
 
 from plant.signals import LYAPUNOV_STATE_NAMES
+from training.configs import LyapunovConfig
 
 # order-1 scaling of the Lyapunov state: 100 ft, 10 deg, 10 ft/s, 30 deg, 30 deg/s, 15 deg/s, 30 deg/s
 S_SCALE = np.array([100.0, math.radians(10), 10.0, math.radians(30), math.radians(30), math.radians(15),
@@ -81,21 +81,6 @@ class OneStepModel(nn.Module):
 
     def forward(self, s: torch.Tensor, a: torch.Tensor) -> torch.Tensor:
         return s + self.net(torch.cat([s / self.scale, a], dim=-1)) * self.scale
-
-
-@dataclass(frozen=True)
-class LyapunovConfig:
-    steps: int = 2000
-    batch_size: int = 1024
-    lr: float = 1e-3
-    decay: float = 0.05
-    """lambda of the Laplace average, per 0.1 s step"""
-    horizon: int = 60
-    alpha: float = 1.0
-    """weight of the decrease hinge"""
-    margin: float = 1e-3
-    """epsilon of the decrease hinge"""
-    seed: int = 0
 
 
 def lyapunov_loss(V: LyapunovNet, s0, s1, target, alpha: float, margin: float):

@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import argparse
 import json
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
@@ -31,71 +31,11 @@ import torch
 
 from plant.observation import features
 from training.checkpoint import load_for_resume, save_checkpoint
+from training.configs import TrainDTConfig
 from training.dataset import Dataset, load_datasets
 from training.dt import DecisionTransformer, DTConfig
 from training.loop import WeightAverage, optimize
 from training.lyapunov import LyapunovConfig, LyapunovNet, OneStepModel, export_lyapunov_onnx, train_lyapunov
-
-
-@dataclass(frozen=True)
-class TrainDTConfig:
-    steps: int = 3000
-    batch_size: int = 256
-    """paper: 256"""
-    lr: float = 1e-4
-    """paper: 1e-4"""
-    weight_decay: float = 1e-4
-    """paper: 1e-4"""
-    warmup_steps: int = 200
-    rtg_horizon: int = 50
-    target_rtg_quantile: float = 0.9
-    lyapunov_gamma: float = 0.1
-    """gamma of L_total = L_DT + gamma L_Lyapunov; 0 trains the dt_no_lyapunov ablation"""
-    lyapunov_margin: float = 1e-3
-    model: DTConfig = field(default_factory=DTConfig)
-    lyapunov: LyapunovConfig = field(default_factory=LyapunovConfig)
-    burn_in_steps: int | None = None
-    """unscored steps before each window; None: the exact minimum n_layer * (3K - 1) / 3"""
-    action_weighting: str = "inverse_variance"
-    """per-command loss weights: inverse_variance (1 / var of the teacher's labels, normalized to mean 1)
-    or uniform. The elevator's labels vary 7x less than the aileron's: uniform MSE leaves it unlearned."""
-    start_fraction: float = 0.25
-    """fraction of each batch drawn as windows that open at an episode's first step, scored over
-    their whole length: the short-context start of every flight (exact too, nothing precedes it)"""
-    start_windows: str = "all"
-    """episodes that start windows: all (a crashed flight shorter than a window too, scored to its
-    end: DAgger's student crashes are what it must learn from) or long (only flights of at least
-    burn-in + K steps, as the first runs did)"""
-    balance_parts: bool = True
-    """with several datasets (expert data + DAgger rounds) draw mid-flight windows from each part
-    equally often, so a fine-tuning round of a few hundred steps sees the newest data"""
-    burn_in_weight: float = 0.0
-    """loss weight of the burn-in steps of a mid-flight window, whose context is cut short. 0 scores
-    only the exact steps; > 0 also teaches flying on a shorter history (as at a flight's start) and
-    gives each window up to 4x the scored steps at the same compute"""
-    jam_window_fraction: float = 0.0
-    """share of each batch's mid-flight windows drawn among those that end with a jammed surface
-    (training.dataset.Dataset.jammed); 0: windows drawn as the parts' balance gives them. A jam
-    holds the airframe far from its design trim, where the anchored teacher's labels saturate; drawn
-    at their share of the data (a tenth), the paper-size DT fitted them to 0.32 (aileron, mean
-    absolute error on its own training round) where an MLP of the current observation reaches 0.08.
-    A quarter in three rounds (train_dt_jam_windows.yaml) fitted them no better and validated worse"""
-    jammed_label_weight: float = 1.0
-    """loss weight of a jammed surface's own command label (training.dataset.Dataset.jammed_channels;
-    the other commands' labels keep weight 1). The anchored teacher designs without a jammed surface,
-    so its label for it is the trim it holds: the jam's position. Meeting that label asks the student
-    to estimate the jam from how the airframe answers its own commands, a loop that can run away when
-    it reads another fault as a jam. 0 drops the label: the command does nothing while jammed"""
-    lr_schedule: str = "constant"
-    """constant (after warm-up), or cosine: decay to lr_min_ratio * lr at the run's last step (each
-    DAgger round is a run of its own, so each round decays)"""
-    lr_min_ratio: float = 0.1
-    ema_decay: float = 0.0
-    """> 0: keep an exponential moving average of the weights (training.loop.WeightAverage) and export,
-    fly and fine-tune from it; 0: the raw weights (the recipes before the average)"""
-    checkpoint_every: int = 200
-    seed: int = 0
-    device: str = "auto"
 
 
 def policy_weights(ck: dict) -> dict:

@@ -12,6 +12,7 @@ import json
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
+from training.configs import DTConfig, LyapunovConfig, TrainDTConfig
 from training.provenance import atomic_write_bytes, sha256_file
 from workflows.errors import UsageError
 
@@ -57,42 +58,42 @@ class DatasetStage:
         return keys
 
 
-@dataclass(frozen=True)
-class TrainStage:
-    out: str
-    """checkpoint folder"""
-    model: str = "dt"
-    """dt (Decision Transformer), or a student baseline: lstm, tcn, mlp (default sizes)"""
-    steps: int = 3000
-    batch_size: int = 256
-    lr: float = 1e-4
-    weight_decay: float = 1e-4
-    lyapunov_gamma: float = 0.1
-    lyapunov_steps: int = 2000
-    context_steps: int = 60
-    d_model: int = 128
-    n_layer: int = 3
-    n_head: int = 4
-    action_tokens: bool = True
-    """DT only: False gives the a-tokens no command content (training.dt.DTConfig.action_tokens)"""
-    command_margin: float = 0.0
-    """DT only: > 0 stretches the output squash past the stops and clips the flown command
-    (training.dt.DTConfig.command_margin); 0: the plain tanh"""
-    start_windows: str = "all"
-    """DT only: which flights start windows, all or long (training.train_dt.TrainDTConfig)"""
-    burn_in_weight: float = 0.0
-    """DT only: loss weight of the cut-context burn-in steps in the first training (TrainDTConfig)"""
-    lr_schedule: str = "constant"
-    """DT only: constant or cosine (decay to lr_min_ratio * lr at the end of the first training and of
-    every DAgger round; training.loop.learning_rate)"""
-    lr_min_ratio: float = 0.1
-    ema_decay: float = 0.0
-    """DT only: > 0 flies, fine-tunes and exports a moving average of the weights (training.loop)"""
-    include: list[str] = field(default_factory=list)
-    """students only: dataset folders already collected (each checked against its manifest) that are
-    aggregated after the pipeline's own, e.g. the DAgger rounds of the shipped DT, so that a baseline
-    learns from the same data as the DT"""
-    seed: int = 0
+TRAINER_KEYS: tuple[tuple[str, type, str], ...] = (
+    *((k, TrainDTConfig, k) for k in ("steps", "batch_size", "lr", "weight_decay", "lyapunov_gamma", "start_windows",
+                                      "burn_in_weight", "lr_schedule", "lr_min_ratio", "ema_decay", "seed")),
+    *((k, DTConfig, k) for k in ("context_steps", "d_model", "n_layer", "n_head", "action_tokens", "command_margin")),
+    ("lyapunov_steps", LyapunovConfig, "steps"),
+)
+"""the ``train:`` keys that belong to a trainer: (key, its home in training/configs.py, the name there)"""
+
+
+def _train_stage() -> type:
+    """The ``train:`` stage: its own keys (``out``, the checkpoint folder; ``model``, dt or a student
+    baseline: lstm, tcn, mlp at their default sizes; ``include``, students only: dataset folders
+    already collected, each checked against its manifest, aggregated after the pipeline's own, e.g.
+    the shipped DT's DAgger rounds, so that a baseline learns from the DT's data) and the trainers'
+    keys of TRAINER_KEYS, each with the type and default of its home (the students' trainer,
+    training/train_student.py, shares steps, batch_size, lr, weight_decay and seed, with the same
+    defaults). DT only: action_tokens (False: the a-tokens carry no command), command_margin (> 0
+    stretches the output squash past the stops and clips the flown command; 0 the plain tanh),
+    start_windows (all, or long: only flights of a whole window), burn_in_weight (of the first
+    training), lr_schedule with lr_min_ratio (constant, or cosine: decay to lr_min_ratio x lr at the
+    end of the first training and of every DAgger round), ema_decay (> 0 flies, fine-tunes and exports
+    a moving average of the weights)."""
+    import typing
+    from dataclasses import fields, make_dataclass
+
+    keys = []
+    for key, home, name in TRAINER_KEYS:
+        default = next(f.default for f in fields(home) if f.name == name)
+        keys.append((key, typing.get_type_hints(home)[name], field(default=default)))
+    stage = make_dataclass("TrainStage", [("out", str), ("model", str, field(default="dt")), *keys,
+                                          ("include", list[str], field(default_factory=list))], frozen=True)
+    stage.__module__ = __name__
+    return stage
+
+
+TrainStage = _train_stage()
 
 
 @dataclass(frozen=True)
@@ -344,10 +345,8 @@ def run_pipeline(pl: Pipeline, wf_path: Path, wf_sha: str, root: Path | None = N
     from fmu_controller.build import BuildOptions, check_toolchains
     from fmu_controller.errors import FmuBuildError
     from training.collect import CollectConfig, collect
-    from training.dt import DTConfig
-    from training.lyapunov import LyapunovConfig
     from training.teacher import TEACHER_PRESETS
-    from training.train_dt import TrainDTConfig, export, train
+    from training.train_dt import export, train
 
     base = root or Path.cwd()
     d, t, e = pl.dataset, pl.train, pl.export

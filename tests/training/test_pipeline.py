@@ -315,7 +315,7 @@ def test_train_stage_keys_reach_the_trainer_configs_by_name():
     from training.lyapunov import LyapunovConfig
     from training.train_dt import TrainDTConfig
     from training.train_student import TrainStudentConfig
-    from workflows.pipeline import TrainStage, _config
+    from workflows.pipeline import TRAINER_KEYS, TrainStage, _config
 
     t = TrainStage(out="x", steps=7, batch_size=3, lr=2e-3, weight_decay=0.5, lyapunov_gamma=0.2, context_steps=9,
                    d_model=64, n_layer=2, n_head=8, action_tokens=False, start_windows="long", burn_in_weight=0.3,
@@ -329,6 +329,15 @@ def test_train_stage_keys_reach_the_trainer_configs_by_name():
     assert cfg.model.command_margin == 0.1
     s = _config(TrainStudentConfig, TrainStage(out="x", model="tcn", steps=11, lr=1e-3, seed=2), kind="tcn")
     assert (s.kind, s.steps, s.lr, s.seed) == ("tcn", 11, 1e-3, 2)
+    # each trainer key is declared once, in training/configs.py: the stage takes its default from there,
+    # and the students' trainer shares the keys it has with the same defaults
+    stage = {f.name: f.default for f in fields(TrainStage)}
+    for key, home, name in TRAINER_KEYS:
+        assert stage[key] == next(f.default for f in fields(home) if f.name == name), key
+    student = {f.name: f.default for f in fields(TrainStudentConfig)}
+    shared = set(student) & set(stage) - {"model"}
+    assert shared == {"steps", "batch_size", "lr", "weight_decay", "seed"}
+    assert all(student[k] == stage[k] for k in shared)
 
 
 def test_validation_from_round_ships_only_the_later_rounds(tmp_path, monkeypatch):

@@ -1,0 +1,133 @@
+"""The training configurations, torch-free: the Decision Transformer's sizes (``DTConfig``), its
+trainer's keys (``TrainDTConfig``) and the Lyapunov function's (``LyapunovConfig``). The trainers
+(training/dt.py, training/train_dt.py, training/lyapunov.py) use them from here, and the pipeline
+stage of a workflow file (workflows/pipeline.py ``TrainStage``) takes its keys, defaults and types
+from them, so a key is declared once.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from plant.signals import N_ACTION, N_OBS
+from training.dt_layout import DTDims
+
+
+@dataclass(frozen=True)
+class LyapunovConfig:
+    steps: int = 2000
+    batch_size: int = 1024
+    lr: float = 1e-3
+    decay: float = 0.05
+    """lambda of the Laplace average, per 0.1 s step"""
+    horizon: int = 60
+    alpha: float = 1.0
+    """weight of the decrease hinge"""
+    margin: float = 1e-3
+    """epsilon of the decrease hinge"""
+    seed: int = 0
+
+
+@dataclass(frozen=True)
+class DTConfig:
+    """Sizes of the Decision Transformer; the defaults are the paper's student (about 0.6M parameters
+    here: the paper's 0.8M include a 128k-entry absolute timestep embedding that this model drops)."""
+
+    obs_dim: int = N_OBS
+    """Normalized OBSERVATION features per step."""
+    act_dim: int = N_ACTION
+    """Normalized commands (aileron, elevator, rudder, throttle)."""
+    d_model: int = 128
+    """Embedding width."""
+    n_layer: int = 3
+    n_head: int = 4
+    ffn_mult: int = 4
+    """MLP hidden width as a multiple of d_model."""
+    context_steps: int = 60
+    """K: control steps in the attention window (3K tokens)."""
+    dropout: float = 0.0
+    """Dropout in training; the step form and export run without."""
+    action_tokens: bool = True
+    """Feed the flown commands as the a-tokens' content. False keeps the three-token layout but the
+    a-tokens carry only a learned constant (embed_action.weight fixed at zero): the student then
+    cannot copy its own last command, the shortcut that makes behaviour cloning with action history
+    drift in closed loop (teacher-forced error 0.02, closed loop diverged within 35 s)."""
+    command_margin: float = 0.0
+    """> 0: the output squash reaches 1 + margin times each command's half range, and the flown
+    command is clipped to the actuator's range. With a plain tanh a label at a stop (the anchored
+    teacher's throttle is at full power in 40 % of the steps of nominal and landing-gear flight) is an
+    infinite pre-activation whose gradient vanishes on the way: the student stops short of it
+    (0.94 where the label is 1). 0: the plain squash (the recipes before the margin)."""
+
+    @property
+    def dims(self) -> DTDims:
+        return DTDims(d_model=self.d_model, n_layer=self.n_layer, n_head=self.n_head, context_steps=self.context_steps)
+
+    @property
+    def window_tokens(self) -> int:
+        return self.dims.window_tokens
+
+    @property
+    def state_size(self) -> int:
+        return self.dims.state_size
+
+
+@dataclass(frozen=True)
+class TrainDTConfig:
+    steps: int = 3000
+    batch_size: int = 256
+    """paper: 256"""
+    lr: float = 1e-4
+    """paper: 1e-4"""
+    weight_decay: float = 1e-4
+    """paper: 1e-4"""
+    warmup_steps: int = 200
+    rtg_horizon: int = 50
+    target_rtg_quantile: float = 0.9
+    lyapunov_gamma: float = 0.1
+    """gamma of L_total = L_DT + gamma L_Lyapunov; 0 trains the dt_no_lyapunov ablation"""
+    lyapunov_margin: float = 1e-3
+    model: DTConfig = field(default_factory=DTConfig)
+    lyapunov: LyapunovConfig = field(default_factory=LyapunovConfig)
+    burn_in_steps: int | None = None
+    """unscored steps before each window; None: the exact minimum n_layer * (3K - 1) / 3"""
+    action_weighting: str = "inverse_variance"
+    """per-command loss weights: inverse_variance (1 / var of the teacher's labels, normalized to mean 1)
+    or uniform. The elevator's labels vary 7x less than the aileron's: uniform MSE leaves it unlearned."""
+    start_fraction: float = 0.25
+    """fraction of each batch drawn as windows that open at an episode's first step, scored over
+    their whole length: the short-context start of every flight (exact too, nothing precedes it)"""
+    start_windows: str = "all"
+    """episodes that start windows: all (a crashed flight shorter than a window too, scored to its
+    end: DAgger's student crashes are what it must learn from) or long (only flights of at least
+    burn-in + K steps, as the first runs did)"""
+    balance_parts: bool = True
+    """with several datasets (expert data + DAgger rounds) draw mid-flight windows from each part
+    equally often, so a fine-tuning round of a few hundred steps sees the newest data"""
+    burn_in_weight: float = 0.0
+    """loss weight of the burn-in steps of a mid-flight window, whose context is cut short. 0 scores
+    only the exact steps; > 0 also teaches flying on a shorter history (as at a flight's start) and
+    gives each window up to 4x the scored steps at the same compute"""
+    jam_window_fraction: float = 0.0
+    """share of each batch's mid-flight windows drawn among those that end with a jammed surface
+    (training.dataset.Dataset.jammed); 0: windows drawn as the parts' balance gives them. A jam
+    holds the airframe far from its design trim, where the anchored teacher's labels saturate; drawn
+    at their share of the data (a tenth), the paper-size DT fitted them to 0.32 (aileron, mean
+    absolute error on its own training round) where an MLP of the current observation reaches 0.08.
+    A quarter in three rounds (train_dt_jam_windows.yaml) fitted them no better and validated worse"""
+    jammed_label_weight: float = 1.0
+    """loss weight of a jammed surface's own command label (training.dataset.Dataset.jammed_channels;
+    the other commands' labels keep weight 1). The anchored teacher designs without a jammed surface,
+    so its label for it is the trim it holds: the jam's position. Meeting that label asks the student
+    to estimate the jam from how the airframe answers its own commands, a loop that can run away when
+    it reads another fault as a jam. 0 drops the label: the command does nothing while jammed"""
+    lr_schedule: str = "constant"
+    """constant (after warm-up), or cosine: decay to lr_min_ratio * lr at the run's last step (each
+    DAgger round is a run of its own, so each round decays)"""
+    lr_min_ratio: float = 0.1
+    ema_decay: float = 0.0
+    """> 0: keep an exponential moving average of the weights (training.loop.WeightAverage) and export,
+    fly and fine-tune from it; 0: the raw weights (the recipes before the average)"""
+    checkpoint_every: int = 200
+    seed: int = 0
+    device: str = "auto"

@@ -48,13 +48,17 @@ class Validation:
     crash_rate: float
     return_mean: float
     episodes: int
+    by_scenario: dict[str, dict[str, float]] | None = None
+    """per scenario: ``crashes`` (count), ``episodes`` and ``return_mean``; where a rare departure
+    strikes (a score of 1 % crashes says nothing of which fault)"""
 
     @property
     def score(self) -> tuple[float, float]:
         return (self.crash_rate, -self.return_mean)
 
     def as_dict(self) -> dict:
-        return {"crash_rate": self.crash_rate, "return_mean": self.return_mean, "episodes": self.episodes}
+        d = {"crash_rate": self.crash_rate, "return_mean": self.return_mean, "episodes": self.episodes}
+        return d if self.by_scenario is None else dict(d, by_scenario=self.by_scenario)
 
 
 def _fly(args: tuple[str, str, str, int, int]) -> tuple[bool, float]:
@@ -86,7 +90,10 @@ def validate_student(path: str | Path, episodes_per_scenario: int = 2, scenarios
     out = map_on_cores(_fly, tasks, workers)
     crashed = np.array([c for c, _ in out], dtype=float)
     returns = np.array([r for _, r in out])
-    return Validation(float(crashed.mean()), float(returns.mean()), len(out))
+    names = np.array([t[2] for t in tasks])
+    by_scenario = {s: {"crashes": int(crashed[names == s].sum()), "episodes": int((names == s).sum()),
+                       "return_mean": float(returns[names == s].mean())} for s in scenarios}
+    return Validation(float(crashed.mean()), float(returns.mean()), len(out), by_scenario)
 
 
 __all__ = ["VALIDATION_SEED", "OnnxStudent", "Validation", "map_on_cores", "validate_student"]

@@ -304,8 +304,10 @@ def _select_round(dg: DaggerStage, run_dir: Path, last: Path, parts: list[dict],
             folder, onnx_file = candidates[i]
             v = _validation(cache, cache_path, onnx_file, episodes, dg.validation_steps)
             rows.append((v["crash_rate"], -v["return_mean"], i, folder))
+            lost = ", ".join(f"{s} {c['crashes']}" for s, c in (v.get("by_scenario") or {}).items() if c["crashes"])
             log(f"  {title} of round {i} ({'first training' if i == 0 else f'after DAgger round {i}'}): "
-                f"crash {100 * v['crash_rate']:.1f} %, return {v['return_mean']:.1f} over {v['episodes']} cases")
+                f"crash {100 * v['crash_rate']:.1f} %, return {v['return_mean']:.1f} over {v['episodes']} cases"
+                + (f" (lost: {lost})" if lost else ""))
             if i > 0:
                 parts[i - 1][field] = v
             elif field == "validation":

@@ -376,3 +376,18 @@ def test_pipeline_refuses_a_validation_round_out_of_range(tmp_path, monkeypatch,
     assert main(["run", str(bad)]) == 2
     assert "dagger.validation_from_round: 7 must be in 0..1" in capsys.readouterr().err
     assert not (tmp_path / "runs").exists()
+
+
+def test_validation_names_the_scenarios_where_control_was_lost(monkeypatch):
+    from training import validate
+
+    # a fake flight: crashes in seed 100,001 of damaged_wing only; the return is the seed's offset
+    monkeypatch.setattr(validate, "map_on_cores", lambda fn, tasks, workers=None: [
+        (t[2] == "damaged_wing" and t[3] == validate.VALIDATION_SEED + 1, -float(t[3] - validate.VALIDATION_SEED))
+        for t in tasks])
+    monkeypatch.setattr("training.provenance.sha256_file", lambda p: "0" * 64)
+    v = validate.validate_student("student.onnx", 3, scenarios=("nominal", "damaged_wing"))
+    assert (v.episodes, v.crash_rate, v.return_mean) == (6, 1 / 6, -1.0)
+    assert v.by_scenario == {"nominal": {"crashes": 0, "episodes": 3, "return_mean": -1.0},
+                             "damaged_wing": {"crashes": 1, "episodes": 3, "return_mean": -1.0}}
+    assert v.as_dict()["by_scenario"]["damaged_wing"]["crashes"] == 1

@@ -586,7 +586,7 @@ def test_engine_arm_is_the_margin_arm_plus_three_engine_fault_rounds():
     margin, arm = (asdict(load_workflow(n)[0]) for n in ("train_dt_margin.yaml", "train_dt_engine.yaml"))
     assert arm["dataset"] == margin["dataset"] and arm["train"] == margin["train"]
     assert {k for k in arm["dagger"] if arm["dagger"][k] != margin["dagger"][k]} == {
-        "rounds", "airframe_jam_to_round", "airframe_engine", "airframe_engine_from_round", "validation_final_top",
+        "rounds", "airframe_jam_to_round", "airframe_engine", "airframe_engine_from_round", "validation_final_episodes",
         "validation_from_round"}
     dg = arm["dagger"]
     assert (dg["rounds"], dg["airframe_engine_from_round"], dg["validation_from_round"], dg["airframe_jam_to_round"]) == (

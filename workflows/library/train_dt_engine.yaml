@@ -3,8 +3,8 @@
 # rounds (11-13) whose randomized flights lose engine thrust: in 60 % of the flights without a jam
 # the thrust scale falls at a random time (5-60 s) to a random value in [0, 0.7] (0: the engine
 # out) for the rest of the flight; 20 % jam the rudder, as in the expert data. Only rounds 11-13 may ship
-# (dagger key validation_from_round), validated on the matrix's 80 cases, the best two on 800;
-# exports under runs/engine/.
+# (dagger key validation_from_round), validated on the matrix's 80 cases (no 800-case stage: on this
+# machine each 800-case validation takes about 15 min); exports under runs/engine/.
 # Why: the margin_ablation campaign found that both DTs lose control in 6 of 10 engine-out glides
 # (seeds 0-9), stalling at |alpha| = 30 deg while they hold altitude with the elevator, where the FCS
 # and the anchored teacher lose none: no training flight had an engine fault, so the student never
@@ -13,10 +13,10 @@
 # engine and actuator faults and the six of unseen_faults.yaml stay unseen.
 # About 35 min after train_dt_margin.yaml on the 2-core machine (about 10 min a round, whose
 # collection re-trims the teacher after each thrust change; 1.5 min per student in the first
-# validation stage, 7 min in the second). The README gives what it measured.
+# validation stage). The README gives what it measured.
 workflow: train_dt_engine
 kind: pipeline
-description: The engine-fault arm (not shipped). The command-margin arm's data, first training and ten DAgger rounds, then three rounds whose randomized flights lose engine thrust (60 % of those without a jam; 20 % jam the rudder), validation of those three on 80 cases and of the best two on 800, ONNX step model, FMU for linux64 and win64 (exports under runs/engine/).
+description: The engine-fault arm (not shipped). The command-margin arm's data, first training and ten DAgger rounds, then three rounds whose randomized flights lose engine thrust (60 % of those without a jam; 20 % jam the rudder), validation of those three on 80 cases, ONNX step model, FMU for linux64 and win64 (exports under runs/engine/).
 dataset:
   out: runs/data/expert_jam
   episodes: 600
@@ -56,8 +56,6 @@ dagger:
   airframe_engine: 0.6
   airframe_engine_from_round: 11
   validation_episodes: 10
-  validation_final_episodes: 100
-  validation_final_top: 2
   validation_from_round: 11
   command_margin: 0.1
 export:

@@ -593,7 +593,7 @@ def test_engine_arm_is_the_margin_arm_plus_three_engine_fault_rounds():
         13, 11, 11, 10)
     assert all(arm["export"][k].startswith("runs/engine/") for k in ("onnx", "fmu", "lyapunov_onnx", "attention_onnx"))
     fmus = {c.id: c.path for c in load_workflow("engine_ablation.yaml")[0].controllers if c.kind == "fmu"}
-    assert fmus == {"dt": "artifacts/dt_controller.fmu", "dt_margin": margin["export"]["fmu"],
+    assert fmus == {"dt": "artifacts/dt_controller.fmu", "dt_margin": "runs/margin10/dt_controller.fmu",
                     "dt_engine": arm["export"]["fmu"]}
 
 

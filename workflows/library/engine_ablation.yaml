@@ -1,7 +1,8 @@
 # What the engine-fault rounds buy, in closed loop: the shipped DT (train_dt.yaml, round 8 of ten
-# DAgger rounds with a plain tanh), the DT of the command-margin arm (train_dt_margin.yaml,
-# runs/margin/: ten rounds under the command margin) and the DT of the engine-fault arm
-# (train_dt_engine.yaml, runs/engine/: the margin arm plus three rounds whose flights lose engine
+# DAgger rounds with a plain tanh), round 10 of the command-margin arm (train_dt_margin.yaml, ten
+# rounds under the command margin; the engine arm's starting point, exported from
+# runs/train/dt_margin/round-10 into runs/margin10/, see the README) and the DT of the engine-fault
+# arm (train_dt_engine.yaml, runs/engine/: those ten rounds plus three whose flights lose engine
 # thrust), with the baseline FCS and the anchored teacher, from the same seeded test cases: the fault
 # matrix's eight scenarios, the six held-out faults of unseen_faults.yaml, and the six engine and
 # actuator faults (plant/faults.py ENGINE_ACTUATOR_SCENARIOS). For the engine arm, thrust_loss and
@@ -28,7 +29,7 @@ controllers:
     path: artifacts/dt_controller.fmu
   - id: dt_margin
     kind: fmu
-    path: runs/margin/dt_controller.fmu
+    path: runs/margin10/dt_controller.fmu
   - id: dt_engine
     kind: fmu
     path: runs/engine/dt_controller.fmu

@@ -12,6 +12,9 @@ from dataclasses import dataclass, field
 from plant.signals import N_ACTION, N_OBS
 from training.dt_layout import DTDims
 
+JAMMED_LABELS = ("teacher", "center")
+"""what a jammed surface's own command is trained to (TrainDTConfig.jammed_label)"""
+
 
 @dataclass(frozen=True)
 class LyapunovConfig:
@@ -121,6 +124,13 @@ class TrainDTConfig:
     so its label for it is the trim it holds: the jam's position. Meeting that label asks the student
     to estimate the jam from how the airframe answers its own commands, a loop that can run away when
     it reads another fault as a jam. 0 drops the label: the command does nothing while jammed"""
+    jammed_label: str = "teacher"
+    """the label of a jammed surface's own command: teacher (the stored label, the jam's position: the
+    anchored teacher designs without the jammed surface and holds it where it sits) or center (0, the
+    surface centred). A student that has learned to command a jam's position reads a fault that
+    looks like a jam, such as a yaw-moment bias, as one and commands the surface to where it seems
+    stuck; the surface works, the moment doubles, and the loop runs away. With center, a jam read
+    where there is none centres the surface instead"""
     lr_schedule: str = "constant"
     """constant (after warm-up), or cosine: decay to lr_min_ratio * lr at the run's last step (each
     DAgger round is a run of its own, so each round decays)"""

@@ -19,6 +19,7 @@ import json
 from pathlib import Path
 
 from plant.envelope import H_MAX_FT, H_MIN_FT, VT_MAX_FPS, VT_MIN_FPS
+from plant.randomization import AirframeMix
 from plant.signals import ACTION, CONTROLLER_INPUTS
 
 
@@ -190,8 +191,12 @@ def engine_deviation(dt: dict) -> str:
         where.append(f"{' / '.join(f'{100 * v:.0f} %' for v in shares)} of those in DAgger {span}")
     if not where:
         return ""
+    top = float((dt.get("airframes") or {}).get("engine_max_scale", AirframeMix.engine_max_scale))
+    tops = sorted({float(r.get("airframe_engine_max_scale", top)) for r in dt.get("dagger_rounds") or []
+                   if int(r["round"]) in ids} | ({top} if share else set()))
     return (f"Engine faults in the training data ({', '.join(where)}): from a random time the thrust scale "
-            "falls to a random value in [0, 0.7], 0 being the engine out; the paper's table has no engine row. "
+            f"falls to a random value in [0, {' / '.join(f'{v:g}' for v in tops)}], 0 being the engine out; "
+            "the paper's table has no engine row. "
             "The engine faults thrust_loss and engine_out lie inside this family, so for this student they are "
             "not unseen faults.")
 

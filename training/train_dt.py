@@ -31,7 +31,7 @@ import torch
 
 from plant.observation import features
 from training.checkpoint import load_for_resume, save_checkpoint
-from training.configs import TrainDTConfig
+from training.configs import JAMMED_LABELS, TrainDTConfig
 from training.dataset import Dataset, load_datasets
 from training.dt import DecisionTransformer, DTConfig
 from training.loop import WeightAverage, optimize
@@ -76,6 +76,7 @@ class Prepared:
     window_p: np.ndarray | None = None  # sampling probabilities of window_starts (None: uniform)
     jam_window_starts: np.ndarray | None = None  # window starts whose last step is jammed
     label_weights: np.ndarray | None = None  # (N, 4) per-step label weights (None: all 1)
+    labels: np.ndarray | None = None  # (N, 4) the labels trained on (None: the dataset's, the teacher's)
 
 
 def prepare(ds: Dataset, cfg: TrainDTConfig, normalization: tuple[np.ndarray, np.ndarray, float] | None = None
@@ -109,8 +110,13 @@ def prepare(ds: Dataset, cfg: TrainDTConfig, normalization: tuple[np.ndarray, np
         first_rows, first_len = ds.starts[:-1][keep], np.full(int(keep.sum()), n)
     else:
         raise ValueError(f"start_windows {cfg.start_windows!r} is not all or long")
+    if cfg.jammed_label not in JAMMED_LABELS:
+        raise ValueError(f"jammed_label {cfg.jammed_label!r} is not one of {', '.join(JAMMED_LABELS)}")
+    labels = None
+    if cfg.jammed_label == "center":
+        labels = np.where(ds.jammed_channels, np.float32(0.0), ds.labels).astype(ds.labels.dtype)
     if cfg.action_weighting == "inverse_variance":
-        w = 1.0 / np.maximum(ds.labels.astype(np.float64).var(axis=0), 1e-6)
+        w = 1.0 / np.maximum((ds.labels if labels is None else labels).astype(np.float64).var(axis=0), 1e-6)
         w = w / w.mean()
     elif cfg.action_weighting == "uniform":
         w = np.ones(4)
@@ -130,7 +136,7 @@ def prepare(ds: Dataset, cfg: TrainDTConfig, normalization: tuple[np.ndarray, np
         label_weights = np.where(ds.jammed_channels, np.float32(cfg.jammed_label_weight), np.float32(1.0))
     return Prepared(((f - mean) / std).astype(np.float32), mean.astype(np.float32), std.astype(np.float32), rtg,
                     target, window_starts, burn, first_rows, first_len, w.astype(np.float32), window_p, jam_starts,
-                    label_weights)
+                    label_weights, labels)
 
 
 def burn_in_steps(cfg: TrainDTConfig) -> int:
@@ -160,7 +166,7 @@ def _batch(p: Prepared, ds: Dataset, rng: np.random.Generator, bsz: int, k: int,
     scored[:n_first] = (steps < length[:n_first, None]).astype(np.float32)
     idx = s[:, None] + np.minimum(steps, length[:, None] - 1)  # (B, burn-in + K)
     t = lambda a: torch.from_numpy(a[idx]).to(device)  # noqa: E731
-    return (t(p.rtg)[..., None], t(p.feats), t(ds.executed), t(ds.labels), t(ds.lyap),
+    return (t(p.rtg)[..., None], t(p.feats), t(ds.executed), t(ds.labels if p.labels is None else p.labels), t(ds.lyap),
             torch.from_numpy(scored).to(device), None if p.label_weights is None else t(p.label_weights))
 
 

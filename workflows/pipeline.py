@@ -12,7 +12,7 @@ import json
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
-from training.configs import DTConfig, LyapunovConfig, TrainDTConfig
+from training.configs import JAMMED_LABELS, DTConfig, LyapunovConfig, TrainDTConfig
 from training.provenance import atomic_write_bytes, sha256_file
 from workflows.errors import UsageError
 
@@ -132,6 +132,11 @@ class DaggerStage:
     """fine-tuning of the rounds from ``jam_window_from_round`` on: share of the mid-flight windows
     that end with a jammed surface (training.train_dt.TrainDTConfig.jam_window_fraction)"""
     jam_window_from_round: int = 1
+    jammed_label: str | None = None
+    """the fine-tuning label of a jammed surface's own command in the rounds from
+    ``jammed_label_from_round`` on (training.train_dt.TrainDTConfig.jammed_label: teacher or center;
+    None: the first training's in every round). Applies to every part of the data the round trains on"""
+    jammed_label_from_round: int = 1
     command_margin: float | None = None
     """DT output squash of the rounds from ``command_margin_from_round`` on (training.dt.DTConfig.
     command_margin; None: the first training's in every round). The rounds fine-tune the previous
@@ -223,7 +228,9 @@ def _round_train_config(dg: DaggerStage, cfg, i: int):
         model = replace(model, command_margin=dg.command_margin)
     return replace(cfg, model=model, steps=dg.steps, warmup_steps=min(cfg.warmup_steps, 20), start_windows="all",
                    burn_in_weight=dg.burn_in_weight,
-                   jam_window_fraction=dg.jam_window_fraction if i >= dg.jam_window_from_round else 0.0)
+                   jam_window_fraction=dg.jam_window_fraction if i >= dg.jam_window_from_round else 0.0,
+                   jammed_label=(dg.jammed_label if dg.jammed_label is not None and i >= dg.jammed_label_from_round
+                                 else cfg.jammed_label))
 
 
 def _dagger_rounds(dg: DaggerStage, cfg, d: DatasetStage, expert_dir: Path, run_dir: Path, base: Path,
@@ -265,7 +272,8 @@ def _dagger_rounds(dg: DaggerStage, cfg, d: DatasetStage, expert_dir: Path, run_
         parts.append({"round": i, "dataset_sha256": m["dataset_sha256"], "steps": m["n_steps"],
                       "episodes": m["n_episodes"], "crashed_episodes": crashes, "teacher_fraction": beta,
                       "airframe_jam": airframes.get("airframe_jam", 0.0),
-                      **({"airframe_engine": airframes["airframe_engine"]} if "airframe_engine" in airframes else {})})
+                      **({k: airframes[k] for k in ("airframe_engine", "airframe_engine_max_scale")}
+                         if "airframe_engine" in airframes else {})})
         folders.append(ds_i)
         res = train(folders, rdir, _round_train_config(dg, cfg, i),
                     log=lambda msg: log(f"  {msg}"), init_checkpoint=prev / "checkpoint.pt")
@@ -368,6 +376,9 @@ def run_pipeline(pl: Pipeline, wf_path: Path, wf_sha: str, root: Path | None = N
     if dg is not None and not 0 <= dg.validation_from_round <= dg.rounds:
         raise UsageError(f"{wf_path}: dagger.validation_from_round: {dg.validation_from_round!r} must be in "
                          f"0..{dg.rounds} (the first training, or a round)")
+    if dg is not None and dg.jammed_label is not None and dg.jammed_label not in JAMMED_LABELS:
+        raise UsageError(f"{wf_path}: dagger.jammed_label: {dg.jammed_label!r} is not one of "
+                         f"{', '.join(JAMMED_LABELS)}")
     ds_dir = _resolve(base, d.out)
     log(f"[1/4] dataset -> {ds_dir}")
     manifest = collect(CollectConfig(episodes=d.episodes, episode_steps=d.steps, seed=d.seed,

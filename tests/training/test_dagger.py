@@ -259,6 +259,29 @@ def test_jammed_label_weight_drops_only_the_jammed_surfaces_label(round0):
         prepare(ds, TrainDTConfig(**{**cfg.__dict__, "jammed_label_weight": -0.5}))
 
 
+def test_centred_jam_label_replaces_only_the_jammed_surfaces_label(round0):
+    """jammed_label: center trains a jammed surface's own command to 0 on its jammed steps; every
+    other label, and the default's batch, are the teacher's."""
+    from training.train_dt import prepare
+
+    root, cfg = round0
+    ds = load_dataset(root / "expert")
+    assert prepare(ds, cfg).labels is None
+    ds.jammed_channels = np.zeros((ds.n_steps, 4), dtype=bool)
+    ds.jammed_channels[5:20, 2] = True  # rudder jammed on 15 steps
+    ds.labels[5:20, 2] = 0.6  # where the teacher holds the jam
+    p = prepare(ds, TrainDTConfig(**{**cfg.__dict__, "jammed_label": "center"}))
+    expect = ds.labels.copy()
+    expect[5:20, 2] = 0.0
+    np.testing.assert_array_equal(p.labels, expect)
+    assert float(np.abs(ds.labels[5:20, 2] - 0.6).max()) == 0.0  # the dataset itself is untouched
+    labels = _batch(p, ds, np.random.default_rng(0), 4, 5, "cpu", start_fraction=1.0)[3]
+    teacher = _batch(prepare(ds, cfg), ds, np.random.default_rng(0), 4, 5, "cpu", start_fraction=1.0)[3]
+    assert not torch.equal(labels, teacher) and torch.equal(labels[..., [0, 1, 3]], teacher[..., [0, 1, 3]])
+    with pytest.raises(ValueError, match="jammed_label 'zero' is not one of teacher, center"):
+        prepare(ds, TrainDTConfig(**{**cfg.__dict__, "jammed_label": "zero"}))
+
+
 def test_the_loader_flags_the_jammed_surface_per_command(tmp_path):
     """Collected jam flights: jammed_channels marks the rudder's command exactly where
     priv.rudder.jam is set, never another command."""

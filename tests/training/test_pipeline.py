@@ -305,7 +305,9 @@ def test_model_card_names_the_engine_fault_rounds_and_only_when_there_are_some()
     dt["dagger_rounds"] += [{"round": i, "airframe_jam": 0.2, "airframe_engine": 0.6} for i in (11, 12, 13)]
     text = engine_deviation(dt)
     assert "60 % of those in DAgger rounds 11-13" in text and "engine_out" in text
-    assert "expert data" not in text
+    assert "expert data" not in text and "[0, 0.7]" in text  # rounds that predate the recorded scale
+    dt["dagger_rounds"][-1]["airframe_engine_max_scale"] = 0.4
+    assert "[0, 0.4 / 0.7]" in engine_deviation(dt)
 
 
 def test_train_stage_keys_reach_the_trainer_configs_by_name():
@@ -391,3 +393,23 @@ def test_validation_names_the_scenarios_where_control_was_lost(monkeypatch):
     assert v.by_scenario == {"nominal": {"crashes": 0, "episodes": 3, "return_mean": -1.0},
                              "damaged_wing": {"crashes": 1, "episodes": 3, "return_mean": -1.0}}
     assert v.as_dict()["by_scenario"]["damaged_wing"]["crashes"] == 1
+
+
+def test_dagger_rounds_take_the_jammed_label_from_their_round_on(tmp_path, monkeypatch, capsys):
+    """dagger.jammed_label applies to the rounds from jammed_label_from_round on; an unknown value is
+    refused, named, before anything runs."""
+    from training.configs import TrainDTConfig
+    from workflows.pipeline import DaggerStage, _round_train_config
+    from workflows.schema import LIBRARY
+
+    dg = DaggerStage(out="x", rounds=3, jammed_label="center", jammed_label_from_round=2)
+    assert [_round_train_config(dg, TrainDTConfig(), i).jammed_label for i in (1, 2, 3)] == ["teacher", "center",
+                                                                                              "center"]
+    assert _round_train_config(DaggerStage(out="x"), TrainDTConfig(), 2).jammed_label == "teacher"
+    monkeypatch.chdir(tmp_path)
+    bad = tmp_path / "bad.yaml"
+    tiny = (LIBRARY / "train_dt_tiny.yaml").read_text()
+    bad.write_text(tiny.replace("\ndagger:\n", "\ndagger:\n  jammed_label: zero\n"))
+    assert main(["run", str(bad)]) == 2
+    assert "dagger.jammed_label: 'zero' is not one of teacher, center" in capsys.readouterr().err
+    assert not (tmp_path / "runs").exists()

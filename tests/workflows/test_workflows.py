@@ -597,6 +597,24 @@ def test_engine_arm_is_the_margin_arm_plus_three_engine_fault_rounds():
                     "dt_engine": arm["export"]["fmu"]}
 
 
+def test_jam_label_arm_is_the_margin_arm_plus_two_centred_label_rounds():
+    """train_dt_jamlabel.yaml: the margin arm's data and first training, its rounds 1-10 (in folders
+    of its own), then rounds 11-12 with the jammed surface's label centred; only they may ship."""
+    from dataclasses import asdict
+
+    margin, arm = (asdict(load_workflow(n)[0]) for n in ("train_dt_margin.yaml", "train_dt_jamlabel.yaml"))
+    assert arm["dataset"] == margin["dataset"]
+    assert {k for k in arm["train"] if arm["train"][k] != margin["train"][k]} == {"out"}
+    assert {k for k in arm["dagger"] if arm["dagger"][k] != margin["dagger"][k]} == {
+        "out", "rounds", "airframe_engine", "airframe_engine_from_round", "jammed_label", "jammed_label_from_round",
+        "validation_final_episodes", "validation_from_round"}
+    dg = arm["dagger"]
+    assert (dg["rounds"], dg["jammed_label"], dg["jammed_label_from_round"], dg["airframe_engine_from_round"],
+            dg["validation_from_round"]) == (12, "center", 11, 12, 11)
+    assert all(arm["export"][k].startswith("runs/jamlabel/") for k in ("onnx", "fmu", "lyapunov_onnx",
+                                                                        "attention_onnx"))
+
+
 def test_no_jam_dt_pipeline_differs_from_the_paper_airframes_recipe_where_documented():
     """train_dt_nojam.yaml (shipped until 2026-12-16) changes the airframe distribution, turns the
     command tokens on, flies fewer design-airframe DAgger flights and validates on 80 cases; its

@@ -1,8 +1,8 @@
 # The lstm baseline as shipped in artifacts/ (lstm_controller.fmu): the shipped DT's data, its
 # expert dataset (train_dt.yaml, 600 episodes of the anchored teacher on the airframe mixture with
 # rudder jams in a fifth of the randomized flights; the shared folder resumes instead of collecting
-# again) and the DAgger rounds 1-10 that the shipped DT (round 10) trained on, labelled by the same
-# teacher (train.include; run train_dt.yaml first). Plain
+# again) and the ten DAgger rounds of train_dt.yaml (flown by its students, labelled by the same
+# teacher; the shipped DT is its round 8) (train.include; run train_dt.yaml first). Plain
 # behaviour cloning on that aggregate (DAgger rounds of its own exist for the DT only), at a CPU
 # budget of a minute or two on the 2-core machine.
 workflow: train_lstm

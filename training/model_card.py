@@ -201,6 +201,30 @@ def engine_deviation(dt: dict) -> str:
             "not unseen faults.")
 
 
+def _round_span(ids: list[int]) -> str:
+    return f"round {ids[0]}" if len(ids) == 1 else f"rounds {ids[0]}-{ids[-1]}"
+
+
+def round_deviations(dt: dict) -> tuple[str, ...]:
+    """The deviation bullets of DAgger rounds that fine-tune under the command margin or with a
+    jammed surface's label centred (recorded per round in the manifest), none for rounds without."""
+    rounds = dt.get("dagger_rounds") or []
+    out = []
+    margin = [int(r["round"]) for r in rounds if r.get("command_margin")]
+    if margin:
+        m = max(float(r["command_margin"]) for r in rounds if r.get("command_margin"))
+        out.append(f"Command margin (DAgger {_round_span(margin)}): the output tanh is stretched to {1 + m:g} times "
+                   "each command's half range and the flown command clipped at the stops, so a label at a stop "
+                   "(full throttle) is a finite pre-activation; the paper's output is a plain tanh.")
+    centred = [int(r["round"]) for r in rounds if r.get("jammed_label") == "center"]
+    if centred:
+        out.append(f"Centred jam label (DAgger {_round_span(centred)}, on every part of the data): a jammed "
+                   "surface's own command is trained to its centre instead of the anchored teacher's label there, "
+                   "the jam's position. A student that commands a jam's position reads a fault that looks like a "
+                   "jam, such as a yaw-moment bias, as one and drives the working surface further the wrong way.")
+    return tuple(out)
+
+
 DEVIATIONS = (
     "Airframe distribution: a mixture of design, sparse and all-rows draws within the paper's ranges instead "
     "of all rows at once (the paper's draws almost never come near the design airframe or a real fault).",
@@ -317,7 +341,7 @@ def render(manifest: dict, summary: dict, summary_path: str, ablation: dict | No
     if ablation is not None:
         lines += [""] + ablation_lines(ablation, ablation_path)
     deviations = DEVIATIONS + ((jam_deviation(dt),) if (dt.get("airframes") or {}).get("jam") else ())
-    deviations += tuple(d for d in (engine_deviation(dt),) if d)
+    deviations += tuple(d for d in (engine_deviation(dt),) if d) + round_deviations(dt)
     lines += ["", "## Deviations from the paper", ""] + [f"- {d}" for d in deviations]
     lines += [
         "",

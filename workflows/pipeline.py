@@ -269,13 +269,16 @@ def _dagger_rounds(dg: DaggerStage, cfg, d: DatasetStage, expert_dir: Path, run_
                     ds_i, command=f"workflows run {wf_path}")
         crashes = sum(s.get("crashes", 0) for s in m["shards"])
         log(f"  dagger round {i}: {m['n_steps']} steps, {crashes} of {m['n_episodes']} episodes crashed")
+        round_cfg = _round_train_config(dg, cfg, i)
         parts.append({"round": i, "dataset_sha256": m["dataset_sha256"], "steps": m["n_steps"],
                       "episodes": m["n_episodes"], "crashed_episodes": crashes, "teacher_fraction": beta,
                       "airframe_jam": airframes.get("airframe_jam", 0.0),
                       **({k: airframes[k] for k in ("airframe_engine", "airframe_engine_max_scale")}
-                         if "airframe_engine" in airframes else {})})
+                         if "airframe_engine" in airframes else {}),
+                      **({"command_margin": round_cfg.model.command_margin} if round_cfg.model.command_margin else {}),
+                      **({"jammed_label": round_cfg.jammed_label} if round_cfg.jammed_label != "teacher" else {})})
         folders.append(ds_i)
-        res = train(folders, rdir, _round_train_config(dg, cfg, i),
+        res = train(folders, rdir, round_cfg,
                     log=lambda msg: log(f"  {msg}"), init_checkpoint=prev / "checkpoint.pt")
         prev = rdir
     shipped, first = dg.rounds, None

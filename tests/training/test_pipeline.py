@@ -413,3 +413,16 @@ def test_dagger_rounds_take_the_jammed_label_from_their_round_on(tmp_path, monke
     assert main(["run", str(bad)]) == 2
     assert "dagger.jammed_label: 'zero' is not one of teacher, center" in capsys.readouterr().err
     assert not (tmp_path / "runs").exists()
+
+
+def test_model_card_names_the_margin_and_centred_label_rounds_and_only_when_there_are_some():
+    from training.model_card import round_deviations
+
+    dt = {"dagger_rounds": [{"round": i, "airframe_jam": 0.2} for i in range(1, 11)]}
+    assert round_deviations(dt) == ()
+    for r in dt["dagger_rounds"]:
+        r["command_margin"] = 0.1
+    dt["dagger_rounds"] += [{"round": i, "command_margin": 0.1, "jammed_label": "center"} for i in (11, 12, 13)]
+    margin, centred = round_deviations(dt)
+    assert "DAgger rounds 1-13" in margin and "1.1 times" in margin
+    assert "DAgger rounds 11-13" in centred and "yaw-moment bias" in centred

@@ -520,15 +520,15 @@ def test_paper_airframe_pipelines_differ_only_where_documented():
     assert abl["export"]["controller_id"] == "dt_no_lyapunov"
 
 
-def test_shipped_dt_pipeline_is_the_jam_recipe_with_three_rounds_flown_half_jammed():
-    """train_dt.yaml (ships artifacts/) is train_dt_jam.yaml with three more DAgger rounds that jam
+def test_plain_dt_pipeline_is_the_jam_recipe_with_three_rounds_flown_half_jammed():
+    """train_dt_plain.yaml (shipped before train_dt.yaml) is train_dt_jam.yaml with three more DAgger rounds that jam
     the rudder in half of their randomized flights, in the same folders (its first seven rounds are
     the jam arm's); the jam arm is the no-jam recipe plus jams; the jam-windows arm continues the
     shipped recipe in the same folders and exports elsewhere."""
     from dataclasses import asdict
 
     ship, jam, nojam, windows = (asdict(load_workflow(n)[0]) for n in
-                                 ("train_dt.yaml", "train_dt_jam.yaml", "train_dt_nojam.yaml",
+                                 ("train_dt_plain.yaml", "train_dt_jam.yaml", "train_dt_nojam.yaml",
                                   "train_dt_jam_windows.yaml"))
 
     def diff(a, b):
@@ -542,27 +542,22 @@ def test_shipped_dt_pipeline_is_the_jam_recipe_with_three_rounds_flown_half_jamm
     assert ship["dagger"]["airframe_jam_from_round"] == 8 and ship["dagger"]["airframe_jam"] == 0.5
     assert diff(jam["dataset"], nojam["dataset"]) == {"out", "airframe_jam"} and jam["dataset"]["airframe_jam"] == 0.2
     assert diff(jam["train"], nojam["train"]) == {"out"} and diff(jam["dagger"], nojam["dagger"]) == {"out"}
-    assert ship["export"]["fmu"] == "artifacts/dt_controller.fmu" and ship["manifest"] == "artifacts/MANIFEST.json"
+    assert ship["export"]["fmu"] == "runs/plain/dt_controller.fmu" and ship["manifest"] == "runs/plain/MANIFEST.json"
     assert windows["dataset"] == ship["dataset"] and windows["train"] == ship["train"]
     assert diff(windows["dagger"], ship["dagger"]) == {"rounds", "jam_window_fraction", "jam_window_from_round",
                                                        "validation_final_episodes"}
     assert windows["dagger"]["jam_window_from_round"] == ship["dagger"]["rounds"] + 1
-    for student in ("lstm", "tcn", "mlp"):  # the baselines learn from exactly the shipped DT's data
-        st = load_workflow(f"train_{student}.yaml")[0]
-        assert asdict(st.dataset) == ship["dataset"]
-        rounds = range(1, ship["dagger"]["rounds"] + 1)
-        assert st.train.include == [f"{ship['dagger']['out']}/round-{i}" for i in rounds]
-    for arm in (jam, nojam, windows):
+    for arm in (ship, jam, nojam, windows):
         assert all(not str(v).startswith("artifacts/") for v in arm["export"].values() if v)
         assert arm["manifest"].startswith("runs/")
 
 
-def test_margin_arm_is_the_shipped_recipe_under_the_command_margin():
-    """train_dt_margin.yaml shares the shipped recipe's data and first training configuration and
+def test_margin_arm_is_the_plain_recipe_under_the_command_margin():
+    """train_dt_margin.yaml shares the plain recipe's data and first training configuration and
     changes only its folders, the command margin of its ten rounds and where it exports."""
     from dataclasses import asdict
 
-    ship, arm = (asdict(load_workflow(n)[0]) for n in ("train_dt.yaml", "train_dt_margin.yaml"))
+    ship, arm = (asdict(load_workflow(n)[0]) for n in ("train_dt_plain.yaml", "train_dt_margin.yaml"))
 
     def diff(a, b):
         return {k for k in a if a[k] != b[k]}
@@ -575,7 +570,7 @@ def test_margin_arm_is_the_shipped_recipe_under_the_command_margin():
     assert all(not str(v).startswith("artifacts/") for v in arm["export"].values() if v)
     assert arm["manifest"].startswith("runs/")
     fmus = {c.id: c.path for c in load_workflow("margin_ablation.yaml")[0].controllers if c.kind == "fmu"}
-    assert fmus == {"dt": ship["export"]["fmu"], "dt_margin": arm["export"]["fmu"]}
+    assert fmus == {"dt_plain": ship["export"]["fmu"], "dt_margin": arm["export"]["fmu"]}
 
 
 def test_engine_arm_is_the_margin_arm_plus_three_engine_fault_rounds():
@@ -593,26 +588,43 @@ def test_engine_arm_is_the_margin_arm_plus_three_engine_fault_rounds():
         13, 11, 11, 10)
     assert all(arm["export"][k].startswith("runs/engine/") for k in ("onnx", "fmu", "lyapunov_onnx", "attention_onnx"))
     fmus = {c.id: c.path for c in load_workflow("engine_ablation.yaml")[0].controllers if c.kind == "fmu"}
-    assert fmus == {"dt": "artifacts/dt_controller.fmu", "dt_margin": "runs/margin10/dt_controller.fmu",
+    assert fmus == {"dt_plain": "runs/plain/dt_controller.fmu", "dt_margin": "runs/margin10/dt_controller.fmu",
                     "dt_engine": arm["export"]["fmu"]}
 
 
-def test_jam_label_arm_is_the_margin_arm_plus_two_centred_label_rounds():
-    """train_dt_jamlabel.yaml: the margin arm's data and first training, its rounds 1-10 (in folders
-    of its own), then rounds 11-12 with the jammed surface's label centred; only they may ship."""
+def test_shipped_dt_pipeline_is_the_margin_arm_plus_two_centred_label_rounds():
+    """train_dt.yaml (ships artifacts/): the margin arm's data and first training, its rounds 1-10 (in
+    folders of its own), then rounds 11-12 with the jammed surface's label centred (12 with engine
+    faults); only they may ship, the best of the first stage flies 800 cases. The round-13 arm
+    continues it in its folders. The baselines learn from exactly its data."""
     from dataclasses import asdict
 
-    margin, arm = (asdict(load_workflow(n)[0]) for n in ("train_dt_margin.yaml", "train_dt_jamlabel.yaml"))
-    assert arm["dataset"] == margin["dataset"]
-    assert {k for k in arm["train"] if arm["train"][k] != margin["train"][k]} == {"out"}
-    assert {k for k in arm["dagger"] if arm["dagger"][k] != margin["dagger"][k]} == {
+    margin, ship, r13 = (asdict(load_workflow(n)[0]) for n in ("train_dt_margin.yaml", "train_dt.yaml",
+                                                               "train_dt_jamlabel.yaml"))
+    assert ship["dataset"] == margin["dataset"]
+    assert {k for k in ship["train"] if ship["train"][k] != margin["train"][k]} == {"out"}
+    assert {k for k in ship["dagger"] if ship["dagger"][k] != margin["dagger"][k]} == {
         "out", "rounds", "airframe_engine", "airframe_engine_from_round", "jammed_label", "jammed_label_from_round",
-        "validation_final_episodes", "validation_from_round"}
-    dg = arm["dagger"]
+        "validation_final_top", "validation_from_round"}
+    dg = ship["dagger"]
     assert (dg["rounds"], dg["jammed_label"], dg["jammed_label_from_round"], dg["airframe_engine_from_round"],
-            dg["validation_from_round"]) == (12, "center", 11, 12, 11)
-    assert all(arm["export"][k].startswith("runs/jamlabel/") for k in ("onnx", "fmu", "lyapunov_onnx",
+            dg["validation_from_round"], dg["validation_final_episodes"], dg["validation_final_top"]) == (
+        12, "center", 11, 12, 11, 100, 1)
+    assert ship["export"]["fmu"] == "artifacts/dt_controller.fmu" and ship["manifest"] == "artifacts/MANIFEST.json"
+    assert r13["dataset"] == ship["dataset"] and r13["train"] == ship["train"]
+    assert {k for k in r13["dagger"] if r13["dagger"][k] != ship["dagger"][k]} == {
+        "rounds", "airframe_jam_to_round", "validation_final_episodes", "validation_final_top"}
+    assert (r13["dagger"]["rounds"], r13["dagger"]["airframe_jam_to_round"]) == (13, 12)
+    assert all(r13["export"][k].startswith("runs/jamlabel/") for k in ("onnx", "fmu", "lyapunov_onnx",
                                                                         "attention_onnx"))
+    for student in ("lstm", "tcn", "mlp"):
+        st = load_workflow(f"train_{student}.yaml")[0]
+        assert asdict(st.dataset) == ship["dataset"]
+        assert st.train.include == [f"{dg['out']}/round-{i}" for i in range(1, dg["rounds"] + 1)]
+    fmus = {c.id: c.path for c in load_workflow("jam_label_ablation.yaml")[0].controllers if c.kind == "fmu"}
+    assert fmus == {"dt": ship["export"]["fmu"], "dt_plain": load_workflow("train_dt_plain.yaml")[0].export.fmu,
+                    "dt_margin": "runs/margin10/dt_controller.fmu",
+                    "dt_engine": load_workflow("train_dt_engine.yaml")[0].export.fmu}
 
 
 def test_no_jam_dt_pipeline_differs_from_the_paper_airframes_recipe_where_documented():
@@ -652,7 +664,7 @@ def test_distribution_arm_changes_only_the_airframe_mixture_and_its_folders():
     assert diff(arm["train"], ship["train"]) == {"out"} and diff(arm["dagger"], ship["dagger"]) == {"out"}
     assert all(not str(v).startswith("artifacts/") for v in arm["export"].values() if v)
     fmus = {c.id: c.path for c in load_workflow("training_ablation.yaml")[0].controllers if c.kind == "fmu"}
-    assert fmus == {"dt": load_workflow("train_dt.yaml")[0].export.fmu, "dt_nojam": ship["export"]["fmu"],
+    assert fmus == {"dt_plain": load_workflow("train_dt_plain.yaml")[0].export.fmu, "dt_nojam": ship["export"]["fmu"],
                     "dt_jam": load_workflow("train_dt_jam.yaml")[0].export.fmu,
                     "dt_paper_airframes": load_workflow("train_dt_paper_airframes.yaml")[0].export.fmu}
 

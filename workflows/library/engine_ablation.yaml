@@ -1,4 +1,5 @@
-# What the engine-fault rounds buy, in closed loop: the shipped DT (train_dt.yaml, round 8 of ten
+# What the engine-fault rounds buy, in closed loop: the plain DT (train_dt_plain.yaml, runs/plain/,
+# shipped until train_dt.yaml: round 8 of ten
 # DAgger rounds with a plain tanh), round 10 of the command-margin arm (train_dt_margin.yaml, ten
 # rounds under the command margin; the engine arm's starting point, exported from
 # runs/train/dt_margin/round-10 into runs/margin10/, see the README) and the DT of the engine-fault
@@ -11,7 +12,8 @@
 # About 25 min on 2 cores (1,000 flights). Run train_dt_engine.yaml first; a missing FMU is named.
 workflow: engine_ablation
 description: >-
-  The shipped DT, the DT of the command-margin arm and the DT of the engine-fault arm against the
+  The plain DT (shipped before), the DT of the command-margin arm and the DT of the engine-fault
+  arm against the
   FCS and the anchored teacher, on the fault matrix, the held-out faults and the engine and actuator
   faults.
 episodes: 10
@@ -24,9 +26,9 @@ scenarios: [nominal, jammed_rudder, broken_aileron, saturated_elevator, landing_
             yaw_moment_bias, lateral_damping_loss, aileron_travel_limit, thrust_loss, engine_out,
             slow_elevator, sluggish_aileron, floating_rudder, rudder_runaway]
 controllers:
-  - id: dt
+  - id: dt_plain
     kind: fmu
-    path: artifacts/dt_controller.fmu
+    path: runs/plain/dt_controller.fmu
   - id: dt_margin
     kind: fmu
     path: runs/margin10/dt_controller.fmu
@@ -51,8 +53,8 @@ requirements:
     controller: dt_engine
     min_of: fcs
   - id: REQ-ENGINE-003
-    text: In nominal flight the engine-fault arm's mean return is at least the shipped DT's on the same test cases.
+    text: In nominal flight the engine-fault arm's mean return is at least the plain DT's on the same test cases.
     metric: return_mean
     scenario: nominal
     controller: dt_engine
-    min_of: dt
+    min_of: dt_plain

@@ -1,20 +1,21 @@
-# What the centred jam label buys, in closed loop: the shipped DT (train_dt.yaml, round 8), round 10
-# of the command-margin arm (train_dt_margin.yaml; exported into runs/margin10/, see the README), the
-# engine-fault arm's DT (train_dt_engine.yaml, runs/engine/) and the centred-jam-label arm's
-# (train_dt_jamlabel.yaml, runs/jamlabel/: the margin arm's ten rounds plus two that train a jammed
-# surface's label to its centre, the second with engine faults), with the baseline FCS and the
-# anchored teacher, on the same seeded cases as engine_ablation.yaml: the fault matrix's eight
-# scenarios, the six held-out faults of unseen_faults.yaml and the six engine and actuator faults.
-# For the centred-label arm, thrust_loss and engine_out are training faults (its round 12); the
-# yaw-moment bias, which the jam-trained DTs read as a jammed rudder, stays held out.
+# What the centred jam label and the engine-fault rounds of the shipped recipe buy, in closed loop:
+# the shipped DT (train_dt.yaml: the command-margin arm's ten rounds plus rounds 11-13 that train a
+# jammed surface's label to its centre, 12-13 with engine faults), the plain DT shipped before
+# (train_dt_plain.yaml, runs/plain/), the margin arm's round 10 (train_dt_margin.yaml, exported into
+# runs/margin10/, see the README) and the engine-fault arm's DT (train_dt_engine.yaml, runs/engine/),
+# with the baseline FCS and the anchored teacher, on the same seeded cases as engine_ablation.yaml:
+# the fault matrix's eight scenarios, the six held-out faults of unseen_faults.yaml and the six
+# engine and actuator faults. For the shipped DT and the engine arm, thrust_loss and engine_out are
+# training faults; the yaw-moment bias, whose failure led to the centred label, stays out of every
+# training flight.
 # About 30 min on 2 cores (1,200 flights; a run that reuses engine_ablation.yaml's episode files,
-# copied into its folder, flies only the new DT's 200). Run train_dt_jamlabel.yaml first; a missing
-# FMU is named.
+# copied into its folder, flies only the shipped DT's 200). Run the arms' pipelines first; a
+# missing FMU is named.
 workflow: jam_label_ablation
 description: >-
-  The shipped DT, the command-margin arm's round 10, the engine-fault arm's DT and the
-  centred-jam-label arm's DT against the FCS and the anchored teacher, on the fault matrix, the
-  held-out faults and the engine and actuator faults.
+  The shipped DT (centred jam label, engine-fault rounds) against the plain DT shipped before, the
+  command-margin arm's round 10, the engine-fault arm's DT, the FCS and the anchored teacher, on
+  the fault matrix, the held-out faults and the engine and actuator faults.
 episodes: 10
 seed: 0
 steps: 1000
@@ -28,35 +29,35 @@ controllers:
   - id: dt
     kind: fmu
     path: artifacts/dt_controller.fmu
+  - id: dt_plain
+    kind: fmu
+    path: runs/plain/dt_controller.fmu
   - id: dt_margin
     kind: fmu
     path: runs/margin10/dt_controller.fmu
   - id: dt_engine
     kind: fmu
     path: runs/engine/dt_controller.fmu
-  - id: dt_jamlabel
-    kind: fmu
-    path: runs/jamlabel/dt_controller.fmu
   - id: fcs
     kind: fcs
   - id: teacher_anchored
     kind: teacher_anchored
 requirements:
   - id: REQ-JAMLABEL-001
-    text: The DT of the centred-jam-label arm keeps control in every yaw-moment-bias flight.
+    text: The shipped DT keeps control in every yaw-moment-bias flight.
     metric: crash_rate
     scenario: yaw_moment_bias
-    controller: dt_jamlabel
+    controller: dt
     max: 0.0
   - id: REQ-JAMLABEL-002
-    text: Under the yaw-moment bias the centred-jam-label arm's mean return is at least the baseline FCS's on the same test cases.
+    text: Under the yaw-moment bias the shipped DT's mean return is at least the baseline FCS's on the same test cases.
     metric: return_mean
     scenario: yaw_moment_bias
-    controller: dt_jamlabel
+    controller: dt
     min_of: fcs
   - id: REQ-JAMLABEL-003
-    text: After the rudder jams the centred-jam-label arm's mean return is at least the baseline FCS's on the same test cases.
+    text: After the rudder jams the shipped DT's mean return is at least the baseline FCS's on the same test cases.
     metric: return_mean
     scenario: jammed_rudder
-    controller: dt_jamlabel
+    controller: dt
     min_of: fcs

@@ -1,4 +1,5 @@
-# What the command margin buys, in closed loop: the shipped DT (train_dt.yaml, round 8 of ten DAgger
+# What the command margin buys, in closed loop: the plain DT (train_dt_plain.yaml, runs/plain/,
+# shipped until train_dt.yaml: round 8 of ten DAgger
 # rounds with a plain tanh) against the DT of the margin arm (train_dt_margin.yaml, runs/margin/:
 # the same expert data and first training, eight rounds that fine-tune under the command margin,
 # 1.1 x tanh clipped at the stops), with the baseline FCS and the anchored teacher, from the same
@@ -9,7 +10,7 @@
 # About 17 min on 2 cores (800 flights). Run train_dt_margin.yaml first; a missing FMU is named.
 workflow: margin_ablation
 description: >-
-  The shipped DT (plain tanh) against the DT of the command-margin arm, the FCS and the anchored
+  The plain DT (shipped before) against the DT of the command-margin arm, the FCS and the anchored
   teacher, on the fault matrix, the held-out faults and the engine and actuator faults.
 episodes: 10
 seed: 0
@@ -21,9 +22,9 @@ scenarios: [nominal, jammed_rudder, broken_aileron, saturated_elevator, landing_
             yaw_moment_bias, lateral_damping_loss, aileron_travel_limit, thrust_loss, engine_out,
             slow_elevator, sluggish_aileron, floating_rudder, rudder_runaway]
 controllers:
-  - id: dt
+  - id: dt_plain
     kind: fmu
-    path: artifacts/dt_controller.fmu
+    path: runs/plain/dt_controller.fmu
   - id: dt_margin
     kind: fmu
     path: runs/margin/dt_controller.fmu
@@ -39,8 +40,8 @@ requirements:
     controller: dt_margin
     max: 0.0
   - id: REQ-MARGIN-002
-    text: After the landing gear deploys the margin arm's RMS airspeed error is at most the shipped DT's (plain tanh).
+    text: After the landing gear deploys the margin arm's RMS airspeed error is at most the plain DT's.
     metric: rms_vt_fps
     scenario: landing_gear
     controller: dt_margin
-    max_of: dt
+    max_of: dt_plain

@@ -1,42 +1,44 @@
-# The default training pipeline, which made the shipped artifacts/dt_controller.fmu on the 2-core
-# CPU machine: 600 episodes of the anchored teacher (571k steps, not the paper's 2M) on a mixture of
-# airframes within the paper's randomization ranges (15 % the design airframe, 65 % sparse draws of
-# 1-3 rows of the paper's table, 20 % the paper's all-rows draws; redrawn every 20 s) in which a
-# fifth of the randomized flights jam the rudder (0.1-0.7 of its travel, either sign, from a random
-# time 5-60 s on, for the rest of the flight), the paper-size Decision Transformer whose a-tokens
-# carry the flown command, with the neural Lyapunov loss (500 steps), ten DAgger rounds (the student
-# flies, the anchored teacher labels; 100 flights and 300 fine-tuning steps each; rounds 8-10 jam
-# the rudder in half of their randomized flights), closed-loop validation of the first training and
-# every round on 80 cases (10 per scenario, seeds from 100,000), then the best three again on 800
-# cases (100 per scenario, the paper's scale), which ships the best there (fewest crashes, then the
-# best return): round 8, no crash, -173.6; round 10, the best of the first stage (-158.1), loses
-# control in 5 of the 800 (0.6 %, -166.7); round 6, 4 of 800 lost (0.5 %), -248.4. Then the ONNX step model
-# and the native FMU, for linux64 and win64 (export.platforms).
-# Why 100 cases a scenario: round 10 departs in 5 of 100 semi-wing-damage cases (6 of 100 on the
-# matrix's seeds 0-99), none among the first 40, so a second stage of 40 a scenario shipped it.
-# Rounds 1-7 are train_dt_jam.yaml's (the same folders: a run of either resumes the other's), and a
-# run from scratch takes about 125 min on the 2-core machine (collection 5 min; first training
-# 6.5 min at 0.7-0.8 s a step; 5-8 min a DAgger round; about 1 min per student in the first
-# validation stage, 7 min in the second, 21 min for its three). Each
-# stage resumes after an interruption.
-# Why the jams: the DT of train_dt_nojam.yaml (the recipe shipped before, same mixture without
-# jams) never saw a jammed surface and lost its heading on the matrix's jammed rudder (heading RMS
-# 96.7 deg, the FCS 44.3). Along its own flights the anchored teacher's aileron label differed from
-# its command by 0.59 there, and a DT trained with jams in 20 % of the flights still by 0.32 on its
-# own training round; three rounds that fly half of the flights jammed bring it to 0.17.
-# train_dt_jam_windows.yaml (three more rounds that also draw a quarter of the windows among the
-# jammed ones) validated worse (-200 to -220) and is kept as an arm; train_dt_nojam.yaml,
-# train_dt_jam.yaml and train_dt_paper_airframes.yaml are the ablation's other arms
-# (training_ablation.yaml). The baselines train_{lstm,tcn,mlp}.yaml learn from this recipe's
-# expert data and rounds 1-10.
+# The default training pipeline, which makes the shipped artifacts/dt_controller.fmu on the 2-core
+# CPU machine. The expert data: 600 episodes of the anchored teacher (571k steps, not the paper's
+# 2M) on a mixture of airframes within the paper's randomization ranges (15 % the design airframe,
+# 65 % sparse draws of 1-3 rows of the paper's table, 20 % the paper's all-rows draws; redrawn every
+# 20 s) in which a fifth of the randomized flights jam the rudder (0.1-0.7 of its travel, either
+# sign, from a random time 5-60 s on, for the rest of the flight). The student: the paper-size
+# Decision Transformer whose a-tokens carry the flown command, with the neural Lyapunov loss (500
+# steps). Then 12 DAgger rounds (the student flies, the anchored teacher labels; 100 flights and 300
+# fine-tuning steps each): rounds 1-10 are train_dt_margin.yaml's (the command margin: the output
+# tanh stretched to 1.1 times each command's half range; rounds 8-12 jam the rudder in half of
+# their randomized flights); rounds 11-12 train a jammed surface's own label to its centre
+# (jammed_label: center, on every part of the data), and round 12 loses engine thrust in 30 % of
+# the randomized flights without a jam (thrust scale to a random value in [0, 0.7] from a random
+# time). Only rounds 11-12 may ship: closed-loop validation on 80 cases (10 per scenario, seeds
+# from 100,000), then the best of them on 800 (100 per scenario, the paper's scale, recorded in the
+# manifest); fewest crashes, then the best mean return. Then the ONNX step model and the native FMU,
+# for linux64 and win64 (export.platforms). Each stage resumes after an interruption.
+# From scratch about 150 min on the 2-core machine, the sum of its stages' times as measured here
+# (collection 12 min, first training 10 min, about 9 min a DAgger round, 11-12 min for the round
+# with engine faults, 1.5 min per student in the first validation stage, about 15 min for the 800
+# cases). The README gives what it measured.
+# Why the centred label: under a jam the anchored teacher designs without the jammed surface, so its
+# label for it is the jam's position. The margin arm's round 10, trained on half-jammed rounds, lost
+# every yaw-moment-bias flight (unseen_faults.yaml): it read the bias as a rudder stuck where the
+# moment points and commanded the rudder there; the rudder works, so the moment grew and the loop
+# ran away (26 deg of sideslip). Centred, a jam read where there is none centres the surface.
+# Why the engine rounds: no earlier training flight had an engine fault, and the DTs stalled in 6-7
+# of 10 engine-out glides where the FCS lost none (train_dt_engine.yaml, at twice this share, kept
+# every glide but flew the matrix worse). With them thrust_loss and engine_out are training faults.
+# Arms: train_dt_plain.yaml (shipped before: the same recipe with a plain tanh and ten rounds),
+# train_dt_margin.yaml (its ten rounds under the margin, which this recipe continues in folders of
+# its own) and train_dt_engine.yaml; the baselines train_{lstm,tcn,mlp}.yaml
+# learn from this recipe's expert data and rounds.
 # Deviations from the paper: batch 16 at lr 3e-4 for 500 steps instead of 256 at 1e-4. Each window
 # is 239 steps (179 burn-in + 60 scored, so training is exactly the FMU's step model); batch 256
 # would take about 15 s per step on this CPU. On a GPU raise batch_size and steps (device: auto).
-# The airframe mixture, the jams and the DAgger rounds are ours: the paper draws every row at once
-# and distils teacher data only.
+# The airframe mixture, the jams, the engine faults, the command margin, the centred jam label and
+# the DAgger rounds are ours: the paper draws every row at once and distils teacher data only.
 workflow: train_dt
 kind: pipeline
-description: Teacher dataset on a mixture of design, sparse and all-rows airframes with rudder jams in a fifth of the randomized flights, DT student with command tokens and the Lyapunov loss, ten DAgger rounds (the last three jam the rudder in half of their randomized flights), validation on 80 cases and of the best three on 800, ONNX step model, FMU for linux64 and win64 (the shipped DT).
+description: Teacher dataset on a mixture of design, sparse and all-rows airframes with rudder jams in a fifth of the randomized flights, DT student with command tokens and the Lyapunov loss, 12 DAgger rounds under the command margin (rounds 8-12 jam the rudder in half of their randomized flights, rounds 11-12 train a jammed surface's label to its centre, round 12 adds engine-thrust faults), validation of rounds 11-12 on 80 cases and of the best on 800, ONNX step model, FMU for linux64 and win64 (the shipped DT).
 dataset:
   out: runs/data/expert_jam
   episodes: 600
@@ -49,7 +51,7 @@ dataset:
   airframe_jam: 0.2
   airframe_jam_max_norm: 0.7
 train:
-  out: runs/train/dt_jam
+  out: runs/train/dt_jamlabel
   steps: 500
   batch_size: 16
   lr: 0.0003
@@ -62,8 +64,8 @@ train:
   action_tokens: true
   start_windows: long
 dagger:
-  out: runs/data/dagger_jam
-  rounds: 10
+  out: runs/data/dagger_jamlabel
+  rounds: 12
   episodes: 100
   teacher_fraction: 0.5
   teacher_fraction_decay: 0.5
@@ -72,9 +74,15 @@ dagger:
   burn_in_weight: 1.0
   airframe_jam: 0.5
   airframe_jam_from_round: 8
+  airframe_engine: 0.3
+  airframe_engine_from_round: 12
+  jammed_label: center
+  jammed_label_from_round: 11
   validation_episodes: 10
+  validation_from_round: 11
   validation_final_episodes: 100
-  validation_final_top: 3
+  validation_final_top: 1
+  command_margin: 0.1
 export:
   controller_id: dt
   onnx: artifacts/dt_controller.onnx

@@ -1,20 +1,13 @@
-# The centred-jam-label arm (not shipped): train_dt_margin.yaml (its expert data, first training and
-# ten DAgger rounds under the command margin; copies of its folders resume here) plus two rounds that
-# fine-tune with a jammed surface's own label centred (dagger key jammed_label: center, on every part
-# of the data, the expert data's included). Round 11 flies the jam in half of its randomized flights,
-# as rounds 8-10; round 12 also loses engine thrust in 30 % of those without a jam (as
-# train_dt_engine.yaml, at half its share). Only rounds 11 and 12 may ship (validation_from_round),
-# validated on the matrix's 80 cases; exports under runs/jamlabel/.
-# Why: under a jam the anchored teacher designs without the jammed surface and its label for it is
-# the jam's position. The margin arm's round 10, trained on half-jammed rounds, loses every
-# yaw-moment-bias flight of engine_ablation.yaml: after the fault it holds the rudder at -0.53 with
-# 26 deg of sideslip. It reads the bias as a rudder stuck where the moment points and commands the
-# rudder there; the rudder works, so the moment grows. The DT trained without jams
-# (train_dt_nojam.yaml) flies the same cases at -182.9, better than the FCS (-297.0).
-# About 25 min after train_dt_margin.yaml on the 2-core machine. The README gives what it measured.
+# The round-13 arm of the shipped recipe: train_dt.yaml (the same folders, so a run of either
+# resumes the other's rounds) plus a round 13 that jams the rudder in a fifth of its randomized
+# flights again, as the expert data, with the centred jam label and the engine faults of round 12
+# (30 % of the randomized flights without a jam; with fewer jams, more engine faults). Rounds 11-13
+# may ship, validated on the matrix's 80 cases; exports under runs/jamlabel/.
+# Measured: round 13 validated at 0 % / -205.0 (rounds 11 and 12: -193.5 and -155.2), so round 12
+# ships here too and train_dt.yaml stops at 12 rounds. About 15 min after train_dt.yaml.
 workflow: train_dt_jamlabel
 kind: pipeline
-description: The centred-jam-label arm (not shipped). The command-margin arm's data, first training and ten DAgger rounds, then two rounds that fine-tune with a jammed surface's label centred (the second with engine-thrust faults in 30 % of its unjammed randomized flights), validation of those two on 80 cases, ONNX step model, FMU for linux64 and win64 (exports under runs/jamlabel/).
+description: The shipped recipe (train_dt.yaml) plus a round 13 that flies the rudder jam at the dataset's share again (with the centred jam label and the engine faults), validation of rounds 11-13 on 80 cases, ONNX step model, FMU for linux64 and win64 (exports under runs/jamlabel/; not shipped).
 dataset:
   out: runs/data/expert_jam
   episodes: 600
@@ -41,7 +34,7 @@ train:
   start_windows: long
 dagger:
   out: runs/data/dagger_jamlabel
-  rounds: 12
+  rounds: 13
   episodes: 100
   teacher_fraction: 0.5
   teacher_fraction_decay: 0.5
@@ -50,6 +43,7 @@ dagger:
   burn_in_weight: 1.0
   airframe_jam: 0.5
   airframe_jam_from_round: 8
+  airframe_jam_to_round: 12
   airframe_engine: 0.3
   airframe_engine_from_round: 12
   jammed_label: center

@@ -1,5 +1,6 @@
-# What each step of the shipped recipe buys, in closed loop: the shipped DT (train_dt.yaml: airframe
-# mixture, command tokens, rudder jams in the data and three DAgger rounds flown half jammed), the
+# What each step of the plain recipe buys, in closed loop: the plain DT (train_dt_plain.yaml,
+# runs/plain/, shipped until train_dt.yaml: airframe mixture, command tokens, rudder jams in the
+# data and three DAgger rounds flown half jammed), the
 # DT shipped until 2026-12-16 (train_dt_nojam.yaml, runs/nojam/: the same mixture without jams),
 # the DT of train_dt_jam.yaml (runs/jam/: jams, seven rounds only) and the DT of the
 # paper-airframes recipe (train_dt_paper_airframes.yaml, runs/paper_airframes/: all-rows airframes,
@@ -11,8 +12,8 @@
 # without command tokens) are defined but not yet flown here.
 workflow: training_ablation
 description: >-
-  Ablation of the shipped DT recipe: rudder jams and jam-flown DAgger rounds against the same
-  recipe without them and with seven rounds, and the airframe mixture and command tokens against
+  Ablation of the plain DT recipe (shipped before): rudder jams and jam-flown DAgger rounds
+  against the same recipe without them and with seven rounds, and the airframe mixture and command tokens against
   the paper's all-rows airframes and token-less a-tokens, on the fault matrix and the held-out faults.
 episodes: 10
 seed: 0
@@ -23,9 +24,9 @@ scenarios: [nominal, jammed_rudder, broken_aileron, saturated_elevator, landing_
             damaged_tail, damaged_wing, jammed_aileron, elevator_effectiveness_loss, heavy_aft_cg,
             yaw_moment_bias, lateral_damping_loss, aileron_travel_limit]
 controllers:
-  - id: dt
+  - id: dt_plain
     kind: fmu
-    path: artifacts/dt_controller.fmu
+    path: runs/plain/dt_controller.fmu
   - id: dt_nojam
     kind: fmu
     path: runs/nojam/dt_controller.fmu
@@ -41,8 +42,8 @@ controllers:
     kind: teacher_anchored
 requirements:
   - id: REQ-ABL-001
-    text: The shipped DT flies the nominal test cases without loss of control.
+    text: The plain DT flies the nominal test cases without loss of control.
     metric: crash_rate
     scenario: nominal
-    controller: dt
+    controller: dt_plain
     max: 0.0

@@ -12,17 +12,25 @@ casadi linearization of the nominal airframe at the design point h = 14,000 ft, 
 (the envelope centre). Each inner loop gets a natural frequency from its actuator authority,
 each outer loop a bandwidth a factor W below it. The same gains fly every scenario: the FCS is
 never tuned per fault (the paper's baseline).
+
+Two additions serve the FCS with an RL gain scheduler (the paper's "FCS+RL", training/rl_env.py):
+``GAIN_LOOPS`` groups the gains by loop and ``scaled_gains`` multiplies each loop's gains by one factor;
+``TrimSchedule`` engages the FCS where the trim is not known (inside a controller FMU, which reads only
+the 19 controller inputs): the nominal airframe's trim as a cubic in altitude and airspeed, fitted to
+casadi trims over the envelope, read at the first measured altitude and airspeed.
 """
 
 from __future__ import annotations
 
 import functools
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from plant.aircraft_data import SURFACES
+from plant.envelope import H_MAX_FT, H_MIN_FT, VT_MAX_FPS, VT_MIN_FPS
+from plant.errors import InvalidValueError
 from plant.observation import wrap_pi
 from plant.signals import ACTION_HIGH, ACTION_LOW, CONTROL_PERIOD_S, CONTROLLER_INPUT_NAMES
 
@@ -101,6 +109,71 @@ def nominal_gains() -> FcsGains:
 
     tp = trim(*DESIGN_POINT)
     return design_gains(tp.A, tp.B, DESIGN_POINT[1])
+
+
+GAIN_LOOPS: dict[str, tuple[str, ...]] = {
+    "roll": ("k_p_phi", "k_d_phi", "k_i_phi"),
+    "heading": ("k_p_psi", "k_i_psi"),
+    "pitch": ("k_p_theta", "k_d_theta"),
+    "altitude": ("k_p_h", "k_i_h"),
+    "airspeed": ("k_p_v", "k_i_v"),
+    "yaw_damper": ("k_r",),
+}
+"""The FCS's loops and the FcsGains each one owns; a gain scheduler scales each loop by one factor, so the
+ratios within a loop (its damping, its integrator zero) stay as designed."""
+
+
+def scaled_gains(gains: FcsGains, scales) -> FcsGains:
+    """``gains`` with every gain of loop i of GAIN_LOOPS multiplied by ``scales[i]``; limits, filters and
+    the design point unchanged."""
+    scales = np.asarray(scales, dtype=float).reshape(-1)
+    if scales.shape != (len(GAIN_LOOPS),):
+        raise InvalidValueError(f"scales: expected one per loop ({', '.join(GAIN_LOOPS)}), got shape {scales.shape}")
+    return replace(gains, **{k: getattr(gains, k) * float(s)
+                             for s, keys in zip(scales, GAIN_LOOPS.values(), strict=True) for k in keys})
+
+
+TRIM_SCHEDULE_GRID = 6
+"""trim points per axis of the envelope the schedule is fitted to (6 x 6 casadi trims, about 2 s)"""
+
+
+def trim_schedule_terms(h_ft, vt_fps) -> np.ndarray:
+    """The cubic's terms [..., 10]: 1, x, y, x^2, x y, y^2, x^3, x^2 y, x y^2, y^3 with x = (h - 14,000 ft) /
+    10,000 ft and y = (V_T - 310 ft/s) / 50 ft/s, h and V_T clipped to the envelope first."""
+    x = (np.clip(np.asarray(h_ft, dtype=float), H_MIN_FT, H_MAX_FT) - DESIGN_POINT[0]) / 10000.0
+    y = (np.clip(np.asarray(vt_fps, dtype=float), VT_MIN_FPS, VT_MAX_FPS) - DESIGN_POINT[1]) / 50.0
+    one = np.ones_like(x)
+    return np.stack([one, x, y, x * x, x * y, y * y, x * x * x, x * x * y, x * y * y, y * y * y], axis=-1)
+
+
+@dataclass(frozen=True)
+class TrimSchedule:
+    """The nominal airframe's trim over the envelope: ``coef`` [10, 5] maps trim_schedule_terms to the
+    four normalized trim commands and the trim pitch (rad). Fitted to a 6 x 6 grid of trims, it is within
+    3e-4 of the casadi trim anywhere inside the envelope (tests/plant/test_fcs.py), so the FCS engages on
+    it nearly as bumplessly as on the true trim of the nominal airframe."""
+
+    coef: np.ndarray
+
+    def at(self, h_ft: float, vt_fps: float) -> tuple[np.ndarray, float]:
+        """(trim commands [4], trim pitch rad) at altitude h and airspeed V_T."""
+        out = trim_schedule_terms(h_ft, vt_fps) @ self.coef
+        return out[:4].copy(), float(out[4])
+
+
+@functools.lru_cache(maxsize=1)
+def nominal_trim_schedule() -> TrimSchedule:
+    """The schedule fitted (least squares) to casadi trims of the nominal airframe on the envelope's grid."""
+    from plant.trim import trim
+
+    rows, targets = [], []
+    for h in np.linspace(H_MIN_FT, H_MAX_FT, TRIM_SCHEDULE_GRID):
+        for vt in np.linspace(VT_MIN_FPS, VT_MAX_FPS, TRIM_SCHEDULE_GRID):
+            tp = trim(float(h), float(vt))
+            rows.append(trim_schedule_terms(h, vt))
+            targets.append([*tp.controls.as_array(), tp.state.theta_rad])
+    coef, *_ = np.linalg.lstsq(np.array(rows), np.array(targets), rcond=None)
+    return TrimSchedule(coef)
 
 
 @dataclass
@@ -189,6 +262,16 @@ class CascadedPidFcs:
 def make_fcs(trim_controls: np.ndarray, theta_trim_rad: float) -> CascadedPidFcs:
     fcs = CascadedPidFcs()
     fcs.reset(trim_controls, theta_trim_rad)
+    return fcs
+
+
+def engage_on_schedule(inputs: np.ndarray, gains: FcsGains | None = None,
+                       schedule: TrimSchedule | None = None) -> CascadedPidFcs:
+    """The FCS engaged where the trim is not known: at the schedule's trim for the measured altitude and
+    airspeed of ``inputs`` (the 19 controller inputs of its first step)."""
+    controls, theta = (schedule or nominal_trim_schedule()).at(inputs[_I["h_ft"]], inputs[_I["vt_fps"]])
+    fcs = CascadedPidFcs(gains or nominal_gains())
+    fcs.reset(controls, theta)
     return fcs
 
 

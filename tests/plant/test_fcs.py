@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 
 from plant.disturbances import GustConfig, SensorNoiseConfig
 from plant.env import EnvConfig, FtUavEnv
@@ -111,3 +112,48 @@ def test_fcs_heading_step_settles_without_bank_limit_cycle():
     late = slice(800, 1200)  # 70-110 s after the step
     assert np.abs(np.degrees(states[late, S["phi_rad"]])).max() < 5.0
     assert np.abs(errors[late, 1]).max() < 2.0
+
+
+def test_trim_schedule_is_close_to_the_trim_inside_the_envelope():
+    """The FCS inside an FMU engages on the schedule (it does not know the trim): within 3e-4 of casadi's."""
+    from plant.fcs import nominal_trim_schedule
+    from plant.trim import trim
+
+    schedule = nominal_trim_schedule()
+    rng = np.random.default_rng(7)
+    for h, vt in [(4500.0, 265.0), (23500.0, 355.0), *zip(rng.uniform(5000, 23000, 3), rng.uniform(270, 350, 3),
+                                                          strict=True)]:
+        tp = trim(float(h), float(vt))
+        controls, theta = schedule.at(h, vt)
+        np.testing.assert_allclose(controls, tp.controls.as_array(), atol=3e-4)
+        assert abs(theta - tp.state.theta_rad) < 3e-4
+    # outside the envelope it reads the edge, never an extrapolated cubic
+    np.testing.assert_array_equal(schedule.at(1000.0, 500.0)[0], schedule.at(4000.0, 360.0)[0])
+
+
+def test_scaled_gains_scale_each_loop_alone():
+    from dataclasses import asdict
+
+    from plant.errors import InvalidValueError
+    from plant.fcs import GAIN_LOOPS, scaled_gains
+
+    g = nominal_gains()
+    assert scaled_gains(g, np.ones(len(GAIN_LOOPS))) == g
+    for i, (loop, keys) in enumerate(GAIN_LOOPS.items()):
+        scales = np.ones(len(GAIN_LOOPS))
+        scales[i] = 2.0
+        changed = {k for k, v in asdict(scaled_gains(g, scales)).items() if v != asdict(g)[k]}
+        assert changed == {k for k in keys if getattr(g, k) != 0.0}, loop
+        assert all(getattr(scaled_gains(g, scales), k) == 2.0 * getattr(g, k) for k in keys)
+    with pytest.raises(InvalidValueError, match="one per loop"):
+        scaled_gains(g, [1.0, 2.0])
+
+
+def test_fcs_engaged_on_the_schedule_starts_at_the_trim():
+    from plant.fcs import engage_on_schedule
+
+    with FtUavEnv(EnvConfig(randomize=False, episode_steps=10, **CALM)) as env:
+        obs, info = env.reset(seed=0, options={"h_ft": 9000.0, "vt_fps": 280.0, "psi_rad": 1.0})
+        fcs = engage_on_schedule(info["controller_inputs"])
+        np.testing.assert_allclose(fcs.update(CONTROL_DT_S, info["controller_inputs"]),
+                                   env.trim_point.controls.as_array(), atol=3e-3)

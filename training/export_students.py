@@ -108,13 +108,7 @@ def lstm_step_onnx(
     for layer in range(n_layer):
         off = N_ACTION + 2 * layer * hd
         h, c = g.slice("state", off, off + hd, 1), g.slice("state", off + hd, off + 2 * hd, 1)  # (1, H)
-        p = f"lstm.{{}}_l{layer}"
-        gates = g.op("Add", [g.linear(x, w[p.format("weight_ih")], w[p.format("bias_ih")], "ih"),
-                             g.linear(h, w[p.format("weight_hh")], w[p.format("bias_hh")], "hh")], "gates")  # (1, 4H)
-        i, f, gg, o = (g.slice(gates, j * hd, (j + 1) * hd, 1) for j in range(4))  # torch's gate order
-        c = g.op("Add", [g.op("Mul", [g.op("Sigmoid", [f]), c]),
-                         g.op("Mul", [g.op("Sigmoid", [i]), g.op("Tanh", [gg])])], "c")
-        h = g.op("Mul", [g.op("Sigmoid", [o]), g.op("Tanh", [c])], "h")
+        h, c = g.lstm_cell(x, h, c, w, "lstm", layer)
         new_hc += [h, c]
         x = h
     action = _head(g, w, x)

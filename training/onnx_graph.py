@@ -143,6 +143,21 @@ class GraphBuilder:
             raise ValueError("obs_mean must be finite and obs_std finite and positive, one value per feature")
         return self.op("Div", [self.op("Sub", [feats, self.const(mean32, "obs_mean")]), self.const(std32, "obs_std")])
 
+    def lstm_cell(self, x: str, h: str, c: str, weights: Mapping[str, np.ndarray], prefix: str, layer: int
+                  ) -> tuple[str, str]:
+        """One step of layer ``layer`` of a torch nn.LSTM whose weights are ``{prefix}.weight_ih_l{layer}`` etc.
+        in ``weights``: x (1, in), h and c (1, H) -> the new (h, c), gates in torch's order (i, f, g, o)."""
+        hd = weights[f"{prefix}.weight_hh_l{layer}"].shape[1]
+        p = f"{prefix}.{{}}_l{layer}"
+        gates = self.op("Add", [self.linear(x, weights[p.format("weight_ih")], weights[p.format("bias_ih")], "ih"),
+                                self.linear(h, weights[p.format("weight_hh")], weights[p.format("bias_hh")], "hh")],
+                        "gates")  # (1, 4H)
+        i, f, gg, o = (self.slice(gates, j * hd, (j + 1) * hd, 1) for j in range(4))
+        c = self.op("Add", [self.op("Mul", [self.op("Sigmoid", [f]), c]),
+                            self.op("Mul", [self.op("Sigmoid", [i]), self.op("Tanh", [gg])])], "c")
+        h = self.op("Mul", [self.op("Sigmoid", [o]), self.op("Tanh", [c])], "h")
+        return h, c
+
     def squash_action(self, z: str, margin: float = 0.0) -> str:
         """[1, 4] pre-activations -> normalized commands: tanh for the surfaces, (tanh + 1) / 2 for the
         throttle. ``margin`` > 0: tanh stretched by 1 + margin, then clipped to the actuator ranges

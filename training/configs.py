@@ -1,8 +1,9 @@
 """The training configurations, torch-free: the Decision Transformer's sizes (``DTConfig``), its
-trainer's keys (``TrainDTConfig``) and the Lyapunov function's (``LyapunovConfig``). The trainers
-(training/dt.py, training/train_dt.py, training/lyapunov.py) use them from here, and the pipeline
-stage of a workflow file (workflows/pipeline.py ``TrainStage``) takes its keys, defaults and types
-from them, so a key is declared once.
+trainer's keys (``TrainDTConfig``), the Lyapunov function's (``LyapunovConfig``) and the RL baselines'
+(``TrainRLConfig``). The trainers (training/dt.py, training/train_dt.py, training/lyapunov.py,
+training/train_rl.py) use them from here, and the pipeline stages of a workflow file
+(workflows/pipeline.py ``TrainStage``, ``RLStage``) take their keys, defaults and types from them, so a
+key is declared once.
 """
 
 from __future__ import annotations
@@ -131,3 +132,83 @@ class TrainDTConfig:
     checkpoint_every: int = 200
     seed: int = 0
     device: str = "auto"
+
+
+RL_AGENTS = ("rl", "rl_dr", "fcs_rl")
+"""the paper's RL baselines (training/rl_env.py): rl on the nominal airframe, rl_dr under the paper's
+randomization, fcs_rl the FCS with an RL gain scheduler, also under the randomization"""
+RL_ALGORITHMS = ("sac", "recurrent_ppo")
+DEFAULT_ALGORITHM = {"rl": "sac", "rl_dr": "recurrent_ppo", "fcs_rl": "recurrent_ppo"}
+"""why each (training/train_rl.py): the nominal airframe is close to an MDP, where an off-policy
+memoryless agent is the sample-efficient choice; under randomization the airframe is hidden, so the
+policy needs memory (the paper's DreamerV3 has its recurrent state)"""
+
+
+@dataclass(frozen=True)
+class TrainRLConfig:
+    """One RL baseline's training (stable-baselines3 / sb3-contrib); keys of a pipeline's ``rl:`` stage."""
+
+    agent: str = "rl"
+    """rl | rl_dr | fcs_rl (RL_AGENTS)"""
+    algorithm: str = ""
+    """sac | recurrent_ppo; empty: the agent's default (DEFAULT_ALGORITHM)"""
+    timesteps: int = 300_000
+    """environment steps (0.1 s each) to train for, over all parallel environments"""
+    seed: int = 0
+    n_envs: int = 1
+    """parallel environments (more than 1: one process each, spawned)"""
+    episode_steps: int = 1000
+    """training episode length in 0.1 s steps (paper: 1,000)"""
+    normalization_episodes: int = 10
+    """FCS-flown episodes of the agent's environment whose feature mean and std normalize the observation
+    (fixed before training, kept in the checkpoint and the exported graph)"""
+    gamma: float = 0.99
+    learning_rate: float = 3e-4
+    batch_size: int = 256
+    """SAC: transitions per gradient step; RecurrentPPO: transitions per minibatch"""
+    hidden: int = 256
+    """width of the two hidden layers of SAC's actor and critics; RecurrentPPO: its 2 x 64 heads stay"""
+    lstm_hidden: int = 128
+    """RecurrentPPO: width of the actor's (and the critic's) LSTM"""
+    buffer_size: int = 300_000
+    """SAC: replay buffer transitions (kept with each checkpoint)"""
+    learning_starts: int = 10_000
+    """SAC: uniformly random steps before the first gradient step"""
+    tau: float = 0.005
+    """SAC: target network update rate"""
+    train_freq: int = 1
+    gradient_steps: int = 1
+    """SAC: gradient steps after every train_freq environment steps"""
+    n_steps: int = 2048
+    """RecurrentPPO: steps per environment per rollout"""
+    n_epochs: int = 10
+    gae_lambda: float = 0.95
+    clip_range: float = 0.2
+    ent_coef: float = 0.0
+    log_std_init: float = -1.0
+    """RecurrentPPO: initial log std of the Gaussian policy (-1: 0.37 of a command's half range)"""
+    gain_scale_max: float = 2.0
+    """fcs_rl: each loop's gain scale lies in [1 / gain_scale_max, gain_scale_max] (2: [0.5, 2])"""
+    checkpoint_every: int = 50_000
+    """environment steps between checkpoints (and at the end)"""
+    device: str = "cpu"
+
+    def __post_init__(self) -> None:
+        if self.agent not in RL_AGENTS:
+            raise ValueError(f"agent {self.agent!r} is not one of {', '.join(RL_AGENTS)}")
+        if self.algorithm and self.algorithm not in RL_ALGORITHMS:
+            raise ValueError(f"algorithm {self.algorithm!r} is not one of {', '.join(RL_ALGORITHMS)}")
+        for name in ("timesteps", "n_envs", "episode_steps", "batch_size", "hidden", "lstm_hidden", "buffer_size",
+                     "train_freq", "gradient_steps", "n_steps", "n_epochs", "checkpoint_every"):
+            if getattr(self, name) < 1:
+                raise ValueError(f"{name} = {getattr(self, name)!r} must be >= 1")
+        if self.normalization_episodes < 1:
+            raise ValueError(f"normalization_episodes = {self.normalization_episodes!r} must be >= 1")
+        if not 0.0 < self.gamma < 1.0:
+            raise ValueError(f"gamma = {self.gamma!r} must be in (0, 1)")
+        if not 1.0 < self.gain_scale_max <= 10.0:
+            raise ValueError(f"gain_scale_max = {self.gain_scale_max!r} must be in (1, 10]")
+
+    @property
+    def resolved_algorithm(self) -> str:
+        return self.algorithm or DEFAULT_ALGORITHM[self.agent]

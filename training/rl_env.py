@@ -197,5 +197,6 @@ def make_env(agent: str, episode_steps: int, obs_mean, obs_std, gamma: float, sc
                                  obs_mean, obs_std, gamma)
 
 
-__all__ = ["N_GAIN_LOOPS", "N_RL_OBS", "OBS_CLIP", "DirectCommands", "GainScheduledFcs", "StudentObservationEnv", "crash_reward",
-           "env_config", "feature_statistics", "gain_scales", "make_commander", "make_env", "student_observation"]
+__all__ = ["N_GAIN_LOOPS", "N_RL_OBS", "OBS_CLIP", "DirectCommands", "GainScheduledFcs", "StudentObservationEnv",
+           "crash_reward", "env_config", "feature_statistics", "gain_scales", "make_commander", "make_env",
+           "student_observation"]

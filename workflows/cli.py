@@ -141,10 +141,16 @@ def cmd_rebuild_fmus(args: argparse.Namespace) -> int:
 
 
 def cmd_validate(args: argparse.Namespace) -> int:
+    from training.configs import DEFAULT_ALGORITHM
     from workflows.schema import Workflow, load_workflow
 
     wf, path, sha = load_workflow(args.file)
     if not isinstance(wf, Workflow):
+        if wf.rl is not None:
+            algorithm = wf.rl.algorithm or DEFAULT_ALGORITHM[wf.rl.agent]
+            print(f"{path}: valid pipeline {wf.workflow!r}: RL agent {wf.rl.agent} ({algorithm}), {wf.rl.timesteps} "
+                  f"environment steps, exports {wf.export.onnx} and {wf.export.fmu}")
+            return 0
         print(f"{path}: valid pipeline {wf.workflow!r}: dataset {wf.dataset.episodes} episodes x {wf.dataset.steps} "
               f"steps, {wf.train.steps} training steps, exports {wf.export.onnx} and {wf.export.fmu}")
         return 0

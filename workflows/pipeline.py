@@ -1,9 +1,12 @@
 """Training pipelines as workflows (``kind: pipeline``): collect the expert dataset with the
 privileged teacher, train a student, export its ONNX step model, build its FMU, write a manifest.
+An RL baseline's pipeline has an ``rl:`` stage instead of ``dataset:`` and ``train:``: it trains the
+agent in the plant's env (training/train_rl.py), then exports and builds the same way.
 
 Each stage resumes: the dataset collection skips finished shards, training continues from its
-checkpoint, export and FMU build are redone from the checkpoint (they take seconds). torch is
-imported only here, when a pipeline runs; campaigns never need it.
+checkpoint, export and FMU build are redone from the checkpoint (they take seconds). torch (and
+stable-baselines3, for an ``rl:`` stage) is imported only here, when a pipeline runs; campaigns never
+need it.
 """
 
 from __future__ import annotations
@@ -12,7 +15,7 @@ import json
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
-from training.configs import DTConfig, LyapunovConfig, TrainDTConfig
+from training.configs import DTConfig, LyapunovConfig, TrainDTConfig, TrainRLConfig
 from training.provenance import atomic_write_bytes, sha256_file
 from workflows.errors import UsageError
 
@@ -96,6 +99,22 @@ def _train_stage() -> type:
 TrainStage = _train_stage()
 
 
+def _rl_stage() -> type:
+    """The ``rl:`` stage: ``out`` (the checkpoint folder) and every key of training.configs.TrainRLConfig,
+    with its type and default there (the agent, the algorithm, the step budget, the algorithms' settings)."""
+    import typing
+    from dataclasses import fields, make_dataclass
+
+    hints = typing.get_type_hints(TrainRLConfig)
+    keys = [(f.name, hints[f.name], field(default=f.default)) for f in fields(TrainRLConfig)]
+    stage = make_dataclass("RLStage", [("out", str), *keys], frozen=True)
+    stage.__module__ = __name__
+    return stage
+
+
+RLStage = _rl_stage()
+
+
 @dataclass(frozen=True)
 class DaggerStage:
     """DAgger rounds after the first training (DT only): round i exports the current student, flies it
@@ -174,13 +193,31 @@ class Pipeline:
     workflow: str
     kind: str
     """pipeline"""
-    dataset: DatasetStage
-    train: TrainStage
     export: ExportStage
+    dataset: DatasetStage | None = None
+    train: TrainStage | None = None
+    """a student's pipeline: both; an RL baseline's: neither (``rl:`` instead)"""
+    rl: RLStage | None = None
+    """an RL baseline's training in the plant's env (training/train_rl.py)"""
     description: str = ""
     dagger: DaggerStage | None = None
     manifest: str = "artifacts/MANIFEST.json"
     """manifest to add this pipeline's artifacts to"""
+
+
+def check_rl_pipeline(pl: Pipeline, path: Path) -> None:
+    """An ``rl:`` pipeline has no dataset, training or DAgger stage, exports no Lyapunov function or attention
+    probe, and its keys make a valid TrainRLConfig; UsageError naming the key otherwise. Torch-free."""
+    for key in ("dataset", "train", "dagger"):
+        if getattr(pl, key) is not None:
+            raise UsageError(f"{path}: {key}: an rl: pipeline trains in the plant's env; it has no {key}: stage")
+    for key in ("lyapunov_onnx", "attention_onnx"):
+        if getattr(pl.export, key):
+            raise UsageError(f"{path}: export.{key}: only a DT pipeline (train.model: dt) exports one")
+    try:
+        _config(TrainRLConfig, pl.rl)
+    except ValueError as e:
+        raise UsageError(f"{path}: rl.{e}") from None
 
 
 def _config(cls, stage: TrainStage, **given):
@@ -335,25 +372,93 @@ def _validation(cache: dict, cache_path: Path, onnx_file: Path, episodes: int, s
     return cache[key]
 
 
+def _write_manifest(pl: Pipeline, files: list[Path], fmu_path: Path, base: Path, wf_path: Path, wf_sha: str,
+                    provenance: dict) -> None:
+    """One manifest entry per artifact (sha256, path, the workflow and the command that made it, the code
+    commit, then ``provenance``), added to the pipeline's manifest."""
+    from training.provenance import code_state
+
+    mpath = _resolve(base, pl.manifest)
+    entries = json.loads(mpath.read_text()) if mpath.is_file() else {"artifacts": {}}
+    code = code_state()
+    for f in files:
+        entries["artifacts"][f.name] = {
+            "sha256": sha256_file(f), "path": _relative(f, base), "workflow": str(wf_path.name),
+            "workflow_sha256": wf_sha,
+            "command": f"workflows run {wf_path.name}", "code_commit": code["commit"], "code_dirty": code["dirty"],
+            **provenance,
+        }
+        if f == fmu_path:
+            entries["artifacts"][f.name]["platforms"] = list(pl.export.platforms)
+    mpath.parent.mkdir(parents=True, exist_ok=True)
+    mpath.write_text(json.dumps(entries, indent=1, sort_keys=True) + "\n")
+
+
+def _check_platforms(e: ExportStage, wf_path: Path) -> None:
+    """Before hours of training: the FMU's platforms must be buildable here."""
+    from fmu_controller.build import BuildOptions, check_toolchains
+    from fmu_controller.errors import FmuBuildError
+
+    try:
+        check_toolchains(BuildOptions(platforms=tuple(e.platforms)))
+    except FmuBuildError as err:
+        raise UsageError(f"{wf_path}: export.platforms: {err}") from None
+
+
+def _build_fmu(e: ExportStage, onnx_path: Path, fmu_path: Path) -> None:
+    from fmu_controller import build_fmu
+    from fmu_controller.build import BuildOptions
+
+    build_fmu(onnx_path, fmu_path, options=BuildOptions(platforms=tuple(e.platforms)))
+
+
+def run_rl_pipeline(pl: Pipeline, wf_path: Path, wf_sha: str, base: Path, log=print) -> dict:
+    """train (or resume) the RL agent -> export its deterministic policy (checked against torch over a flight)
+    -> FMU -> manifest."""
+    try:
+        import sb3_contrib  # noqa: F401
+        import stable_baselines3  # noqa: F401
+        import torch  # noqa: F401
+    except ImportError:
+        raise UsageError(f"{wf_path}: rl: RL pipelines need torch, stable-baselines3 and sb3-contrib: "
+                         "pip install torch==2.13.0, then pip install -e '.[training,rl]'") from None
+    from training import train_rl
+
+    e = pl.export
+    _check_platforms(e, wf_path)
+    cfg = _config(TrainRLConfig, pl.rl)
+    run_dir, onnx_path, fmu_path = _resolve(base, pl.rl.out), _resolve(base, e.onnx), _resolve(base, e.fmu)
+    log(f"[1/3] train {cfg.agent} ({cfg.resolved_algorithm}, {cfg.timesteps} steps) -> {run_dir}")
+    res = train_rl.train(run_dir, cfg, log=lambda m: log(f"  {m}"))
+    log(f"[2/3] export -> {onnx_path}")
+    prov = train_rl.export(run_dir, onnx_path, controller_id=e.controller_id)
+    log(f"[3/3] FMU ({', '.join(e.platforms)}) -> {fmu_path}")
+    _build_fmu(e, onnx_path, fmu_path)
+    _write_manifest(pl, [onnx_path, fmu_path], fmu_path, base, wf_path, wf_sha, {
+        "controller_id": e.controller_id, "agent": cfg.agent, "algorithm": cfg.resolved_algorithm,
+        "training_timesteps": res["timesteps"], "training_episodes": res["episodes"],
+        "training_config": prov["config"], "learning_curve_tenths": res["learning_curve_tenths"],
+        "export_check": prov["verified"], "training_code_commit": prov["code_commit"],
+    })
+    return {"workflow": pl.workflow, "training": res, "export_check": prov["verified"],
+            "artifacts": {f.name: sha256_file(f) for f in (onnx_path, fmu_path)}}
+
+
 def run_pipeline(pl: Pipeline, wf_path: Path, wf_sha: str, root: Path | None = None, log=print) -> dict:
+    base = root or Path.cwd()
+    if pl.rl is not None:
+        return run_rl_pipeline(pl, wf_path, wf_sha, base, log)
     try:
         import torch  # noqa: F401
     except ImportError:
         raise UsageError("training pipelines need torch: pip install torch==2.13.0, "
                          "then pip install -e '.[training]'") from None
-    from fmu_controller import build_fmu
-    from fmu_controller.build import BuildOptions, check_toolchains
-    from fmu_controller.errors import FmuBuildError
     from training.collect import CollectConfig, collect
     from training.teacher import TEACHER_PRESETS
     from training.train_dt import export, train
 
-    base = root or Path.cwd()
     d, t, e = pl.dataset, pl.train, pl.export
-    try:  # before hours of training: the FMU's platforms must be buildable here
-        check_toolchains(BuildOptions(platforms=tuple(e.platforms)))
-    except FmuBuildError as err:
-        raise UsageError(f"{wf_path}: export.platforms: {err}") from None
+    _check_platforms(e, wf_path)
     if d.teacher not in TEACHER_PRESETS:
         raise UsageError(f"{wf_path}: dataset.teacher: {d.teacher!r} is not one of {', '.join(TEACHER_PRESETS)}")
     if t.include and t.model == "dt":
@@ -404,31 +509,18 @@ def run_pipeline(pl: Pipeline, wf_path: Path, wf_sha: str, root: Path | None = N
     else:
         raise UsageError(f"{wf_path}: train.model: {t.model!r} is not one of dt, lstm, tcn, mlp")
     log(f"[4/4] FMU ({', '.join(e.platforms)}) -> {fmu_path}")
-    build_fmu(onnx_path, fmu_path, options=BuildOptions(platforms=tuple(e.platforms)))
+    _build_fmu(e, onnx_path, fmu_path)
 
-    from training.provenance import code_state
-
-    mpath = _resolve(base, pl.manifest)
-    entries = json.loads(mpath.read_text()) if mpath.is_file() else {"artifacts": {}}
-    code = code_state()
     files = [onnx_path, fmu_path] + [f for f in (lyap_path, attn_path) if f]
-    for f in files:
-        entries["artifacts"][f.name] = {
-            "sha256": sha256_file(f), "path": _relative(f, base), "workflow": str(wf_path.name),
-            "workflow_sha256": wf_sha,
-            "command": f"workflows run {wf_path.name}", "code_commit": code["commit"], "code_dirty": code["dirty"],
-            "dataset_code_commit": manifest.get("code_commit"),
-            "dataset_sha256": manifest["dataset_sha256"], "dataset_steps": manifest["n_steps"],
-            "training_steps": total_steps, "controller_id": e.controller_id,
-            "dagger_rounds": dagger_parts, "first_training_validation": first_validation, "teacher": d.teacher,
-            "airframes": {k.removeprefix("airframe_"): v for k, v in d.airframe_keys().items()},
-            "training_dataset_sha256": res["dataset_sha256"],
-            "included_datasets": [_relative(_resolve(base, f), base) for f in t.include],
-        }
-        if f == fmu_path:
-            entries["artifacts"][f.name]["platforms"] = list(e.platforms)
-    mpath.parent.mkdir(parents=True, exist_ok=True)
-    mpath.write_text(json.dumps(entries, indent=1, sort_keys=True) + "\n")
+    _write_manifest(pl, files, fmu_path, base, wf_path, wf_sha, {
+        "dataset_code_commit": manifest.get("code_commit"),
+        "dataset_sha256": manifest["dataset_sha256"], "dataset_steps": manifest["n_steps"],
+        "training_steps": total_steps, "controller_id": e.controller_id,
+        "dagger_rounds": dagger_parts, "first_training_validation": first_validation, "teacher": d.teacher,
+        "airframes": {k.removeprefix("airframe_"): v for k, v in d.airframe_keys().items()},
+        "training_dataset_sha256": res["dataset_sha256"],
+        "included_datasets": [_relative(_resolve(base, f), base) for f in t.include],
+    })
     summary = {"workflow": pl.workflow, "dataset_sha256": manifest["dataset_sha256"],
                "dataset_steps": manifest["n_steps"], "dagger_rounds": dagger_parts,
                "training": res, "artifacts": {f.name: sha256_file(f) for f in files}}

@@ -508,6 +508,15 @@ def load_workflow(name: str) -> tuple[Workflow, Path, str]:
         from workflows.pipeline import Pipeline
 
         pl = _convert(path, root, Pipeline, "")
+        if pl.rl is not None:
+            from workflows.pipeline import check_rl_pipeline
+
+            check_rl_pipeline(pl, path)
+            return pl, path, hashlib.sha256(text.encode()).hexdigest()
+        missing = [k for k in ("dataset", "train") if getattr(pl, k) is None]
+        if missing:
+            raise UsageError(f"{path}: missing required key(s) {', '.join(missing)} (or an rl: stage, for an RL "
+                             "baseline)")
         if pl.train.model not in ("dt", "lstm", "tcn", "mlp"):
             raise UsageError(f"{path}: train.model: {pl.train.model!r} is not one of dt, lstm, tcn, mlp")
         if pl.export.attention_onnx and pl.train.model != "dt":

@@ -46,22 +46,27 @@ def ablation_lines(ablation: dict, path: str) -> list[str]:
 
 
 TRAINING_ARMS = (
-    ("dt", "shipped: airframe mixture, command tokens, rudder jams in 20 % of the training flights, ten DAgger "
-           "rounds of which the last three fly half of their randomized flights jammed"),
-    ("dt_margin", "the same data, eight DAgger rounds under the command margin (train_dt_margin.yaml, not shipped)"),
+    ("dt", "shipped: airframe mixture, command tokens, rudder jams in 20 % of the training flights, twelve DAgger "
+           "rounds under the command margin, of which rounds 8-12 fly half of their randomized flights jammed, "
+           "rounds 11-12 train a jammed surface's label to its centre and round 12 adds engine faults"),
+    ("dt_plain", "the same data, ten DAgger rounds with a plain tanh (train_dt_plain.yaml, shipped before)"),
+    ("dt_margin", "the same data, ten DAgger rounds under the command margin (round 10 of train_dt_margin.yaml)"),
+    ("dt_engine", "the margin arm plus a round with engine faults in 60 % of the unjammed flights "
+                  "(train_dt_engine.yaml)"),
     ("dt_jam", "airframe mixture, command tokens, rudder jams in 20 % of the training flights, seven DAgger rounds"),
     ("dt_nojam", "airframe mixture, command tokens, no jams (shipped until 2026-12-16)"),
     ("dt_allrows40", "airframe mixture with 40 % all-rows draws, command tokens"),
     ("dt_no_command_tokens", "airframe mixture, a-tokens without command"),
-    ("dt_paper_airframes", "paper's all-rows airframes, a-tokens without command (shipped before)"),
+    ("dt_paper_airframes", "paper's all-rows airframes, a-tokens without command (shipped earlier)"),
     ("fcs", "baseline FCS"),
     ("teacher_anchored", "privileged teacher"),
 )
 
 
-def training_ablation_lines(ablation: dict, path: str) -> list[str]:
+def training_ablation_lines(ablation: dict, path: str, trained: frozenset[str] = frozenset()) -> list[str]:
     """What each change of the recipe buys: every arm present in the campaign, per scenario, with the
-    held-out faults marked."""
+    held-out faults marked; ``trained``: engine and actuator scenarios inside the shipped DT's training
+    family (its engine-fault rounds), marked as such instead."""
     from plant.faults import ENGINE_ACTUATOR_SCENARIOS, HELD_OUT_SCENARIOS
 
     arms = [(a, t) for a, t in TRAINING_ARMS if any(a in c for c in ablation["scenarios"].values())]
@@ -71,11 +76,13 @@ def training_ablation_lines(ablation: dict, path: str) -> list[str]:
     lines = [f"## Training ablation (`{path}`, {ablation.get('episodes_per_cell', '?')} episodes per cell)", "",
              "Return mean ± std (crash rate) of each arm from the same test cases; held-out faults (never in",
              "training, its validation or the matrix) are marked *held out*, and the engine and actuator faults,",
-             "a kind no training flight has, *held out, engine/actuator*. Arms: "
+             "*held out, engine/actuator* (those inside the shipped DT's engine-fault rounds: *engine, in "
+             "training*). Arms: "
              + "; ".join(f"`{a}` {t}" for a, t in arms) + ".", "",
              "| scenario | " + " | ".join(f"`{a}`" for a, _ in arms) + " |", "|---|" + "---|" * len(arms)]
     for s, c in ablation["scenarios"].items():
         name = (f"{s} (*held out*)" if s in HELD_OUT_SCENARIOS
+                else f"{s} (*engine, in training*)" if s in trained
                 else f"{s} (*held out, engine/actuator*)" if s in ENGINE_ACTUATOR_SCENARIOS else s)
         lines.append(f"| {name} | " + " | ".join(_cell(c[a]) if a in c else "-" for a, _ in arms) + " |")
     if "fcs" in dict(arms):
@@ -225,6 +232,22 @@ def round_deviations(dt: dict) -> tuple[str, ...]:
     return tuple(out)
 
 
+def validation_lines(dt: dict) -> list[str]:
+    """Known-limit lines from the shipped round's validation on the pipeline's cases (the larger stage
+    when it flew one): the cases where it lost control, by scenario; [] without a recorded loss."""
+    shipped = [r for r in dt.get("dagger_rounds") or [] if r.get("shipped")]
+    if not shipped:
+        return []
+    v = shipped[0].get("validation_final") or shipped[0].get("validation") or {}
+    lost = {s: int(c["crashes"]) for s, c in (v.get("by_scenario") or {}).items() if c.get("crashes")}
+    if not lost:
+        return []
+    n = int(v.get("episodes", 0))
+    where = ", ".join(f"{s} {k} of {int(v['by_scenario'][s]['episodes'])}" for s, k in lost.items())
+    return [f"- In the pipeline's validation ({n} cases, seeds apart from every campaign's) it lost control in "
+            f"{sum(lost.values())}: {where}. Do not rely on it there without your own cases."]
+
+
 DEVIATIONS = (
     "Airframe distribution: a mixture of design, sparse and all-rows draws within the paper's ranges instead "
     "of all rows at once (the paper's draws almost never come near the design airframe or a real fault).",
@@ -337,7 +360,8 @@ def render(manifest: dict, summary: dict, summary_path: str, ablation: dict | No
     if held_out is not None:
         lines += [""] + held_out_lines(held_out, held_out_path)
     if training_ablation is not None:
-        lines += [""] + training_ablation_lines(training_ablation, training_ablation_path)
+        trained = frozenset({"thrust_loss", "engine_out"}) if engine_deviation(dt) else frozenset()
+        lines += [""] + training_ablation_lines(training_ablation, training_ablation_path, trained)
     if ablation is not None:
         lines += [""] + ablation_lines(ablation, ablation_path)
     deviations = DEVIATIONS + ((jam_deviation(dt),) if (dt.get("airframes") or {}).get("jam") else ())
@@ -351,6 +375,7 @@ def render(manifest: dict, summary: dict, summary_path: str, ablation: dict | No
     if worse:
         lines += [f"- Its mean return is below the baseline FCS's in {len(worse)} of {len(summary['scenarios'])} "
                   f"scenarios of the table ({', '.join(worse)}): it is not yet a better controller than the FCS."]
+    lines += validation_lines(dt)
     failed = sorted(r for r, status in summary.get("requirements", {}).items() if status == "fail")
     if failed:
         lines += [f"- It fails {', '.join(failed)} of the campaign's requirements (their text and measured values "

@@ -426,3 +426,29 @@ def test_model_card_names_the_margin_and_centred_label_rounds_and_only_when_ther
     margin, centred = round_deviations(dt)
     assert "DAgger rounds 1-13" in margin and "1.1 times" in margin
     assert "DAgger rounds 11-13" in centred and "yaw-moment bias" in centred
+
+
+def test_model_card_names_where_the_shipped_round_lost_control_in_validation():
+    from training.model_card import validation_lines
+
+    by = {"nominal": {"crashes": 0, "episodes": 100}, "jammed_rudder": {"crashes": 5, "episodes": 100}}
+    dt = {"dagger_rounds": [{"round": 1, "shipped": False},
+                            {"round": 2, "shipped": True, "validation": {"episodes": 16, "by_scenario": {}},
+                             "validation_final": {"episodes": 200, "by_scenario": by}}]}
+    (line,) = validation_lines(dt)
+    assert "200 cases" in line and "lost control in 5: jammed_rudder 5 of 100" in line and "nominal" not in line
+    by["jammed_rudder"]["crashes"] = 0
+    assert validation_lines(dt) == [] and validation_lines({}) == []
+
+
+def test_training_ablation_marks_the_engine_faults_the_shipped_dt_trained_on():
+    from training.model_card import training_ablation_lines
+
+    cell = {"return_mean": -200.0, "return_std": 5.0, "crash_rate": 0.0}
+    abl = {"scenarios": {"engine_out": {"dt": cell, "dt_plain": cell},
+                         "rudder_runaway": {"dt": cell, "dt_plain": cell}}}
+    held = "\n".join(training_ablation_lines(abl, "p"))
+    assert "| engine_out (*held out, engine/actuator*) |" in held
+    trained = "\n".join(training_ablation_lines(abl, "p", frozenset({"engine_out"})))
+    assert "| engine_out (*engine, in training*) |" in trained
+    assert "| rudder_runaway (*held out, engine/actuator*) |" in trained and "`dt_plain` the same data" in trained

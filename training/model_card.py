@@ -259,7 +259,8 @@ DEVIATIONS = (
     "0.6 M expert steps instead of 2 M.",
     "No absolute timestep embedding: ALiBi over a banded causal mask, so the FMU flies for hours.",
     "Return-to-go is the mean reward over the next 5 s, a constant target at run time.",
-    "Closed-loop validation of every training round picks the shipped one (fewest crashes, then return).",
+    "Closed-loop validation of the candidate rounds (the workflow's validation_from_round on) picks the shipped one "
+    "(fewest crashes, then return; the manifest records every validation).",
 )
 
 

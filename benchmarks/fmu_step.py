@@ -26,7 +26,7 @@ import onnx
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from fmu_controller import build_fmu, read_contract  # noqa: E402
-from training.dt_graph import dt_step_onnx, dt_window_onnx, random_dt_weights
+from training.dt_graph import DTGraphInputs, dt_step_onnx, dt_window_onnx, random_dt_weights
 from training.dt_layout import DTDims  # noqa: E402
 
 TARGET_MS = 0.5
@@ -137,7 +137,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.onnx is not None:
         step_model = onnx.load(str(args.onnx))
     else:
-        step_model = dt_step_onnx(
+        step_model = dt_step_onnx(DTGraphInputs(
             weights,
             n_head=N_HEAD,
             context_steps=CONTEXT_STEPS,
@@ -145,7 +145,7 @@ def main(argv: list[str] | None = None) -> int:
             obs_std=np.ones(17),
             target_rtg=1.0,
             provenance={"weights": "random seed 0", "purpose": "benchmarks/fmu_step.py"},
-        )
+        ))
     rng = np.random.default_rng(0)
     inputs = rng.standard_normal((args.steps + warmup, 19))
 

@@ -26,7 +26,6 @@ from __future__ import annotations
 
 import json
 import os
-from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -35,9 +34,9 @@ import onnx
 from onnx import TensorProto, helper
 
 from plant.signals import N_ACTION, N_CONTROLLER_INPUTS
-from training.dt_graph import dt_action_output, dt_attention, dt_block_tail, dt_weights, embed_token, rtg_token
+from training.dt_graph import DTGraphInputs, dt_action_output, dt_attention, dt_block_tail, embed_token, rtg_token
 from training.dt_layout import TOKENS_PER_STEP, alibi_slopes
-from training.onnx_graph import IR_VERSION, OPSET, GraphBuilder, controller_features, normalize, state_dict_arrays
+from training.onnx_graph import IR_VERSION, OPSET, GraphBuilder, controller_features, normalize
 
 TOKEN_NAMES = ("R", "s", "a")
 """Token types by type-embedding row (training.dt.DecisionTransformer.type_embedding)."""
@@ -78,20 +77,10 @@ def window_inputs(inputs: np.ndarray, actions: np.ndarray, end: int, n_steps: in
     return obs, act, np.array([valid], np.int64)
 
 
-def dt_attention_onnx(
-    weights: Mapping[str, np.ndarray],
-    *,
-    n_head: int,
-    context_steps: int,
-    obs_mean: np.ndarray,
-    obs_std: np.ndarray,
-    target_rtg: float,
-    provenance: Mapping[str, Any],
-    command_margin: float = 0.0,
-) -> onnx.ModelProto:
-    """The probe graph (module docstring) from DecisionTransformer.state_dict() arrays."""
-    w, dims = dt_weights(weights, n_head, context_steps, target_rtg)
-    n_steps = probe_steps(dims.n_layer, context_steps)
+def dt_attention_onnx(inputs: DTGraphInputs) -> onnx.ModelProto:
+    """The probe graph (module docstring) of the DT that the step model is built from."""
+    w, dims = inputs.checked_weights()
+    n_steps = probe_steps(dims.n_layer, inputs.context_steps)
     n_tok, d, n_keys = TOKENS_PER_STEP * n_steps - 1, dims.d_model, dims.window_tokens
     g = GraphBuilder()
 
@@ -103,9 +92,9 @@ def dt_attention_onnx(
     obs = g.op("Where", [row_valid, "obs", zero], "obs_in_flight")
     act = g.op("Where", [g.slice(row_valid, 0, n_steps - 1, 0), "actions", zero], "actions_in_flight")
 
-    s_tok = embed_token(g, w, "embed_obs", g.features(obs, obs_mean, obs_std), token_type=1)  # (T, D)
+    s_tok = embed_token(g, w, "embed_obs", g.features(obs, inputs.obs_mean, inputs.obs_std), token_type=1)  # (T, D)
     a_tok = embed_token(g, w, "embed_action", act, token_type=2)  # (T-1, D)
-    r_tok = g.op("Expand", [g.const(rtg_token(w, target_rtg), "rtg_token"), g.ints([n_steps, d])])  # (T, D)
+    r_tok = g.op("Expand", [g.const(rtg_token(w, inputs.target_rtg), "rtg_token"), g.ints([n_steps, d])])  # (T, D)
     per_step = [g.reshape(g.slice(t, 0, n_steps - 1, 0), [n_steps - 1, 1, d]) for t in (r_tok, s_tok)]
     head = g.reshape(g.op("Concat", [*per_step, g.reshape(a_tok, [n_steps - 1, 1, d])], axis=1), [n_tok - 2, d])
     last = [g.slice(t, n_steps - 1, n_steps, 0) for t in (r_tok, s_tok)]
@@ -132,7 +121,7 @@ def dt_attention_onnx(
         s_row = g.slice(g.slice(probs, n_tok - 1, n_tok, 1), n_tok - n_keys, n_tok, 2)  # (H, 1, W)
         maps.append(g.reshape(s_row, [1, dims.n_head, n_keys]))
     g.op("Concat", maps, output="attention", axis=0)
-    dt_action_output(g, w, x, n_tok - 1, command_margin)
+    dt_action_output(g, w, x, n_tok - 1, inputs.command_margin)
 
     graph = helper.make_graph(
         g.nodes,
@@ -153,40 +142,27 @@ def dt_attention_onnx(
     model.ir_version = IR_VERSION
     helper.set_model_props(model, {
         "kind": PROBE_KIND,
-        "context_steps": str(context_steps),
+        "context_steps": str(inputs.context_steps),
         "window_steps": str(n_steps),
-        "target_rtg": repr(float(target_rtg)),
-        "provenance": json.dumps(dict(provenance), sort_keys=True, default=str),
+        "target_rtg": repr(float(inputs.target_rtg)),
+        "provenance": json.dumps(dict(inputs.provenance), sort_keys=True, default=str),
     })
     onnx.checker.check_model(model, full_check=True)
     return model
 
 
-def export_dt_attention_onnx(
-    model: Any,
-    path: str | os.PathLike,
-    obs_mean: np.ndarray,
-    obs_std: np.ndarray,
-    target_rtg: float,
-    provenance: Mapping[str, Any],
-    *,
-    verify: bool = True,
-) -> Path:
+def export_dt_attention_onnx(model: Any, path: str | os.PathLike, inputs: DTGraphInputs, *, verify: bool = True
+                             ) -> Path:
     """Write the probe of a training.dt.DecisionTransformer at `path`; returns the path.
 
     Same arguments as export_dt_step_model. `verify`: check the probe's action against the module's
     forward over a random window, whole and opening at a flight's first step, with onnxruntime.
     """
-    weights = state_dict_arrays(model)
-    cfg = model.config
-    probe = dt_attention_onnx(weights, n_head=cfg.n_head, context_steps=cfg.context_steps, obs_mean=obs_mean,
-                              obs_std=obs_std, target_rtg=target_rtg, provenance=provenance,
-                              command_margin=cfg.command_margin)
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    onnx.save(probe, path)
+    onnx.save(dt_attention_onnx(inputs), path)
     if verify:
-        _verify_against_forward(model, path, obs_mean, obs_std, target_rtg)
+        _verify_against_forward(model, path, inputs.obs_mean, inputs.obs_std, inputs.target_rtg)
     return path
 
 

@@ -8,7 +8,7 @@ DT step graph (one control step, DT token order R, s, a):
     its cached keys/values (the last W-1 tokens) plus the new ones, with ALiBi biases and the banded
     causal mask of width W = 3 * context_steps tokens, exactly as DecisionTransformer.forward does.
 
-The pieces (dt_weights, embed_token, rtg_token, dt_attention, dt_block_tail) also build the
+The pieces (DTGraphInputs, embed_token, rtg_token, dt_attention, dt_block_tail) also build the
 attention probe (training/attention.py). random_dt_weights gives paper-size weights for tests and
 benchmarks.
 """
@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -25,7 +26,7 @@ from onnx import TensorProto, helper
 
 from plant.signals import N_ACTION, N_OBS
 from training.dt_layout import TOKENS_PER_STEP, DTDims, alibi_slopes
-from training.onnx_graph import IR_VERSION, OPSET, GraphBuilder, controller_model
+from training.onnx_graph import IR_VERSION, OPSET, GraphBuilder, controller_model, state_dict_arrays
 
 
 def random_dt_weights(
@@ -88,6 +89,41 @@ def dt_weights(weights: Mapping[str, np.ndarray], n_head: int, context_steps: in
     if not math.isfinite(target_rtg):
         raise ValueError("target_rtg must be finite")
     return w, dims
+
+
+@dataclass(frozen=True)
+class DTGraphInputs:
+    """What the step model and the attention probe are built from: a trained DT's weights, its
+    sizes and the statistics of its checkpoint."""
+
+    weights: Mapping[str, np.ndarray]
+    """DecisionTransformer.state_dict() arrays."""
+    n_head: int
+    """Attention heads per layer (training.dt.DTConfig.n_head)."""
+    context_steps: int
+    """K, control steps in the attention window of W = 3K tokens (DTConfig.context_steps)."""
+    obs_mean: np.ndarray
+    """Mean of the 17 features, in their units (training set statistics)."""
+    obs_std: np.ndarray
+    """Standard deviation of the 17 features, in their units."""
+    target_rtg: float
+    """The constant return-to-go R_t of every step (the checkpoint's target_rtg)."""
+    provenance: Mapping[str, Any]
+    """Where the weights come from (run, step, dataset hash), written into the model's metadata."""
+    command_margin: float = 0.0
+    """DTConfig.command_margin: the graphs' action is the command clipped at the stops, as flown."""
+
+    @classmethod
+    def from_module(cls, model: Any, obs_mean: np.ndarray, obs_std: np.ndarray, target_rtg: float,
+                    provenance: Mapping[str, Any]) -> DTGraphInputs:
+        """The inputs for a torch training.dt.DecisionTransformer and its checkpoint's statistics."""
+        cfg = model.config
+        return cls(state_dict_arrays(model), cfg.n_head, cfg.context_steps, obs_mean, obs_std, target_rtg,
+                   provenance, cfg.command_margin)
+
+    def checked_weights(self) -> tuple[dict[str, np.ndarray], DTDims]:
+        """The weights as float32 arrays and the sizes read off them, checked (dt_weights)."""
+        return dt_weights(self.weights, self.n_head, self.context_steps, self.target_rtg)
 
 
 def dt_attention(
@@ -200,22 +236,10 @@ def rtg_token(w: Mapping[str, np.ndarray], target_rtg: float) -> np.ndarray:
     ]
 
 
-def dt_step_onnx(
-    weights: Mapping[str, np.ndarray],
-    *,
-    n_head: int,
-    context_steps: int,
-    obs_mean: np.ndarray,
-    obs_std: np.ndarray,
-    target_rtg: float,
-    provenance: Mapping[str, Any],
-    controller_id: str = "dt",
-    command_margin: float = 0.0,
-) -> onnx.ModelProto:
+def dt_step_onnx(inputs: DTGraphInputs, *, controller_id: str = "dt") -> onnx.ModelProto:
     """The DT as an ONNX step model (obs [1, 19], state [1, N_STATE]) -> (action [1, 4], state_out).
-    ``command_margin``: the model's (training.dt.DTConfig.command_margin); the action and the a_{t-1}
-    kept in the state are the clipped, flown command."""
-    w, dims = dt_weights(weights, n_head, context_steps, target_rtg)
+    The action and the a_{t-1} kept in the state are the clipped, flown command (command_margin)."""
+    w, dims = inputs.checked_weights()
     d, n_head, dh, c = dims.d_model, dims.n_head, dims.head_dim, dims.cache_tokens
     n_new = TOKENS_PER_STEP
     g = GraphBuilder()
@@ -251,9 +275,9 @@ def dt_step_onnx(
     bias_t = (-alibi_slopes(n_head)[:, None, None] * dist[None, :, :]).astype(np.float32)  # (H, C + 3, 3)
 
     # tokens of this step, in sequence order: a_{t-1}, R_t, s_t
-    obs_norm = g.features("obs", obs_mean, obs_std)
+    obs_norm = g.features("obs", inputs.obs_mean, inputs.obs_std)
     a_tok = embed_token(g, w, "embed_action", prev_action, token_type=2)
-    r_tok = g.const(rtg_token(w, target_rtg), "rtg_token")
+    r_tok = g.const(rtg_token(w, inputs.target_rtg), "rtg_token")
     s_tok = embed_token(g, w, "embed_obs", obs_norm, token_type=1)
     x = g.op("Concat", [a_tok, r_tok, s_tok], "tokens", axis=0)  # (3, D)
     x = g.layer_norm(x, w["embed_ln.weight"], w["embed_ln.bias"])
@@ -270,7 +294,7 @@ def dt_step_onnx(
         new_caches.append(g.reshape(g.slice(k_all, n_new, c + n_new, 1), [1, c * d]))
         new_caches.append(g.reshape(g.slice(vt_all, n_new, c + n_new, 2), [1, c * d]))
 
-    action = dt_action_output(g, w, x, 2, command_margin)  # the s_t token (row 2) predicts a_t
+    action = dt_action_output(g, w, x, 2, inputs.command_margin)  # the s_t token (row 2) predicts a_t
     added = g.op(
         "Add", [g.op("Add", [count, g.const(np.float32(n_new - 1))]), g.op("Cast", [started], to=TensorProto.FLOAT)]
     )
@@ -280,7 +304,8 @@ def dt_step_onnx(
         g,
         state_size=dims.state_size,
         controller_id=controller_id,
-        provenance={**dict(provenance), "target_rtg": float(target_rtg), "context_steps": context_steps},
+        provenance={**dict(inputs.provenance), "target_rtg": float(inputs.target_rtg),
+                    "context_steps": inputs.context_steps},
         graph_name="dt_step",
     )
 
@@ -332,5 +357,5 @@ def dt_window_onnx(
     return model
 
 
-__all__ = ["check_dt_weights", "dt_action_output", "dt_attention", "dt_block_tail", "dt_step_onnx", "dt_weights",
-           "dt_window_onnx", "embed_token", "random_dt_weights", "rtg_token"]
+__all__ = ["DTGraphInputs", "check_dt_weights", "dt_action_output", "dt_attention", "dt_block_tail", "dt_step_onnx",
+           "dt_weights", "dt_window_onnx", "embed_token", "random_dt_weights", "rtg_token"]

@@ -5,7 +5,6 @@ the module's own ``step`` with onnxruntime. Torch is imported only here."""
 from __future__ import annotations
 
 import os
-from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -13,43 +12,23 @@ import numpy as np
 import onnx
 
 from plant.signals import N_CONTROLLER_INPUTS
-from training.dt_graph import dt_step_onnx
-from training.onnx_graph import controller_features, normalize, state_dict_arrays
+from training.dt_graph import DTGraphInputs, dt_step_onnx
+from training.onnx_graph import controller_features, normalize
 
 
-def export_dt_step_model(
-    model: Any,
-    path: str | os.PathLike,
-    obs_mean: np.ndarray,
-    obs_std: np.ndarray,
-    target_rtg: float,
-    provenance: Mapping[str, Any],
-    *,
-    verify_steps: int = 8,
-) -> Path:
+def export_dt_step_model(model: Any, path: str | os.PathLike, inputs: DTGraphInputs, *, verify_steps: int = 8
+                         ) -> Path:
     """Export a training.dt.DecisionTransformer as the ONNX step model at `path`; returns the path.
 
-    obs_mean/obs_std: normalization of the 17 features (training set statistics). target_rtg: the
-    constant return-to-go token. The export is checked against the module's own `step` for
-    `verify_steps` random steps with onnxruntime (0 to skip).
+    inputs: DTGraphInputs.from_module(model, ...), the module's weights with its checkpoint's
+    statistics. The export is checked against the module's own `step` for `verify_steps` random steps
+    with onnxruntime (0 to skip).
     """
-    weights = state_dict_arrays(model)
-    cfg = model.config
-    onnx_model = dt_step_onnx(
-        weights,
-        n_head=cfg.n_head,
-        context_steps=cfg.context_steps,
-        obs_mean=obs_mean,
-        obs_std=obs_std,
-        target_rtg=target_rtg,
-        provenance=provenance,
-        command_margin=cfg.command_margin,
-    )
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    onnx.save(onnx_model, path)
+    onnx.save(dt_step_onnx(inputs), path)
     if verify_steps:
-        _verify_against_torch(model, path, obs_mean, obs_std, target_rtg, verify_steps)
+        _verify_against_torch(model, path, inputs.obs_mean, inputs.obs_std, inputs.target_rtg, verify_steps)
     return path
 
 

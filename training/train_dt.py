@@ -282,6 +282,7 @@ def export(out_dir: str | Path, onnx_path: str | Path, lyapunov_onnx: str | Path
     ``dt_attention.onnx`` next to the step model), for the campaign report's attention maps.
     """
     from training.attention import export_dt_attention_onnx
+    from training.dt_graph import DTGraphInputs
     from training.export import export_dt_step_model
 
     ck = torch.load(Path(out_dir) / "checkpoint.pt", map_location="cpu", weights_only=False)
@@ -290,13 +291,14 @@ def export(out_dir: str | Path, onnx_path: str | Path, lyapunov_onnx: str | Path
     model.eval()
     prov = {"controller_id": controller_id, "training_step": ck["step"], "dataset_sha256": ck["dataset_sha256"],
             "config": ck["config"], "target_rtg": ck["target_rtg"]}
-    export_dt_step_model(model, onnx_path, ck["obs_mean"], ck["obs_std"], ck["target_rtg"], prov)
+    inputs = DTGraphInputs.from_module(model, ck["obs_mean"], ck["obs_std"], ck["target_rtg"], prov)
+    export_dt_step_model(model, onnx_path, inputs)
     if lyapunov_onnx and ck.get("lyapunov"):
         V = LyapunovNet()
         V.load_state_dict(ck["lyapunov"]["V"])
         export_lyapunov_onnx(V, str(lyapunov_onnx), prov)
     if attention_onnx:
-        export_dt_attention_onnx(model, attention_onnx, ck["obs_mean"], ck["obs_std"], ck["target_rtg"], prov)
+        export_dt_attention_onnx(model, attention_onnx, inputs)
     return prov
 
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from training.dt_graph import dt_step_onnx, random_dt_weights
+from training.dt_graph import DTGraphInputs, dt_step_onnx, random_dt_weights
 
 # Typical magnitudes of the 17 features (e_h ft, e_psi rad, e_vt ft/s, h ft, angles rad, rates rad/s,
 # velocities ft/s, load factors g), used as normalization so random weights see O(1) inputs.
@@ -17,7 +17,7 @@ CONTEXT_STEPS = 60
 def paper_dt_model(seed: int = 0, context_steps: int = CONTEXT_STEPS, d_model: int = 128, n_layer: int = 3):
     """3 layers, 4 heads, 128 wide, 60-step (180-token) window: about 0.6M parameters."""
     weights = random_dt_weights(d_model=d_model, n_layer=n_layer, seed=seed)
-    return dt_step_onnx(
+    return dt_step_onnx(DTGraphInputs(
         weights,
         n_head=4,
         context_steps=context_steps,
@@ -25,7 +25,7 @@ def paper_dt_model(seed: int = 0, context_steps: int = CONTEXT_STEPS, d_model: i
         obs_std=FEATURE_STD,
         target_rtg=TARGET_RTG,
         provenance={"weights": f"random seed {seed}", "test": "tests/fmu_controller/dt_models.py"},
-    )
+    ))
 
 
 def flight_inputs(n_steps: int, seed: int = 0) -> np.ndarray:

@@ -11,6 +11,7 @@ import onnxruntime as ort  # noqa: E402
 
 from training.attention import export_dt_attention_onnx, key_layout, probe_steps, window_inputs  # noqa: E402
 from training.dt import QUERY_CHUNK_TOKENS, DecisionTransformer, DTConfig  # noqa: E402
+from training.dt_graph import DTGraphInputs  # noqa: E402
 from training.onnx_graph import controller_features, normalize  # noqa: E402
 from training.train_dt import TrainDTConfig, burn_in_steps, export  # noqa: E402
 
@@ -56,7 +57,8 @@ class _SoftmaxTap:
 
 
 def _probe(model, tmp_path) -> ort.InferenceSession:
-    path = export_dt_attention_onnx(model, tmp_path / "dt_attention.onnx", MEAN, STD, TARGET_RTG, {"test": 1})
+    inputs = DTGraphInputs.from_module(model, MEAN, STD, TARGET_RTG, {"test": 1})
+    path = export_dt_attention_onnx(model, tmp_path / "dt_attention.onnx", inputs)
     return ort.InferenceSession(str(path), providers=["CPUExecutionProvider"])
 
 

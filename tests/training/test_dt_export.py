@@ -14,7 +14,7 @@ import onnxruntime as ort  # noqa: E402
 from fmu_controller import read_contract  # noqa: E402
 from plant.signals import ACTION_NAMES, CONTROLLER_INPUT_NAMES  # noqa: E402
 from training.dt import DecisionTransformer, DTConfig, banded_forward_reference  # noqa: E402
-from training.dt_graph import dt_window_onnx  # noqa: E402
+from training.dt_graph import DTGraphInputs, dt_window_onnx  # noqa: E402
 from training.export import export_dt_step_model  # noqa: E402
 from training.onnx_graph import controller_features, normalize  # noqa: E402
 
@@ -124,9 +124,8 @@ def test_features_of_raw_inputs():
 
 
 def test_exported_onnx_equals_torch_step_and_full_forward(paper_model, tmp_path):
-    path = export_dt_step_model(
-        paper_model, tmp_path / "dt.onnx", MEAN, STD, TARGET_RTG, {"run": "test", "dataset_sha256": "0" * 64}
-    )
+    inputs = DTGraphInputs.from_module(paper_model, MEAN, STD, TARGET_RTG, {"run": "test", "dataset_sha256": "0" * 64})
+    path = export_dt_step_model(paper_model, tmp_path / "dt.onnx", inputs)
     contract = read_contract(path)
     assert [s.name for s in contract.obs] == list(CONTROLLER_INPUT_NAMES)
     assert [s.name for s in contract.action] == list(ACTION_NAMES)
@@ -228,7 +227,8 @@ def test_command_margin_reaches_the_stops_and_flies_clipped(tmp_path):
     model = _model(DTConfig(d_model=32, n_layer=2, context_steps=4, command_margin=0.1), seed=7)
     with torch.no_grad():
         model.head.bias.copy_(torch.tensor([3.0, -3.0, 0.0, 3.0]))  # surfaces and throttle at their stops
-    path = export_dt_step_model(model, tmp_path / "dt_margin.onnx", MEAN, STD, TARGET_RTG, {"run": "test"})
+    inputs = DTGraphInputs.from_module(model, MEAN, STD, TARGET_RTG, {"run": "test"})
+    path = export_dt_step_model(model, tmp_path / "dt_margin.onnx", inputs)
     raw = _raw_inputs(40, seed=8)
     obs = torch.from_numpy(normalize(controller_features(raw), MEAN, STD))
     step_actions, t_state = _rollout_step(model, obs)

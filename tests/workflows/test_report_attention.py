@@ -12,7 +12,7 @@ import pytest
 
 from tests.fmu_controller.dt_models import FEATURE_MEAN, FEATURE_STD
 from training.attention import dt_attention_onnx
-from training.dt_graph import dt_step_onnx, random_dt_weights
+from training.dt_graph import DTGraphInputs, dt_step_onnx, random_dt_weights
 from workflows.cli import main
 from workflows.errors import UsageError
 from workflows.report import attention_window_ends, write_report
@@ -43,10 +43,10 @@ def campaign(tmp_path_factory):
 
     d = tmp_path_factory.mktemp("attention")
     w = random_dt_weights(d_model=16, n_layer=2, seed=0)
-    kw = dict(n_head=2, context_steps=4, obs_mean=FEATURE_MEAN, obs_std=FEATURE_STD, target_rtg=-0.2,
-              provenance={"weights": "random seed 0"})
-    onnx.save(dt_step_onnx(w, controller_id="dt_tiny", **kw), d / "dt_tiny.onnx")
-    onnx.save(dt_attention_onnx(w, **kw), d / "dt_attention.onnx")
+    inputs = DTGraphInputs(w, n_head=2, context_steps=4, obs_mean=FEATURE_MEAN, obs_std=FEATURE_STD, target_rtg=-0.2,
+                           provenance={"weights": "random seed 0"})
+    onnx.save(dt_step_onnx(inputs, controller_id="dt_tiny"), d / "dt_tiny.onnx")
+    onnx.save(dt_attention_onnx(inputs), d / "dt_attention.onnx")
     build_fmu(d / "dt_tiny.onnx", d / "dt_tiny.fmu")
     (d / "wf.yaml").write_text(WORKFLOW)
     out = d / "out"

@@ -34,7 +34,15 @@ import onnx
 from onnx import TensorProto, helper
 
 from plant.signals import N_ACTION, N_CONTROLLER_INPUTS
-from training.dt_graph import DTGraphInputs, dt_action_output, dt_attention, dt_block_tail, embed_token, rtg_token
+from training.dt_graph import (
+    DTGraphInputs,
+    dt_action_output,
+    dt_attention,
+    dt_block_tail,
+    embed_observation,
+    embed_token,
+    rtg_token,
+)
 from training.dt_layout import TOKENS_PER_STEP, alibi_slopes
 from training.onnx_graph import IR_VERSION, OPSET, GraphBuilder, controller_features, normalize
 
@@ -92,7 +100,7 @@ def dt_attention_onnx(inputs: DTGraphInputs) -> onnx.ModelProto:
     obs = g.op("Where", [row_valid, "obs", zero], "obs_in_flight")
     act = g.op("Where", [g.slice(row_valid, 0, n_steps - 1, 0), "actions", zero], "actions_in_flight")
 
-    s_tok = embed_token(g, w, "embed_obs", g.features(obs, inputs.obs_mean, inputs.obs_std), token_type=1)  # (T, D)
+    s_tok = embed_observation(g, w, g.features(obs, inputs.obs_mean, inputs.obs_std))  # (T, D)
     a_tok = embed_token(g, w, "embed_action", act, token_type=2)  # (T-1, D)
     r_tok = g.op("Expand", [g.const(rtg_token(w, inputs.target_rtg), "rtg_token"), g.ints([n_steps, d])])  # (T, D)
     per_step = [g.reshape(g.slice(t, 0, n_steps - 1, 0), [n_steps - 1, 1, d]) for t in (r_tok, s_tok)]

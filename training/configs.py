@@ -11,7 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from plant.signals import N_ACTION, N_OBS
-from training.dt_layout import DTDims
+from training.dt_layout import FINE_ERROR_FEATURES, DTDims
 
 JAMMED_LABELS = ("teacher", "center")
 """what a jammed surface's own command is trained to (TrainDTConfig.jammed_label)"""
@@ -62,6 +62,21 @@ class DTConfig:
     teacher's throttle is at full power in 40 % of the steps of nominal and landing-gear flight) is an
     infinite pre-activation whose gradient vanishes on the way: the student stops short of it
     (0.94 where the label is 1). 0: the plain squash (the recipes before the margin)."""
+
+    fine_errors: tuple[float, ...] = ()
+    """() or three scales (c_h ft, c_psi rad, c_vt ft/s): the s-token also embeds tanh(e / c) of the
+    altitude, heading and airspeed errors e, beside the normalized features. Normalized by the spread
+    of a whole training set (300 ft, 32 deg, 17 ft/s), a standing error of a few feet or a degree is a
+    few hundredths of a unit, and the students settled with such offsets where the teacher's label still
+    pushed: along the shipped DT's nominal flight the aileron stood 0.06 from its label at 1 deg of
+    heading error. tanh(e / c) resolves the errors near zero and saturates beyond c"""
+
+    def __post_init__(self) -> None:
+        scales = tuple(float(c) for c in self.fine_errors)
+        if scales and (len(scales) != FINE_ERROR_FEATURES or not all(0.0 < c < float("inf") for c in scales)):
+            raise ValueError(f"fine_errors {list(self.fine_errors)!r} must be empty or {FINE_ERROR_FEATURES} "
+                             "positive finite scales (c_h ft, c_psi rad, c_vt ft/s)")
+        object.__setattr__(self, "fine_errors", scales)
 
     @property
     def dims(self) -> DTDims:

@@ -22,7 +22,7 @@ import torch
 from torch import nn
 
 from training.configs import DTConfig
-from training.dt_layout import TOKENS_PER_STEP, alibi_slopes
+from training.dt_layout import FINE_ERROR_FEATURES, TOKENS_PER_STEP, alibi_slopes
 from training.mlp import clip_commands, squash_commands
 
 QUERY_CHUNK_TOKENS = 60
@@ -96,7 +96,10 @@ class DecisionTransformer(nn.Module):
         self.config = cfg
         d = cfg.d_model
         self.embed_rtg = nn.Linear(1, d)
-        self.embed_obs = nn.Linear(cfg.obs_dim, d)
+        self.embed_obs = nn.Linear(cfg.obs_dim + (FINE_ERROR_FEATURES if cfg.fine_errors else 0), d)
+        if cfg.fine_errors:  # tanh(x * fine_scale + fine_offset) = tanh(e / c): set from the normalization
+            self.register_buffer("fine_scale", torch.ones(FINE_ERROR_FEATURES))
+            self.register_buffer("fine_offset", torch.zeros(FINE_ERROR_FEATURES))
         self.embed_action = nn.Linear(cfg.act_dim, d)
         if not cfg.action_tokens:
             with torch.no_grad():
@@ -125,6 +128,34 @@ class DecisionTransformer(nn.Module):
         a = squash_commands(z, m)
         return clip_commands(a) if m and clip else a
 
+    def set_normalization(self, obs_mean, obs_std) -> None:
+        """Give the fine error features (DTConfig.fine_errors) the run's feature normalization: the
+        raw error is x * std + mean, so tanh(e / c) = tanh(x * std / c + mean / c)."""
+        if not self.config.fine_errors:
+            return
+        c = torch.tensor(self.config.fine_errors, dtype=torch.float64)
+        mean = torch.as_tensor(obs_mean, dtype=torch.float64)[:FINE_ERROR_FEATURES]
+        std = torch.as_tensor(obs_std, dtype=torch.float64)[:FINE_ERROR_FEATURES]
+        self.fine_scale.copy_((std / c).float())
+        self.fine_offset.copy_((mean / c).float())
+
+    def widen(self, weights: dict) -> dict:
+        """``weights`` of a student without the fine error features, for this one: their embedding
+        columns start at zero (the same function as before) and the scales are this model's."""
+        if not self.config.fine_errors or "fine_scale" in weights:
+            return weights
+        e = weights["embed_obs.weight"]
+        pad = torch.zeros(e.shape[0], FINE_ERROR_FEATURES, dtype=e.dtype, device=e.device)
+        return {**weights, "embed_obs.weight": torch.cat([e, pad], dim=1),
+                "fine_scale": self.fine_scale.clone(), "fine_offset": self.fine_offset.clone()}
+
+    def embed_observation(self, obs_features: torch.Tensor) -> torch.Tensor:
+        """The s-token's embedding of the normalized features (..., 17), with the fine error features."""
+        if self.config.fine_errors:
+            fine = torch.tanh(obs_features[..., :FINE_ERROR_FEATURES] * self.fine_scale + self.fine_offset)
+            obs_features = torch.cat([obs_features, fine], dim=-1)
+        return self.embed_obs(obs_features)
+
     def _bias(self, dist: torch.Tensor) -> torch.Tensor:
         return -self.slopes[:, None, None] * dist[None].to(self.slopes.dtype)  # (H, n, m)
 
@@ -140,7 +171,7 @@ class DecisionTransformer(nn.Module):
         tokens = torch.stack(
             [
                 self.embed_rtg(rtg) + self.type_embedding[0],
-                self.embed_obs(obs_features) + self.type_embedding[1],
+                self.embed_observation(obs_features) + self.type_embedding[1],
                 self.embed_action(actions) + self.type_embedding[2],
             ],
             dim=2,
@@ -195,7 +226,7 @@ class DecisionTransformer(nn.Module):
             [
                 self.embed_action(prev_action) + self.type_embedding[2],
                 self.embed_rtg(rtg) + self.type_embedding[0],
-                self.embed_obs(obs_features) + self.type_embedding[1],
+                self.embed_observation(obs_features) + self.type_embedding[1],
             ],
             dim=1,
         )  # (B, 3, D): a_{t-1}, R_t, s_t

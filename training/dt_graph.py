@@ -25,7 +25,7 @@ import onnx
 from onnx import TensorProto, helper
 
 from plant.signals import N_ACTION, N_OBS
-from training.dt_layout import TOKENS_PER_STEP, DTDims, alibi_slopes
+from training.dt_layout import FINE_ERROR_FEATURES, TOKENS_PER_STEP, DTDims, alibi_slopes
 from training.onnx_graph import IR_VERSION, OPSET, GraphBuilder, controller_model, state_dict_arrays
 
 
@@ -73,9 +73,10 @@ def check_dt_weights(weights: Mapping[str, np.ndarray], dims: DTDims) -> None:
     missing = [k for k in needed if k not in weights]
     if missing or dims.n_layer == 0:
         raise ValueError(f"DT weights lack {missing or ['blocks.*']}; pass DecisionTransformer.state_dict() arrays")
-    if weights["embed_obs.weight"].shape != (dims.d_model, N_OBS):
+    n_in = N_OBS + (FINE_ERROR_FEATURES if "fine_scale" in weights else 0)
+    if weights["embed_obs.weight"].shape != (dims.d_model, n_in):
         raise ValueError(
-            f"embed_obs.weight has shape {weights['embed_obs.weight'].shape}, expected ({dims.d_model}, {N_OBS})"
+            f"embed_obs.weight has shape {weights['embed_obs.weight'].shape}, expected ({dims.d_model}, {n_in})"
         )
 
 
@@ -219,6 +220,18 @@ def embed_token(g: GraphBuilder, w: Mapping[str, np.ndarray], name: str, x: str,
     return g.op("Add", [e, g.const(w["type_embedding"][token_type : token_type + 1])])
 
 
+def embed_observation(g: GraphBuilder, w: Mapping[str, np.ndarray], obs_norm: str) -> str:
+    """The s-tokens from the normalized features obs_norm [n, 17], with the fine error features
+    tanh(x * fine_scale + fine_offset) of the first three when the weights carry them
+    (training.dt.DecisionTransformer.embed_observation)."""
+    x = obs_norm
+    if "fine_scale" in w:
+        z = g.op("Mul", [g.slice(obs_norm, 0, FINE_ERROR_FEATURES, 1), g.const(w["fine_scale"][None], "fine_scale")])
+        fine = g.op("Tanh", [g.op("Add", [z, g.const(w["fine_offset"][None], "fine_offset")])])
+        x = g.op("Concat", [obs_norm, fine], "obs_fine", axis=1)
+    return embed_token(g, w, "embed_obs", x, token_type=1)
+
+
 def dt_action_output(g: GraphBuilder, w: Mapping[str, np.ndarray], x: str, row: int, command_margin: float) -> str:
     """The graph output ``action`` [1, 4] from token row ``row`` of the last block's output ``x``: final
     LayerNorm, head, squash (with the model's command margin: clipped at the stops); returns its name."""
@@ -278,7 +291,7 @@ def dt_step_onnx(inputs: DTGraphInputs, *, controller_id: str = "dt") -> onnx.Mo
     obs_norm = g.features("obs", inputs.obs_mean, inputs.obs_std)
     a_tok = embed_token(g, w, "embed_action", prev_action, token_type=2)
     r_tok = g.const(rtg_token(w, inputs.target_rtg), "rtg_token")
-    s_tok = embed_token(g, w, "embed_obs", obs_norm, token_type=1)
+    s_tok = embed_observation(g, w, obs_norm)
     x = g.op("Concat", [a_tok, r_tok, s_tok], "tokens", axis=0)  # (3, D)
     x = g.layer_norm(x, w["embed_ln.weight"], w["embed_ln.bias"])
 
@@ -328,7 +341,7 @@ def dt_window_onnx(
     g = GraphBuilder()
     a = embed_token(g, w, "embed_action", "actions", 2)
     r = g.op("Expand", [g.const(rtg_token(w, target_rtg)), g.ints([k_steps, d])])
-    s = embed_token(g, w, "embed_obs", "obs_norm", 1)
+    s = embed_observation(g, w, "obs_norm")
     stacked = g.op("Concat", [g.reshape(t, [k_steps, 1, d]) for t in (a, r, s)], axis=1)  # (K, 3, D)
     x = g.reshape(stacked, [n_tok, d])
     x = g.layer_norm(x, w["embed_ln.weight"], w["embed_ln.bias"])
@@ -358,4 +371,4 @@ def dt_window_onnx(
 
 
 __all__ = ["DTGraphInputs", "check_dt_weights", "dt_action_output", "dt_attention", "dt_block_tail", "dt_step_onnx",
-           "dt_weights", "dt_window_onnx", "embed_token", "random_dt_weights", "rtg_token"]
+           "dt_weights", "dt_window_onnx", "embed_observation", "embed_token", "random_dt_weights", "rtg_token"]

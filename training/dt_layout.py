@@ -16,6 +16,9 @@ import numpy as np
 
 from plant.signals import N_ACTION
 
+FINE_ERROR_FEATURES = 3
+"""the tracking errors e_h, e_psi, e_vt: the first three OBSERVATION features (DTConfig.fine_errors)"""
+
 TOKENS_PER_STEP = 3  # (R_t, s_t, a_t)
 
 

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 from pathlib import Path
 
 from plant.envelope import H_MAX_FT, H_MIN_FT, VT_MAX_FPS, VT_MIN_FPS
@@ -213,8 +214,9 @@ def _round_span(ids: list[int]) -> str:
 
 
 def round_deviations(dt: dict) -> tuple[str, ...]:
-    """The deviation bullets of DAgger rounds that fine-tune under the command margin or with a
-    jammed surface's label centred (recorded per round in the manifest), none for rounds without."""
+    """The deviation bullets of DAgger rounds that fine-tune under the command margin, with a jammed
+    surface's label centred or with the fine error features (recorded per round in the manifest), none
+    for rounds without."""
     rounds = dt.get("dagger_rounds") or []
     out = []
     margin = [int(r["round"]) for r in rounds if r.get("command_margin")]
@@ -229,6 +231,13 @@ def round_deviations(dt: dict) -> tuple[str, ...]:
                    "surface's own command is trained to its centre instead of the anchored teacher's label there, "
                    "the jam's position. A student that commands a jam's position reads a fault that looks like a "
                    "jam, such as a yaw-moment bias, as one and drives the working surface further the wrong way.")
+    fine = [r for r in rounds if r.get("fine_errors")]
+    if fine:
+        c_h, c_psi, c_vt = (float(c) for c in fine[-1]["fine_errors"])
+        out.append(f"Fine error features (DAgger {_round_span([int(r['round']) for r in fine])}): the s-token also "
+                   f"embeds tanh(e / c) of the altitude, heading and airspeed errors (c = {c_h:g} ft, "
+                   f"{math.degrees(c_psi):.3g} deg, {c_vt:g} ft/s), so that an error of a few feet or a degree is "
+                   "resolved; the paper's state token is the normalized observation alone.")
     return tuple(out)
 
 

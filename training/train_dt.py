@@ -194,6 +194,7 @@ def train(dataset_dir: str | Path | list, out_dir: str | Path, cfg: TrainDTConfi
 
     torch.manual_seed(cfg.seed)
     model = DecisionTransformer(cfg.model).to(device)
+    model.set_normalization(p.mean, p.std)
     opt = torch.optim.AdamW(model.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay)
     V = g = None
     step = 0
@@ -202,7 +203,7 @@ def train(dataset_dir: str | Path | list, out_dir: str | Path, cfg: TrainDTConfi
     ck = load_for_resume(ckpt_path, device, ds.sha256, cfg_dict,
                          defaults=json.loads(json.dumps(asdict(TrainDTConfig()))))
     if ck is None and init is not None:
-        model.load_state_dict(policy_weights(init))
+        model.load_state_dict(model.widen(policy_weights(init)))
         if init.get("lyapunov"):
             V, g = LyapunovNet().to(device), OneStepModel().to(device)
             V.load_state_dict(init["lyapunov"]["V"])

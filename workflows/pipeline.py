@@ -167,6 +167,12 @@ class DaggerStage:
     command_margin; None: the first training's in every round). The rounds fine-tune the previous
     round's weights under the stretched squash, so a recipe can add it to rounds already trained"""
     command_margin_from_round: int = 1
+    fine_errors: list[float] | None = None
+    """the fine error features of the rounds from ``fine_errors_from_round`` on (training.dt.DTConfig.
+    fine_errors: c_h ft, c_psi rad, c_vt ft/s; None: the first training's in every round). The first
+    such round widens the previous round's s-token embedding with zero columns, so it starts from
+    the same function"""
+    fine_errors_from_round: int = 1
     validation_episodes: int = 0
     """> 0: fly the first training's student and every round's on that many validation cases per
     scenario (training/validate.py; seeds apart from any campaign's) and ship the best; 0: ship the
@@ -231,6 +237,24 @@ def check_rl_pipeline(pl: Pipeline, path: Path) -> None:
         raise UsageError(f"{path}: rl.{e}") from None
 
 
+def check_dagger_stage(pl: Pipeline, path: Path) -> None:
+    """The ``dagger:`` keys whose values the schema's types do not bound; UsageError naming the key
+    and value otherwise. Torch-free, so ``workflows validate`` refuses them before anything runs."""
+    dg = pl.dagger
+    if dg is None:
+        return
+    if not 0 <= dg.validation_from_round <= dg.rounds:
+        raise UsageError(f"{path}: dagger.validation_from_round: {dg.validation_from_round!r} must be in "
+                         f"0..{dg.rounds} (the first training, or a round)")
+    if dg.jammed_label is not None and dg.jammed_label not in JAMMED_LABELS:
+        raise UsageError(f"{path}: dagger.jammed_label: {dg.jammed_label!r} is not one of {', '.join(JAMMED_LABELS)}")
+    if dg.fine_errors is not None:
+        try:
+            DTConfig(fine_errors=tuple(dg.fine_errors))
+        except ValueError as e:
+            raise UsageError(f"{path}: dagger.{e}") from None
+
+
 def _config(cls, stage: TrainStage, **given):
     """``cls`` (a trainer's config dataclass) from the train stage's keys of the same name, plus
     ``given``: the stage keys are the trainers' own names, so no key is mapped by hand. ``model``
@@ -269,6 +293,8 @@ def _round_train_config(dg: DaggerStage, cfg, i: int):
     model = cfg.model
     if dg.command_margin is not None and i >= dg.command_margin_from_round:
         model = replace(model, command_margin=dg.command_margin)
+    if dg.fine_errors is not None and i >= dg.fine_errors_from_round:
+        model = replace(model, fine_errors=tuple(dg.fine_errors))
     return replace(cfg, model=model, steps=dg.steps, warmup_steps=min(cfg.warmup_steps, 20), start_windows="all",
                    burn_in_weight=dg.burn_in_weight,
                    jam_window_fraction=dg.jam_window_fraction if i >= dg.jam_window_from_round else 0.0,
@@ -319,6 +345,7 @@ def _dagger_rounds(dg: DaggerStage, cfg, d: DatasetStage, expert_dir: Path, run_
                       **({k: airframes[k] for k in ("airframe_engine", "airframe_engine_max_scale")}
                          if "airframe_engine" in airframes else {}),
                       **({"command_margin": round_cfg.model.command_margin} if round_cfg.model.command_margin else {}),
+                      **({"fine_errors": list(round_cfg.model.fine_errors)} if round_cfg.model.fine_errors else {}),
                       **({"jammed_label": round_cfg.jammed_label} if round_cfg.jammed_label != "teacher" else {})})
         folders.append(ds_i)
         res = train(folders, rdir, round_cfg,
@@ -486,13 +513,7 @@ def run_pipeline(pl: Pipeline, wf_path: Path, wf_sha: str, root: Path | None = N
     for f in t.include:
         if not (_resolve(base, f) / "manifest.json").is_file():
             raise UsageError(f"{wf_path}: train.include: {f}: no dataset there (no manifest.json)")
-    dg = pl.dagger
-    if dg is not None and not 0 <= dg.validation_from_round <= dg.rounds:
-        raise UsageError(f"{wf_path}: dagger.validation_from_round: {dg.validation_from_round!r} must be in "
-                         f"0..{dg.rounds} (the first training, or a round)")
-    if dg is not None and dg.jammed_label is not None and dg.jammed_label not in JAMMED_LABELS:
-        raise UsageError(f"{wf_path}: dagger.jammed_label: {dg.jammed_label!r} is not one of "
-                         f"{', '.join(JAMMED_LABELS)}")
+    check_dagger_stage(pl, wf_path)
     ds_dir = _resolve(base, d.out)
     log(f"[1/4] dataset -> {ds_dir}")
     manifest = collect(CollectConfig(episodes=d.episodes, episode_steps=d.steps, seed=d.seed,

@@ -519,6 +519,9 @@ def load_workflow(name: str) -> tuple[Workflow, Path, str]:
                              "baseline)")
         if pl.train.model not in ("dt", "lstm", "tcn", "mlp"):
             raise UsageError(f"{path}: train.model: {pl.train.model!r} is not one of dt, lstm, tcn, mlp")
+        from workflows.pipeline import check_dagger_stage
+
+        check_dagger_stage(pl, path)
         if pl.export.attention_onnx and pl.train.model != "dt":
             raise UsageError(f"{path}: export.attention_onnx: only a DT (train.model: dt) has attention maps")
         for name, v in (("dataset.episodes", pl.dataset.episodes), ("dataset.steps", pl.dataset.steps),

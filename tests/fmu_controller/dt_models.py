@@ -28,6 +28,18 @@ def paper_dt_model(seed: int = 0, context_steps: int = CONTEXT_STEPS, d_model: i
     ))
 
 
+def fine_dt_model(seed: int = 0, d_model: int = 32, n_layer: int = 2, context_steps: int = 8):
+    """A small DT with the fine error features (training.dt.DTConfig.fine_errors: c = 20 ft, 2 deg,
+    4 ft/s): its s-token embeds 20 inputs, the last three tanh(x * fine_scale + fine_offset)."""
+    weights = random_dt_weights(d_model=d_model, n_layer=n_layer, seed=seed, obs_dim=20)
+    c = np.array([20.0, 0.035, 4.0])
+    weights["fine_scale"] = (FEATURE_STD[:3] / c).astype(np.float32)
+    weights["fine_offset"] = (FEATURE_MEAN[:3] / c).astype(np.float32)
+    return dt_step_onnx(DTGraphInputs(weights, n_head=4, context_steps=context_steps, obs_mean=FEATURE_MEAN,
+                                      obs_std=FEATURE_STD, target_rtg=TARGET_RTG,
+                                      provenance={"weights": f"random seed {seed}, fine error features"}))
+
+
 def flight_inputs(n_steps: int, seed: int = 0) -> np.ndarray:
     """[n_steps, 19] raw CONTROLLER_INPUTS: slowly varying set-points and noisy measured states."""
     rng = np.random.default_rng(seed)

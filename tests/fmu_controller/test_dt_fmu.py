@@ -60,15 +60,32 @@ def test_paper_size_dt_contract(dt_onnx):
     assert 500_000 < params < 900_000
 
 
-def test_dt_fmu_equals_onnxruntime_over_1000_steps(dt_fmu, dt_onnx):
-    xs = dt_models.flight_inputs(1000, seed=1)
-    ref = OrtStepper(dt_onnx)
+def _worst_gap_to_onnxruntime(fmu_path, onnx_path, xs: np.ndarray) -> float:
+    """The largest |FMU output - onnxruntime output| over the inputs xs, stepped from the start."""
+    ref = OrtStepper(onnx_path)
     worst = 0.0
-    with ExtractedFmu(dt_fmu) as fmu, ControllerInstance(fmu) as inst:
+    with ExtractedFmu(fmu_path) as fmu, ControllerInstance(fmu) as inst:
         for x in xs:
             status, out = inst.step(x)
             assert status == FMI_OK
             worst = max(worst, float(np.max(np.abs(out - ref.step(x)))))
+    return worst
+
+
+def test_dt_fmu_equals_onnxruntime_over_1000_steps(dt_fmu, dt_onnx):
+    worst = _worst_gap_to_onnxruntime(dt_fmu, dt_onnx, dt_models.flight_inputs(1000, seed=1))
+    assert worst <= ATOL, worst
+
+
+def test_dt_fmu_with_fine_error_features_equals_onnxruntime(tmp_path):
+    """The generated C runs the fine error features' Slice, Mul, Add, Tanh and Concat as onnxruntime
+    does, with errors from zero to well past their scales."""
+    path = tmp_path / "dt_fine.onnx"
+    onnx.save(dt_models.fine_dt_model(seed=3), path)
+    fmu_path = build_fmu(path, tmp_path / "dt_fine.fmu").fmu_path
+    xs = dt_models.flight_inputs(400, seed=5)
+    xs[:200, 3:6] = xs[:200, 0:3] + np.linspace(-1.0, 1.0, 200)[:, None] * [[30.0, 0.05, 6.0]]  # small errors
+    worst = _worst_gap_to_onnxruntime(fmu_path, path, xs)
     assert worst <= ATOL, worst
 
 

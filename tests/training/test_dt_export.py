@@ -241,3 +241,45 @@ def test_command_margin_reaches_the_stops_and_flies_clipped(tmp_path):
         assert np.max(np.abs(a[0] - step_actions[t].numpy())) <= ATOL
     np.testing.assert_allclose(state[0, :4], t_state[0, :4].numpy(), atol=ATOL)
     assert np.max(np.abs(state[0, :4])) <= 1.0
+
+
+def test_fine_error_features_widen_exactly_and_export(tmp_path):
+    """The fine error features (DTConfig.fine_errors) are tanh(e / c) of the raw tracking errors; a
+    student widened to them from one without starts as the same function; the ONNX step model equals
+    the torch step and the full forward with them; bad scales are refused by name."""
+    scales = (20.0, 0.035, 4.0)
+    plain = _model(DTConfig(d_model=32, n_layer=2, context_steps=4), seed=3)
+    fine = DecisionTransformer(DTConfig(d_model=32, n_layer=2, context_steps=4, fine_errors=scales)).eval()
+    fine.set_normalization(MEAN, STD)
+    fine.load_state_dict(fine.widen(plain.state_dict()))
+    raw = _raw_inputs(30, seed=9)
+    feats = controller_features(raw)
+    obs = torch.from_numpy(normalize(feats, MEAN, STD))
+    x = fine.fine_scale * obs[:, :3] + fine.fine_offset
+    np.testing.assert_allclose(torch.tanh(x).numpy(), np.tanh(feats[:, :3] / np.array(scales)), atol=1e-5)
+    a_plain, _ = _rollout_step(plain, obs)
+    a_fine, _ = _rollout_step(fine, obs)
+    assert torch.equal(a_plain, a_fine)
+    with torch.no_grad():  # now let the new columns matter
+        fine.embed_obs.weight[:, 17:].copy_(torch.randn(32, 3))
+    a_fine, _ = _rollout_step(fine, obs)
+    assert float((a_fine - a_plain).abs().max()) > 1e-3
+    inputs = DTGraphInputs.from_module(fine, MEAN, STD, TARGET_RTG, {"run": "test"})
+    path = export_dt_step_model(fine, tmp_path / "dt_fine.onnx", inputs)
+    session = ort.InferenceSession(str(path), providers=["CPUExecutionProvider"])
+    state = np.zeros((1, fine.state_size), np.float32)
+    onnx_actions = []
+    for t in range(len(raw)):
+        a, state = session.run(None, {"obs": raw[t : t + 1], "state": state})
+        onnx_actions.append(a[0])
+    onnx_actions = np.array(onnx_actions)
+    assert np.max(np.abs(onnx_actions - a_fine.numpy())) <= ATOL
+    with torch.no_grad():
+        full = banded_forward_reference(fine, obs[None], torch.from_numpy(onnx_actions)[None], TARGET_RTG)[0]
+    assert np.max(np.abs(onnx_actions - full.numpy())) <= ATOL
+    from training.attention import export_dt_attention_onnx  # its own check: the probe's action == forward's
+
+    assert export_dt_attention_onnx(fine, tmp_path / "dt_fine_attention.onnx", inputs).is_file()
+    for bad in ((20.0, 0.035), (20.0, -1.0, 4.0), (20.0, float("nan"), 4.0)):
+        with pytest.raises(ValueError, match="fine_errors"):
+            DTConfig(fine_errors=bad)

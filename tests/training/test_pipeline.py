@@ -452,3 +452,27 @@ def test_training_ablation_marks_the_engine_faults_the_shipped_dt_trained_on():
     trained = "\n".join(training_ablation_lines(abl, "p", frozenset({"engine_out"})))
     assert "| engine_out (*engine, in training*) |" in trained
     assert "| rudder_runaway (*held out, engine/actuator*) |" in trained and "`dt_plain` the same data" in trained
+
+
+def test_dagger_rounds_take_the_fine_error_features_from_their_round_on(tmp_path, monkeypatch, capsys):
+    """dagger.fine_errors widens the rounds from fine_errors_from_round on; bad scales are refused by
+    ``workflows validate``, named, before anything runs; the model card names the rounds."""
+    from training.configs import TrainDTConfig
+    from training.model_card import round_deviations
+    from workflows.pipeline import DaggerStage, _round_train_config
+    from workflows.schema import LIBRARY
+
+    dg = DaggerStage(out="x", rounds=3, fine_errors=[20.0, 0.035, 4.0], fine_errors_from_round=3)
+    assert [_round_train_config(dg, TrainDTConfig(), i).model.fine_errors for i in (1, 2, 3)] == [
+        (), (), (20.0, 0.035, 4.0)]
+    card = round_deviations({"dagger_rounds": [{"round": 3, "fine_errors": [20.0, 0.035, 4.0]}]})
+    assert len(card) == 1 and "DAgger round 3" in card[0] and "2.01 deg" in card[0]
+    monkeypatch.chdir(tmp_path)
+    bad = tmp_path / "bad.yaml"
+    tiny = (LIBRARY / "train_dt_tiny.yaml").read_text()
+    bad.write_text(tiny.replace("\ndagger:\n", "\ndagger:\n  fine_errors: [20.0, -1.0, 4.0]\n"))
+    assert main(["validate", str(bad)]) == 2
+    assert "dagger.fine_errors [20.0, -1.0, 4.0] must be empty or 3 positive finite scales" in capsys.readouterr().err
+    bad.write_text(tiny.replace("\ndagger:\n", "\ndagger:\n  jammed_label: zero\n"))
+    assert main(["validate", str(bad)]) == 2
+    assert "dagger.jammed_label: 'zero'" in capsys.readouterr().err

@@ -627,6 +627,28 @@ def test_shipped_dt_pipeline_is_the_margin_arm_plus_two_centred_label_rounds():
                     "dt_engine": load_workflow("train_dt_engine.yaml")[0].export.fmu}
 
 
+def test_rounds_and_fine_error_arms_are_the_shipped_recipe_plus_three_rounds():
+    """train_dt_rounds.yaml runs the shipped recipe on to round 15 in folders of its own;
+    train_dt_fine.yaml is the same with the fine error features from round 13, and ships only one of
+    its own rounds. fine_errors_ablation.yaml flies both beside the shipped DT."""
+    from dataclasses import asdict
+
+    ship, rounds, fine = (asdict(load_workflow(n)[0]) for n in ("train_dt.yaml", "train_dt_rounds.yaml",
+                                                                "train_dt_fine.yaml"))
+    for arm in (rounds, fine):
+        assert arm["dataset"] == ship["dataset"]
+        assert {k for k in arm["train"] if arm["train"][k] != ship["train"][k]} == {"out"}
+    assert {k for k in rounds["dagger"] if rounds["dagger"][k] != ship["dagger"][k]} == {"out", "rounds"}
+    assert {k for k in fine["dagger"] if fine["dagger"][k] != rounds["dagger"][k]} == {
+        "out", "fine_errors", "fine_errors_from_round", "validation_from_round"}
+    assert (rounds["dagger"]["rounds"], fine["dagger"]["fine_errors"], fine["dagger"]["fine_errors_from_round"],
+            fine["dagger"]["validation_from_round"]) == (15, [20.0, 0.035, 4.0], 13, 13)
+    fmus = {c.id: c.path for c in load_workflow("fine_errors_ablation.yaml")[0].controllers if c.kind == "fmu"}
+    assert fmus == {"dt": ship["export"]["fmu"], "dt_rounds": rounds["export"]["fmu"], "dt_fine": fine["export"]["fmu"],
+                    "dt_engine": load_workflow("train_dt_engine.yaml")[0].export.fmu}
+    assert rounds["manifest"] != fine["manifest"] != ship["manifest"]
+
+
 def test_no_jam_dt_pipeline_differs_from_the_paper_airframes_recipe_where_documented():
     """train_dt_nojam.yaml (shipped until 2026-12-16) changes the airframe distribution, turns the
     command tokens on, flies fewer design-airframe DAgger flights and validates on 80 cases; its

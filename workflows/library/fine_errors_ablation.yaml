@@ -1,0 +1,54 @@
+# What the fine error features and three more DAgger rounds buy, in closed loop. The shipped DT
+# (train_dt.yaml, round 12), the rounds arm (train_dt_rounds.yaml: the same recipe run on to round
+# 15, exported into runs/r15/) and the fine-error arm (train_dt_fine.yaml: the same three rounds
+# with the fine error features from round 13, runs/fe/), with the engine-fault arm, the FCS and
+# the anchored teacher, on jam_label_ablation.yaml's seeded cases: the fault matrix's eight
+# scenarios, the six held-out faults of unseen_faults.yaml and the six engine and actuator faults
+# (thrust_loss and engine_out are training faults of every DT here).
+# About 30 min on 2 cores (1,200 flights; a run that reuses jam_label_ablation.yaml's episode files,
+# copied into its folder, flies only the two arms' 400). Run the arms' pipelines first; a missing
+# FMU is named.
+workflow: fine_errors_ablation
+description: >-
+  The shipped DT against the same recipe run to round 15 with and without the fine error features,
+  the engine-fault arm's DT, the FCS and the anchored teacher, on the fault matrix, the held-out
+  faults and the engine and actuator faults.
+episodes: 10
+seed: 0
+steps: 1000
+fault_time_s: 10.0
+setpoint_time_s: 20.0
+scenarios: [nominal, jammed_rudder, broken_aileron, saturated_elevator, landing_gear, shifted_cg,
+            damaged_tail, damaged_wing, jammed_aileron, elevator_effectiveness_loss, heavy_aft_cg,
+            yaw_moment_bias, lateral_damping_loss, aileron_travel_limit, thrust_loss, engine_out,
+            slow_elevator, sluggish_aileron, floating_rudder, rudder_runaway]
+controllers:
+  - id: dt
+    kind: fmu
+    path: artifacts/dt_controller.fmu
+  - id: dt_rounds
+    kind: fmu
+    path: runs/r15/dt_controller.fmu
+  - id: dt_fine
+    kind: fmu
+    path: runs/fe/dt_controller.fmu
+  - id: dt_engine
+    kind: fmu
+    path: runs/engine/dt_controller.fmu
+  - id: fcs
+    kind: fcs
+  - id: teacher_anchored
+    kind: teacher_anchored
+requirements:
+  - id: REQ-FINE-001
+    text: With the fine error features the DT's nominal mean return is at least the shipped DT's on the same test cases.
+    metric: return_mean
+    scenario: nominal
+    controller: dt_fine
+    min_of: dt
+  - id: REQ-FINE-002
+    text: With the fine error features the DT keeps control in every nominal flight.
+    metric: crash_rate
+    scenario: nominal
+    controller: dt_fine
+    max: 0.0

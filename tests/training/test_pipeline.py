@@ -400,18 +400,14 @@ def test_dagger_rounds_take_the_jammed_label_from_their_round_on(tmp_path, monke
     refused, named, before anything runs."""
     from training.configs import TrainDTConfig
     from workflows.pipeline import DaggerStage, _round_train_config
-    from workflows.schema import LIBRARY
 
     dg = DaggerStage(out="x", rounds=3, jammed_label="center", jammed_label_from_round=2)
     assert [_round_train_config(dg, TrainDTConfig(), i).jammed_label for i in (1, 2, 3)] == ["teacher", "center",
                                                                                               "center"]
     assert _round_train_config(DaggerStage(out="x"), TrainDTConfig(), 2).jammed_label == "teacher"
     monkeypatch.chdir(tmp_path)
-    bad = tmp_path / "bad.yaml"
-    tiny = (LIBRARY / "train_dt_tiny.yaml").read_text()
-    bad.write_text(tiny.replace("\ndagger:\n", "\ndagger:\n  jammed_label: zero\n"))
-    assert main(["run", str(bad)]) == 2
-    assert "dagger.jammed_label: 'zero' is not one of teacher, center" in capsys.readouterr().err
+    err = _tiny_dagger_refused(tmp_path, capsys, "jammed_label: zero", "run")
+    assert "dagger.jammed_label: 'zero' is not one of teacher, center" in err
     assert not (tmp_path / "runs").exists()
 
 
@@ -460,19 +456,23 @@ def test_dagger_rounds_take_the_fine_error_features_from_their_round_on(tmp_path
     from training.configs import TrainDTConfig
     from training.model_card import round_deviations
     from workflows.pipeline import DaggerStage, _round_train_config
-    from workflows.schema import LIBRARY
 
     dg = DaggerStage(out="x", rounds=3, fine_errors=[20.0, 0.035, 4.0], fine_errors_from_round=3)
     assert [_round_train_config(dg, TrainDTConfig(), i).model.fine_errors for i in (1, 2, 3)] == [
         (), (), (20.0, 0.035, 4.0)]
     card = round_deviations({"dagger_rounds": [{"round": 3, "fine_errors": [20.0, 0.035, 4.0]}]})
     assert len(card) == 1 and "DAgger round 3" in card[0] and "2.01 deg" in card[0]
-    monkeypatch.chdir(tmp_path)
+    err = _tiny_dagger_refused(tmp_path, capsys, "fine_errors: [20.0, -1.0, 4.0]", "validate")
+    assert "dagger.fine_errors [20.0, -1.0, 4.0] must be empty or 3 positive finite scales" in err
+    assert "dagger.jammed_label: 'zero'" in _tiny_dagger_refused(tmp_path, capsys, "jammed_label: zero", "validate")
+
+
+def _tiny_dagger_refused(tmp_path, capsys, line: str, command: str) -> str:
+    """``workflows COMMAND`` on train_dt_tiny.yaml with ``line`` added to its dagger: stage must exit 2;
+    returns its stderr."""
+    from workflows.schema import LIBRARY
+
     bad = tmp_path / "bad.yaml"
-    tiny = (LIBRARY / "train_dt_tiny.yaml").read_text()
-    bad.write_text(tiny.replace("\ndagger:\n", "\ndagger:\n  fine_errors: [20.0, -1.0, 4.0]\n"))
-    assert main(["validate", str(bad)]) == 2
-    assert "dagger.fine_errors [20.0, -1.0, 4.0] must be empty or 3 positive finite scales" in capsys.readouterr().err
-    bad.write_text(tiny.replace("\ndagger:\n", "\ndagger:\n  jammed_label: zero\n"))
-    assert main(["validate", str(bad)]) == 2
-    assert "dagger.jammed_label: 'zero'" in capsys.readouterr().err
+    bad.write_text((LIBRARY / "train_dt_tiny.yaml").read_text().replace("\ndagger:\n", f"\ndagger:\n  {line}\n"))
+    assert main([command, str(bad)]) == 2
+    return capsys.readouterr().err

@@ -638,9 +638,10 @@ def test_rounds_and_fine_error_arms_are_the_shipped_recipe_plus_three_rounds():
     for arm in (rounds, fine):
         assert arm["dataset"] == ship["dataset"]
         assert {k for k in arm["train"] if arm["train"][k] != ship["train"][k]} == {"out"}
-    assert {k for k in rounds["dagger"] if rounds["dagger"][k] != ship["dagger"][k]} == {"out", "rounds"}
-    assert {k for k in fine["dagger"] if fine["dagger"][k] != rounds["dagger"][k]} == {
-        "out", "fine_errors", "fine_errors_from_round", "validation_from_round"}
+    assert {k for k in rounds["dagger"] if rounds["dagger"][k] != ship["dagger"][k]} == {
+        "out", "rounds", "validation_final_episodes"}
+    assert {k for k in fine["dagger"] if fine["dagger"][k] != ship["dagger"][k]} == {
+        "out", "rounds", "fine_errors", "fine_errors_from_round", "validation_from_round"}
     assert (rounds["dagger"]["rounds"], fine["dagger"]["fine_errors"], fine["dagger"]["fine_errors_from_round"],
             fine["dagger"]["validation_from_round"]) == (15, [20.0, 0.035, 4.0], 13, 13)
     fmus = {c.id: c.path for c in load_workflow("fine_errors_ablation.yaml")[0].controllers if c.kind == "fmu"}

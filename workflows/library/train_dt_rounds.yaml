@@ -5,7 +5,7 @@
 # fine_errors_ablation.yaml flies both.
 workflow: train_dt_rounds
 kind: pipeline
-description: The shipped recipe (train_dt.yaml) run on to round 15 (rounds 13-15 as round 12 with the centred jam label, half of the randomized flights jammed, engine faults in 30 % of the rest), validation of rounds 11-15 on 80 cases and of the best on 800, ONNX step model, FMU for linux64 and win64 (exports under runs/r15/; not shipped).
+description: The shipped recipe (train_dt.yaml) run on to round 15 (rounds 13-15 as round 12 with the centred jam label, half of the randomized flights jammed, engine faults in 30 % of the rest), validation of rounds 11-15 on 80 cases (no 800-case stage; the arm is a comparison, not a candidate), ONNX step model, FMU for linux64 and win64 (exports under runs/r15/; not shipped).
 dataset:
   out: runs/data/expert_jam
   episodes: 600
@@ -47,7 +47,7 @@ dagger:
   jammed_label_from_round: 11
   validation_episodes: 10
   validation_from_round: 11
-  validation_final_episodes: 100
+  validation_final_episodes: 0
   validation_final_top: 1
   command_margin: 0.1
 export:

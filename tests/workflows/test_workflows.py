@@ -592,28 +592,32 @@ def test_engine_arm_is_the_margin_arm_plus_three_engine_fault_rounds():
                     "dt_engine": arm["export"]["fmu"]}
 
 
-def test_shipped_dt_pipeline_is_the_margin_arm_plus_two_centred_label_rounds():
+def test_shipped_dt_pipeline_is_the_margin_arm_plus_centred_label_and_fine_error_rounds():
     """train_dt.yaml (ships artifacts/): the margin arm's data and first training, its rounds 1-10 (in
-    folders of its own), then rounds 11-12 with the jammed surface's label centred (12 with engine
-    faults); only they may ship, the best of the first stage flies 800 cases. The round-13 arm
-    continues it in its folders. The baselines learn from exactly its data."""
+    folders of its own), then rounds 11-15 with the jammed surface's label centred (12-15 with engine
+    faults, 13-15 with the fine error features); only rounds 13-15 may ship, the best of the first
+    stage flies 800 cases. train_dt_jamlabel.yaml (whose round 12 shipped before) and
+    train_dt_rounds.yaml are the same recipe without the fine error features, in folders of their own.
+    The baselines learn from exactly the shipped recipe's data."""
     from dataclasses import asdict
 
-    margin, ship, r13 = (asdict(load_workflow(n)[0]) for n in ("train_dt_margin.yaml", "train_dt.yaml",
-                                                               "train_dt_jamlabel.yaml"))
+    margin, ship, r13, rounds = (asdict(load_workflow(n)[0]) for n in (
+        "train_dt_margin.yaml", "train_dt.yaml", "train_dt_jamlabel.yaml", "train_dt_rounds.yaml"))
     assert ship["dataset"] == margin["dataset"]
     assert {k for k in ship["train"] if ship["train"][k] != margin["train"][k]} == {"out"}
     assert {k for k in ship["dagger"] if ship["dagger"][k] != margin["dagger"][k]} == {
         "out", "rounds", "airframe_engine", "airframe_engine_from_round", "jammed_label", "jammed_label_from_round",
-        "validation_final_top", "validation_from_round"}
+        "fine_errors", "fine_errors_from_round", "validation_final_top", "validation_from_round"}
     dg = ship["dagger"]
     assert (dg["rounds"], dg["jammed_label"], dg["jammed_label_from_round"], dg["airframe_engine_from_round"],
-            dg["validation_from_round"], dg["validation_final_episodes"], dg["validation_final_top"]) == (
-        12, "center", 11, 12, 11, 100, 1)
+            dg["fine_errors"], dg["fine_errors_from_round"], dg["validation_from_round"],
+            dg["validation_final_episodes"], dg["validation_final_top"]) == (
+        15, "center", 11, 12, [20.0, 0.035, 4.0], 13, 13, 100, 1)
     assert ship["export"]["fmu"] == "artifacts/dt_controller.fmu" and ship["manifest"] == "artifacts/MANIFEST.json"
-    assert r13["dataset"] == ship["dataset"] and r13["train"] == ship["train"]
-    assert {k for k in r13["dagger"] if r13["dagger"][k] != ship["dagger"][k]} == {
-        "rounds", "airframe_jam_to_round", "validation_final_episodes", "validation_final_top"}
+    for arm in (r13, rounds):
+        assert arm["dataset"] == ship["dataset"] and arm["dagger"]["fine_errors"] is None
+    assert {k for k in rounds["dagger"] if rounds["dagger"][k] != ship["dagger"][k]} == {
+        "out", "fine_errors", "fine_errors_from_round", "validation_from_round", "validation_final_episodes"}
     assert (r13["dagger"]["rounds"], r13["dagger"]["airframe_jam_to_round"]) == (13, 12)
     assert all(r13["export"][k].startswith("runs/jamlabel/") for k in ("onnx", "fmu", "lyapunov_onnx",
                                                                         "attention_onnx"))
@@ -622,32 +626,12 @@ def test_shipped_dt_pipeline_is_the_margin_arm_plus_two_centred_label_rounds():
         assert asdict(st.dataset) == ship["dataset"]
         assert st.train.include == [f"{dg['out']}/round-{i}" for i in range(1, dg["rounds"] + 1)]
     fmus = {c.id: c.path for c in load_workflow("jam_label_ablation.yaml")[0].controllers if c.kind == "fmu"}
-    assert fmus == {"dt": ship["export"]["fmu"], "dt_plain": load_workflow("train_dt_plain.yaml")[0].export.fmu,
+    assert fmus == {"dt_round12": r13["export"]["fmu"], "dt_plain": load_workflow("train_dt_plain.yaml")[0].export.fmu,
                     "dt_margin": "runs/margin10/dt_controller.fmu",
                     "dt_engine": load_workflow("train_dt_engine.yaml")[0].export.fmu}
-
-
-def test_rounds_and_fine_error_arms_are_the_shipped_recipe_plus_three_rounds():
-    """train_dt_rounds.yaml runs the shipped recipe on to round 15 in folders of its own;
-    train_dt_fine.yaml is the same with the fine error features from round 13, and ships only one of
-    its own rounds. fine_errors_ablation.yaml flies both beside the shipped DT."""
-    from dataclasses import asdict
-
-    ship, rounds, fine = (asdict(load_workflow(n)[0]) for n in ("train_dt.yaml", "train_dt_rounds.yaml",
-                                                                "train_dt_fine.yaml"))
-    for arm in (rounds, fine):
-        assert arm["dataset"] == ship["dataset"]
-        assert {k for k in arm["train"] if arm["train"][k] != ship["train"][k]} == {"out"}
-    assert {k for k in rounds["dagger"] if rounds["dagger"][k] != ship["dagger"][k]} == {
-        "out", "rounds", "validation_final_episodes"}
-    assert {k for k in fine["dagger"] if fine["dagger"][k] != ship["dagger"][k]} == {
-        "out", "rounds", "fine_errors", "fine_errors_from_round", "validation_from_round"}
-    assert (rounds["dagger"]["rounds"], fine["dagger"]["fine_errors"], fine["dagger"]["fine_errors_from_round"],
-            fine["dagger"]["validation_from_round"]) == (15, [20.0, 0.035, 4.0], 13, 13)
     fmus = {c.id: c.path for c in load_workflow("fine_errors_ablation.yaml")[0].controllers if c.kind == "fmu"}
-    assert fmus == {"dt": ship["export"]["fmu"], "dt_rounds": rounds["export"]["fmu"], "dt_fine": fine["export"]["fmu"],
+    assert fmus == {"dt": ship["export"]["fmu"], "dt_round12": r13["export"]["fmu"],
                     "dt_engine": load_workflow("train_dt_engine.yaml")[0].export.fmu}
-    assert rounds["manifest"] != fine["manifest"] != ship["manifest"]
 
 
 def test_no_jam_dt_pipeline_differs_from_the_paper_airframes_recipe_where_documented():

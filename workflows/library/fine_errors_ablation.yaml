@@ -1,18 +1,18 @@
-# What the fine error features and three more DAgger rounds buy, in closed loop. The shipped DT
-# (train_dt.yaml, round 12), the rounds arm (train_dt_rounds.yaml: the same recipe run on to round
-# 15, exported into runs/r15/) and the fine-error arm (train_dt_fine.yaml: the same three rounds
-# with the fine error features from round 13, runs/fe/), with the engine-fault arm, the FCS and
-# the anchored teacher, on jam_label_ablation.yaml's seeded cases: the fault matrix's eight
+# What the fine error features buy, in closed loop: the shipped DT (train_dt.yaml, round 14: the
+# fine error features from round 13) against the DT shipped before (round 12 of the same recipe,
+# without them: train_dt_jamlabel.yaml's export in runs/jamlabel/), with the engine-fault arm, the
+# FCS and the anchored teacher, on jam_label_ablation.yaml's seeded cases: the fault matrix's eight
 # scenarios, the six held-out faults of unseen_faults.yaml and the six engine and actuator faults
-# (thrust_loss and engine_out are training faults of every DT here).
-# About 30 min on 2 cores (1,200 flights; a run that reuses jam_label_ablation.yaml's episode files,
-# copied into its folder, flies only the two arms' 400). Run the arms' pipelines first; a missing
-# FMU is named.
+# (thrust_loss and engine_out are training faults of both DTs). The rounds arm
+# (train_dt_rounds.yaml: the same rounds without the features) is not flown here until it has run.
+# About 25 min on 2 cores (1,000 flights; a run that reuses jam_label_ablation.yaml's episode files,
+# copied into its folder, with the DT shipped before renamed dt_round12, flies only the shipped
+# DT's 200). Run the arms' pipelines first; a missing FMU is named.
 workflow: fine_errors_ablation
 description: >-
-  The shipped DT against the same recipe run to round 15 with and without the fine error features,
-  the engine-fault arm's DT, the FCS and the anchored teacher, on the fault matrix, the held-out
-  faults and the engine and actuator faults.
+  The shipped DT (fine error features) against the DT shipped before (round 12, without them), the
+  engine-fault arm's DT, the FCS and the anchored teacher, on the fault matrix, the held-out faults
+  and the engine and actuator faults.
 episodes: 10
 seed: 0
 steps: 1000
@@ -26,12 +26,9 @@ controllers:
   - id: dt
     kind: fmu
     path: artifacts/dt_controller.fmu
-  - id: dt_rounds
+  - id: dt_round12
     kind: fmu
-    path: runs/r15/dt_controller.fmu
-  - id: dt_fine
-    kind: fmu
-    path: runs/fe/dt_controller.fmu
+    path: runs/jamlabel/dt_controller.fmu
   - id: dt_engine
     kind: fmu
     path: runs/engine/dt_controller.fmu
@@ -41,14 +38,14 @@ controllers:
     kind: teacher_anchored
 requirements:
   - id: REQ-FINE-001
-    text: With the fine error features the DT's nominal mean return is at least the shipped DT's on the same test cases.
+    text: With the fine error features the DT's nominal mean return is at least the DT's without them (round 12) on the same test cases.
     metric: return_mean
     scenario: nominal
-    controller: dt_fine
-    min_of: dt
+    controller: dt
+    min_of: dt_round12
   - id: REQ-FINE-002
     text: With the fine error features the DT keeps control in every nominal flight.
     metric: crash_rate
     scenario: nominal
-    controller: dt_fine
+    controller: dt
     max: 0.0

@@ -5,20 +5,28 @@
 # 20 s) in which a fifth of the randomized flights jam the rudder (0.1-0.7 of its travel, either
 # sign, from a random time 5-60 s on, for the rest of the flight). The student: the paper-size
 # Decision Transformer whose a-tokens carry the flown command, with the neural Lyapunov loss (500
-# steps). Then 12 DAgger rounds (the student flies, the anchored teacher labels; 100 flights and 300
+# steps). Then 15 DAgger rounds (the student flies, the anchored teacher labels; 100 flights and 300
 # fine-tuning steps each): rounds 1-10 are train_dt_margin.yaml's (the command margin: the output
-# tanh stretched to 1.1 times each command's half range; rounds 8-12 jam the rudder in half of
-# their randomized flights); rounds 11-12 train a jammed surface's own label to its centre
-# (jammed_label: center, on every part of the data), and round 12 loses engine thrust in 30 % of
-# the randomized flights without a jam (thrust scale to a random value in [0, 0.7] from a random
-# time). Only rounds 11-12 may ship: closed-loop validation on 80 cases (10 per scenario, seeds
-# from 100,000), then the best of them on 800 (100 per scenario, the paper's scale, recorded in the
-# manifest); fewest crashes, then the best mean return. Then the ONNX step model and the native FMU,
-# for linux64 and win64 (export.platforms). Each stage resumes after an interruption.
-# From scratch about 150 min on the 2-core machine, the sum of its stages' times as measured here
-# (collection 12 min, first training 10 min, about 9 min a DAgger round, 11-12 min for the round
-# with engine faults, 1.5 min per student in the first validation stage, about 15 min for the 800
-# cases). The README gives what it measured.
+# tanh stretched to 1.1 times each command's half range; rounds 8-15 jam the rudder in half of
+# their randomized flights); rounds 11-15 train a jammed surface's own label to its centre
+# (jammed_label: center, on every part of the data); rounds 12-15 lose engine thrust in 30 % of the
+# randomized flights without a jam (thrust scale to a random value in [0, 0.7] from a random
+# time); rounds 13-15 add the fine error features (fine_errors: the s-token also embeds tanh(e / c)
+# of the altitude, heading and airspeed errors, c = 20 ft, 0.035 rad = 2 deg, 4 ft/s; round 13
+# widens round 12's embedding by zero columns, so it starts from the DT shipped before). Only rounds
+# 13-15 may ship: closed-loop validation on 80 cases (10 per scenario, seeds from 100,000), then
+# the best of them on 800 (100 per scenario, the paper's scale, recorded in the manifest); fewest
+# crashes, then the best mean return. Then the ONNX step model and the native FMU, for linux64 and
+# win64 (export.platforms). Each stage resumes after an interruption.
+# Rounds 1-12 are train_dt_jamlabel.yaml's (which shipped its round 12 before; its folders, copied
+# into these), and round 13's data is train_dt_rounds.yaml's (flown by the same round-12 student).
+# From scratch about 180 min on the 2-core machine (at the 3 h budget), the sum of its stages' times as measured here
+# (collection 12 min, first training 10 min, about 9-11 min a DAgger round, 1.5 min per student in
+# the first validation stage, about 15 min for the 800 cases). The README gives what it measured.
+# Why the fine error features: the features are normalized by the spread of the whole training set
+# (altitude error 304 ft, heading error 32 deg), so a standing error of a few feet or a degree is a
+# few hundredths of a unit; the DT shipped before held the heading about 0.9 deg off its set-point
+# with the aileron near 0 where the teacher's label was +0.06 (most of its aileron label gap).
 # Why the centred label: under a jam the anchored teacher designs without the jammed surface, so its
 # label for it is the jam's position. The margin arm's round 10, trained on half-jammed rounds, lost
 # every yaw-moment-bias flight (unseen_faults.yaml): it read the bias as a rudder stuck where the
@@ -27,18 +35,20 @@
 # Why the engine rounds: no earlier training flight had an engine fault, and the DTs stalled in 6-7
 # of 10 engine-out glides where the FCS lost none (train_dt_engine.yaml, at twice this share, kept
 # every glide but flew the matrix worse). With them thrust_loss and engine_out are training faults.
-# Arms: train_dt_plain.yaml (shipped before: the same recipe with a plain tanh and ten rounds),
-# train_dt_margin.yaml (its ten rounds under the margin, which this recipe continues in folders of
-# its own) and train_dt_engine.yaml; the baselines train_{lstm,tcn,mlp}.yaml
-# learn from this recipe's expert data and rounds.
+# Arms: train_dt_plain.yaml (the plain tanh and ten rounds), train_dt_margin.yaml (its ten rounds
+# under the margin), train_dt_engine.yaml, train_dt_jamlabel.yaml (rounds 1-13 without the fine
+# features; its round 12 shipped before) and train_dt_rounds.yaml (the same recipe to round 15
+# without them); the baselines train_{lstm,tcn,mlp}.yaml learn from this recipe's expert data and
+# rounds.
 # Deviations from the paper: batch 16 at lr 3e-4 for 500 steps instead of 256 at 1e-4. Each window
 # is 239 steps (179 burn-in + 60 scored, so training is exactly the FMU's step model); batch 256
 # would take about 15 s per step on this CPU. On a GPU raise batch_size and steps (device: auto).
-# The airframe mixture, the jams, the engine faults, the command margin, the centred jam label and
-# the DAgger rounds are ours: the paper draws every row at once and distils teacher data only.
+# The airframe mixture, the jams, the engine faults, the command margin, the centred jam label, the
+# fine error features and the DAgger rounds are ours: the paper draws every row at once and distils
+# teacher data only.
 workflow: train_dt
 kind: pipeline
-description: Teacher dataset on a mixture of design, sparse and all-rows airframes with rudder jams in a fifth of the randomized flights, DT student with command tokens and the Lyapunov loss, 12 DAgger rounds under the command margin (rounds 8-12 jam the rudder in half of their randomized flights, rounds 11-12 train a jammed surface's label to its centre, round 12 adds engine-thrust faults), validation of rounds 11-12 on 80 cases and of the best on 800, ONNX step model, FMU for linux64 and win64 (the shipped DT).
+description: Teacher dataset on a mixture of design, sparse and all-rows airframes with rudder jams in a fifth of the randomized flights, DT student with command tokens and the Lyapunov loss, 15 DAgger rounds under the command margin (rounds 8-15 jam the rudder in half of their randomized flights, rounds 11-15 train a jammed surface's label to its centre, rounds 12-15 add engine-thrust faults, rounds 13-15 add the fine error features), validation of rounds 13-15 on 80 cases and of the best on 800, ONNX step model, FMU for linux64 and win64 (the shipped DT).
 dataset:
   out: runs/data/expert_jam
   episodes: 600
@@ -51,7 +61,7 @@ dataset:
   airframe_jam: 0.2
   airframe_jam_max_norm: 0.7
 train:
-  out: runs/train/dt_jamlabel
+  out: runs/train/dt_fe
   steps: 500
   batch_size: 16
   lr: 0.0003
@@ -64,8 +74,8 @@ train:
   action_tokens: true
   start_windows: long
 dagger:
-  out: runs/data/dagger_jamlabel
-  rounds: 12
+  out: runs/data/dagger_fe
+  rounds: 15
   episodes: 100
   teacher_fraction: 0.5
   teacher_fraction_decay: 0.5
@@ -79,10 +89,12 @@ dagger:
   jammed_label: center
   jammed_label_from_round: 11
   validation_episodes: 10
-  validation_from_round: 11
+  validation_from_round: 13
   validation_final_episodes: 100
   validation_final_top: 1
   command_margin: 0.1
+  fine_errors: [20.0, 0.035, 4.0]
+  fine_errors_from_round: 13
 export:
   controller_id: dt
   onnx: artifacts/dt_controller.onnx

@@ -47,10 +47,13 @@ def ablation_lines(ablation: dict, path: str) -> list[str]:
 
 
 TRAINING_ARMS = (
-    ("dt", "shipped: airframe mixture, command tokens, rudder jams in 20 % of the training flights, twelve DAgger "
-           "rounds under the command margin, of which rounds 8-12 fly half of their randomized flights jammed, "
-           "rounds 11-12 train a jammed surface's label to its centre and round 12 adds engine faults"),
-    ("dt_plain", "the same data, ten DAgger rounds with a plain tanh (train_dt_plain.yaml, shipped before)"),
+    ("dt", "shipped: airframe mixture, command tokens, rudder jams in 20 % of the training flights, fifteen "
+           "DAgger rounds under the command margin, of which rounds 8-15 fly half of their randomized flights "
+           "jammed, rounds 11-15 train a jammed surface's label to its centre, rounds 12-15 add engine faults and "
+           "rounds 13-15 the fine error features"),
+    ("dt_round12", "the same recipe's round 12, without the fine error features (train_dt_jamlabel.yaml, "
+                   "shipped before)"),
+    ("dt_plain", "the same data, ten DAgger rounds with a plain tanh (train_dt_plain.yaml)"),
     ("dt_margin", "the same data, ten DAgger rounds under the command margin (round 10 of train_dt_margin.yaml)"),
     ("dt_engine", "the margin arm plus a round with engine faults in 60 % of the unjammed flights "
                   "(train_dt_engine.yaml)"),

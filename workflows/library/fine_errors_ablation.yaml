@@ -4,7 +4,8 @@
 # FCS and the anchored teacher, on jam_label_ablation.yaml's seeded cases: the fault matrix's eight
 # scenarios, the six held-out faults of unseen_faults.yaml and the six engine and actuator faults
 # (thrust_loss and engine_out are training faults of both DTs). The rounds arm
-# (train_dt_rounds.yaml: the same rounds without the features) is not flown here until it has run.
+# (train_dt_rounds.yaml: the same rounds without the features) ships round 12 again by its
+# validation, so dt_round12 stands for it too.
 # About 25 min on 2 cores (1,000 flights; a run that reuses jam_label_ablation.yaml's episode files,
 # copied into its folder, with the DT shipped before renamed dt_round12, flies only the shipped
 # DT's 200). Run the arms' pipelines first; a missing FMU is named.

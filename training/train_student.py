@@ -121,10 +121,15 @@ class Prepared:
     window: int
 
 
-def prepare(ds: Dataset, cfg: TrainStudentConfig) -> Prepared:
+def prepare(ds: Dataset, cfg: TrainStudentConfig,
+            normalization: tuple[np.ndarray, np.ndarray] | None = None) -> Prepared:
+    """Windows and normalized features of ``ds``; ``normalization`` (mean, std) keeps a previous run's,
+    as a DAgger round does for the weights it fine-tunes (None: this dataset's own)."""
     f = features(ds.inputs.astype(np.float64))
-    mean = f.mean(axis=0)
-    std = np.maximum(f.std(axis=0), 1e-3)
+    if normalization is None:
+        mean, std = f.mean(axis=0), np.maximum(f.std(axis=0), 1e-3)
+    else:
+        mean, std = (np.asarray(a, dtype=np.float64) for a in normalization)
     burn, k = burn_in_steps(cfg), window_steps(cfg)
     n = burn + k
     ws = [np.arange(a, b - n + 1) for a, b in zip(ds.starts[:-1], ds.starts[1:], strict=True) if b - a >= n]
@@ -149,14 +154,24 @@ def _batch(p: Prepared, ds: Dataset, rng: np.random.Generator, bsz: int, device:
     return t(p.feats), t(p.prev_actions), t(ds.labels), torch.from_numpy(scored).to(device)
 
 
-def train(dataset_dir: str | Path | list, out_dir: str | Path, cfg: TrainStudentConfig, log=print) -> dict:
+def train(dataset_dir: str | Path | list, out_dir: str | Path, cfg: TrainStudentConfig, log=print,
+          init_checkpoint: str | Path | None = None) -> dict:
     """``dataset_dir``: one dataset folder, or several aggregated (training.dataset.load_datasets), for
-    example the DT's expert data and its DAgger rounds, so a baseline learns from the same data."""
+    example the DT's expert data and its DAgger rounds, so a baseline learns from the same data.
+
+    ``init_checkpoint``: start from that run's weights and normalization (a DAgger round fine-tuning
+    the previous round's student); its optimizer is not carried over. When ``out_dir`` already holds a
+    checkpoint, that one resumes, with the initial run's normalization still."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     device = resolve_device(cfg.device)
     ds = load_datasets(dataset_dir)
-    p = prepare(ds, cfg)
+    init = None
+    if init_checkpoint is not None:
+        init = torch.load(init_checkpoint, map_location=device, weights_only=False)
+        if init["kind"] != cfg.kind:
+            raise ValueError(f"{init_checkpoint}: a {init['kind']} checkpoint cannot start a {cfg.kind} run")
+    p = prepare(ds, cfg, None if init is None else (init["obs_mean"], init["obs_std"]))
     ckpt_path = out / "checkpoint.pt"
     cfg_dict = json.loads(json.dumps(asdict(cfg)))
 
@@ -166,6 +181,9 @@ def train(dataset_dir: str | Path | list, out_dir: str | Path, cfg: TrainStudent
     step = 0
     rng = np.random.default_rng(cfg.seed)
     ck = load_for_resume(ckpt_path, device, ds.sha256, cfg_dict, key=_resumable)
+    if ck is None and init is not None:
+        model.load_state_dict(init["model"])
+        log(f"initialized from {init_checkpoint} (step {init['step']})")
     if ck is not None:
         model.load_state_dict(ck["model"])
         opt.load_state_dict(ck["optimizer"])
@@ -177,6 +195,7 @@ def train(dataset_dir: str | Path | list, out_dir: str | Path, cfg: TrainStudent
         ck = {"model": model.state_dict(), "optimizer": opt.state_dict(), "step": step, "kind": cfg.kind,
               "model_args": asdict(cfg.model), "config": cfg_dict, "dataset_sha256": ds.sha256,
               "dataset_dir": [str(d) for d in dataset_dir] if isinstance(dataset_dir, list) else str(dataset_dir),
+              "init_checkpoint": str(init_checkpoint) if init_checkpoint else None,
               "obs_mean": p.mean, "obs_std": p.std,
               "burn_in_steps": p.burn_in, "window_steps": p.window, "rng": rng.bit_generator.state}
         save_checkpoint(ck, ckpt_path)

@@ -123,8 +123,10 @@ RLStage = _rl_stage()
 
 @dataclass(frozen=True)
 class DaggerStage:
-    """DAgger rounds after the first training (DT only): round i exports the current student, flies it
-    with the teacher labelling (training.collect.DaggerConfig) and fine-tunes on all data so far."""
+    """DAgger rounds after the first training: round i exports the current student, flies it with the
+    teacher labelling (training.collect.DaggerConfig) and fine-tunes on all data so far. For the DT and
+    for the baselines (lstm, tcn, mlp: their own rounds, after the data of ``train.include``); the keys
+    of DT_ONLY_DAGGER_KEYS change the DT's model or loss and are refused for a baseline."""
 
     out: str
     """folder of the rounds' datasets (round-1, round-2, ...); checkpoints go to <train.out>/round-i"""
@@ -237,12 +239,24 @@ def check_rl_pipeline(pl: Pipeline, path: Path) -> None:
         raise UsageError(f"{path}: rl.{e}") from None
 
 
+DT_ONLY_DAGGER_KEYS: tuple[str, ...] = ("burn_in_weight", "jam_window_fraction", "jammed_label", "command_margin",
+                                         "fine_errors")
+"""``dagger:`` keys of the DT's model or loss (with their ``*_from_round``), not of a baseline's"""
+
+
 def check_dagger_stage(pl: Pipeline, path: Path) -> None:
-    """The ``dagger:`` keys whose values the schema's types do not bound; UsageError naming the key
-    and value otherwise. Torch-free, so ``workflows validate`` refuses them before anything runs."""
+    """The ``dagger:`` keys whose values the schema's types do not bound, and the DT's own keys in a
+    baseline's rounds; UsageError naming the key and value otherwise. Torch-free, so ``workflows
+    validate`` refuses them before anything runs."""
     dg = pl.dagger
     if dg is None:
         return
+    if pl.train is not None and pl.train.model != "dt":
+        defaults = DaggerStage(out=dg.out)
+        for key in DT_ONLY_DAGGER_KEYS:
+            if getattr(dg, key) != getattr(defaults, key):
+                raise UsageError(f"{path}: dagger.{key}: {getattr(dg, key)!r} is for the DT's rounds only "
+                                 f"(train.model: {pl.train.model})")
     if not 0 <= dg.validation_from_round <= dg.rounds:
         raise UsageError(f"{path}: dagger.validation_from_round: {dg.validation_from_round!r} must be in "
                          f"0..{dg.rounds} (the first training, or a round)")
@@ -302,9 +316,39 @@ def _round_train_config(dg: DaggerStage, cfg, i: int):
                                  else cfg.jammed_label))
 
 
-def _dagger_rounds(dg: DaggerStage, cfg, d: DatasetStage, expert_dir: Path, run_dir: Path, base: Path,
-                   wf_path: Path, log) -> tuple[Path, dict, list[dict], int]:
-    """Round i: export the latest student, fly it with the teacher labelling, fine-tune on all data.
+@dataclass(frozen=True)
+class _Learner:
+    """What the DAgger rounds need of a student's trainer: ``train(folders, out, cfg, log=,
+    init_checkpoint=)``, ``export(checkpoint folder, onnx path, controller_id=)`` and the fine-tuning
+    configuration of round i, ``round_config(i)``."""
+
+    train: object
+    export: object
+    round_config: object
+
+
+def _dt_learner(dg: DaggerStage, cfg) -> _Learner:
+    from training.train_dt import export, train
+
+    return _Learner(train, export, lambda i: _round_train_config(dg, cfg, i))
+
+
+def _student_learner(dg: DaggerStage, scfg) -> _Learner:
+    """A baseline's rounds fine-tune the previous round's weights for ``dagger.steps`` steps, with the
+    DT's short warm-up; the DT-only keys are refused before (check_dagger_stage)."""
+    from training import train_student
+
+    def export(folder: Path, path: Path, controller_id: str) -> dict:  # its FMU contract: snake_case ids
+        return train_student.export(folder, path, controller_id=controller_id.replace("-", "_"))
+
+    return _Learner(train_student.train, export,
+                    lambda i: replace(scfg, steps=dg.steps, warmup_steps=min(scfg.warmup_steps, 20)))
+
+
+def _dagger_rounds(dg: DaggerStage, learner: _Learner, d: DatasetStage, folders: list[Path], run_dir: Path,
+                   base: Path, wf_path: Path, log) -> tuple[Path, dict, list[dict], int]:
+    """Round i: export the latest student, fly it with the teacher labelling, fine-tune on all data
+    (``folders``, the first training's, then the rounds').
 
     Every piece resumes: a round's student file is written once (atomically) and pinned by sha256 in
     its dataset's configuration; collection skips finished shards; fine-tuning resumes its checkpoint.
@@ -313,9 +357,8 @@ def _dagger_rounds(dg: DaggerStage, cfg, d: DatasetStage, expert_dir: Path, run_
     and the first training's validation (None without validation).
     """
     from training.collect import DaggerConfig, collect
-    from training.train_dt import export, train
 
-    folders: list[Path] = [expert_dir]
+    folders = list(folders)
     parts: list[dict] = []
     prev, res = run_dir, {}
     for i in range(1, dg.rounds + 1):
@@ -324,7 +367,7 @@ def _dagger_rounds(dg: DaggerStage, cfg, d: DatasetStage, expert_dir: Path, run_
         student = rdir / "student.onnx"
         if not student.exists():
             tmp = rdir / ".student.onnx.tmp"
-            export(prev, tmp, controller_id=f"dagger-round-{i}-student")
+            learner.export(prev, tmp, controller_id=f"dagger-round-{i}-student")
             tmp.replace(student)
         beta = dg.teacher_fraction * dg.teacher_fraction_decay ** (i - 1)
         ds_i = _resolve(base, dg.out) / f"round-{i}"
@@ -338,38 +381,39 @@ def _dagger_rounds(dg: DaggerStage, cfg, d: DatasetStage, expert_dir: Path, run_
                     ds_i, command=f"workflows run {wf_path}")
         crashes = sum(s.get("crashes", 0) for s in m["shards"])
         log(f"  dagger round {i}: {m['n_steps']} steps, {crashes} of {m['n_episodes']} episodes crashed")
-        round_cfg = _round_train_config(dg, cfg, i)
+        round_cfg = learner.round_config(i)
+        model = getattr(round_cfg, "model", None)
         parts.append({"round": i, "dataset_sha256": m["dataset_sha256"], "steps": m["n_steps"],
                       "episodes": m["n_episodes"], "crashed_episodes": crashes, "teacher_fraction": beta,
                       "airframe_jam": airframes.get("airframe_jam", 0.0),
                       **({k: airframes[k] for k in ("airframe_engine", "airframe_engine_max_scale")}
                          if "airframe_engine" in airframes else {}),
-                      **({"command_margin": round_cfg.model.command_margin} if round_cfg.model.command_margin else {}),
-                      **({"fine_errors": list(round_cfg.model.fine_errors)} if round_cfg.model.fine_errors else {}),
-                      **({"jammed_label": round_cfg.jammed_label} if round_cfg.jammed_label != "teacher" else {})})
+                      **({"command_margin": model.command_margin} if getattr(model, "command_margin", 0) else {}),
+                      **({"fine_errors": list(model.fine_errors)} if getattr(model, "fine_errors", None) else {}),
+                      **({"jammed_label": round_cfg.jammed_label}
+                         if getattr(round_cfg, "jammed_label", "teacher") != "teacher" else {})})
         folders.append(ds_i)
-        res = train(folders, rdir, round_cfg,
-                    log=lambda msg: log(f"  {msg}"), init_checkpoint=prev / "checkpoint.pt")
+        res = learner.train(folders, rdir, round_cfg,
+                            log=lambda msg: log(f"  {msg}"), init_checkpoint=prev / "checkpoint.pt")
         prev = rdir
     shipped, first = dg.rounds, None
     if dg.validation_episodes > 0:
-        prev, shipped, first = _select_round(dg, run_dir, prev, parts, log)
+        prev, shipped, first = _select_round(dg, learner, run_dir, prev, parts, log)
     return prev, res, parts, shipped, first
 
 
-def _select_round(dg: DaggerStage, run_dir: Path, last: Path, parts: list[dict], log) -> tuple[Path, int, dict]:
+def _select_round(dg: DaggerStage, learner: _Learner, run_dir: Path, last: Path, parts: list[dict],
+                  log) -> tuple[Path, int, dict]:
     """The checkpoint folder whose student flies the validation cases best (fewest crashes, then the
     highest mean return), its round and the first training's validation. With
     ``validation_final_episodes``, the first stage's best ``validation_final_top`` fly a second, larger
     stage and the best there ships. Each student's result is kept in ``run_dir/validation.json`` by
     sha256 and stage size; each round's goes into its ``parts`` entry (``validation``, and
     ``validation_final`` for the finalists)."""
-    from training.train_dt import export
-
     final = last / "student_out.onnx"  # the last round's own student (the others were flown in the next round)
     if not final.exists():
         tmp = last / ".student_out.onnx.tmp"
-        export(last, tmp, controller_id="dagger-final-student")
+        learner.export(last, tmp, controller_id="dagger-final-student")
         tmp.replace(final)
     candidates = [(run_dir, run_dir / "round-1" / "student.onnx")]
     candidates += [(run_dir / f"round-{i}", run_dir / f"round-{i + 1}" / "student.onnx") for i in range(1, dg.rounds)]
@@ -533,21 +577,23 @@ def run_pipeline(pl: Pipeline, wf_path: Path, wf_sha: str, root: Path | None = N
         res = train(ds_dir, run_dir, cfg, log=lambda m: log(f"  {m}"))
         if pl.dagger is not None:
             run_dir, res, dagger_parts, shipped, first_validation = _dagger_rounds(
-                pl.dagger, cfg, d, ds_dir, run_dir, base, wf_path, log)
+                pl.dagger, _dt_learner(pl.dagger, cfg), d, [ds_dir], run_dir, base, wf_path, log)
             total_steps = t.steps + shipped * pl.dagger.steps
         log(f"[3/4] export -> {onnx_path}")
         prov = export(run_dir, onnx_path, lyap_path, controller_id=e.controller_id, attention_onnx=attn_path)
     elif t.model in ("lstm", "tcn", "mlp"):
         from training import train_student
 
-        if pl.dagger is not None:
-            raise UsageError(f"{wf_path}: dagger: rounds are implemented for the DT only (train.model: dt)")
         scfg = _config(train_student.TrainStudentConfig, t, kind=t.model)
         folders = [ds_dir] + [_resolve(base, f) for f in t.include]
         res = train_student.train(folders if t.include else ds_dir, run_dir, scfg, log=lambda m: log(f"  {m}"))
+        total_steps = t.steps
+        if pl.dagger is not None:
+            run_dir, res, dagger_parts, shipped, first_validation = _dagger_rounds(
+                pl.dagger, _student_learner(pl.dagger, scfg), d, folders, run_dir, base, wf_path, log)
+            total_steps = t.steps + shipped * pl.dagger.steps
         log(f"[3/4] export -> {onnx_path}")
-        prov = train_student.export(run_dir, onnx_path, controller_id=e.controller_id)
-        total_steps = prov["training_step"]
+        train_student.export(run_dir, onnx_path, controller_id=e.controller_id)
         lyap_path = None
     else:
         raise UsageError(f"{wf_path}: train.model: {t.model!r} is not one of dt, lstm, tcn, mlp")

@@ -229,6 +229,45 @@ def test_student_pipeline_mlp(tmp_path, monkeypatch, capsys):
     assert "export.platforms: platforms 'linux64,macos'" in capsys.readouterr().err
 
 
+def test_student_pipeline_flies_dagger_rounds_of_its_own(tmp_path, monkeypatch, capsys):
+    """A baseline's dagger: stage flies the baseline itself, fine-tunes it from the previous round's
+    weights and normalization on everything so far, and ships the best on validation; the DT's own
+    keys are refused for it, named, before anything runs."""
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "d.yaml").write_text(_mlp_pipeline("mlp_tiny", "", 4, ""))
+    assert main(["run", "d.yaml"]) == 0
+    capsys.readouterr()
+    dagger = ("dagger: {out: runs/dg, rounds: 1, episodes: 2, steps: 3, seed: 700000, validation_episodes: 1, "
+              "validation_steps: 20}\n")
+    (tmp_path / "p.yaml").write_text(_mlp_pipeline("mlp_dagger", "2", 9, ", include: [runs/d]") + dagger)
+    assert main(["run", "p.yaml"]) == 0
+    capsys.readouterr()
+    entry = json.loads((tmp_path / "runs/M.json").read_text())["artifacts"]["mlp2.fmu"]
+    (rnd,) = entry["dagger_rounds"]
+    assert rnd["round"] == 1 and rnd["episodes"] == 2 and rnd["validation"]["episodes"] == 8
+    assert "fine_errors" not in rnd and "command_margin" not in rnd
+    assert entry["training_steps"] == 2 + (3 if rnd["shipped"] else 0)
+    m = json.loads((tmp_path / "runs/dg/round-1/manifest.json").read_text())
+    from training.provenance import sha256_file
+
+    assert m["config"]["student_sha256"] == sha256_file(tmp_path / "runs/t2/round-1/student.onnx")
+    assert m["config"]["seed"] == 710000
+    base = torch.load(tmp_path / "runs/t2/checkpoint.pt", weights_only=False)
+    ck = torch.load(tmp_path / "runs/t2/round-1/checkpoint.pt", weights_only=False)
+    assert ck["kind"] == "mlp" and ck["step"] == 3 and ck["init_checkpoint"].endswith("runs/t2/checkpoint.pt")
+    assert len(ck["dataset_dir"]) == 3  # its own data, the included folder and its round
+    import numpy as np
+
+    np.testing.assert_array_equal(ck["obs_mean"], base["obs_mean"])  # the weights' normalization, kept
+    np.testing.assert_array_equal(ck["obs_std"], base["obs_std"])
+    bad = tmp_path / "bad.yaml"
+    for key, value in (("fine_errors", "[20.0, 0.035, 4.0]"), ("jammed_label", "center"), ("command_margin", "0.1")):
+        bad.write_text((tmp_path / "p.yaml").read_text().replace("dagger: {", f"dagger: {{{key}: {value}, "))
+        assert main(["validate", str(bad)]) == 2
+        err = capsys.readouterr().err
+        assert f"dagger.{key}: {value.replace('center', repr('center'))}" in err and "for the DT's rounds only" in err
+
+
 def test_pipeline_fmu_carries_the_export_platforms(tmp_path, monkeypatch, capsys):
     from fmu_controller.build import fmu_platforms
     from tests.fmu_controller import cross
@@ -355,13 +394,14 @@ def test_validation_from_round_ships_only_the_later_rounds(tmp_path, monkeypatch
               "student before round 3": -300.0, "student after round 3": -200.0}
     monkeypatch.setattr(pipeline, "_validation", lambda cache, path, onnx_file, episodes, steps: {
         "crash_rate": 0.0, "return_mean": scores[onnx_file.read_text()], "episodes": 8 * episodes})
+    learner = pipeline._Learner(None, None, None)  # every student file exists: nothing is exported
     parts = [{"round": i} for i in range(1, 4)]
-    folder, shipped, _ = _select_round(DaggerStage(out="x", rounds=3, validation_episodes=1), tmp_path,
+    folder, shipped, _ = _select_round(DaggerStage(out="x", rounds=3, validation_episodes=1), learner, tmp_path,
                                        tmp_path / "round-3", parts, log=lambda m: None)
     assert (folder, shipped) == (tmp_path, 0)
     parts = [{"round": i} for i in range(1, 4)]
     folder, shipped, _ = _select_round(DaggerStage(out="x", rounds=3, validation_episodes=1, validation_from_round=2),
-                                       tmp_path, tmp_path / "round-3", parts, log=lambda m: None)
+                                       learner, tmp_path, tmp_path / "round-3", parts, log=lambda m: None)
     assert (folder, shipped) == (tmp_path / "round-3", 3)
     assert "validation" not in parts[0] and parts[1]["validation"]["return_mean"] == -300.0
     assert [p["shipped"] for p in parts] == [False, False, True]

@@ -1,13 +1,20 @@
-# The lstm baseline as shipped in artifacts/ (lstm_controller.fmu): the shipped DT's data, its
-# expert dataset (train_dt.yaml, 600 episodes of the anchored teacher on the airframe mixture with
-# rudder jams in a fifth of the randomized flights; the shared folder resumes instead of collecting
-# again) and the 15 DAgger rounds of train_dt.yaml (flown by its students, labelled by the same
-# teacher) (train.include; run train_dt.yaml first). Plain
-# behaviour cloning on that aggregate (DAgger rounds of its own exist for the DT only), at a CPU
-# budget of a minute or two on the 2-core machine.
+# The lstm baseline as shipped in artifacts/ (lstm_controller.fmu), under the DT's protocol: the
+# DT's data, then DAgger rounds of its own, then the same closed-loop validation gate. First,
+# behaviour cloning on the shipped DT's data: its expert dataset (train_dt.yaml, 600 episodes of the
+# anchored teacher on the airframe mixture with rudder jams in a fifth of the randomized flights;
+# the shared folder resumes instead of collecting again) and the 15 DAgger rounds of train_dt.yaml
+# (flown by the DT's students, labelled by the same teacher) (train.include; run train_dt.yaml
+# first), at 1,000 steps at batch 64, about 0.3 s a step (300 before: a loss of 0.045 against the
+# MLP's 0.012). Then 3 DAgger rounds flown by the lstm itself (100 flights each, the teacher flying
+# 25 %, 12 % and 6 % of the steps; half of the randomized flights jam the rudder and 30 % of the
+# others lose thrust, as in the DT's last rounds; the anchored teacher labels; 300 fine-tuning steps
+# a round on everything so far), then the first training and the three rounds fly the 80 validation
+# cases (10 per scenario, seeds from 100,000) and the best ships: fewest crashes, then the best mean
+# return. Before, the baselines learnt from the DT's data only: the DT's rounds correct the DT's own
+# drift, not the baseline's, so a baseline met states in flight that no label covered.
 workflow: train_lstm
 kind: pipeline
-description: The paper's lstm baseline at the shipped CPU budget, exported as an FMU.
+description: The paper's lstm baseline under the DT's protocol (its data, 3 DAgger rounds of its own, the validation gate), exported as an FMU.
 dataset:
   out: runs/data/expert_jam
   episodes: 600
@@ -22,10 +29,23 @@ dataset:
 train:
   out: runs/train/lstm
   model: lstm
-  steps: 300
+  steps: 1000
   batch_size: 64
   lr: 0.0003
   include: [runs/data/dagger_fe/round-1, runs/data/dagger_fe/round-2, runs/data/dagger_fe/round-3, runs/data/dagger_fe/round-4, runs/data/dagger_fe/round-5, runs/data/dagger_fe/round-6, runs/data/dagger_fe/round-7, runs/data/dagger_fe/round-8, runs/data/dagger_fe/round-9, runs/data/dagger_fe/round-10, runs/data/dagger_fe/round-11, runs/data/dagger_fe/round-12, runs/data/dagger_fe/round-13, runs/data/dagger_fe/round-14, runs/data/dagger_fe/round-15]
+dagger:
+  out: runs/data/dagger_lstm
+  rounds: 3
+  episodes: 100
+  teacher_fraction: 0.25
+  teacher_fraction_decay: 0.5
+  steps: 300
+  nominal_fraction: 0.25
+  airframe_jam: 0.5
+  airframe_engine: 0.3
+  validation_episodes: 10
+  validation_from_round: 0
+  seed: 500000
 export:
   controller_id: lstm
   onnx: runs/train/lstm/lstm_controller.onnx  # also inside the FMU (resources/); not kept in artifacts/

@@ -26,7 +26,7 @@ from onnx import TensorProto, helper
 
 from plant.signals import N_ACTION, N_OBS
 from training.dt_layout import FINE_ERROR_FEATURES, TOKENS_PER_STEP, DTDims, alibi_slopes
-from training.onnx_graph import IR_VERSION, OPSET, GraphBuilder, controller_model, state_dict_arrays
+from training.onnx_graph import IR_VERSION, OPSET, GraphBuilder, controller_model, float32_weights, state_dict_arrays
 
 
 def random_dt_weights(
@@ -84,7 +84,7 @@ def dt_weights(weights: Mapping[str, np.ndarray], n_head: int, context_steps: in
                ) -> tuple[dict[str, np.ndarray], DTDims]:
     """The weights as float32 arrays and the sizes read off them, checked, for a graph with the
     constant return-to-go ``target_rtg``."""
-    w = {k: np.asarray(v, np.float32) for k, v in weights.items()}
+    w = float32_weights(weights)
     dims = DTDims.from_weights(w, n_head, context_steps)
     check_dt_weights(w, dims)
     if not math.isfinite(target_rtg):

@@ -18,7 +18,6 @@ Step graphs (one control step, x_t = (s_t, a_{t-1}) for the sequence models):
 from __future__ import annotations
 
 import os
-import re
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -27,128 +26,62 @@ import numpy as np
 import onnx
 
 from plant.signals import N_ACTION, N_CONTROLLER_INPUTS
-from training.onnx_graph import GraphBuilder, controller_features, controller_model, normalize, state_dict_arrays
+from training.onnx_graph import (
+    GraphBuilder,
+    controller_features,
+    controller_model,
+    count_weights,
+    float32_weights,
+    lstm_sizes,
+    normalize,
+    require_weights,
+    state_dict_arrays,
+)
 
 STUDENT_KINDS = ("lstm", "tcn", "mlp")
 VERIFY_ATOL = 1e-5
 
 
-def _f32(weights: Mapping[str, Any]) -> dict[str, np.ndarray]:
-    return {k: np.asarray(v, np.float32) for k, v in weights.items()}
+def _sequence_input(g: GraphBuilder, obs_mean: np.ndarray, obs_std: np.ndarray) -> str:
+    """x_t = (s_t, a_{t-1}) (1, 21): the normalized features and the last command, read from the state."""
+    prev_action = g.slice("state", 0, N_ACTION, 1)
+    return g.op("Concat", [g.features("obs", obs_mean, obs_std), prev_action], "x", axis=1)
 
 
-def _count(weights: Mapping[str, np.ndarray], pattern: str) -> int:
-    rx = re.compile(pattern)
-    return sum(1 for k in weights if rx.fullmatch(k))
-
-
-def _need(weights: Mapping[str, np.ndarray], kind: str, names: list[str]) -> None:
-    missing = [n for n in names if n not in weights]
-    if missing:
-        raise ValueError(f"{kind} weights lack {missing}; pass the student's state_dict() arrays")
-
-
-def _head(g: GraphBuilder, w: Mapping[str, np.ndarray], x: str) -> str:
-    """Final layer and squash into the graph output 'action' [1, 4]."""
-    action = g.squash_action(g.linear(x, w["head.weight"], w["head.bias"], "head"))
-    return g.op("Identity", [action], output="action")
-
-
-# --- MLP -----------------------------------------------------------------------------------------
-
-
-def mlp_step_onnx(
-    weights: Mapping[str, Any],
-    *,
-    obs_mean: np.ndarray,
-    obs_std: np.ndarray,
-    provenance: Mapping[str, Any],
-    controller_id: str = "mlp",
-) -> onnx.ModelProto:
-    """The MLP as an ONNX step model (obs [1, 19], state [1, 4]) -> (action [1, 4], state_out = action)."""
-    w = _f32(weights)
-    n_layer = _count(w, r"layers\.\d+\.weight")
-    _need(w, "MLP", [f"layers.{i}.weight" for i in range(n_layer)] + ["head.weight"])
+def _mlp_nodes(g: GraphBuilder, w: Mapping[str, np.ndarray], obs_mean: np.ndarray, obs_std: np.ndarray):
+    """The MLP up to its head; state [a_{t-1}], written, never read."""
+    n_layer = count_weights(w, r"layers\.\d+\.weight")
+    require_weights(w, "MLP", [f"layers.{i}.weight" for i in range(n_layer)] + ["head.weight"])
     if n_layer == 0:
         raise ValueError("MLP weights lack layers.*; pass MLPStudent.state_dict() arrays")
-    g = GraphBuilder()
     x = g.features("obs", obs_mean, obs_std)  # (1, 17)
     for i in range(n_layer):
         x = g.gelu(g.linear(x, w[f"layers.{i}.weight"], w[f"layers.{i}.bias"], f"fc{i}"))  # (1, hidden)
-    action = _head(g, w, x)
-    g.op("Identity", [action], output="state_out")
-    return controller_model(g, state_size=N_ACTION, controller_id=controller_id,
-                            provenance={**dict(provenance), "kind": "mlp", "receptive_field_steps": 1},
-                            graph_name="mlp_step")
+    return x, [], N_ACTION, {"receptive_field_steps": 1}
 
 
-# --- LSTM ----------------------------------------------------------------------------------------
-
-
-def lstm_step_onnx(
-    weights: Mapping[str, Any],
-    *,
-    obs_mean: np.ndarray,
-    obs_std: np.ndarray,
-    provenance: Mapping[str, Any],
-    controller_id: str = "lstm",
-) -> onnx.ModelProto:
-    """The LSTM as an ONNX step model (obs [1, 19], state [1, 4 + 2 L H]) -> (action [1, 4], state_out)."""
-    w = _f32(weights)
-    n_layer = _count(w, r"lstm\.weight_ih_l\d+")
-    _need(w, "LSTM", ["lstm.weight_hh_l0", "head.weight"])
-    hd = w["lstm.weight_hh_l0"].shape[1]
-    state_size = N_ACTION + 2 * n_layer * hd
-    g = GraphBuilder()
-
+def _lstm_nodes(g: GraphBuilder, w: Mapping[str, np.ndarray], obs_mean: np.ndarray, obs_std: np.ndarray):
+    """The LSTM up to its head; state [1, 4 + 2 L H]."""
+    require_weights(w, "LSTM", ["lstm.weight_hh_l0", "head.weight"])
+    n_layer, hd = lstm_sizes(w, "lstm")
     # state layout: [prev_action (4), h_0, c_0, h_1, c_1, ...], each (H,)
-    prev_action = g.slice("state", 0, N_ACTION, 1)
-    x = g.op("Concat", [g.features("obs", obs_mean, obs_std), prev_action], "x", axis=1)  # (1, 21)
-    new_hc = []
-    for layer in range(n_layer):
-        off = N_ACTION + 2 * layer * hd
-        h, c = g.slice("state", off, off + hd, 1), g.slice("state", off + hd, off + 2 * hd, 1)  # (1, H)
-        h, c = g.lstm_cell(x, h, c, w, "lstm", layer)
-        new_hc += [h, c]
-        x = h
-    action = _head(g, w, x)
-    g.op("Concat", [action, *new_hc], output="state_out", axis=1)
-    return controller_model(g, state_size=state_size, controller_id=controller_id,
-                            provenance={**dict(provenance), "kind": "lstm", "hidden": hd, "n_layer": n_layer},
-                            graph_name="lstm_step")
+    h, new_hc = g.lstm(_sequence_input(g, obs_mean, obs_std), "state", N_ACTION, w, "lstm")
+    return h, new_hc, N_ACTION + 2 * n_layer * hd, {"hidden": hd, "n_layer": n_layer}
 
 
-# --- TCN -----------------------------------------------------------------------------------------
-
-
-def tcn_step_onnx(
-    weights: Mapping[str, Any],
-    *,
-    obs_mean: np.ndarray,
-    obs_std: np.ndarray,
-    provenance: Mapping[str, Any],
-    controller_id: str = "tcn",
-) -> onnx.ModelProto:
-    """The TCN as an ONNX step model (obs [1, 19], state [1, 4 + C (R - 1)]) -> (action [1, 4], state_out).
-
-    Dilations are 2^l (training.tcn.TCNConfig); channels and kernel size are read off the weights.
-    """
-    w = _f32(weights)
-    n_layer = _count(w, r"blocks\.\d+\.conv\.weight")
-    _need(w, "TCN", ["embed.weight", "head.weight"] + [f"blocks.{i}.conv.weight" for i in range(n_layer)])
+def _tcn_nodes(g: GraphBuilder, w: Mapping[str, np.ndarray], obs_mean: np.ndarray, obs_std: np.ndarray):
+    """The TCN up to its head; state [1, 4 + C (R - 1)]. Dilations are 2^l (training.tcn.TCNConfig);
+    channels and kernel size are read off the weights."""
+    n_layer = count_weights(w, r"blocks\.\d+\.conv\.weight")
+    require_weights(w, "TCN", ["embed.weight", "head.weight"] + [f"blocks.{i}.conv.weight" for i in range(n_layer)])
     if n_layer == 0:
         raise ValueError("TCN weights lack blocks.*; pass TCNStudent.state_dict() arrays")
     c, _, k = w["blocks.0.conv.weight"].shape
     dilations = [2**layer for layer in range(n_layer)]
     buffer_steps = [(k - 1) * d for d in dilations]
-    receptive_field = 1 + sum(buffer_steps)
-    state_size = N_ACTION + c * sum(buffer_steps)
-    g = GraphBuilder()
 
     # state layout: [prev_action (4), B_0, B_1, ...]; B_l flat ((k - 1) d_l rows of C), oldest row first
-    prev_action = g.slice("state", 0, N_ACTION, 1)
-    x = g.op("Concat", [g.features("obs", obs_mean, obs_std), prev_action], "x", axis=1)  # (1, 21)
-    h = g.linear(x, w["embed.weight"], w["embed.bias"], "embed")  # (1, C)
+    h = g.linear(_sequence_input(g, obs_mean, obs_std), w["embed.weight"], w["embed.bias"], "embed")  # (1, C)
     offset, new_buffers = N_ACTION, []
     for layer, (d, n) in enumerate(zip(dilations, buffer_steps, strict=True)):
         p = f"blocks.{layer}"
@@ -161,18 +94,40 @@ def tcn_step_onnx(
         kept = [g.slice(buf, c, n * c, 1)] if n > 1 else []  # drop the oldest row
         new_buffers.append(g.op("Concat", [*kept, h], "buffer", axis=1))
         h = g.op("Add", [h, g.linear(g.gelu(z), w[f"{p}.proj.weight"], w[f"{p}.proj.bias"], "proj")], "h")
-    action = _head(g, w, h)
-    g.op("Concat", [action, *new_buffers], output="state_out", axis=1)
-    return controller_model(g, state_size=state_size, controller_id=controller_id,
-                            provenance={**dict(provenance), "kind": "tcn", "channels": int(c), "kernel_size": int(k),
-                                        "n_layer": n_layer, "receptive_field_steps": receptive_field},
-                            graph_name="tcn_step")
+    return h, new_buffers, N_ACTION + c * sum(buffer_steps), {
+        "channels": int(c), "kernel_size": int(k), "n_layer": n_layer, "receptive_field_steps": 1 + sum(buffer_steps)}
+
+
+STUDENT_NODES = {"mlp": _mlp_nodes, "lstm": _lstm_nodes, "tcn": _tcn_nodes}
+"""kind -> (g, weights, obs_mean, obs_std) -> (the head's input, the new state after a_t, state size, facts
+for the provenance): each kind's graph between the input features and the head."""
+
+
+def student_step_onnx(
+    kind: str,
+    weights: Mapping[str, Any],
+    *,
+    obs_mean: np.ndarray,
+    obs_std: np.ndarray,
+    provenance: Mapping[str, Any],
+    controller_id: str | None = None,
+) -> onnx.ModelProto:
+    """An LSTM / TCN / MLP student as an ONNX step model (obs [1, 19], state) -> (action [1, 4], state_out),
+    from its state_dict() arrays; controller_id defaults to the kind."""
+    w = float32_weights(weights)
+    g = GraphBuilder()
+    x, new_state, state_size, facts = STUDENT_NODES[kind](g, w, obs_mean, obs_std)
+    action = g.squash_action(g.linear(x, w["head.weight"], w["head.bias"], "head"))
+    action = g.op("Identity", [action], output="action")
+    if new_state:
+        g.op("Concat", [action, *new_state], output="state_out", axis=1)
+    else:  # the MLP: state_out = action
+        g.op("Identity", [action], output="state_out")
+    return controller_model(g, state_size=state_size, controller_id=controller_id or kind,
+                            provenance={**dict(provenance), "kind": kind, **facts}, graph_name=f"{kind}_step")
 
 
 # --- from a torch module ---------------------------------------------------------------------------
-
-STEP_ONNX = {"mlp": mlp_step_onnx, "lstm": lstm_step_onnx, "tcn": tcn_step_onnx}
-
 
 def student_kind(model: Any) -> str:
     """'lstm', 'tcn' or 'mlp' for a training.{lstm,tcn,mlp} student module."""
@@ -204,8 +159,8 @@ def export_student_step_model(
     """
     kind = student_kind(model)
     weights = state_dict_arrays(model)
-    onnx_model = STEP_ONNX[kind](weights, obs_mean=obs_mean, obs_std=obs_std, provenance=provenance,
-                                 controller_id=controller_id or kind)
+    onnx_model = student_step_onnx(kind, weights, obs_mean=obs_mean, obs_std=obs_std, provenance=provenance,
+                                   controller_id=controller_id)
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     onnx.save(onnx_model, path)
@@ -260,11 +215,10 @@ def max_step_error(model: Any, path: str | os.PathLike, obs_mean, obs_std, n_ste
 
 __all__ = [
     "STUDENT_KINDS",
+    "STUDENT_NODES",
     "export_student_step_model",
-    "lstm_step_onnx",
     "max_step_error",
-    "mlp_step_onnx",
     "raw_inputs_for",
     "student_kind",
-    "tcn_step_onnx",
+    "student_step_onnx",
 ]

@@ -7,11 +7,13 @@ metadata. Torch-free: graphs are built from numpy weights named as in a torch st
     GraphBuilder.features(obs, mean, std)   the same inside an ONNX graph, then normalized
     controller_model(builder, ...)          wraps nodes into a contract model with its metadata
     state_dict_arrays(module)               a torch module's weights as the numpy arrays the builders take
+    float32_weights, require_weights, ...   reading those arrays: checked names, layer counts, LSTM sizes
 """
 
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -143,20 +145,26 @@ class GraphBuilder:
             raise ValueError("obs_mean must be finite and obs_std finite and positive, one value per feature")
         return self.op("Div", [self.op("Sub", [feats, self.const(mean32, "obs_mean")]), self.const(std32, "obs_std")])
 
-    def lstm_cell(self, x: str, h: str, c: str, weights: Mapping[str, np.ndarray], prefix: str, layer: int
-                  ) -> tuple[str, str]:
-        """One step of layer ``layer`` of a torch nn.LSTM whose weights are ``{prefix}.weight_ih_l{layer}`` etc.
-        in ``weights``: x (1, in), h and c (1, H) -> the new (h, c), gates in torch's order (i, f, g, o)."""
-        hd = weights[f"{prefix}.weight_hh_l{layer}"].shape[1]
-        p = f"{prefix}.{{}}_l{layer}"
-        gates = self.op("Add", [self.linear(x, weights[p.format("weight_ih")], weights[p.format("bias_ih")], "ih"),
-                                self.linear(h, weights[p.format("weight_hh")], weights[p.format("bias_hh")], "hh")],
-                        "gates")  # (1, 4H)
-        i, f, gg, o = (self.slice(gates, j * hd, (j + 1) * hd, 1) for j in range(4))
-        c = self.op("Add", [self.op("Mul", [self.op("Sigmoid", [f]), c]),
-                            self.op("Mul", [self.op("Sigmoid", [i]), self.op("Tanh", [gg])])], "c")
-        h = self.op("Mul", [self.op("Sigmoid", [o]), self.op("Tanh", [c])], "h")
-        return h, c
+    def lstm(self, x: str, state: str, offset: int, weights: Mapping[str, np.ndarray], prefix: str
+             ) -> tuple[str, list[str]]:
+        """One step of a stacked torch nn.LSTM (weights ``{prefix}.weight_ih_l{layer}`` etc.) from the (h, c)
+        of each layer in ``state`` at ``offset`` on, [h_0, c_0, h_1, c_1, ...] each (1, H): x (1, in) -> (the
+        top layer's h, the new [h_0, c_0, h_1, c_1, ...]). Gates in torch's order (i, f, g, o)."""
+        n_layer, hd = lstm_sizes(weights, prefix)
+        new_hc = []
+        for layer in range(n_layer):
+            off = offset + 2 * layer * hd
+            h, c = self.slice(state, off, off + hd, 1), self.slice(state, off + hd, off + 2 * hd, 1)  # (1, H)
+            p = f"{prefix}.{{}}_l{layer}"
+            gates = self.op("Add", [self.linear(x, weights[p.format("weight_ih")], weights[p.format("bias_ih")], "ih"),
+                                    self.linear(h, weights[p.format("weight_hh")], weights[p.format("bias_hh")], "hh")],
+                            "gates")  # (1, 4H)
+            i, f, gg, o = (self.slice(gates, j * hd, (j + 1) * hd, 1) for j in range(4))
+            c = self.op("Add", [self.op("Mul", [self.op("Sigmoid", [f]), c]),
+                                self.op("Mul", [self.op("Sigmoid", [i]), self.op("Tanh", [gg])])], "c")
+            x = self.op("Mul", [self.op("Sigmoid", [o]), self.op("Tanh", [c])], "h")
+            new_hc += [x, c]
+        return x, new_hc
 
     def squash_action(self, z: str, margin: float = 0.0) -> str:
         """[1, 4] pre-activations -> normalized commands: tanh for the surfaces, (tanh + 1) / 2 for the
@@ -228,5 +236,29 @@ def state_dict_arrays(model: Any) -> dict[str, np.ndarray]:
     return {k: v.detach().cpu().to(torch.float32).numpy() for k, v in model.state_dict().items()}
 
 
-__all__ = ["IR_VERSION", "OPSET", "GraphBuilder", "controller_features", "controller_model", "normalize",
-           "state_dict_arrays"]
+def float32_weights(weights: Mapping[str, Any]) -> dict[str, np.ndarray]:
+    """The weights as float32 numpy arrays, by name (what the graph builders read)."""
+    return {k: np.asarray(v, np.float32) for k, v in weights.items()}
+
+
+def require_weights(weights: Mapping[str, Any], what: str, names: Sequence[str]) -> None:
+    """ValueError naming those of ``names`` that the weights of ``what`` (a model, a policy) lack, if any."""
+    missing = [n for n in names if n not in weights]
+    if missing:
+        raise ValueError(f"{what} weights lack {missing}; pass the {what}'s state_dict() arrays")
+
+
+def count_weights(weights: Mapping[str, Any], pattern: str) -> int:
+    """How many weight names match the regular expression ``pattern`` in full (layers of a stack)."""
+    rx = re.compile(pattern)
+    return sum(1 for k in weights if rx.fullmatch(k))
+
+
+def lstm_sizes(weights: Mapping[str, Any], prefix: str) -> tuple[int, int]:
+    """(layers, hidden width H) of the torch nn.LSTM whose weights are ``{prefix}.weight_ih_l{layer}`` etc."""
+    n_layer = count_weights(weights, rf"{re.escape(prefix)}\.weight_ih_l\d+")
+    return n_layer, int(np.shape(weights[f"{prefix}.weight_hh_l0"])[1]) if n_layer else 0
+
+
+__all__ = ["IR_VERSION", "OPSET", "GraphBuilder", "controller_features", "controller_model", "count_weights",
+           "float32_weights", "lstm_sizes", "normalize", "require_weights", "state_dict_arrays"]

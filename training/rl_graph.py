@@ -31,12 +31,8 @@ import onnx
 from plant.fcs import FcsGains, TrimSchedule
 from plant.signals import ACTION_HIGH, ACTION_LOW, N_ACTION
 from training.fcs_graph import N_FCS_STATE, fcs_nodes, fcs_provenance
-from training.onnx_graph import GraphBuilder, controller_model
+from training.onnx_graph import GraphBuilder, controller_model, float32_weights, lstm_sizes, require_weights
 from training.rl_env import N_GAIN_LOOPS, OBS_CLIP
-
-
-def _f32(weights: Mapping[str, Any]) -> dict[str, np.ndarray]:
-    return {k: np.asarray(v, np.float32) for k, v in weights.items()}
 
 
 def _layers(weights: Mapping[str, np.ndarray], prefix: str) -> list[int]:
@@ -45,16 +41,10 @@ def _layers(weights: Mapping[str, np.ndarray], prefix: str) -> list[int]:
     return sorted(int(m.group(1)) for k in weights if (m := rx.fullmatch(k)))
 
 
-def _need(weights: Mapping[str, np.ndarray], what: str, names: list[str]) -> None:
-    missing = [n for n in names if n not in weights]
-    if missing:
-        raise ValueError(f"{what} weights lack {missing}; pass the policy's state_dict() arrays")
-
-
 def sac_actor_nodes(g: GraphBuilder, w: Mapping[str, np.ndarray], x: str, low, high) -> str:
     """SB3 SAC actor (``policy.actor`` state_dict: latent_pi.*, mu) -> its deterministic action [1, n]."""
     idx = _layers(w, "latent_pi")
-    _need(w, "SAC actor", ["mu.weight", "mu.bias"])
+    require_weights(w, "SAC actor", ["mu.weight", "mu.bias"])
     for i in idx:
         x = g.op("Relu", [g.linear(x, w[f"latent_pi.{i}.weight"], w[f"latent_pi.{i}.bias"], f"pi{i}")])
     a = g.op("Tanh", [g.linear(x, w["mu.weight"], w["mu.bias"], "mu")])
@@ -69,16 +59,8 @@ def recurrent_ppo_nodes(g: GraphBuilder, w: Mapping[str, np.ndarray], x: str, st
     """sb3-contrib RecurrentPPO actor (policy state_dict: lstm_actor.*, mlp_extractor.policy_net.*, action_net)
     -> (the Gaussian's mean [1, n], unclipped; the new [h, c] per LSTM layer) from the (h, c) in ``state`` at
     ``offset``."""
-    n_layer = sum(1 for k in w if re.fullmatch(r"lstm_actor\.weight_ih_l\d+", k))
-    _need(w, "RecurrentPPO", ["lstm_actor.weight_hh_l0", "action_net.weight", "action_net.bias"])
-    hd = w["lstm_actor.weight_hh_l0"].shape[1]
-    new_hc = []
-    for layer in range(n_layer):
-        off = offset + 2 * layer * hd
-        h, c = g.slice(state, off, off + hd, 1), g.slice(state, off + hd, off + 2 * hd, 1)  # (1, H)
-        h, c = g.lstm_cell(x, h, c, w, "lstm_actor", layer)
-        new_hc += [h, c]
-        x = h
+    require_weights(w, "RecurrentPPO", ["lstm_actor.weight_hh_l0", "action_net.weight", "action_net.bias"])
+    x, new_hc = g.lstm(x, state, offset, w, "lstm_actor")
     for i in _layers(w, "mlp_extractor.policy_net"):
         p = f"mlp_extractor.policy_net.{i}"
         x = g.op("Tanh", [g.linear(x, w[f"{p}.weight"], w[f"{p}.bias"], f"pi{i}")])
@@ -92,8 +74,8 @@ def _clip(g: GraphBuilder, x: str, low, high, hint: str) -> str:
 
 def lstm_state_size(weights: Mapping[str, Any]) -> int:
     """Floats of (h, c) over the actor's LSTM layers (0 without one)."""
-    n_layer = sum(1 for k in weights if re.fullmatch(r"lstm_actor\.weight_ih_l\d+", k))
-    return 2 * n_layer * int(np.shape(weights["lstm_actor.weight_hh_l0"])[1]) if n_layer else 0
+    n_layer, hd = lstm_sizes(weights, "lstm_actor")
+    return 2 * n_layer * hd
 
 
 def rl_step_onnx(
@@ -112,7 +94,7 @@ def rl_step_onnx(
 
     ``weights``: SAC ``policy.actor.state_dict()`` or RecurrentPPO ``policy.state_dict()`` arrays; ``fcs``:
     the FCS (gains, trim schedule) an fcs_rl policy schedules."""
-    w = _f32(weights)
+    w = float32_weights(weights)
     if agent == "fcs_rl":
         if fcs is None:
             raise ValueError("an fcs_rl policy needs the FCS it schedules (fcs=(gains, trim schedule))")

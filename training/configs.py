@@ -1,5 +1,6 @@
-"""The training configurations, torch-free: the Decision Transformer's sizes (``DTConfig``), its
-trainer's keys (``TrainDTConfig``), the Lyapunov function's (``LyapunovConfig``) and the RL baselines'
+"""The training configurations, torch-free: the sizes every model's config starts with
+(``ControllerDims``), the Decision Transformer's sizes (``DTConfig``), its trainer's keys
+(``TrainDTConfig``), the Lyapunov function's (``LyapunovConfig``) and the RL baselines'
 (``TrainRLConfig``). The trainers (training/dt.py, training/train_dt.py, training/lyapunov.py,
 training/train_rl.py) use them from here, and the pipeline stages of a workflow file
 (workflows/pipeline.py ``TrainStage``, ``RLStage``) take their keys, defaults and types from them, so a
@@ -33,14 +34,26 @@ class LyapunovConfig:
 
 
 @dataclass(frozen=True)
-class DTConfig:
-    """Sizes of the Decision Transformer; the defaults are the paper's student (about 0.6M parameters
-    here: the paper's 0.8M include a 128k-entry absolute timestep embedding that this model drops)."""
+class ControllerDims:
+    """The sizes every controller model's config starts with (DTConfig; the students' LSTMConfig,
+    TCNConfig, MLPConfig): what goes in and what comes out at each control step."""
 
     obs_dim: int = N_OBS
     """Normalized OBSERVATION features per step."""
     act_dim: int = N_ACTION
     """Normalized commands (aileron, elevator, rudder, throttle)."""
+
+    @property
+    def input_dim(self) -> int:
+        """Width of x_t = (s_t, a_{t-1}), the per-step input of the sequence students (LSTM, TCN)."""
+        return self.obs_dim + self.act_dim
+
+
+@dataclass(frozen=True)
+class DTConfig(ControllerDims):
+    """Sizes of the Decision Transformer; the defaults are the paper's student (about 0.6M parameters
+    here: the paper's 0.8M include a 128k-entry absolute timestep embedding that this model drops)."""
+
     d_model: int = 128
     """Embedding width."""
     n_layer: int = 3

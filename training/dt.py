@@ -23,7 +23,7 @@ from torch import nn
 
 from training.configs import DTConfig
 from training.dt_layout import FINE_ERROR_FEATURES, TOKENS_PER_STEP, alibi_slopes
-from training.mlp import clip_commands, squash_commands
+from training.mlp import StepModel, clip_commands, squash_commands
 
 QUERY_CHUNK_TOKENS = 60
 """queries per chunk of the training forward's banded attention (20 control steps): with the
@@ -89,11 +89,10 @@ class Block(nn.Module):
         return x + self.dropout(self.mlp(self.ln2(x)))
 
 
-class DecisionTransformer(nn.Module):
+class DecisionTransformer(StepModel):
     def __init__(self, cfg: DTConfig | None = None):
-        super().__init__()
         cfg = cfg or DTConfig()
-        self.config = cfg
+        super().__init__(cfg)
         d = cfg.d_model
         self.embed_rtg = nn.Linear(1, d)
         self.embed_obs = nn.Linear(cfg.obs_dim + (FINE_ERROR_FEATURES if cfg.fine_errors else 0), d)
@@ -112,13 +111,6 @@ class DecisionTransformer(nn.Module):
         self.head = nn.Linear(d, cfg.act_dim)
         self.register_buffer("slopes", torch.from_numpy(alibi_slopes(cfg.n_head)), persistent=False)
         nn.init.normal_(self.type_embedding, std=0.02)
-
-    @property
-    def state_size(self) -> int:
-        return self.config.state_size
-
-    def num_parameters(self) -> int:
-        return sum(p.numel() for p in self.parameters())
 
     def squash(self, z: torch.Tensor, clip: bool = True) -> torch.Tensor:
         """Pre-activations -> normalized commands (training.mlp.squash_commands, shared by every student).
@@ -193,9 +185,6 @@ class DecisionTransformer(nn.Module):
         dist = torch.arange(q_len, device=device)[:, None] - torch.arange(q_len + w - 1, device=device)[None, :] + w - 1
         band = (dist >= 0) & (dist < w)
         return self._bias(dist).masked_fill(~band[None], float("-inf"))
-
-    def initial_state(self, batch: int = 1) -> torch.Tensor:
-        return torch.zeros(batch, self.state_size)
 
     def step(
         self, obs_features: torch.Tensor, state: torch.Tensor, target_rtg: float

@@ -20,45 +20,29 @@ from dataclasses import dataclass
 import torch
 from torch import nn
 
-from plant.signals import N_ACTION, N_OBS
-from training.mlp import squash_commands
+from training.configs import ControllerDims
+from training.mlp import StepModel, squash_commands
 
 
 @dataclass(frozen=True)
-class LSTMConfig:
+class LSTMConfig(ControllerDims):
     """Sizes of the LSTM; the defaults give about 0.63M parameters, the DT's 0.6M."""
 
-    obs_dim: int = N_OBS
-    """Normalized OBSERVATION features per step."""
-    act_dim: int = N_ACTION
-    """Normalized commands (aileron, elevator, rudder, throttle); a_{t-1} is an input too."""
     hidden: int = 224
     """H: width of h and c in every layer."""
     n_layer: int = 2
-
-    @property
-    def input_dim(self) -> int:
-        return self.obs_dim + self.act_dim
 
     @property
     def state_size(self) -> int:
         return self.act_dim + 2 * self.n_layer * self.hidden
 
 
-class LSTMStudent(nn.Module):
+class LSTMStudent(StepModel):
     def __init__(self, cfg: LSTMConfig | None = None):
-        super().__init__()
         cfg = cfg or LSTMConfig()
-        self.config = cfg
+        super().__init__(cfg)
         self.lstm = nn.LSTM(cfg.input_dim, cfg.hidden, num_layers=cfg.n_layer, batch_first=True)
         self.head = nn.Linear(cfg.hidden, cfg.act_dim)
-
-    @property
-    def state_size(self) -> int:
-        return self.config.state_size
-
-    def num_parameters(self) -> int:
-        return sum(p.numel() for p in self.parameters())
 
     def forward(self, obs_features: torch.Tensor, prev_actions: torch.Tensor) -> torch.Tensor:
         """obs_features (B, T, 17) normalized, prev_actions (B, T, 4) = a_{t-1} -> commands (B, T, 4).
@@ -68,9 +52,6 @@ class LSTMStudent(nn.Module):
         x = torch.cat([obs_features, prev_actions], dim=-1)  # (B, T, 21)
         h, _ = self.lstm(x)  # (B, T, H)
         return squash_commands(self.head(h))
-
-    def initial_state(self, batch: int = 1) -> torch.Tensor:
-        return torch.zeros(batch, self.state_size)
 
     def step(self, obs_features: torch.Tensor, state: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """One control step: obs_features (B, 17), state (B, N_STATE) -> (action (B, 4), state_out)."""

@@ -6,7 +6,8 @@ It shows what the sequence models (DT, LSTM, TCN) gain from their context: it ca
 from history, only react to the current state. `step` has the ONNX contract's shape; its state is
 just the previous command (written, never read), so every student's state starts [prev_action (4), ...]
 and the FMU shows the last command like the others. training/export_students.py writes `step` as
-ONNX; `forward` and `step` must stay the same function.
+ONNX; `forward` and `step` must stay the same function. The file also holds what every controller
+model shares: the output squash (`squash_commands`, `clip_commands`) and the `StepModel` base.
 
 state layout (float32, MLPConfig.state_size = 4):
     [prev_action (4)]
@@ -19,7 +20,8 @@ from dataclasses import dataclass
 import torch
 from torch import nn
 
-from plant.signals import ACTION_HIGH, ACTION_LOW, N_ACTION, N_OBS
+from plant.signals import ACTION_HIGH, ACTION_LOW
+from training.configs import ControllerDims
 
 
 def squash_commands(z: torch.Tensor, margin: float = 0.0) -> torch.Tensor:
@@ -40,14 +42,29 @@ def clip_commands(a: torch.Tensor) -> torch.Tensor:
     return torch.minimum(torch.maximum(a, lo), hi)
 
 
+class StepModel(nn.Module):
+    """What every controller model (the DT; the LSTM, TCN and MLP students) shares: its ``config``, the
+    size of its step form's flat state, and the zero state an episode starts from."""
+
+    def __init__(self, cfg: ControllerDims):
+        super().__init__()
+        self.config = cfg
+
+    @property
+    def state_size(self) -> int:
+        return self.config.state_size
+
+    def num_parameters(self) -> int:
+        return sum(p.numel() for p in self.parameters())
+
+    def initial_state(self, batch: int = 1) -> torch.Tensor:
+        return torch.zeros(batch, self.state_size)
+
+
 @dataclass(frozen=True)
-class MLPConfig:
+class MLPConfig(ControllerDims):
     """Sizes of the MLP; the defaults give about 0.61M parameters, the DT's 0.6M."""
 
-    obs_dim: int = N_OBS
-    """Normalized OBSERVATION features per step."""
-    act_dim: int = N_ACTION
-    """Normalized commands (aileron, elevator, rudder, throttle)."""
     hidden: int = 448
     """Width of every hidden layer."""
     n_layer: int = 4
@@ -63,22 +80,14 @@ class MLPConfig:
         return 1
 
 
-class MLPStudent(nn.Module):
+class MLPStudent(StepModel):
     def __init__(self, cfg: MLPConfig | None = None):
-        super().__init__()
         cfg = cfg or MLPConfig()
-        self.config = cfg
+        super().__init__(cfg)
         widths = [cfg.obs_dim] + [cfg.hidden] * cfg.n_layer
         self.layers = nn.ModuleList(nn.Linear(a, b) for a, b in zip(widths[:-1], widths[1:], strict=True))
         self.act = nn.GELU()
         self.head = nn.Linear(cfg.hidden, cfg.act_dim)
-
-    @property
-    def state_size(self) -> int:
-        return self.config.state_size
-
-    def num_parameters(self) -> int:
-        return sum(p.numel() for p in self.parameters())
 
     def forward(self, obs_features: torch.Tensor, prev_actions: torch.Tensor | None = None) -> torch.Tensor:
         """obs_features (B, T, 17) or (B, 17) normalized -> commands of the same leading shape, (..., 4).
@@ -90,13 +99,10 @@ class MLPStudent(nn.Module):
             x = self.act(layer(x))  # (..., hidden)
         return squash_commands(self.head(x))
 
-    def initial_state(self, batch: int = 1) -> torch.Tensor:
-        return torch.zeros(batch, self.state_size)
-
     def step(self, obs_features: torch.Tensor, state: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """One control step: obs_features (B, 17), state (B, 4) -> (action (B, 4), state_out = action)."""
         action = self.forward(obs_features)
         return action, action.clone()
 
 
-__all__ = ["MLPConfig", "MLPStudent", "clip_commands", "squash_commands"]
+__all__ = ["MLPConfig", "MLPStudent", "StepModel", "clip_commands", "squash_commands"]

@@ -25,18 +25,14 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
-from plant.signals import N_ACTION, N_OBS
-from training.mlp import squash_commands
+from training.configs import ControllerDims
+from training.mlp import StepModel, squash_commands
 
 
 @dataclass(frozen=True)
-class TCNConfig:
+class TCNConfig(ControllerDims):
     """Sizes of the TCN; the defaults give about 0.63M parameters, the DT's 0.6M."""
 
-    obs_dim: int = N_OBS
-    """Normalized OBSERVATION features per step."""
-    act_dim: int = N_ACTION
-    """Normalized commands (aileron, elevator, rudder, throttle); a_{t-1} is an input too."""
     channels: int = 176
     """C: width of every block."""
     n_layer: int = 5
@@ -47,10 +43,6 @@ class TCNConfig:
     def __post_init__(self) -> None:
         if self.kernel_size < 2 or self.n_layer < 1 or self.channels < 1:
             raise ValueError(f"TCNConfig needs kernel_size >= 2, n_layer >= 1, channels >= 1, got {self}")
-
-    @property
-    def input_dim(self) -> int:
-        return self.obs_dim + self.act_dim
 
     @property
     def dilations(self) -> tuple[int, ...]:
@@ -84,21 +76,13 @@ class TCNBlock(nn.Module):
         return h + self.proj(F.gelu(z))
 
 
-class TCNStudent(nn.Module):
+class TCNStudent(StepModel):
     def __init__(self, cfg: TCNConfig | None = None):
-        super().__init__()
         cfg = cfg or TCNConfig()
-        self.config = cfg
+        super().__init__(cfg)
         self.embed = nn.Linear(cfg.input_dim, cfg.channels)
         self.blocks = nn.ModuleList(TCNBlock(cfg, d) for d in cfg.dilations)
         self.head = nn.Linear(cfg.channels, cfg.act_dim)
-
-    @property
-    def state_size(self) -> int:
-        return self.config.state_size
-
-    def num_parameters(self) -> int:
-        return sum(p.numel() for p in self.parameters())
 
     def forward(self, obs_features: torch.Tensor, prev_actions: torch.Tensor) -> torch.Tensor:
         """obs_features (B, T, 17) normalized, prev_actions (B, T, 4) = a_{t-1} -> commands (B, T, 4)."""
@@ -106,9 +90,6 @@ class TCNStudent(nn.Module):
         for block in self.blocks:
             h = block(h)
         return squash_commands(self.head(h))
-
-    def initial_state(self, batch: int = 1) -> torch.Tensor:
-        return torch.zeros(batch, self.state_size)
 
     def step(self, obs_features: torch.Tensor, state: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """One control step: obs_features (B, 17), state (B, N_STATE) -> (action (B, 4), state_out).

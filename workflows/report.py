@@ -117,13 +117,28 @@ def _heading_near_reference(psi, psi_ref) -> np.ndarray:
     return ref + wrap_pi(np.asarray(psi, dtype=float) - ref)
 
 
-def _trajectory_figure(out: Path, wf: Workflow, scenario: str) -> bytes | None:
+def _pyplot():
+    """matplotlib.pyplot on the Agg backend (no display), imported only when a figure is drawn."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _png(fig, **savefig) -> bytes:
+    """The figure as PNG bytes at 80 dpi; closes it."""
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=80, **savefig)
+    _pyplot().close(fig)
+    return buf.getvalue()
+
+
+def _trajectory_figure(out: Path, wf: Workflow, scenario: str) -> bytes | None:
     import pyarrow.parquet as pq
 
+    plt = _pyplot()
     fig, axes = plt.subplots(4, 1, figsize=(8, 9), sharex=True)
     drawn = False
     for c in wf.controllers:
@@ -155,11 +170,8 @@ def _trajectory_figure(out: Path, wf: Workflow, scenario: str) -> bytes | None:
     axes[3].legend(fontsize=6, ncol=3)
     axes[-1].set_xlabel("time (s); red: fault onset")
     fig.suptitle(f"{scenario}: seed {wf.seed}")
-    buf = io.BytesIO()
     fig.tight_layout()
-    fig.savefig(buf, format="png", dpi=80)
-    plt.close(fig)
-    return buf.getvalue()
+    return _png(fig)
 
 
 def lyapunov_energy(traj: dict, V) -> np.ndarray:
@@ -209,11 +221,7 @@ def _energy_rows(wf: Workflow, energies: dict) -> tuple[list[str], list[list[str
 
 def _lyapunov_figure(wf: Workflow, scenario: str, energies: dict[str, list[tuple[np.ndarray, np.ndarray]]]
                      ) -> bytes | None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    plt = _pyplot()
     fig, ax = plt.subplots(figsize=(8, 3))
     drawn = False
     for c in wf.controllers:
@@ -238,11 +246,8 @@ def _lyapunov_figure(wf: Workflow, scenario: str, energies: dict[str, list[tuple
     ax.set_ylabel("V(s), mean ± std")
     ax.legend(fontsize=7)
     ax.set_title(f"{scenario}: Lyapunov energy")
-    buf = io.BytesIO()
     fig.tight_layout()
-    fig.savefig(buf, format="png", dpi=80)
-    plt.close(fig)
-    return buf.getvalue()
+    return _png(fig)
 
 
 def _find(rel: str, wf_dir: Path | None) -> Path | None:
@@ -313,9 +318,6 @@ def attention_maps(probe, traj: dict, end: int) -> tuple[np.ndarray, float]:
 def _attention_figure(maps: dict[str, np.ndarray], titles: dict[str, str], suptitle: str) -> bytes:
     """Heatmaps side by side: rows layer x token type (R, s, a), columns steps back, mean over heads."""
     import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
     from matplotlib.colors import LogNorm
 
     from training.attention import TOKEN_NAMES, key_layout
@@ -334,6 +336,7 @@ def _attention_figure(maps: dict[str, np.ndarray], titles: dict[str, str], supti
     vmax = float(values.max()) if values.size else 1.0
     norm = LogNorm(vmin=max(vmax * 1e-4, float(values.min()) if values.size else 1e-4), vmax=vmax)
     cmap = matplotlib.colormaps["viridis"].with_extremes(bad="#e8e8e8")
+    plt = _pyplot()
     fig, axes = plt.subplots(1, len(grids), figsize=(5.2 * len(grids) + 1, 1.2 + 0.32 * 3 * n_layer), squeeze=False)
     ticks = np.unique(np.linspace(0, k, min(k, 6) + 1).round().astype(int))
     for ax, (name, g) in zip(axes[0], grids.items(), strict=True):
@@ -347,10 +350,7 @@ def _attention_figure(maps: dict[str, np.ndarray], titles: dict[str, str], supti
         ax.set_title(titles[name], fontsize=9)
     fig.colorbar(im, ax=axes[0].tolist(), label="attention of s_t (mean over heads)", fraction=0.04)
     fig.suptitle(suptitle, fontsize=10, y=1.04)
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=80, bbox_inches="tight")
-    plt.close(fig)
-    return buf.getvalue()
+    return _png(fig, bbox_inches="tight")
 
 
 def _attention_probe(wf: Workflow, wf_dir: Path | None):

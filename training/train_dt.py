@@ -204,10 +204,6 @@ def train(dataset_dir: str | Path | list, out_dir: str | Path, cfg: TrainDTConfi
                          defaults=json.loads(json.dumps(asdict(TrainDTConfig()))))
     if ck is None and init is not None:
         model.load_state_dict(model.widen(policy_weights(init)))
-        if init.get("lyapunov"):
-            V, g = LyapunovNet().to(device), OneStepModel().to(device)
-            V.load_state_dict(init["lyapunov"]["V"])
-            g.load_state_dict(init["lyapunov"]["g"])
         log(f"initialized from {init_checkpoint} (step {init['step']})")
     if ck is not None:
         if init is not None and (not np.array_equal(ck["obs_mean"], p.mean) or not np.array_equal(ck["obs_std"], p.std)
@@ -220,11 +216,12 @@ def train(dataset_dir: str | Path | list, out_dir: str | Path, cfg: TrainDTConfi
         if cfg.ema_decay > 0 and ck.get("ema"):
             average = WeightAverage(model, cfg.ema_decay, ck["ema"]["state"], ck["ema"]["updates"])
         rng.bit_generator.state = ck["rng"]
-        if ck.get("lyapunov"):
-            V, g = LyapunovNet().to(device), OneStepModel().to(device)
-            V.load_state_dict(ck["lyapunov"]["V"])
-            g.load_state_dict(ck["lyapunov"]["g"])
         log(f"resumed from {ckpt_path} at step {step}")
+    restored = ck if ck is not None else init  # V and g come with the run this one continues, if any
+    if restored is not None and restored.get("lyapunov"):
+        V, g = LyapunovNet().to(device), OneStepModel().to(device)
+        V.load_state_dict(restored["lyapunov"]["V"])
+        g.load_state_dict(restored["lyapunov"]["g"])
     if cfg.ema_decay > 0 and average is None:
         average = WeightAverage(model, cfg.ema_decay)
     if cfg.lyapunov_gamma > 0 and V is None:

@@ -580,7 +580,7 @@ def run_pipeline(pl: Pipeline, wf_path: Path, wf_sha: str, root: Path | None = N
                 pl.dagger, _dt_learner(pl.dagger, cfg), d, [ds_dir], run_dir, base, wf_path, log)
             total_steps = t.steps + shipped * pl.dagger.steps
         log(f"[3/4] export -> {onnx_path}")
-        prov = export(run_dir, onnx_path, lyap_path, controller_id=e.controller_id, attention_onnx=attn_path)
+        export(run_dir, onnx_path, lyap_path, controller_id=e.controller_id, attention_onnx=attn_path)
     elif t.model in ("lstm", "tcn", "mlp"):
         from training import train_student
 

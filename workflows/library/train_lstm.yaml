@@ -5,16 +5,17 @@
 # the shared folder resumes instead of collecting again) and the 15 DAgger rounds of train_dt.yaml
 # (flown by the DT's students, labelled by the same teacher) (train.include; run train_dt.yaml
 # first), at 1,000 steps at batch 64, about 0.3 s a step (300 before: a loss of 0.045 against the
-# MLP's 0.012). Then 3 DAgger rounds flown by the lstm itself (100 flights each, the teacher flying
-# 25 %, 12 % and 6 % of the steps; half of the randomized flights jam the rudder and 30 % of the
-# others lose thrust, as in the DT's last rounds; the anchored teacher labels; 300 fine-tuning steps
-# a round on everything so far), then the first training and the three rounds fly the 80 validation
-# cases (10 per scenario, seeds from 100,000) and the best ships: fewest crashes, then the best mean
-# return. Before, the baselines learnt from the DT's data only: the DT's rounds correct the DT's own
-# drift, not the baseline's, so a baseline met states in flight that no label covered.
+# MLP's 0.012). Then 2 DAgger rounds flown by the lstm itself (100 flights each, the teacher flying
+# 25 % and 12 % of the steps; half of the randomized flights jam the rudder and 30 % of the others
+# lose thrust, as in the DT's last rounds; the anchored teacher labels; 300 fine-tuning steps a
+# round on everything so far; two rounds, not the MLP's three, because a round of the sequence
+# models costs more), then the first training and the two rounds fly the 80 validation cases (10 per
+# scenario, seeds from 100,000) and the best ships: fewest crashes, then the best mean return.
+# Before, the baselines learnt from the DT's data only: the DT's rounds correct the DT's own drift,
+# not the baseline's, so a baseline met states in flight that no label covered.
 workflow: train_lstm
 kind: pipeline
-description: The paper's lstm baseline under the DT's protocol (its data, 3 DAgger rounds of its own, the validation gate), exported as an FMU.
+description: The paper's lstm baseline under the DT's protocol (its data, 2 DAgger rounds of its own, the validation gate), exported as an FMU.
 dataset:
   out: runs/data/expert_jam
   episodes: 600
@@ -35,7 +36,7 @@ train:
   include: [runs/data/dagger_fe/round-1, runs/data/dagger_fe/round-2, runs/data/dagger_fe/round-3, runs/data/dagger_fe/round-4, runs/data/dagger_fe/round-5, runs/data/dagger_fe/round-6, runs/data/dagger_fe/round-7, runs/data/dagger_fe/round-8, runs/data/dagger_fe/round-9, runs/data/dagger_fe/round-10, runs/data/dagger_fe/round-11, runs/data/dagger_fe/round-12, runs/data/dagger_fe/round-13, runs/data/dagger_fe/round-14, runs/data/dagger_fe/round-15]
 dagger:
   out: runs/data/dagger_lstm
-  rounds: 3
+  rounds: 2
   episodes: 100
   teacher_fraction: 0.25
   teacher_fraction_decay: 0.5

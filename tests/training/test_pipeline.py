@@ -260,6 +260,11 @@ def test_student_pipeline_flies_dagger_rounds_of_its_own(tmp_path, monkeypatch, 
 
     np.testing.assert_array_equal(ck["obs_mean"], base["obs_mean"])  # the weights' normalization, kept
     np.testing.assert_array_equal(ck["obs_std"], base["obs_std"])
+    from training.train_student import TrainStudentConfig, train
+
+    with pytest.raises(ValueError, match="a mlp checkpoint cannot start a tcn run"):
+        train([tmp_path / "runs/d2"], tmp_path / "runs/x", TrainStudentConfig(kind="tcn", steps=1),
+              init_checkpoint=tmp_path / "runs/t2/checkpoint.pt")
     bad = tmp_path / "bad.yaml"
     for key, value in (("fine_errors", "[20.0, 0.035, 4.0]"), ("jammed_label", "center"), ("command_margin", "0.1")):
         bad.write_text((tmp_path / "p.yaml").read_text().replace("dagger: {", f"dagger: {{{key}: {value}, "))

@@ -319,21 +319,30 @@ def _round_train_config(dg: DaggerStage, cfg, i: int):
 @dataclass(frozen=True)
 class _Learner:
     """What the DAgger rounds need of a student's trainer: ``train(folders, out, cfg, log=,
-    init_checkpoint=)``, ``export(checkpoint folder, onnx path, controller_id=)`` and the fine-tuning
-    configuration of round i, ``round_config(i)``."""
+    init_checkpoint=)``, ``export(checkpoint folder, onnx path, controller_id=)``, the fine-tuning
+    configuration of round i, ``round_config(i)``, and what of it goes into the round's manifest
+    entry, ``round_notes(cfg)``."""
 
     train: object
     export: object
     round_config: object
+    round_notes: object = lambda cfg: {}
 
 
-def _dt_learner(dg: DaggerStage, cfg) -> _Learner:
+def _dt_round_notes(cfg) -> dict:
+    """The DT's round-specific settings, where they differ from the plain recipe's."""
+    return {**({"command_margin": cfg.model.command_margin} if cfg.model.command_margin else {}),
+            **({"fine_errors": list(cfg.model.fine_errors)} if cfg.model.fine_errors else {}),
+            **({"jammed_label": cfg.jammed_label} if cfg.jammed_label != "teacher" else {})}
+
+
+def _dt_learner(dg: DaggerStage | None, cfg) -> _Learner:
     from training.train_dt import export, train
 
-    return _Learner(train, export, lambda i: _round_train_config(dg, cfg, i))
+    return _Learner(train, export, lambda i: _round_train_config(dg, cfg, i), _dt_round_notes)
 
 
-def _student_learner(dg: DaggerStage, scfg) -> _Learner:
+def _student_learner(dg: DaggerStage | None, scfg) -> _Learner:
     """A baseline's rounds fine-tune the previous round's weights for ``dagger.steps`` steps, with the
     DT's short warm-up; the DT-only keys are refused before (check_dagger_stage)."""
     from training import train_student
@@ -382,16 +391,12 @@ def _dagger_rounds(dg: DaggerStage, learner: _Learner, d: DatasetStage, folders:
         crashes = sum(s.get("crashes", 0) for s in m["shards"])
         log(f"  dagger round {i}: {m['n_steps']} steps, {crashes} of {m['n_episodes']} episodes crashed")
         round_cfg = learner.round_config(i)
-        model = getattr(round_cfg, "model", None)
         parts.append({"round": i, "dataset_sha256": m["dataset_sha256"], "steps": m["n_steps"],
                       "episodes": m["n_episodes"], "crashed_episodes": crashes, "teacher_fraction": beta,
                       "airframe_jam": airframes.get("airframe_jam", 0.0),
                       **({k: airframes[k] for k in ("airframe_engine", "airframe_engine_max_scale")}
                          if "airframe_engine" in airframes else {}),
-                      **({"command_margin": model.command_margin} if getattr(model, "command_margin", 0) else {}),
-                      **({"fine_errors": list(model.fine_errors)} if getattr(model, "fine_errors", None) else {}),
-                      **({"jammed_label": round_cfg.jammed_label}
-                         if getattr(round_cfg, "jammed_label", "teacher") != "teacher" else {})})
+                      **learner.round_notes(round_cfg)})
         folders.append(ds_i)
         res = learner.train(folders, rdir, round_cfg,
                             log=lambda msg: log(f"  {msg}"), init_checkpoint=prev / "checkpoint.pt")
@@ -569,34 +574,35 @@ def run_pipeline(pl: Pipeline, wf_path: Path, wf_sha: str, root: Path | None = N
     onnx_path, fmu_path = _resolve(base, e.onnx), _resolve(base, e.fmu)
     lyap_path = _resolve(base, e.lyapunov_onnx) if e.lyapunov_onnx else None
     attn_path = _resolve(base, e.attention_onnx) if e.attention_onnx else None
-    dagger_parts: list[dict] = []
-    first_validation = None
-    total_steps = t.steps
     if t.model == "dt":
         cfg = _config(TrainDTConfig, t, lyapunov=LyapunovConfig(steps=t.lyapunov_steps), model=_config(DTConfig, t))
         res = train(ds_dir, run_dir, cfg, log=lambda m: log(f"  {m}"))
-        if pl.dagger is not None:
-            run_dir, res, dagger_parts, shipped, first_validation = _dagger_rounds(
-                pl.dagger, _dt_learner(pl.dagger, cfg), d, [ds_dir], run_dir, base, wf_path, log)
-            total_steps = t.steps + shipped * pl.dagger.steps
-        log(f"[3/4] export -> {onnx_path}")
-        export(run_dir, onnx_path, lyap_path, controller_id=e.controller_id, attention_onnx=attn_path)
+        learner, folders = _dt_learner(pl.dagger, cfg), [ds_dir]
+
+        def ship(folder: Path) -> None:
+            export(folder, onnx_path, lyap_path, controller_id=e.controller_id, attention_onnx=attn_path)
     elif t.model in ("lstm", "tcn", "mlp"):
         from training import train_student
 
         scfg = _config(train_student.TrainStudentConfig, t, kind=t.model)
         folders = [ds_dir] + [_resolve(base, f) for f in t.include]
         res = train_student.train(folders if t.include else ds_dir, run_dir, scfg, log=lambda m: log(f"  {m}"))
-        total_steps = t.steps
-        if pl.dagger is not None:
-            run_dir, res, dagger_parts, shipped, first_validation = _dagger_rounds(
-                pl.dagger, _student_learner(pl.dagger, scfg), d, folders, run_dir, base, wf_path, log)
-            total_steps = t.steps + shipped * pl.dagger.steps
-        log(f"[3/4] export -> {onnx_path}")
-        train_student.export(run_dir, onnx_path, controller_id=e.controller_id)
+        learner = _student_learner(pl.dagger, scfg)
         lyap_path = None
+
+        def ship(folder: Path) -> None:
+            train_student.export(folder, onnx_path, controller_id=e.controller_id)
     else:
         raise UsageError(f"{wf_path}: train.model: {t.model!r} is not one of dt, lstm, tcn, mlp")
+    dagger_parts: list[dict] = []
+    first_validation = None
+    total_steps = t.steps
+    if pl.dagger is not None:
+        run_dir, res, dagger_parts, shipped, first_validation = _dagger_rounds(
+            pl.dagger, learner, d, folders, run_dir, base, wf_path, log)
+        total_steps = t.steps + shipped * pl.dagger.steps
+    log(f"[3/4] export -> {onnx_path}")
+    ship(run_dir)
     log(f"[4/4] FMU ({', '.join(e.platforms)}) -> {fmu_path}")
     _build_fmu(e, onnx_path, fmu_path)
 

@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 
 from plant.signals import N_ACTION, N_OBS
 from training.dt_layout import FINE_ERROR_FEATURES, DTDims
+from training.integral import IntegralAction
 
 JAMMED_LABELS = ("teacher", "center")
 """what a jammed surface's own command is trained to (TrainDTConfig.jammed_label)"""
@@ -84,12 +85,25 @@ class DTConfig(ControllerDims):
     pushed: along the shipped DT's nominal flight the aileron stood 0.06 from its label at 1 deg of
     heading error. tanh(e / c) resolves the errors near zero and saturates beyond c"""
 
+    integral_action: dict | None = None
+    """None, or the integral term of the step model (training.integral.IntegralAction as a dict:
+    gains, limits, tau_s): leaky integrals of the tracking errors and the sideslip in the FMU state,
+    added to the network's command through the teacher's integral gains. The network is trained on
+    the anchored label as before; the flown command, and so the a-tokens of the data it flies, carry
+    the term."""
+
     def __post_init__(self) -> None:
         scales = tuple(float(c) for c in self.fine_errors)
         if scales and (len(scales) != FINE_ERROR_FEATURES or not all(0.0 < c < float("inf") for c in scales)):
             raise ValueError(f"fine_errors {list(self.fine_errors)!r} must be empty or {FINE_ERROR_FEATURES} "
                              "positive finite scales (c_h ft, c_psi rad, c_vt ft/s)")
         object.__setattr__(self, "fine_errors", scales)
+        if self.integral_action is not None:
+            object.__setattr__(self, "integral_action", IntegralAction.from_dict(self.integral_action).as_dict())
+
+    @property
+    def integral(self) -> IntegralAction | None:
+        return None if self.integral_action is None else IntegralAction.from_dict(self.integral_action)
 
     @property
     def dims(self) -> DTDims:

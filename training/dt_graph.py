@@ -26,6 +26,7 @@ from onnx import TensorProto, helper
 
 from plant.signals import N_ACTION, N_OBS
 from training.dt_layout import FINE_ERROR_FEATURES, TOKENS_PER_STEP, DTDims, alibi_slopes
+from training.integral import N_INTEGRALS, IntegralAction
 from training.onnx_graph import IR_VERSION, OPSET, GraphBuilder, controller_model, float32_weights, state_dict_arrays
 
 
@@ -113,6 +114,9 @@ class DTGraphInputs:
     """Where the weights come from (run, step, dataset hash), written into the model's metadata."""
     command_margin: float = 0.0
     """DTConfig.command_margin: the graphs' action is the command clipped at the stops, as flown."""
+    integral_action: IntegralAction | None = None
+    """DTConfig.integral_action: integrators of the tracking errors in the step model's state, whose
+    term is added to the network's command (training.integral)."""
 
     @classmethod
     def from_module(cls, model: Any, obs_mean: np.ndarray, obs_std: np.ndarray, target_rtg: float,
@@ -120,7 +124,7 @@ class DTGraphInputs:
         """The inputs for a torch training.dt.DecisionTransformer and its checkpoint's statistics."""
         cfg = model.config
         return cls(state_dict_arrays(model), cfg.n_head, cfg.context_steps, obs_mean, obs_std, target_rtg,
-                   provenance, cfg.command_margin)
+                   provenance, cfg.command_margin, cfg.integral)
 
     def checked_weights(self) -> tuple[dict[str, np.ndarray], DTDims]:
         """The weights as float32 arrays and the sizes read off them, checked (dt_weights)."""
@@ -232,12 +236,15 @@ def embed_observation(g: GraphBuilder, w: Mapping[str, np.ndarray], obs_norm: st
     return embed_token(g, w, "embed_obs", x, token_type=1)
 
 
-def dt_action_output(g: GraphBuilder, w: Mapping[str, np.ndarray], x: str, row: int, command_margin: float) -> str:
-    """The graph output ``action`` [1, 4] from token row ``row`` of the last block's output ``x``: final
-    LayerNorm, head, squash (with the model's command margin: clipped at the stops); returns its name."""
+def dt_action_output(g: GraphBuilder, w: Mapping[str, np.ndarray], x: str, row: int, command_margin: float,
+                     output: str | None = "action") -> str:
+    """The network's command [1, 4] from token row ``row`` of the last block's output ``x``: final
+    LayerNorm, head, squash (with the model's command margin: clipped at the stops); also the graph
+    output ``output`` unless None; returns its name."""
     s_out = g.layer_norm(g.slice(x, row, row + 1, 0), w["ln_f.weight"], w["ln_f.bias"])
     action = g.squash_action(g.linear(s_out, w["head.weight"], w["head.bias"], "head"), command_margin)
-    g.op("Identity", [action], output="action")
+    if output is not None:
+        g.op("Identity", [action], output=output)
     return action
 
 
@@ -251,8 +258,12 @@ def rtg_token(w: Mapping[str, np.ndarray], target_rtg: float) -> np.ndarray:
 
 def dt_step_onnx(inputs: DTGraphInputs, *, controller_id: str = "dt") -> onnx.ModelProto:
     """The DT as an ONNX step model (obs [1, 19], state [1, N_STATE]) -> (action [1, 4], state_out).
-    The action and the a_{t-1} kept in the state are the clipped, flown command (command_margin)."""
+    The action and the a_{t-1} kept in the state are the clipped, flown command (command_margin), with
+    the integral term added when ``inputs.integral_action`` is set; its integrals are the state's last
+    four entries."""
     w, dims = inputs.checked_weights()
+    integral = inputs.integral_action
+    state_size = dims.state_size + (N_INTEGRALS if integral is not None else 0)
     d, n_head, dh, c = dims.d_model, dims.n_head, dims.head_dim, dims.cache_tokens
     n_new = TOKENS_PER_STEP
     g = GraphBuilder()
@@ -307,18 +318,27 @@ def dt_step_onnx(inputs: DTGraphInputs, *, controller_id: str = "dt") -> onnx.Mo
         new_caches.append(g.reshape(g.slice(k_all, n_new, c + n_new, 1), [1, c * d]))
         new_caches.append(g.reshape(g.slice(vt_all, n_new, c + n_new, 2), [1, c * d]))
 
-    action = dt_action_output(g, w, x, 2, inputs.command_margin)  # the s_t token (row 2) predicts a_t
+    # the s_t token (row 2) predicts a_t
+    action = dt_action_output(g, w, x, 2, inputs.command_margin, output=None if integral else "action")
+    tail = []
+    if integral is not None:
+        previous = g.slice("state", dims.state_size, state_size, 1)
+        integrals = integral.graph_integrals(g, "obs", previous)
+        action = integral.graph_command(g, action, integrals)
+        g.op("Identity", [action], output="action")
+        tail = [integrals]
     added = g.op(
         "Add", [g.op("Add", [count, g.const(np.float32(n_new - 1))]), g.op("Cast", [started], to=TensorProto.FLOAT)]
     )
     count_out = g.op("Min", [added, g.const(np.float32(c))], "count_out")
-    g.op("Concat", [action, count_out, *new_caches], output="state_out", axis=1)
+    g.op("Concat", [action, count_out, *new_caches, *tail], output="state_out", axis=1)
     return controller_model(
         g,
-        state_size=dims.state_size,
+        state_size=state_size,
         controller_id=controller_id,
         provenance={**dict(inputs.provenance), "target_rtg": float(inputs.target_rtg),
-                    "context_steps": inputs.context_steps},
+                    "context_steps": inputs.context_steps,
+                    **({"integral_action": integral.as_dict()} if integral is not None else {})},
         graph_name="dt_step",
     )
 

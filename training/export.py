@@ -13,6 +13,7 @@ import onnx
 
 from plant.signals import N_CONTROLLER_INPUTS
 from training.dt_graph import DTGraphInputs, dt_step_onnx
+from training.integral import N_INTEGRALS
 from training.onnx_graph import controller_features, normalize
 
 
@@ -22,30 +23,40 @@ def export_dt_step_model(model: Any, path: str | os.PathLike, inputs: DTGraphInp
 
     inputs: DTGraphInputs.from_module(model, ...), the module's weights with its checkpoint's
     statistics. The export is checked against the module's own `step` for `verify_steps` random steps
-    with onnxruntime (0 to skip).
+    with onnxruntime (0 to skip); with an integral action, against `step` and the integral term's
+    numpy reference (training.integral), the flown command fed back as the next a-token.
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     onnx.save(dt_step_onnx(inputs), path)
     if verify_steps:
-        _verify_against_torch(model, path, inputs.obs_mean, inputs.obs_std, inputs.target_rtg, verify_steps)
+        _verify_against_torch(model, path, inputs, verify_steps)
     return path
 
 
-def _verify_against_torch(model: Any, path: Path, obs_mean, obs_std, target_rtg: float, n_steps: int) -> None:
+def _verify_against_torch(model: Any, path: Path, inputs: DTGraphInputs, n_steps: int) -> None:
     import onnxruntime as ort
     import torch
 
     session = ort.InferenceSession(str(path), providers=["CPUExecutionProvider"])
     rng = np.random.default_rng(0)
-    state = np.zeros((1, model.state_size), np.float32)
+    integral = inputs.integral_action
+    n_int = 0 if integral is None else N_INTEGRALS
+    state = np.zeros((1, model.state_size + n_int), np.float32)
     t_state = torch.zeros(1, model.state_size)
+    integrals = np.zeros((1, n_int), np.float32)
     for _ in range(n_steps):
+        # errors within the integrators' limits, so that they integrate
         raw = (rng.standard_normal((1, N_CONTROLLER_INPUTS)) * 2.0).astype(np.float32)
+        raw[0, 0:3] = raw[0, 3:6] + 0.01 * raw[0, 0:3]
         action, state = session.run(None, {"obs": raw, "state": state})
-        obs_norm = torch.from_numpy(normalize(controller_features(raw), obs_mean, obs_std))
+        obs_norm = torch.from_numpy(normalize(controller_features(raw), inputs.obs_mean, inputs.obs_std))
         with torch.no_grad():
-            t_action, t_state = model.step(obs_norm, t_state, target_rtg)
+            t_action, t_state = model.step(obs_norm, t_state, inputs.target_rtg)
+        if integral is not None:
+            integrals = integral.leak_step(integrals, raw)
+            t_action = torch.from_numpy(integral.command(t_action.numpy(), integrals))
+            t_state[:, : t_action.shape[1]] = t_action
         err = float(np.max(np.abs(action - t_action.numpy())))
         if not err <= 1e-4:
             raise RuntimeError(f"exported ONNX differs from DecisionTransformer.step by {err:.3g}; exporter bug")

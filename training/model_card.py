@@ -241,6 +241,18 @@ def round_deviations(dt: dict) -> tuple[str, ...]:
                    f"embeds tanh(e / c) of the altitude, heading and airspeed errors (c = {c_h:g} ft, "
                    f"{math.degrees(c_psi):.3g} deg, {c_vt:g} ft/s), so that an error of a few feet or a degree is "
                    "resolved; the paper's state token is the normalized observation alone.")
+    integ = [r for r in rounds if r.get("integral_action")]
+    if integ:
+        ia = integ[-1]["integral_action"]
+        lim = ia["limits"]
+        out.append(f"Integral action (DAgger {_round_span([int(r['round']) for r in integ])}): the step model keeps "
+                   "leaky integrals of the altitude, heading and airspeed errors and of the sideslip in its state "
+                   f"(leak {ia['tau_s']:g} s; each integrates only while below {lim[0]:g} ft, "
+                   f"{math.degrees(lim[1]):.3g} deg, {lim[2]:g} ft/s, {math.degrees(lim[3]):.3g} deg) and adds them "
+                   "to the network's command through fixed gains, a share of the teacher's own integral gains on the "
+                   "design airframe (training/integral.py). The network learns the anchored label as before; the "
+                   "integrators remove the standing offset a wrongly inferred trim leaves. The paper's student "
+                   "has no integrator.")
     return tuple(out)
 
 

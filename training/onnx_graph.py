@@ -127,6 +127,15 @@ class GraphBuilder:
 
     def features(self, obs: str, mean: np.ndarray, std: np.ndarray) -> str:
         """[1, 19] raw inputs -> [1, 17] normalized features; the graph form of controller_features + normalize."""
+        feats = self.raw_features(obs)
+        mean32 = np.asarray(mean, np.float32).reshape(1, N_OBS)
+        std32 = np.asarray(std, np.float32).reshape(1, N_OBS)
+        if not (np.all(np.isfinite(mean32)) and np.all(np.isfinite(std32)) and np.all(std32 > 0)):
+            raise ValueError("obs_mean must be finite and obs_std finite and positive, one value per feature")
+        return self.op("Div", [self.op("Sub", [feats, self.const(mean32, "obs_mean")]), self.const(std32, "obs_std")])
+
+    def raw_features(self, obs: str) -> str:
+        """[1, 19] raw inputs -> [1, 17] features in their units; the graph form of controller_features."""
         err = self.op("Sub", [self.slice(obs, 0, 3, 1), self.slice(obs, 3, 6, 1)], "err")
         e_psi = self.slice(err, 1, 2, 1)
         turns = self.op("Floor", [self.op("Div", [self.op("Add", [e_psi, self.const(PI)]), self.const(TWO_PI)])])
@@ -138,12 +147,7 @@ class GraphBuilder:
             self.slice(obs, 3, 4, 1),
             self.slice(obs, 6, 19, 1),
         ]
-        feats = self.op("Concat", parts, "features", axis=1)
-        mean32 = np.asarray(mean, np.float32).reshape(1, N_OBS)
-        std32 = np.asarray(std, np.float32).reshape(1, N_OBS)
-        if not (np.all(np.isfinite(mean32)) and np.all(np.isfinite(std32)) and np.all(std32 > 0)):
-            raise ValueError("obs_mean must be finite and obs_std finite and positive, one value per feature")
-        return self.op("Div", [self.op("Sub", [feats, self.const(mean32, "obs_mean")]), self.const(std32, "obs_std")])
+        return self.op("Concat", parts, "features", axis=1)
 
     def lstm(self, x: str, state: str, offset: int, weights: Mapping[str, np.ndarray], prefix: str
              ) -> tuple[str, list[str]]:

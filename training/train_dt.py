@@ -273,18 +273,22 @@ def train(dataset_dir: str | Path | list, out_dir: str | Path, cfg: TrainDTConfi
 
 
 def export(out_dir: str | Path, onnx_path: str | Path, lyapunov_onnx: str | Path | None = None,
-           controller_id: str = "dt", attention_onnx: str | Path | None = None) -> dict:
+           controller_id: str = "dt", attention_onnx: str | Path | None = None,
+           integral_action: dict | None = None) -> dict:
     """Export the checkpoint's DT as the ONNX step model (and V as ONNX); returns provenance.
 
     attention_onnx: also write the attention probe there (training/attention.py; by convention
     ``dt_attention.onnx`` next to the step model), for the campaign report's attention maps.
+    integral_action: the step model's integral term (DTConfig.integral_action) in place of the
+    checkpoint's: a DAgger round that adds it flies the previous round's student with it.
     """
     from training.attention import export_dt_attention_onnx
     from training.dt_graph import DTGraphInputs
     from training.export import export_dt_step_model
 
     ck = torch.load(Path(out_dir) / "checkpoint.pt", map_location="cpu", weights_only=False)
-    model = DecisionTransformer(DTConfig(**ck["model_args"]))
+    args = ck["model_args"] if integral_action is None else {**ck["model_args"], "integral_action": integral_action}
+    model = DecisionTransformer(DTConfig(**args))
     model.load_state_dict(policy_weights(ck))
     model.eval()
     prov = {"controller_id": controller_id, "training_step": ck["step"], "dataset_sha256": ck["dataset_sha256"],

@@ -22,6 +22,7 @@ from training.configs import (
     TrainDTConfig,
     TrainRLConfig,
 )
+from training.integral import IntegralRecipe
 from training.provenance import atomic_write_bytes, sha256_file
 from workflows.errors import UsageError
 
@@ -175,6 +176,12 @@ class DaggerStage:
     such round widens the previous round's s-token embedding with zero columns, so it starts from
     the same function"""
     fine_errors_from_round: int = 1
+    integral_action: IntegralRecipe | None = None
+    """the integral term of the rounds from ``integral_action_from_round`` on (training.integral.
+    IntegralRecipe: tau_s, limits, gain_scale, max_int_beta; None: none): the step model integrates its
+    tracking errors and the sideslip and adds them to the network's command through the teacher's
+    integral gains. The first such round flies the previous round's student with it"""
+    integral_action_from_round: int = 1
     validation_episodes: int = 0
     """> 0: fly the first training's student and every round's on that many validation cases per
     scenario (training/validate.py; seeds apart from any campaign's) and ship the best; 0: ship the
@@ -240,7 +247,7 @@ def check_rl_pipeline(pl: Pipeline, path: Path) -> None:
 
 
 DT_ONLY_DAGGER_KEYS: tuple[str, ...] = ("burn_in_weight", "jam_window_fraction", "jammed_label", "command_margin",
-                                         "fine_errors")
+                                         "fine_errors", "integral_action")
 """``dagger:`` keys of the DT's model or loss (with their ``*_from_round``), not of a baseline's"""
 
 
@@ -265,6 +272,11 @@ def check_dagger_stage(pl: Pipeline, path: Path) -> None:
     if dg.fine_errors is not None:
         try:
             DTConfig(fine_errors=tuple(dg.fine_errors))
+        except ValueError as e:
+            raise UsageError(f"{path}: dagger.{e}") from None
+    if dg.integral_action is not None:
+        try:
+            dg.integral_action.action()
         except ValueError as e:
             raise UsageError(f"{path}: dagger.{e}") from None
 
@@ -309,6 +321,8 @@ def _round_train_config(dg: DaggerStage, cfg, i: int):
         model = replace(model, command_margin=dg.command_margin)
     if dg.fine_errors is not None and i >= dg.fine_errors_from_round:
         model = replace(model, fine_errors=tuple(dg.fine_errors))
+    if dg.integral_action is not None and i >= dg.integral_action_from_round:
+        model = replace(model, integral_action=dg.integral_action.action().as_dict())
     return replace(cfg, model=model, steps=dg.steps, warmup_steps=min(cfg.warmup_steps, 20), start_windows="all",
                    burn_in_weight=dg.burn_in_weight,
                    jam_window_fraction=dg.jam_window_fraction if i >= dg.jam_window_from_round else 0.0,
@@ -327,19 +341,26 @@ class _Learner:
     export: object
     round_config: object
     round_notes: object = lambda cfg: {}
+    flight_export: object = lambda cfg: {}
+    """round i's config -> the keyword arguments of ``export`` for the student that flies round i
+    (the previous round's), where the round changes how it flies"""
 
 
 def _dt_round_notes(cfg) -> dict:
     """The DT's round-specific settings, where they differ from the plain recipe's."""
     return {**({"command_margin": cfg.model.command_margin} if cfg.model.command_margin else {}),
             **({"fine_errors": list(cfg.model.fine_errors)} if cfg.model.fine_errors else {}),
+            **({"integral_action": cfg.model.integral_action} if cfg.model.integral_action else {}),
             **({"jammed_label": cfg.jammed_label} if cfg.jammed_label != "teacher" else {})}
 
 
 def _dt_learner(dg: DaggerStage | None, cfg) -> _Learner:
     from training.train_dt import export, train
 
-    return _Learner(train, export, lambda i: _round_train_config(dg, cfg, i), _dt_round_notes)
+    def flight_export(round_cfg) -> dict:  # a round that adds the integral action flies with it
+        return {"integral_action": round_cfg.model.integral_action} if round_cfg.model.integral_action else {}
+
+    return _Learner(train, export, lambda i: _round_train_config(dg, cfg, i), _dt_round_notes, flight_export)
 
 
 def _student_learner(dg: DaggerStage | None, scfg) -> _Learner:
@@ -374,9 +395,10 @@ def _dagger_rounds(dg: DaggerStage, learner: _Learner, d: DatasetStage, folders:
         rdir = run_dir / f"round-{i}"
         rdir.mkdir(parents=True, exist_ok=True)
         student = rdir / "student.onnx"
+        round_cfg = learner.round_config(i)
         if not student.exists():
             tmp = rdir / ".student.onnx.tmp"
-            learner.export(prev, tmp, controller_id=f"dagger-round-{i}-student")
+            learner.export(prev, tmp, controller_id=f"dagger-round-{i}-student", **learner.flight_export(round_cfg))
             tmp.replace(student)
         beta = dg.teacher_fraction * dg.teacher_fraction_decay ** (i - 1)
         ds_i = _resolve(base, dg.out) / f"round-{i}"
@@ -390,7 +412,6 @@ def _dagger_rounds(dg: DaggerStage, learner: _Learner, d: DatasetStage, folders:
                     ds_i, command=f"workflows run {wf_path}")
         crashes = sum(s.get("crashes", 0) for s in m["shards"])
         log(f"  dagger round {i}: {m['n_steps']} steps, {crashes} of {m['n_episodes']} episodes crashed")
-        round_cfg = learner.round_config(i)
         parts.append({"round": i, "dataset_sha256": m["dataset_sha256"], "steps": m["n_steps"],
                       "episodes": m["n_episodes"], "crashed_episodes": crashes, "teacher_fraction": beta,
                       "airframe_jam": airframes.get("airframe_jam", 0.0),

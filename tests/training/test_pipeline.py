@@ -512,6 +512,33 @@ def test_dagger_rounds_take_the_fine_error_features_from_their_round_on(tmp_path
     assert "dagger.jammed_label: 'zero'" in _tiny_dagger_refused(tmp_path, capsys, "jammed_label: zero", "validate")
 
 
+def test_dagger_rounds_take_the_integral_action_from_their_round_on(tmp_path, capsys):
+    """dagger.integral_action gives the rounds from integral_action_from_round on the teacher's integral
+    gains at the recipe's scale; the round that adds it flies the previous round's student with it; bad
+    recipes are refused by ``workflows validate``, named, before anything runs; the model card names
+    the rounds."""
+    from training.configs import TrainDTConfig
+    from training.integral import IntegralRecipe
+    from training.model_card import round_deviations
+    from workflows.pipeline import DaggerStage, _dt_learner, _round_train_config
+
+    recipe = IntegralRecipe(gain_scale=0.5, tau_s=60.0, limits=[50.0, 0.05, 5.0, 0.05])
+    dg = DaggerStage(out="x", rounds=3, integral_action=recipe, integral_action_from_round=2)
+    got = [_round_train_config(dg, TrainDTConfig(), i).model.integral_action for i in (1, 2, 3)]
+    assert got[0] is None and got[1] == got[2] == recipe.action().as_dict()
+    learner = _dt_learner(dg, TrainDTConfig())
+    assert learner.flight_export(learner.round_config(1)) == {}
+    assert learner.flight_export(learner.round_config(2)) == {"integral_action": got[1]}
+    card = round_deviations({"dagger_rounds": [{"round": 2, "integral_action": got[1]},
+                                               {"round": 3, "integral_action": got[2]}]})
+    assert len(card) == 1 and "Integral action (DAgger rounds 2-3)" in card[0] and "leak 60 s" in card[0]
+    err = _tiny_dagger_refused(tmp_path, capsys, "integral_action: {tau_s: 60, limits: [50, 0.05, 5]}", "validate")
+    assert "dagger.integral_action limits [50.0, 0.05, 5.0] must be 4 positive finite numbers" in err
+    err = _tiny_dagger_refused(tmp_path, capsys, "integral_action: {tau: 60, limits: [50, 0.05, 5, 0.05]}",
+                               "validate")
+    assert "dagger.integral_action.tau: unknown key" in err
+
+
 def _tiny_dagger_refused(tmp_path, capsys, line: str, command: str) -> str:
     """``workflows COMMAND`` on train_dt_tiny.yaml with ``line`` added to its dagger: stage must exit 2;
     returns its stderr."""

@@ -276,7 +276,10 @@ def flight_error(model: BaseAlgorithm, meta: dict, onnx_path: str | Path, steps:
                  ) -> tuple[float, int]:
     """(largest |ONNX command - torch command|, flights) over ``steps`` control steps of the agent's training
     environment flown by the ONNX step model, each flight from a new seed after a crash; both see the same
-    (float32) controller inputs and each carries its own state."""
+    (float32) controller inputs and the same previous command (the ONNX model's, which it keeps in its state),
+    and each carries its own recurrent and FCS state. Were the torch policy fed its own previous command, a
+    float rounding of 1e-7 would come back through that input every step: a trained SAC policy's commands
+    drift 1e-3 apart within 1,000 steps that way, each step's export being exact to 1e-6."""
     import onnxruntime as ort
 
     from plant.env import FtUavEnv
@@ -298,6 +301,7 @@ def flight_error(model: BaseAlgorithm, meta: dict, onnx_path: str | Path, steps:
                 inputs = info["controller_inputs"].astype(np.float32)
                 action, state = session.run(None, {"obs": inputs[None], "state": state})
                 err = max(err, float(np.max(np.abs(action[0] - torch_policy.step(inputs)))))
+                torch_policy.prev = action[0].astype(np.float64)
                 done += 1
                 _, _, terminated, truncated, info = env.step(action[0].astype(float))
                 if terminated or truncated:

@@ -442,7 +442,17 @@ def _select_round(dg: DaggerStage, learner: _Learner, run_dir: Path, last: Path,
         learner.export(last, tmp, controller_id="dagger-final-student")
         tmp.replace(final)
     candidates = [(run_dir, run_dir / "round-1" / "student.onnx")]
-    candidates += [(run_dir / f"round-{i}", run_dir / f"round-{i + 1}" / "student.onnx") for i in range(1, dg.rounds)]
+    for i in range(1, dg.rounds):
+        folder, flown = run_dir / f"round-{i}", run_dir / f"round-{i + 1}" / "student.onnx"
+        if learner.flight_export(learner.round_config(i + 1)) != learner.flight_export(learner.round_config(i)):
+            # round i + 1 flew this student with its own change (the integral action): not the function of
+            # round i's checkpoint, which is what would ship, so that is exported and validated instead
+            flown = folder / "student_out.onnx"
+            if not flown.exists():
+                tmp = folder / ".student_out.onnx.tmp"
+                learner.export(folder, tmp, controller_id=f"dagger-round-{i}-student")
+                tmp.replace(flown)
+        candidates.append((folder, flown))
     candidates.append((last, final))
     cache_path = run_dir / "validation.json"
     cache = json.loads(cache_path.read_text()) if cache_path.is_file() else {}

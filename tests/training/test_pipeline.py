@@ -399,7 +399,7 @@ def test_validation_from_round_ships_only_the_later_rounds(tmp_path, monkeypatch
               "student before round 3": -300.0, "student after round 3": -200.0}
     monkeypatch.setattr(pipeline, "_validation", lambda cache, path, onnx_file, episodes, steps: {
         "crash_rate": 0.0, "return_mean": scores[onnx_file.read_text()], "episodes": 8 * episodes})
-    learner = pipeline._Learner(None, None, None)  # every student file exists: nothing is exported
+    learner = pipeline._Learner(None, None, lambda i: None)  # every student file exists: nothing is exported
     parts = [{"round": i} for i in range(1, 4)]
     folder, shipped, _ = _select_round(DaggerStage(out="x", rounds=3, validation_episodes=1), learner, tmp_path,
                                        tmp_path / "round-3", parts, log=lambda m: None)
@@ -410,6 +410,34 @@ def test_validation_from_round_ships_only_the_later_rounds(tmp_path, monkeypatch
     assert (folder, shipped) == (tmp_path / "round-3", 3)
     assert "validation" not in parts[0] and parts[1]["validation"]["return_mean"] == -300.0
     assert [p["shipped"] for p in parts] == [False, False, True]
+
+
+def test_a_round_flown_with_the_next_rounds_change_is_validated_as_it_would_ship(tmp_path, monkeypatch):
+    """Round 3 adds the integral action and flies round 2's student with it; round 2's candidate is then
+    round 2's own export (what would ship from its checkpoint), not the file round 3 flew."""
+    from workflows import pipeline
+    from workflows.pipeline import DaggerStage, _select_round
+
+    for i in range(1, 4):
+        (tmp_path / f"round-{i}").mkdir()
+        (tmp_path / f"round-{i}" / "student.onnx").write_bytes(f"student before round {i}".encode())
+    (tmp_path / "round-3" / "student_out.onnx").write_bytes(b"student after round 3")
+    exported = []
+
+    def export(folder, path, controller_id, **kw):
+        exported.append((folder.name, kw))
+        path.write_bytes(f"own export of {folder.name}".encode())
+
+    scores = {"student before round 2": -200.0, "student before round 3": -100.0,  # round 2 + round 3's action
+              "own export of round-2": -150.0, "student after round 3": -190.0}
+    monkeypatch.setattr(pipeline, "_validation", lambda cache, path, onnx_file, episodes, steps: {
+        "crash_rate": 0.0, "return_mean": scores[onnx_file.read_text()], "episodes": 8 * episodes})
+    learner = pipeline._Learner(None, export, lambda i: i, flight_export=lambda i: {"integral_action": 1} if i >= 3 else {})
+    parts = [{"round": i} for i in range(1, 4)]
+    folder, shipped, _ = _select_round(DaggerStage(out="x", rounds=3, validation_episodes=1, validation_from_round=1),
+                                       learner, tmp_path, tmp_path / "round-3", parts, log=lambda m: None)
+    assert exported == [("round-2", {})]
+    assert (folder, shipped) == (tmp_path / "round-2", 2) and parts[1]["validation"]["return_mean"] == -150.0
 
 
 def test_pipeline_refuses_a_validation_round_out_of_range(tmp_path, monkeypatch, capsys):

@@ -9,7 +9,14 @@
 # 10 epochs of minibatches of 256 and one environment spent 25 ms of CPU per step (measured under load),
 # most of it in RecurrentPPO's step-by-step LSTM passes over the rollout's sequences, which scale with
 # the epochs; at 4 epochs a step should cost under half that, so 300,000 steps take about an hour.
-# Learning curve: to be measured (the first full run writes it to the manifest entry).
+# Measured (2026-12-17, the shipped artifacts/rl_dr_controller.fmu): 301,056 steps in 89 min of training,
+# about 91 min with export and FMU, while two other trainings shared the two cores (SAC and train_dt.yaml's
+# rounds); alone it has not been timed. Learning curve in tenths of the run (training
+# episodes; mean return as the campaigns score it; crash share): -945.6 (100 %), -940.2 (100 %),
+# -935.5 (100 %), -941.8 (100 %), -936.4 (100 %), -933.4 (98.8 %), -918.7 (100 %), -912.7 (97.2 %),
+# -885.5 (87.7 %), -877.8 (86.8 %). Within this budget it has not learned to keep the airframe flying
+# under the randomization: 840 episodes, still rising at the end (the paper's DreamerV3 agents train
+# for far longer on a GPU).
 workflow: train_rl_dr
 kind: pipeline
 description: The paper's RL+DR baseline (RecurrentPPO under domain randomization), exported as an FMU.

@@ -492,6 +492,22 @@ def test_library_holds_the_shipped_workflows():
             "train_tcn.yaml", "train_mlp.yaml", "certification_example.yaml"} <= set(SHIPPED)
 
 
+def test_integral_arm_is_the_shipped_recipe_with_two_rounds_more():
+    """train_dt_integral.yaml resumes train_dt.yaml's folders and adds rounds 16-17 with the integral action
+    and nothing else; it exports outside artifacts/, into a manifest of its own."""
+    from dataclasses import asdict
+
+    ship, arm = (asdict(load_workflow(n)[0]) for n in ("train_dt.yaml", "train_dt_integral.yaml"))
+    assert ship["dataset"] == arm["dataset"] and ship["train"] == arm["train"]
+    changed = {k for k in arm["dagger"] if arm["dagger"][k] != ship["dagger"][k]}
+    assert changed == {"rounds", "integral_action", "integral_action_from_round"}
+    assert (ship["dagger"]["rounds"], arm["dagger"]["rounds"], arm["dagger"]["integral_action_from_round"]) == (
+        15, 17, 16)
+    assert ship["dagger"]["integral_action"] is None and arm["dagger"]["integral_action"]["gain_scale"] == 0.5
+    assert all(not str(v).startswith("artifacts/") for v in arm["export"].values() if isinstance(v, str))
+    assert arm["manifest"] == "runs/integral/MANIFEST.json"
+
+
 def test_paper_airframe_pipelines_differ_only_where_documented():
     """train_dt_paper_airframes.yaml (the recipe of the DT shipped before the airframe mixture) is
     train_dt_cpu1h.yaml's recipe with more DAgger rounds, run in folders of its own; the ablation twin

@@ -5,26 +5,22 @@
 # 20 s) in which a fifth of the randomized flights jam the rudder (0.1-0.7 of its travel, either
 # sign, from a random time 5-60 s on, for the rest of the flight). The student: the paper-size
 # Decision Transformer whose a-tokens carry the flown command, with the neural Lyapunov loss (500
-# steps). Then 17 DAgger rounds (the student flies, the anchored teacher labels; 100 flights and 300
+# steps). Then 15 DAgger rounds (the student flies, the anchored teacher labels; 100 flights and 300
 # fine-tuning steps each): rounds 1-10 are train_dt_margin.yaml's (the command margin: the output
-# tanh stretched to 1.1 times each command's half range; rounds 8-17 jam the rudder in half of
-# their randomized flights); rounds 11-17 train a jammed surface's own label to its centre
-# (jammed_label: center, on every part of the data); rounds 12-17 lose engine thrust in 30 % of the
+# tanh stretched to 1.1 times each command's half range; rounds 8-15 jam the rudder in half of
+# their randomized flights); rounds 11-15 train a jammed surface's own label to its centre
+# (jammed_label: center, on every part of the data); rounds 12-15 lose engine thrust in 30 % of the
 # randomized flights without a jam (thrust scale to a random value in [0, 0.7] from a random
-# time); rounds 13-17 add the fine error features (fine_errors: the s-token also embeds tanh(e / c)
+# time); rounds 13-15 add the fine error features (fine_errors: the s-token also embeds tanh(e / c)
 # of the altitude, heading and airspeed errors, c = 20 ft, 0.035 rad = 2 deg, 4 ft/s; round 13
-# widens round 12's embedding by zero columns, so it starts from the DT shipped before); rounds 16-17
-# add the integral action (integral_action: the step model keeps leaky integrals of the altitude,
-# heading and airspeed errors and of the sideslip, 60 s leak, each integrating only while below 50 ft,
-# 2.9 deg, 5 ft/s, 2.9 deg, and adds them to the network's command through half the teacher's own
-# integral gains on the design airframe; round 16 flies round 15's student with it). Only rounds
-# 13-17 may ship: closed-loop validation on 80 cases (10 per scenario, seeds from 100,000), then
+# widens round 12's embedding by zero columns, so it starts from the DT shipped before). Only rounds
+# 13-15 may ship: closed-loop validation on 80 cases (10 per scenario, seeds from 100,000), then
 # the best of them on 800 (100 per scenario, the paper's scale, recorded in the manifest); fewest
 # crashes, then the best mean return. Then the ONNX step model and the native FMU, for linux64 and
 # win64 (export.platforms). Each stage resumes after an interruption.
 # Rounds 1-12 are train_dt_jamlabel.yaml's (which shipped its round 12 before; its folders, copied
 # into these), and round 13's data is train_dt_rounds.yaml's (flown by the same round-12 student).
-# From scratch about 200 min on the 2-core machine (over the 3 h budget), the sum of its stages' times as measured here
+# From scratch about 180 min on the 2-core machine (at the 3 h budget), the sum of its stages' times as measured here
 # (collection 12 min, first training 10 min, about 9-11 min a DAgger round, 1.5 min per student in
 # the first validation stage, about 15 min for the 800 cases). The README gives what it measured.
 # Why the fine error features: the features are normalized by the spread of the whole training set
@@ -36,12 +32,6 @@
 # every yaw-moment-bias flight (unseen_faults.yaml): it read the bias as a rudder stuck where the
 # moment points and commanded the rudder there; the rudder works, so the moment grew and the loop
 # ran away (26 deg of sideslip). Centred, a jam read where there is none centres the surface.
-# Why the integral action: the anchored teacher's label carries the trim of the true airframe, which
-# the student infers from its history; where it infers it wrong it holds a standing offset (round 14
-# held 2 deg of bank and 1.2 deg of sideslip after semi-wing damage, its aileron 0.18 from the label).
-# Round 14 with the integrators added and no retraining validated at -143.0 on the 80 cases against
-# -151.8 without (semi-wing damage -147.2 vs -165.9, jammed rudder -193.2 vs -238.2); at the teacher's
-# full gains -155.6, with one jammed-rudder loss.
 # Why the engine rounds: no earlier training flight had an engine fault, and the DTs stalled in 6-7
 # of 10 engine-out glides where the FCS lost none (train_dt_engine.yaml, at twice this share, kept
 # every glide but flew the matrix worse). With them thrust_loss and engine_out are training faults.
@@ -58,7 +48,7 @@
 # teacher data only.
 workflow: train_dt
 kind: pipeline
-description: Teacher dataset on a mixture of design, sparse and all-rows airframes with rudder jams in a fifth of the randomized flights, DT student with command tokens and the Lyapunov loss, 17 DAgger rounds under the command margin (rounds 8-17 jam the rudder in half of their randomized flights, rounds 11-17 train a jammed surface's label to its centre, rounds 12-17 add engine-thrust faults, rounds 13-17 add the fine error features, rounds 16-17 the integral action), validation of rounds 13-17 on 80 cases and of the best on 800, ONNX step model, FMU for linux64 and win64 (the shipped DT).
+description: Teacher dataset on a mixture of design, sparse and all-rows airframes with rudder jams in a fifth of the randomized flights, DT student with command tokens and the Lyapunov loss, 15 DAgger rounds under the command margin (rounds 8-15 jam the rudder in half of their randomized flights, rounds 11-15 train a jammed surface's label to its centre, rounds 12-15 add engine-thrust faults, rounds 13-15 add the fine error features), validation of rounds 13-15 on 80 cases and of the best on 800, ONNX step model, FMU for linux64 and win64 (the shipped DT).
 dataset:
   out: runs/data/expert_jam
   episodes: 600
@@ -85,7 +75,7 @@ train:
   start_windows: long
 dagger:
   out: runs/data/dagger_fe
-  rounds: 17
+  rounds: 15
   episodes: 100
   teacher_fraction: 0.5
   teacher_fraction_decay: 0.5
@@ -105,8 +95,6 @@ dagger:
   command_margin: 0.1
   fine_errors: [20.0, 0.035, 4.0]
   fine_errors_from_round: 13
-  integral_action: {tau_s: 60.0, limits: [50.0, 0.05, 5.0, 0.05], gain_scale: 0.5, max_int_beta: 0.3}
-  integral_action_from_round: 16
 export:
   controller_id: dt
   onnx: artifacts/dt_controller.onnx

@@ -14,14 +14,18 @@
 # - round 14 with the integrators added and no retraining (half gains) validated at -143.0 on the 80
 #   cases against -151.8 without (semi-wing damage -147.2 vs -165.9, jammed rudder -193.2 vs -238.2); at
 #   the teacher's full gains -155.6, with one jammed-rudder loss;
-# - the rounds validate at: round 15 (flown with the action in round 16) -145.2, round 16 -139.7, round
-#   17 -142.0 (0 % crashes); on the 800 cases round 16 scores -147.3 against round 14's -150.9 and is
+# - the rounds validate at: round 15 -161.6 (-145.2 as round 16 flew it, with the action), round 16
+#   -139.7, round 17 -142.0 (0 % crashes); on the 800 cases round 16 scores -147.3 against round 14's -150.9 and is
 #   better in seven scenarios (semi-wing damage -135.8 vs -155.3, landing gear -167.9 vs -181.4,
 #   nominal -117.3 vs -121.1), but it loses 13 of the 100 jammed-rudder cases (round 14: 1), -274.1 vs
-#   -251.2. With the rudder stuck the sideslip cannot go to zero, and its integral, through the teacher's
-#   sideslip-to-aileron gain, drives the aileron while the error stays inside its limit (suspected,
-#   not yet shown case by case). Until the term's authority is bounded (or the sideslip integral is
-#   dropped) and the gate sees the regression, train_dt.yaml keeps round 14.
+#   -251.2. On the matrix (fault_matrix.yaml --episodes 10) it loses 1 of the 10 jammed-rudder cases,
+#   seed 2, the case where the anchored teacher with a 5 s lead pulled -3 g. There the integral term,
+#   recomputed from the flight's inputs, stays below 0.07 on every command (the sideslip, 15-22 deg, is
+#   past its limit and does not integrate), yet it decides the case: flown in-process, round 16 keeps
+#   control without the term (-214.8) and loses it with it, banking to 84 deg after the jam; round 14
+#   keeps control with it (-196.8) and without (-251.8). A marginal recovery that a small push on the
+#   elevator and throttle tips. Until the gate sees such a regression (its 800-case stage flew only
+#   the best of the 80) and the cause is understood, train_dt.yaml keeps round 14.
 workflow: train_dt_integral
 kind: pipeline
 manifest: runs/integral/MANIFEST.json

@@ -165,22 +165,10 @@ def teacher_integral_gains(max_int_beta: float = TEACHER_MAX_INT_BETA) -> np.nda
     from plant import parameters as P
     from plant.fcs import DESIGN_POINT
     from plant.trim import trim
-    from training.teacher import TeacherConfig, discrete_lqr
+    from training.teacher import TeacherConfig, integral_lqr
 
     tp = trim(*DESIGN_POINT, "nominal", P.DEFAULTS)
-    c = TeacherConfig()
-    st, v = tp.state, tp.vt_fps
-    n = 14
-    A, B = np.zeros((n, n)), np.zeros((n, 4))
-    A[:10, :10], B[:10] = tp.A, tp.B
-    A[10, 9] = 1.0  # z_h' = h - h_ref
-    A[11, 8] = 1.0  # z_psi' = psi - psi_ref
-    A[12, 0:3] = np.array([st.u_fps, st.v_fps, st.w_fps]) / v  # z_V' = dV
-    A[13, 1] = 1.0 / v  # z_beta' = beta = v / V (small angles)
-    q = np.diag(1.0 / np.square(np.array(c.max_dev + c.max_int + (max_int_beta,))))
-    r = np.diag(1.0 / np.square(np.array(c.max_input)))
-    k = discrete_lqr(A, B, q, r, CONTROL_PERIOD_S)
-    return k[:, 10:14]
+    return integral_lqr(tp, tp.A, tp.B, TeacherConfig(), max_int_beta)[:, 10:14]
 
 
 __all__ = ["INTEGRAL_ERRORS", "N_INTEGRALS", "IntegralAction", "IntegralRecipe", "teacher_integral_gains"]

@@ -96,6 +96,27 @@ def discrete_lqr(A: np.ndarray, B: np.ndarray, Q: np.ndarray, R: np.ndarray, dt:
     return np.linalg.solve(R + Bd.T @ P @ Bd, Bd.T @ P @ Ad)
 
 
+def integral_lqr(tp: TrimResult, A: np.ndarray, B: np.ndarray, config: TeacherConfig,
+                 max_int_beta: float | None = None) -> np.ndarray:
+    """K (4 x 13) of the discrete LQR over the rigid-body states (A, B of the trim point ``tp``) plus the
+    integrals z of h - h_ref, psi - psi_ref and dV, Bryson weights from ``config``; with ``max_int_beta``
+    (rad s) a fourth integral, of the sideslip beta = v / V, and K is 4 x 14."""
+    st, v = tp.state, tp.vt_fps
+    n = 13 if max_int_beta is None else 14
+    Aa, Ba = np.zeros((n, n)), np.zeros((n, 4))
+    Aa[:10, :10], Ba[:10] = A, B
+    Aa[10, 9] = 1.0  # z_h' = h - h_ref
+    Aa[11, 8] = 1.0  # z_psi' = psi - psi_ref
+    Aa[12, 0:3] = np.array([st.u_fps, st.v_fps, st.w_fps]) / v  # z_V' = dV
+    maxima = config.max_dev + config.max_int
+    if max_int_beta is not None:
+        Aa[13, 1] = 1.0 / v  # z_beta' = beta = v / V (small angles)
+        maxima = maxima + (max_int_beta,)
+    Q = np.diag(1.0 / np.square(np.array(maxima)))
+    R = np.diag(1.0 / np.square(np.array(config.max_input)))
+    return discrete_lqr(Aa, Ba, Q, R, CONTROL_PERIOD_S)
+
+
 @dataclass
 class LqrTeacher:
     """Controller shape: ``reset(trim, params)``, ``act(state, setpoints, params) -> action``."""
@@ -119,17 +140,7 @@ class LqrTeacher:
             if any(params.get(f"{s}.{k}", 0.0) > 0.5 for k in ("jam", "runaway", "float")):
                 B[:, j] = 0.0
         st = tp.state
-        V = tp.vt_fps
-        n = 13
-        Aa = np.zeros((n, n))
-        Ba = np.zeros((n, 4))
-        Aa[:10, :10], Ba[:10] = A, B
-        Aa[10, 9] = 1.0  # z_h' = h - h_ref
-        Aa[11, 8] = 1.0  # z_psi' = psi - psi_ref
-        Aa[12, 0:3] = np.array([st.u_fps, st.v_fps, st.w_fps]) / V  # z_V' = dV
-        Q = np.diag(1.0 / np.square(np.array(c.max_dev + c.max_int)))
-        R = np.diag(1.0 / np.square(np.array(c.max_input)))
-        self._K = discrete_lqr(Aa, Ba, Q, R, CONTROL_PERIOD_S)
+        self._K = integral_lqr(tp, A, B, c)
         self._trim = tp
         self._x_trim = np.array([st.u_fps, st.v_fps, st.w_fps, 0.0, 0.0, 0.0, st.phi_rad, st.theta_rad,
                                  st.psi_rad, st.h_ft])

@@ -23,6 +23,7 @@ numpy part is its reference.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -161,7 +162,13 @@ class IntegralRecipe:
 def teacher_integral_gains(max_int_beta: float = TEACHER_MAX_INT_BETA) -> np.ndarray:
     """The anchored teacher's integral gains (4 x 4) on the design airframe at the FCS's design point,
     from its LQR design with a fourth integral state, of the sideslip (Bryson maximum ``max_int_beta``
-    rad s): u = u_trim - K [dx; z] with z' = -e, so the command gains of I = -z are K's z columns."""
+    rad s): u = u_trim - K [dx; z] with z' = -e, so the command gains of I = -z are K's z columns.
+    Designed once per process and value (a pipeline asks for them every round)."""
+    return _teacher_integral_gains(float(max_int_beta)).copy()
+
+
+@functools.lru_cache(maxsize=8)
+def _teacher_integral_gains(max_int_beta: float) -> np.ndarray:
     from plant import parameters as P
     from plant.fcs import DESIGN_POINT
     from plant.trim import trim

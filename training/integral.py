@@ -17,6 +17,13 @@ the integrators remove what is left of a wrong trim.
 
 An error integrates only while it is below its limit (conditional integration: no wind-up through
 a set-point change of hundreds of feet), and the leak bounds every integral by tau * dt * limit / dt.
+With ``gate: all`` the gate is joint: every error integrates only while all four are inside their
+limits, so that a large sideslip (a stuck rudder, an upset) freezes the altitude and airspeed
+integrals too. While an integral's gate is closed it leaks with ``release_tau_s`` (bleed-off, a
+standard anti-windup), so that through an upset the term fades and the network flies alone:
+
+    open_t = [|e_t| < limit]  (gate each)  or  all_i [|e_t,i| < limit_i]  (gate all)
+    I_t    = a I_{t-1} + dt e_t  where open_t,  else  a_r I_{t-1}        a_r = exp(-dt / release_tau)
 Torch-free: the graph part builds into the students' ONNX step models (training/dt_graph.py), the
 numpy part is its reference.
 """
@@ -33,6 +40,8 @@ import numpy as np
 from plant.signals import ACTION_HIGH, ACTION_LOW, CONTROL_PERIOD_S, N_ACTION
 from training.onnx_graph import GraphBuilder, controller_features
 
+INTEGRAL_GATES: tuple[str, ...] = ("each", "all")
+"""each: an error integrates while it is inside its limit; all: while all four are inside theirs"""
 INTEGRAL_ERRORS: tuple[str, ...] = ("e_h_ft", "e_psi_rad", "e_vt_fps", "e_beta_rad")
 """the integrated errors; the first three are OBSERVATION's first features, e_beta = -beta_rad"""
 N_INTEGRALS = len(INTEGRAL_ERRORS)
@@ -53,6 +62,10 @@ class IntegralAction:
     """per error (ft, rad, ft/s, rad): it integrates only while its magnitude is below this."""
     tau_s: float
     """leak time constant, s."""
+    gate: str = "each"
+    """INTEGRAL_GATES: per error, or joint (all four inside their limits)."""
+    release_tau_s: float | None = None
+    """leak time constant while an integral's gate is closed, s (None: tau_s, the plain leak)."""
 
     def __post_init__(self) -> None:
         g = np.asarray(self.gains, dtype=np.float64)
@@ -65,27 +78,48 @@ class IntegralAction:
                              f"numbers ({', '.join(INTEGRAL_ERRORS)})")
         if not 0.0 < float(self.tau_s) < math.inf:
             raise ValueError(f"integral_action tau_s {self.tau_s!r} must be positive and finite")
+        if self.gate not in INTEGRAL_GATES:
+            raise ValueError(f"integral_action gate {self.gate!r} is not one of {', '.join(INTEGRAL_GATES)}")
+        if self.release_tau_s is not None:
+            if not (isinstance(self.release_tau_s, (int, float)) and 0.0 < float(self.release_tau_s) < math.inf):
+                raise ValueError(f"integral_action release_tau_s {self.release_tau_s!r} must be positive and finite "
+                                 f"(or absent: the plain leak)")
+            object.__setattr__(self, "release_tau_s", float(self.release_tau_s))
         object.__setattr__(self, "gains", tuple(tuple(float(x) for x in row) for row in g))
         object.__setattr__(self, "limits", lim)
         object.__setattr__(self, "tau_s", float(self.tau_s))
 
     @classmethod
     def from_dict(cls, d: Mapping) -> IntegralAction:
-        unknown = set(d) - {"gains", "limits", "tau_s"}
+        unknown = set(d) - {"gains", "limits", "tau_s", "gate", "release_tau_s"}
         if unknown:
-            raise ValueError(f"integral_action has unknown keys {sorted(unknown)}; known: gains, limits, tau_s")
+            raise ValueError(f"integral_action has unknown keys {sorted(unknown)}; known: gains, limits, tau_s, "
+                             f"gate, release_tau_s")
         missing = {"gains", "limits", "tau_s"} - set(d)
         if missing:
             raise ValueError(f"integral_action lacks {sorted(missing)}")
-        return cls(d["gains"], d["limits"], d["tau_s"])
+        return cls(d["gains"], d["limits"], d["tau_s"], d.get("gate", "each"), d.get("release_tau_s"))
 
     def as_dict(self) -> dict:
-        return {"gains": [list(r) for r in self.gains], "limits": list(self.limits), "tau_s": self.tau_s}
+        """The dict of DTConfig.integral_action; the plain gate's defaults are left out, so that a step
+        model made before the gate keys existed keeps its metadata."""
+        d = {"gains": [list(r) for r in self.gains], "limits": list(self.limits), "tau_s": self.tau_s}
+        if self.gate != "each":
+            d["gate"] = self.gate
+        if self.release_tau_s is not None:
+            d["release_tau_s"] = self.release_tau_s
+        return d
 
     @property
     def leak(self) -> float:
         """a = exp(-dt / tau), float32 as the graph holds it."""
         return float(np.float32(math.exp(-CONTROL_PERIOD_S / self.tau_s)))
+
+    @property
+    def release_leak(self) -> float:
+        """a_r = exp(-dt / release_tau) while the gate is closed, float32 (the plain leak without one)."""
+        tau = self.tau_s if self.release_tau_s is None else self.release_tau_s
+        return float(np.float32(math.exp(-CONTROL_PERIOD_S / tau)))
 
     # ------------------------------------------------------------------------------ numpy reference
     def errors(self, raw_inputs: np.ndarray) -> np.ndarray:
@@ -96,9 +130,12 @@ class IntegralAction:
     def leak_step(self, previous: np.ndarray, raw_inputs: np.ndarray) -> np.ndarray:
         """I_t from I_{t-1} and the raw controller inputs of step t ([..., 4], [..., 19]), float32."""
         e = self.errors(raw_inputs).astype(np.float32)
-        gated = np.where(np.abs(e) < np.asarray(self.limits, dtype=np.float32), e, np.float32(0.0))
-        return (np.float32(self.leak) * np.asarray(previous, np.float32) + np.float32(CONTROL_PERIOD_S) * gated
-                ).astype(np.float32)
+        prev = np.asarray(previous, np.float32)
+        inside = np.abs(e) < np.asarray(self.limits, dtype=np.float32)
+        if self.gate == "all":
+            inside = np.broadcast_to(np.all(inside, axis=-1, keepdims=True), e.shape)
+        integrated = np.float32(self.leak) * prev + np.float32(CONTROL_PERIOD_S) * np.where(inside, e, np.float32(0.0))
+        return np.where(inside, integrated, np.float32(self.release_leak) * prev).astype(np.float32)
 
     def integrate(self, raw_inputs: np.ndarray, starts: Sequence[int] | None = None) -> np.ndarray:
         """The integrals I_t along flights of raw inputs (N, 19), from zero at each flight's first row
@@ -126,9 +163,17 @@ class IntegralAction:
         e = g.op("Concat", [g.slice(f, 0, 3, 1), g.op("Neg", [g.slice(f, _BETA_FEATURE, _BETA_FEATURE + 1, 1)])],
                  "integral_errors", axis=1)
         inside = g.op("Less", [g.op("Abs", [e]), g.const(np.asarray(self.limits, np.float32)[None], "integral_limit")])
+        if self.gate == "all":  # every column open only while all are: min over the row of the 0/1 mask
+            all_in = g.op("ReduceMin", [g.op("Cast", [inside], to=1)], keepdims=1, axes=[1])
+            wide = g.op("Mul", [all_in, g.const(np.ones((1, N_INTEGRALS), np.float32), "integral_ones")])
+            inside = g.op("Greater", [wide, g.const(np.float32(0.5))])
         gated = g.op("Where", [inside, e, g.const(np.float32(0.0))])
         leaked = g.op("Mul", [previous, g.const(np.float32(self.leak), "integral_leak")])
-        return g.op("Add", [leaked, g.op("Mul", [gated, g.const(np.float32(CONTROL_PERIOD_S), "dt")])], "integrals")
+        integrated = g.op("Add", [leaked, g.op("Mul", [gated, g.const(np.float32(CONTROL_PERIOD_S), "dt")])])
+        if self.release_tau_s is None:
+            return g.op("Identity", [integrated], "integrals")
+        released = g.op("Mul", [previous, g.const(np.float32(self.release_leak), "integral_release")])
+        return g.op("Where", [inside, integrated, released], "integrals")
 
     def graph_command(self, g: GraphBuilder, network: str, integrals: str) -> str:
         """clip(network + I @ gains.T) [1, 4]: the flown command."""
@@ -141,13 +186,18 @@ class IntegralAction:
 @dataclass(frozen=True)
 class IntegralRecipe:
     """A workflow's ``integral_action`` keys: ``gain_scale`` times the teacher's integral gains
-    (``teacher_integral_gains`` with ``max_int_beta``), the errors' ``limits`` and the leak ``tau_s``."""
+    (``teacher_integral_gains`` with ``max_int_beta``), the errors' ``limits``, the leak ``tau_s``, the
+    ``gate`` and the leak while it is closed, ``release_tau_s``."""
 
     tau_s: float
     limits: list[float]
     """ft, rad, ft/s, rad (INTEGRAL_ERRORS)"""
     gain_scale: float = 1.0
     max_int_beta: float = TEACHER_MAX_INT_BETA
+    gate: str = "each"
+    """INTEGRAL_GATES"""
+    release_tau_s: float | None = None
+    """leak while a gate is closed (None: tau_s)"""
 
     def action(self) -> IntegralAction:
         """The IntegralAction; ValueError naming the key of a bad value."""
@@ -156,7 +206,7 @@ class IntegralRecipe:
             if not (isinstance(v, (int, float)) and 0.0 < float(v) < math.inf):
                 raise ValueError(f"integral_action {key} {v!r} must be positive and finite")
         return IntegralAction(float(self.gain_scale) * teacher_integral_gains(float(self.max_int_beta)),
-                              self.limits, self.tau_s)
+                              self.limits, self.tau_s, self.gate, self.release_tau_s)
 
 
 def teacher_integral_gains(max_int_beta: float = TEACHER_MAX_INT_BETA) -> np.ndarray:
@@ -178,4 +228,4 @@ def _teacher_integral_gains(max_int_beta: float) -> np.ndarray:
     return integral_lqr(tp, tp.A, tp.B, TeacherConfig(), max_int_beta)[:, 10:14]
 
 
-__all__ = ["INTEGRAL_ERRORS", "N_INTEGRALS", "IntegralAction", "IntegralRecipe", "teacher_integral_gains"]
+__all__ = ["INTEGRAL_ERRORS", "INTEGRAL_GATES", "N_INTEGRALS", "IntegralAction", "IntegralRecipe", "teacher_integral_gains"]

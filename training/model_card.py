@@ -248,7 +248,10 @@ def round_deviations(dt: dict) -> tuple[str, ...]:
         out.append(f"Integral action (DAgger {_round_span([int(r['round']) for r in integ])}): the step model keeps "
                    "leaky integrals of the altitude, heading and airspeed errors and of the sideslip in its state "
                    f"(leak {ia['tau_s']:g} s; each integrates only while below {lim[0]:g} ft, "
-                   f"{math.degrees(lim[1]):.3g} deg, {lim[2]:g} ft/s, {math.degrees(lim[3]):.3g} deg) and adds them "
+                   f"{math.degrees(lim[1]):.3g} deg, {lim[2]:g} ft/s, {math.degrees(lim[3]):.3g} deg"
+                   + ("; all four integrate only while all are inside" if ia.get("gate") == "all" else "")
+                   + (f"; while an error is outside, its integral bleeds off with {ia['release_tau_s']:g} s"
+                      if ia.get("release_tau_s") else "") + ") and adds them "
                    "to the network's command through fixed gains, a share of the teacher's own integral gains on the "
                    "design airframe (training/integral.py). The network learns the anchored label as before; the "
                    "integrators remove the standing offset a wrongly inferred trim leaves. The paper's student "
@@ -262,7 +265,8 @@ def validation_lines(dt: dict) -> list[str]:
     shipped = [r for r in dt.get("dagger_rounds") or [] if r.get("shipped")]
     if not shipped:
         return []
-    v = shipped[0].get("validation_final") or shipped[0].get("validation") or {}
+    tail = "_as_flown" if shipped[0].get("shipped_as_flown") else ""
+    v = shipped[0].get("validation_final" + tail) or shipped[0].get("validation" + tail) or {}
     lost = {s: int(c["crashes"]) for s, c in (v.get("by_scenario") or {}).items() if c.get("crashes")}
     if not lost:
         return []
@@ -353,9 +357,13 @@ def render(manifest: dict, summary: dict, summary_path: str, ablation: dict | No
         if first:
             shipped = not any(r.get("shipped") for r in rounds)
             lines.append(f"| 0 (first training) | - | - | - | - | - | {val(first)} | {'yes' if shipped else ''} |")
+        flown = lambda r: (f"; as round {r['round'] + 1} flew it (with its change): {val(r['validation_as_flown'])}"  # noqa: E731
+                           if r.get("validation_as_flown") else "")
+        ship = lambda r: ("yes, with round %d's change" % (r["round"] + 1) if r.get("shipped_as_flown")  # noqa: E731
+                          else "yes" if r.get("shipped") else "")
         lines += [f"| {r['round']} | {100 * r['teacher_fraction']:.1f} % | {r['episodes']} | {r['crashed_episodes']} | "
-                  f"{r['steps']:,} | `{r['dataset_sha256'][:16]}…` | {val(r.get('validation'))} | "
-                  f"{'yes' if r.get('shipped') else ''} |" for r in rounds]
+                  f"{r['steps']:,} | `{r['dataset_sha256'][:16]}…` | {val(r.get('validation'))}{flown(r)} | "
+                  f"{ship(r)} |" for r in rounds]
         if first:
             n = first["episodes"]
             lines += ["", f"Validation: {n} cases (all scenarios, seeds from 100,000, apart from any campaign's), "

@@ -195,6 +195,10 @@ class DaggerStage:
     rarely shows in ten cases a scenario; the second stage is sized to see it"""
     validation_final_top: int = 3
     """how many first-stage candidates fly the second stage"""
+    validation_final_rounds: list[int] = field(default_factory=list)
+    """candidates (0: the first training, i: round i) that fly the second stage besides the top ones,
+    whatever their first-stage rank: an arm that adds rounds names the round shipped before it, so that
+    it ships only what beats that round on the large stage"""
     validation_from_round: int = 0
     """the first candidate that may ship: 0 is the first training, i the student after round i. An
     arm that adds rounds to trained ones (a new fault kind in its data) ships one of its own rounds"""
@@ -267,6 +271,13 @@ def check_dagger_stage(pl: Pipeline, path: Path) -> None:
     if not 0 <= dg.validation_from_round <= dg.rounds:
         raise UsageError(f"{path}: dagger.validation_from_round: {dg.validation_from_round!r} must be in "
                          f"0..{dg.rounds} (the first training, or a round)")
+    for i in dg.validation_final_rounds:
+        if not dg.validation_from_round <= i <= dg.rounds:
+            raise UsageError(f"{path}: dagger.validation_final_rounds: {i!r} must be a candidate that may ship, in "
+                             f"{dg.validation_from_round}..{dg.rounds} (validation_from_round..rounds)")
+    if dg.validation_final_rounds and dg.validation_final_episodes <= 0:
+        raise UsageError(f"{path}: dagger.validation_final_rounds: {dg.validation_final_rounds!r} needs a second "
+                         f"stage (validation_final_episodes > 0)")
     if dg.jammed_label is not None and dg.jammed_label not in JAMMED_LABELS:
         raise UsageError(f"{path}: dagger.jammed_label: {dg.jammed_label!r} is not one of {', '.join(JAMMED_LABELS)}")
     if dg.fine_errors is not None:
@@ -422,38 +433,46 @@ def _dagger_rounds(dg: DaggerStage, learner: _Learner, d: DatasetStage, folders:
         res = learner.train(folders, rdir, round_cfg,
                             log=lambda msg: log(f"  {msg}"), init_checkpoint=prev / "checkpoint.pt")
         prev = rdir
-    shipped, first = dg.rounds, None
+    shipped, first, kwargs = dg.rounds, None, {}
     if dg.validation_episodes > 0:
-        prev, shipped, first = _select_round(dg, learner, run_dir, prev, parts, log)
-    return prev, res, parts, shipped, first
+        prev, shipped, first, kwargs = _select_round(dg, learner, run_dir, prev, parts, log)
+    return prev, res, parts, shipped, first, kwargs
 
 
 def _select_round(dg: DaggerStage, learner: _Learner, run_dir: Path, last: Path, parts: list[dict],
-                  log) -> tuple[Path, int, dict]:
+                  log) -> tuple[Path, int, dict, dict]:
     """The checkpoint folder whose student flies the validation cases best (fewest crashes, then the
-    highest mean return), its round and the first training's validation. With
-    ``validation_final_episodes``, the first stage's best ``validation_final_top`` fly a second, larger
-    stage and the best there ships. Each student's result is kept in ``run_dir/validation.json`` by
-    sha256 and stage size; each round's goes into its ``parts`` entry (``validation``, and
-    ``validation_final`` for the finalists)."""
+    highest mean return), its round, the first training's validation and the ``export`` keywords it
+    ships with. With ``validation_final_episodes``, the first stage's best ``validation_final_top``
+    (and every variant of the ``validation_final_rounds``) fly a second, larger stage and the best there
+    ships. A round whose next round changes how a student flies (the integral action) is two candidates:
+    its own export, and its checkpoint as the next round flew it (that round's change added, no
+    retraining). Each student's result is kept in ``run_dir/validation.json`` by sha256 and stage size;
+    each round's goes into its ``parts`` entry (``validation``, ``validation_final`` for the finalists;
+    ``..._as_flown`` for the second variant)."""
     final = last / "student_out.onnx"  # the last round's own student (the others were flown in the next round)
     if not final.exists():
         tmp = last / ".student_out.onnx.tmp"
         learner.export(last, tmp, controller_id="dagger-final-student")
         tmp.replace(final)
-    candidates = [(run_dir, run_dir / "round-1" / "student.onnx")]
+    # (round, checkpoint folder, student file, export keywords, as flown by the next round with its change)
+    candidates = [(0, run_dir, run_dir / "round-1" / "student.onnx", {}, False)]
     for i in range(1, dg.rounds):
         folder, flown = run_dir / f"round-{i}", run_dir / f"round-{i + 1}" / "student.onnx"
-        if learner.flight_export(learner.round_config(i + 1)) != learner.flight_export(learner.round_config(i)):
-            # round i + 1 flew this student with its own change (the integral action): not the function of
-            # round i's checkpoint, which is what would ship, so that is exported and validated instead
-            flown = folder / "student_out.onnx"
-            if not flown.exists():
+        change = learner.flight_export(learner.round_config(i + 1))
+        if change != learner.flight_export(learner.round_config(i)):
+            # round i + 1 flew this checkpoint with its own change: its own export is a candidate, and so is
+            # the checkpoint with the change (the file round i + 1 flew), shipped with that change
+            own = folder / "student_out.onnx"
+            if not own.exists():
                 tmp = folder / ".student_out.onnx.tmp"
                 learner.export(folder, tmp, controller_id=f"dagger-round-{i}-student")
-                tmp.replace(flown)
-        candidates.append((folder, flown))
-    candidates.append((last, final))
+                tmp.replace(own)
+            candidates.append((i, folder, own, {}, False))
+            candidates.append((i, folder, flown, change, True))
+        else:
+            candidates.append((i, folder, flown, {}, False))
+    candidates.append((dg.rounds, last, final, {}, False))
     cache_path = run_dir / "validation.json"
     cache = json.loads(cache_path.read_text()) if cache_path.is_file() else {}
 
@@ -461,30 +480,36 @@ def _select_round(dg: DaggerStage, learner: _Learner, run_dir: Path, last: Path,
 
     def stage(indices: list[int], episodes: int, field: str, title: str) -> list[tuple]:
         rows = []
-        for i in indices:
-            folder, onnx_file = candidates[i]
+        for k in indices:
+            i, folder, onnx_file, _, as_flown = candidates[k]
             v = _validation(cache, cache_path, onnx_file, episodes, dg.validation_steps)
-            rows.append((v["crash_rate"], -v["return_mean"], i, folder))
+            rows.append((v["crash_rate"], -v["return_mean"], k))
             lost = ", ".join(f"{s} {c['crashes']}" for s, c in (v.get("by_scenario") or {}).items() if c["crashes"])
-            log(f"  {title} of round {i} ({'first training' if i == 0 else f'after DAgger round {i}'}): "
+            name = "first training" if i == 0 else f"after DAgger round {i}"
+            name += f", as round {i + 1} flew it" if as_flown else ""
+            log(f"  {title} of round {i} ({name}): "
                 f"crash {100 * v['crash_rate']:.1f} %, return {v['return_mean']:.1f} over {v['episodes']} cases"
                 + (f" (lost: {lost})" if lost else ""))
             if i > 0:
-                parts[i - 1][field] = v
+                parts[i - 1][field + ("_as_flown" if as_flown else "")] = v
             elif field == "validation":
                 first.update(v)
         return rows
 
-    rows = stage(list(range(dg.validation_from_round, len(candidates))), dg.validation_episodes, "validation",
-                 "validation")
+    eligible = [k for k, c in enumerate(candidates) if c[0] >= dg.validation_from_round]
+    rows = stage(eligible, dg.validation_episodes, "validation", "validation")
     best = min(rows)
     if dg.validation_final_episodes > 0:
         finalists = [r[2] for r in sorted(rows)[:max(1, dg.validation_final_top)]]
+        finalists += [k for k in eligible if candidates[k][0] in dg.validation_final_rounds and k not in finalists]
         best = min(stage(finalists, dg.validation_final_episodes, "validation_final", "final validation"))
-    log(f"  shipping round {best[2]} ({best[3]})")
+    i, folder, _, kwargs, as_flown = candidates[best[2]]
+    log(f"  shipping round {i} ({folder})" + (f", with round {i + 1}'s change" if as_flown else ""))
     for p in parts:
-        p["shipped"] = p["round"] == best[2]
-    return best[3], best[2], first
+        p["shipped"] = p["round"] == i
+        if p["shipped"] and as_flown:
+            p["shipped_as_flown"] = True
+    return folder, i, first, kwargs
 
 
 def _validation(cache: dict, cache_path: Path, onnx_file: Path, episodes: int, steps: int) -> dict:
@@ -610,8 +635,8 @@ def run_pipeline(pl: Pipeline, wf_path: Path, wf_sha: str, root: Path | None = N
         res = train(ds_dir, run_dir, cfg, log=lambda m: log(f"  {m}"))
         learner, folders = _dt_learner(pl.dagger, cfg), [ds_dir]
 
-        def ship(folder: Path) -> None:
-            export(folder, onnx_path, lyap_path, controller_id=e.controller_id, attention_onnx=attn_path)
+        def ship(folder: Path, **flight) -> None:  # flight: the next round's change, where it ships as flown
+            export(folder, onnx_path, lyap_path, controller_id=e.controller_id, attention_onnx=attn_path, **flight)
     elif t.model in ("lstm", "tcn", "mlp"):
         from training import train_student
 
@@ -621,19 +646,19 @@ def run_pipeline(pl: Pipeline, wf_path: Path, wf_sha: str, root: Path | None = N
         learner = _student_learner(pl.dagger, scfg)
         lyap_path = None
 
-        def ship(folder: Path) -> None:
+        def ship(folder: Path) -> None:  # a baseline's rounds never change how it flies
             train_student.export(folder, onnx_path, controller_id=e.controller_id)
     else:
         raise UsageError(f"{wf_path}: train.model: {t.model!r} is not one of dt, lstm, tcn, mlp")
     dagger_parts: list[dict] = []
-    first_validation = None
+    first_validation, ship_kwargs = None, {}
     total_steps = t.steps
     if pl.dagger is not None:
-        run_dir, res, dagger_parts, shipped, first_validation = _dagger_rounds(
+        run_dir, res, dagger_parts, shipped, first_validation, ship_kwargs = _dagger_rounds(
             pl.dagger, learner, d, folders, run_dir, base, wf_path, log)
         total_steps = t.steps + shipped * pl.dagger.steps
     log(f"[3/4] export -> {onnx_path}")
-    ship(run_dir)
+    ship(run_dir, **ship_kwargs)
     log(f"[4/4] FMU ({', '.join(e.platforms)}) -> {fmu_path}")
     _build_fmu(e, onnx_path, fmu_path)
 

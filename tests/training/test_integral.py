@@ -52,8 +52,9 @@ def test_teacher_gains_remove_each_error():
     np.testing.assert_allclose(np.asarray(half.gains), 0.5 * k, rtol=1e-12)
 
 
-def test_dt_step_graph_integrates_and_adds_the_term_as_the_reference(tmp_path):
-    ia = from_teacher(RECIPE)
+@pytest.mark.parametrize("gate", [{}, {"gate": "all", "release_tau_s": 2.0}], ids=["each", "all-release"])
+def test_dt_step_graph_integrates_and_adds_the_term_as_the_reference(tmp_path, gate):
+    ia = from_teacher({**RECIPE, **gate})
     torch.manual_seed(0)
     cfg = DTConfig(d_model=32, n_layer=2, context_steps=4, integral_action=ia.as_dict())
     model = DecisionTransformer(cfg).eval()
@@ -105,3 +106,33 @@ def test_integral_action_refuses_bad_recipes_by_name():
         from_teacher({**RECIPE, "max_int_beta": -1.0})
     with pytest.raises(ValueError, match="gains must be 4 x 4"):
         IntegralAction(np.zeros((4, 3)), RECIPE["limits"], 60.0)
+
+
+def test_joint_gate_freezes_every_integral_and_bleeds_them_off():
+    """gate all: one error past its limit closes every integral's gate; while closed they leak with
+    release_tau_s; the plain gate keeps integrating the errors that are inside."""
+    each = from_teacher(RECIPE)
+    joint = from_teacher({**RECIPE, "gate": "all", "release_tau_s": 2.0})
+    raw = _flight(1, seed=3)
+    raw[:, 0], raw[:, 1], raw[:, 2], raw[:, 7] = raw[:, 3] + 10.0, raw[:, 4] + 0.01, raw[:, 5] + 1.0, 0.01
+    inside = np.repeat(raw, 200, axis=0)  # every error inside its limit: both integrate alike
+    np.testing.assert_allclose(joint.integrate(inside), each.integrate(inside), rtol=1e-6)
+    start = joint.integrate(inside)[-1]
+    slip = inside[:1].copy()
+    slip[:, 7] = 0.2  # 11 deg of sideslip: past its limit
+    e_each, e_joint = each.leak_step(start, slip[0]), joint.leak_step(start, slip[0])
+    np.testing.assert_allclose(e_joint, np.float32(joint.release_leak) * start, rtol=1e-6)
+    assert e_each[0] > start[0] * np.float32(each.leak)  # the plain gate still integrates the altitude error
+    held = joint.integrate(np.concatenate([inside, np.repeat(slip, 100, axis=0)]))  # 10 s past the limit
+    np.testing.assert_allclose(held[-1], start * np.exp(-10.0 / 2.0), rtol=1e-3)
+    assert joint.as_dict()["gate"] == "all" and "gate" not in each.as_dict()
+    assert IntegralAction.from_dict(joint.as_dict()) == joint
+
+
+def test_integral_gate_refuses_bad_values_by_name():
+    with pytest.raises(ValueError, match="gate 'both'"):
+        from_teacher({**RECIPE, "gate": "both"})
+    with pytest.raises(ValueError, match="release_tau_s 0"):
+        from_teacher({**RECIPE, "release_tau_s": 0.0})
+    with pytest.raises(ValueError, match="unknown keys.*bleed"):
+        IntegralAction.from_dict({**from_teacher(RECIPE).as_dict(), "bleed": 1.0})

@@ -401,20 +401,56 @@ def test_validation_from_round_ships_only_the_later_rounds(tmp_path, monkeypatch
         "crash_rate": 0.0, "return_mean": scores[onnx_file.read_text()], "episodes": 8 * episodes})
     learner = pipeline._Learner(None, None, lambda i: None)  # every student file exists: nothing is exported
     parts = [{"round": i} for i in range(1, 4)]
-    folder, shipped, _ = _select_round(DaggerStage(out="x", rounds=3, validation_episodes=1), learner, tmp_path,
+    folder, shipped, _, _ = _select_round(DaggerStage(out="x", rounds=3, validation_episodes=1), learner, tmp_path,
                                        tmp_path / "round-3", parts, log=lambda m: None)
     assert (folder, shipped) == (tmp_path, 0)
     parts = [{"round": i} for i in range(1, 4)]
-    folder, shipped, _ = _select_round(DaggerStage(out="x", rounds=3, validation_episodes=1, validation_from_round=2),
+    folder, shipped, _, _ = _select_round(DaggerStage(out="x", rounds=3, validation_episodes=1, validation_from_round=2),
                                        learner, tmp_path, tmp_path / "round-3", parts, log=lambda m: None)
     assert (folder, shipped) == (tmp_path / "round-3", 3)
     assert "validation" not in parts[0] and parts[1]["validation"]["return_mean"] == -300.0
     assert [p["shipped"] for p in parts] == [False, False, True]
 
 
-def test_a_round_flown_with_the_next_rounds_change_is_validated_as_it_would_ship(tmp_path, monkeypatch):
-    """Round 3 adds the integral action and flies round 2's student with it; round 2's candidate is then
-    round 2's own export (what would ship from its checkpoint), not the file round 3 flew."""
+def test_a_named_round_flies_the_final_stage_whatever_its_first_stage_rank(tmp_path, monkeypatch):
+    """validation_final_rounds: the round shipped before an arm flies the large stage beside the first
+    stage's best, and keeps the ship when the newer round loses there what it won on the small stage."""
+    from workflows import pipeline
+    from workflows.pipeline import DaggerStage, _select_round
+
+    for i in range(1, 4):
+        (tmp_path / f"round-{i}").mkdir()
+        (tmp_path / f"round-{i}" / "student.onnx").write_bytes(f"student before round {i}".encode())
+    (tmp_path / "round-3" / "student_out.onnx").write_bytes(b"student after round 3")
+    small = {"student before round 2": -150.0, "student before round 3": -200.0, "student after round 3": -100.0}
+    large = {"student before round 2": (0.0, -160.0), "student after round 3": (0.02, -140.0)}  # round 3 crashes
+    flown = []
+
+    def validation(cache, path, onnx_file, episodes, steps):
+        flown.append((onnx_file.read_text(), episodes))
+        crash, ret = (0.0, small[onnx_file.read_text()]) if episodes == 1 else large[onnx_file.read_text()]
+        return {"crash_rate": crash, "return_mean": ret, "episodes": 8 * episodes}
+
+    monkeypatch.setattr(pipeline, "_validation", validation)
+    learner = pipeline._Learner(None, None, lambda i: None)
+    dg = dict(out="x", rounds=3, validation_episodes=1, validation_from_round=1, validation_final_episodes=10,
+              validation_final_top=1)
+    parts = [{"round": i} for i in range(1, 4)]
+    folder, shipped, _, _ = _select_round(DaggerStage(**dg), learner, tmp_path, tmp_path / "round-3", parts,
+                                       log=lambda m: None)
+    assert shipped == 3 and ("student before round 2", 10) not in flown  # without the key: the best of the small stage
+    flown.clear()
+    parts = [{"round": i} for i in range(1, 4)]
+    folder, shipped, _, _ = _select_round(DaggerStage(**dg, validation_final_rounds=[1]), learner, tmp_path,
+                                       tmp_path / "round-3", parts, log=lambda m: None)
+    assert [f for f in flown if f[1] == 10] == [("student after round 3", 10), ("student before round 2", 10)]
+    assert (folder, shipped) == (tmp_path / "round-1", 1) and parts[0]["validation_final"]["return_mean"] == -160.0
+
+
+def test_a_round_flown_with_the_next_rounds_change_is_two_candidates(tmp_path, monkeypatch):
+    """Round 3 adds the integral action and flies round 2's student with it; round 2 is then two
+    candidates: its own export, and its checkpoint with round 3's change (the file round 3 flew), which
+    ships with that change."""
     from workflows import pipeline
     from workflows.pipeline import DaggerStage, _select_round
 
@@ -434,10 +470,16 @@ def test_a_round_flown_with_the_next_rounds_change_is_validated_as_it_would_ship
         "crash_rate": 0.0, "return_mean": scores[onnx_file.read_text()], "episodes": 8 * episodes})
     learner = pipeline._Learner(None, export, lambda i: i, flight_export=lambda i: {"integral_action": 1} if i >= 3 else {})
     parts = [{"round": i} for i in range(1, 4)]
-    folder, shipped, _ = _select_round(DaggerStage(out="x", rounds=3, validation_episodes=1, validation_from_round=1),
-                                       learner, tmp_path, tmp_path / "round-3", parts, log=lambda m: None)
+    dg = DaggerStage(out="x", rounds=3, validation_episodes=1, validation_from_round=1)
+    folder, shipped, _, kwargs = _select_round(dg, learner, tmp_path, tmp_path / "round-3", parts, log=lambda m: None)
     assert exported == [("round-2", {})]
-    assert (folder, shipped) == (tmp_path / "round-2", 2) and parts[1]["validation"]["return_mean"] == -150.0
+    assert (folder, shipped, kwargs) == (tmp_path / "round-2", 2, {"integral_action": 1})
+    assert parts[1]["validation"]["return_mean"] == -150.0 and parts[1]["validation_as_flown"]["return_mean"] == -100.0
+    assert parts[1]["shipped"] and parts[1]["shipped_as_flown"] and not parts[2]["shipped"]
+    scores["student before round 3"] = -180.0  # with the change it flies worse than its own export: that ships
+    parts = [{"round": i} for i in range(1, 4)]
+    folder, shipped, _, kwargs = _select_round(dg, learner, tmp_path, tmp_path / "round-3", parts, log=lambda m: None)
+    assert (folder, shipped, kwargs) == (tmp_path / "round-2", 2, {}) and "shipped_as_flown" not in parts[1]
 
 
 def test_pipeline_refuses_a_validation_round_out_of_range(tmp_path, monkeypatch, capsys):
@@ -451,6 +493,9 @@ def test_pipeline_refuses_a_validation_round_out_of_range(tmp_path, monkeypatch,
     assert main(["run", str(bad)]) == 2
     assert "dagger.validation_from_round: 7 must be in 0..1" in capsys.readouterr().err
     assert not (tmp_path / "runs").exists()
+    bad.write_text(text.replace("\ndagger:\n", "\ndagger:\n  validation_final_rounds: [5]\n"))
+    assert main(["run", str(bad)]) == 2
+    assert "dagger.validation_final_rounds: 5 must be a candidate that may ship, in 0..1" in capsys.readouterr().err
 
 
 def test_validation_names_the_scenarios_where_control_was_lost(monkeypatch):

@@ -492,20 +492,26 @@ def test_library_holds_the_shipped_workflows():
             "train_tcn.yaml", "train_mlp.yaml", "certification_example.yaml"} <= set(SHIPPED)
 
 
-def test_integral_arm_is_the_shipped_recipe_with_two_rounds_more():
-    """train_dt_integral.yaml resumes train_dt.yaml's folders and adds rounds 16-17 with the integral action
-    and nothing else; it exports outside artifacts/, into a manifest of its own."""
+def test_nointegral_arm_is_the_shipped_recipe_to_round_14_without_the_integral_action():
+    """train_dt.yaml's round 15 flies with the integral action (release 5 s) and round 14 flies its
+    large validation stage whatever its rank; train_dt_nointegral.yaml resumes the same folders to
+    round 14, without it, and exports outside artifacts/, into a manifest of its own."""
     from dataclasses import asdict
 
-    ship, arm = (asdict(load_workflow(n)[0]) for n in ("train_dt.yaml", "train_dt_integral.yaml"))
+    ship, arm = (asdict(load_workflow(n)[0]) for n in ("train_dt.yaml", "train_dt_nointegral.yaml"))
     assert ship["dataset"] == arm["dataset"] and ship["train"] == arm["train"]
     changed = {k for k in arm["dagger"] if arm["dagger"][k] != ship["dagger"][k]}
-    assert changed == {"rounds", "integral_action", "integral_action_from_round"}
-    assert (ship["dagger"]["rounds"], arm["dagger"]["rounds"], arm["dagger"]["integral_action_from_round"]) == (
-        15, 17, 16)
-    assert ship["dagger"]["integral_action"] is None and arm["dagger"]["integral_action"]["gain_scale"] == 0.5
+    assert changed == {"rounds", "integral_action", "integral_action_from_round", "validation_final_rounds"}
+    dg = ship["dagger"]
+    assert (dg["rounds"], arm["dagger"]["rounds"], dg["integral_action_from_round"], dg["validation_final_rounds"]) == (
+        15, 14, 15, [14])
+    assert arm["dagger"]["integral_action"] is None
+    assert (dg["integral_action"]["gain_scale"], dg["integral_action"]["release_tau_s"], dg["integral_action"]["gate"]) == (
+        0.5, 5.0, "each")
     assert all(not str(v).startswith("artifacts/") for v in arm["export"].values() if isinstance(v, str))
-    assert arm["manifest"] == "runs/integral/MANIFEST.json"
+    assert arm["manifest"] == "runs/nointegral/MANIFEST.json"
+    fmus = {c.id: c.path for c in load_workflow("integral_ablation.yaml")[0].controllers if c.kind == "fmu"}
+    assert fmus == {"dt": ship["export"]["fmu"], "dt_nointegral": arm["export"]["fmu"]}
 
 
 def test_paper_airframe_pipelines_differ_only_where_documented():
@@ -623,7 +629,8 @@ def test_shipped_dt_pipeline_is_the_margin_arm_plus_centred_label_and_fine_error
     assert {k for k in ship["train"] if ship["train"][k] != margin["train"][k]} == {"out"}
     assert {k for k in ship["dagger"] if ship["dagger"][k] != margin["dagger"][k]} == {
         "out", "rounds", "airframe_engine", "airframe_engine_from_round", "jammed_label", "jammed_label_from_round",
-        "fine_errors", "fine_errors_from_round", "validation_final_top", "validation_from_round"}
+        "fine_errors", "fine_errors_from_round", "validation_final_top", "validation_from_round", "integral_action",
+        "integral_action_from_round", "validation_final_rounds"}
     dg = ship["dagger"]
     assert (dg["rounds"], dg["jammed_label"], dg["jammed_label_from_round"], dg["airframe_engine_from_round"],
             dg["fine_errors"], dg["fine_errors_from_round"], dg["validation_from_round"],
@@ -633,7 +640,8 @@ def test_shipped_dt_pipeline_is_the_margin_arm_plus_centred_label_and_fine_error
     for arm in (r13, rounds):
         assert arm["dataset"] == ship["dataset"] and arm["dagger"]["fine_errors"] is None
     assert {k for k in rounds["dagger"] if rounds["dagger"][k] != ship["dagger"][k]} == {
-        "out", "fine_errors", "fine_errors_from_round", "validation_from_round", "validation_final_episodes"}
+        "out", "fine_errors", "fine_errors_from_round", "validation_from_round", "validation_final_episodes",
+        "integral_action", "integral_action_from_round", "validation_final_rounds"}
     assert (r13["dagger"]["rounds"], r13["dagger"]["airframe_jam_to_round"]) == (13, 12)
     assert all(r13["export"][k].startswith("runs/jamlabel/") for k in ("onnx", "fmu", "lyapunov_onnx",
                                                                         "attention_onnx"))

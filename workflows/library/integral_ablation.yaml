@@ -1,15 +1,15 @@
-# What the integral action buys, in closed loop: the integral arm's DT (train_dt_integral.yaml, round 16:
-# the integral action from round 16, training/integral.py; exported to runs/integral/) against the shipped
-# DT (train_dt.yaml, round 14: the same recipe to round 15, without it), the FCS and the anchored teacher,
+# What the integral action buys, in closed loop: the shipped DT (train_dt.yaml, with the integral action,
+# training/integral.py) against the same recipe without it (train_dt_nointegral.yaml: round 14, the DT
+# shipped before; exported to runs/nointegral/), the FCS and the anchored teacher,
 # on fine_errors_ablation.yaml's seeded cases: the fault matrix's eight scenarios, the six held-out faults
 # of unseen_faults.yaml and the six engine and actuator faults (thrust_loss and engine_out are training
 # faults of both DTs). About 20 min on 2 cores (800 flights; a run that reuses fine_errors_ablation.yaml's
-# episode files, copied into its folder, flies only the arm's 200). Run the arm's pipeline first; a
-# missing FMU is named.
+# episode files, copied into its folder, flies only the shipped DT's 200). Run the arm's pipeline
+# first (train_dt_nointegral.yaml: it resumes train_dt.yaml's folders, minutes); a missing FMU is named.
 workflow: integral_ablation
 description: >-
-  The integral arm's DT (integral action) against the shipped DT (round 14, without it), the FCS and
-  the anchored teacher, on the fault matrix, the held-out faults and the engine and actuator faults.
+  The shipped DT (integral action) against the same recipe without it (round 14), the FCS and the
+  anchored teacher, on the fault matrix, the held-out faults and the engine and actuator faults.
 episodes: 10
 seed: 0
 steps: 1000
@@ -23,9 +23,9 @@ controllers:
   - id: dt
     kind: fmu
     path: artifacts/dt_controller.fmu
-  - id: dt_integral
+  - id: dt_nointegral
     kind: fmu
-    path: runs/integral/dt_controller.fmu
+    path: runs/nointegral/dt_controller.fmu
   - id: fcs
     kind: fcs
   - id: teacher_anchored
@@ -35,11 +35,11 @@ requirements:
     text: With the integral action the DT's mean return after semi-wing damage is at least the shipped DT's (without it) on the same test cases.
     metric: return_mean
     scenario: damaged_wing
-    controller: dt_integral
-    min_of: dt
+    controller: dt
+    min_of: dt_nointegral
   - id: REQ-INT-002
     text: With the integral action the DT keeps control in every jammed-rudder flight.
     metric: crash_rate
     scenario: jammed_rudder
-    controller: dt_integral
+    controller: dt
     max: 0.0

@@ -13,11 +13,18 @@
 # randomized flights without a jam (thrust scale to a random value in [0, 0.7] from a random
 # time); rounds 13-15 add the fine error features (fine_errors: the s-token also embeds tanh(e / c)
 # of the altitude, heading and airspeed errors, c = 20 ft, 0.035 rad = 2 deg, 4 ft/s; round 13
-# widens round 12's embedding by zero columns, so it starts from the DT shipped before). Only rounds
-# 13-15 may ship: closed-loop validation on 80 cases (10 per scenario, seeds from 100,000), then
-# the best of them on 800 (100 per scenario, the paper's scale, recorded in the manifest); fewest
-# crashes, then the best mean return. Then the ONNX step model and the native FMU, for linux64 and
-# win64 (export.platforms). Each stage resumes after an interruption.
+# widens round 12's embedding by zero columns, so it starts from the DT shipped before); round 15
+# flies with the integral action (training/integral.py): the step model keeps leaky integrals of the
+# altitude, heading and airspeed errors and of the sideslip (60 s leak; each integrates only while
+# below 50 ft, 2.9 deg, 5 ft/s, 2.9 deg, and bleeds off with 5 s while outside) and adds them to the
+# network's command through half the anchored teacher's own integral gains on the design airframe.
+# Round 15 flies round 14's student with it, so round 14 is two candidates: its own export and its
+# network with the integral action (no retraining). Only rounds 13-15 may ship: closed-loop
+# validation on 80 cases (10 per scenario, seeds from 100,000), then the best of them and both
+# round-14 candidates (the one shipped before the integral action) on 800 (100 per scenario, the
+# paper's scale, recorded in the manifest); fewest crashes, then the best mean return. Then the ONNX
+# step model and the native FMU, for linux64 and win64 (export.platforms). Each stage resumes after
+# an interruption.
 # Rounds 1-12 are train_dt_jamlabel.yaml's (which shipped its round 12 before; its folders, copied
 # into these), and round 13's data is train_dt_rounds.yaml's (flown by the same round-12 student).
 # From scratch about 180 min on the 2-core machine (at the 3 h budget), the sum of its stages' times as measured here
@@ -48,7 +55,7 @@
 # teacher data only.
 workflow: train_dt
 kind: pipeline
-description: Teacher dataset on a mixture of design, sparse and all-rows airframes with rudder jams in a fifth of the randomized flights, DT student with command tokens and the Lyapunov loss, 15 DAgger rounds under the command margin (rounds 8-15 jam the rudder in half of their randomized flights, rounds 11-15 train a jammed surface's label to its centre, rounds 12-15 add engine-thrust faults, rounds 13-15 add the fine error features), validation of rounds 13-15 on 80 cases and of the best on 800, ONNX step model, FMU for linux64 and win64 (the shipped DT).
+description: Teacher dataset on a mixture of design, sparse and all-rows airframes with rudder jams in a fifth of the randomized flights, DT student with command tokens and the Lyapunov loss, 15 DAgger rounds under the command margin (rounds 8-15 jam the rudder in half of their randomized flights, rounds 11-15 train a jammed surface's label to its centre, rounds 12-15 add engine-thrust faults, rounds 13-15 add the fine error features, round 15 flies with the integral action), validation of rounds 13-15 on 80 cases and of the best and round 14 on 800, ONNX step model, FMU for linux64 and win64 (the shipped DT).
 dataset:
   out: runs/data/expert_jam
   episodes: 600
@@ -95,6 +102,10 @@ dagger:
   command_margin: 0.1
   fine_errors: [20.0, 0.035, 4.0]
   fine_errors_from_round: 13
+  integral_action: {tau_s: 60.0, limits: [50.0, 0.05, 5.0, 0.05], gain_scale: 0.5, max_int_beta: 0.3,
+                    release_tau_s: 5.0}
+  integral_action_from_round: 15
+  validation_final_rounds: [14]
 export:
   controller_id: dt
   onnx: artifacts/dt_controller.onnx

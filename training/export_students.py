@@ -13,6 +13,8 @@ Step graphs (one control step, x_t = (s_t, a_{t-1}) for the sequence models):
     lstm  x_t -> L LSTM cells (gates i, f, g, o) -> head -> squash; state [a_{t-1}, (h, c) per layer]
     tcn   x_t -> embed -> L blocks h + proj(GELU(conv taps of the buffer and h)) -> head -> squash;
           state [a_{t-1}, shift buffer of each block's last (k - 1) d_l inputs, oldest first]
+With an integral action (training/integral.py, as the DT's), the state also keeps the four integrals,
+its last floats; the flown command is clip(squash + gains @ I), and it is the next step's a_{t-1}.
 """
 
 from __future__ import annotations
@@ -26,6 +28,7 @@ import numpy as np
 import onnx
 
 from plant.signals import N_ACTION, N_CONTROLLER_INPUTS
+from training.integral import N_INTEGRALS, IntegralAction
 from training.onnx_graph import (
     GraphBuilder,
     controller_features,
@@ -111,16 +114,26 @@ def student_step_onnx(
     obs_std: np.ndarray,
     provenance: Mapping[str, Any],
     controller_id: str | None = None,
+    integral_action: IntegralAction | None = None,
 ) -> onnx.ModelProto:
     """An LSTM / TCN / MLP student as an ONNX step model (obs [1, 19], state) -> (action [1, 4], state_out),
-    from its state_dict() arrays; controller_id defaults to the kind."""
+    from its state_dict() arrays; controller_id defaults to the kind. ``integral_action``: the DT's
+    integral term (training/integral.py) added to the network's command, its integrals the state's last
+    four floats."""
     w = float32_weights(weights)
     g = GraphBuilder()
     x, new_state, state_size, facts = STUDENT_NODES[kind](g, w, obs_mean, obs_std)
     action = g.squash_action(g.linear(x, w["head.weight"], w["head.bias"], "head"))
+    tail = []
+    if integral_action is not None:
+        previous = g.slice("state", state_size, state_size + N_INTEGRALS, 1)
+        tail = [integral_action.graph_integrals(g, "obs", previous)]
+        action = integral_action.graph_command(g, action, tail[0])
+        state_size += N_INTEGRALS
+        facts = {**facts, "integral_action": integral_action.as_dict()}
     action = g.op("Identity", [action], output="action")
-    if new_state:
-        g.op("Concat", [action, *new_state], output="state_out", axis=1)
+    if new_state or tail:
+        g.op("Concat", [action, *new_state, *tail], output="state_out", axis=1)
     else:  # the MLP: state_out = action
         g.op("Identity", [action], output="state_out")
     return controller_model(g, state_size=state_size, controller_id=controller_id or kind,
@@ -150,6 +163,7 @@ def export_student_step_model(
     *,
     controller_id: str | None = None,
     verify_steps: int = 50,
+    integral_action: IntegralAction | None = None,
 ) -> Path:
     """Export an LSTM / TCN / MLP student as the ONNX step model at `path`; returns the path.
 
@@ -160,12 +174,12 @@ def export_student_step_model(
     kind = student_kind(model)
     weights = state_dict_arrays(model)
     onnx_model = student_step_onnx(kind, weights, obs_mean=obs_mean, obs_std=obs_std, provenance=provenance,
-                                   controller_id=controller_id)
+                                   controller_id=controller_id, integral_action=integral_action)
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     onnx.save(onnx_model, path)
     if verify_steps:
-        err = max_step_error(model, path, obs_mean, obs_std, verify_steps)
+        err = max_step_error(model, path, obs_mean, obs_std, verify_steps, integral_action=integral_action)
         if not err <= VERIFY_ATOL:
             raise RuntimeError(f"exported ONNX differs from {type(model).__name__}.step by {err:.3g}; exporter bug")
     return path
@@ -183,9 +197,12 @@ def raw_inputs_for(obs_mean, obs_std, rng: np.random.Generator, scale: float = 2
     return raw[None].astype(np.float32)
 
 
-def max_step_error(model: Any, path: str | os.PathLike, obs_mean, obs_std, n_steps: int, seed: int = 0) -> float:
+def max_step_error(model: Any, path: str | os.PathLike, obs_mean, obs_std, n_steps: int, seed: int = 0,
+                   integral_action: IntegralAction | None = None) -> float:
     """Largest |ONNX - torch step| of the action, and of the state relative to 1 + |state|, each run
-    in its own closed loop for n_steps from the initial state."""
+    in its own closed loop for n_steps from the initial state. With an integral action the torch side
+    adds the term's numpy reference (training/integral.py) and feeds the flown command back, and the
+    inputs sit near the set-points so that the errors integrate."""
     import onnxruntime as ort
     import torch
 
@@ -193,19 +210,30 @@ def max_step_error(model: Any, path: str | os.PathLike, obs_mean, obs_std, n_ste
     opts.intra_op_num_threads = 1
     session = ort.InferenceSession(str(path), opts, providers=["CPUExecutionProvider"])
     rng = np.random.default_rng(seed)
-    state = np.zeros((1, model.state_size), np.float32)
+    n_int = 0 if integral_action is None else N_INTEGRALS
+    state = np.zeros((1, model.state_size + n_int), np.float32)
     t_state = torch.zeros(1, model.state_size)
+    integrals = np.zeros((1, n_int), np.float32)
     err = 0.0
     was_training = model.training
     model.eval()
     try:
         for _ in range(n_steps):
             raw = raw_inputs_for(obs_mean, obs_std, rng)
+            if integral_action is not None:  # errors within the integrators' limits, so that they integrate
+                raw[:, 0:3] = raw[:, 3:6] + np.float32(0.5) * np.asarray(integral_action.limits[:3], np.float32) \
+                    * rng.uniform(-1, 1, 3).astype(np.float32)
+                raw[:, 7] = 0.5 * integral_action.limits[3] * rng.uniform(-1, 1)
             action, state = session.run(None, {"obs": raw, "state": state})
             obs_norm = torch.from_numpy(normalize(controller_features(raw), obs_mean, obs_std))
             with torch.no_grad():
                 t_action, t_state = model.step(obs_norm, t_state)
-            ts = t_state.numpy()
+            if integral_action is not None:
+                integrals = integral_action.leak_step(integrals, raw)
+                t_action = torch.from_numpy(integral_action.command(t_action.numpy(), integrals))
+                t_state = t_state.clone()
+                t_state[:, :N_ACTION] = t_action  # the flown command is the next a_{t-1}
+            ts = np.concatenate([t_state.numpy(), integrals], axis=1)
             err = max(err, float(np.max(np.abs(action - t_action.numpy()))),
                       float(np.max(np.abs(state - ts) / (1.0 + np.abs(ts)))))
     finally:

@@ -224,15 +224,21 @@ def load_checkpoint_model(out_dir: str | Path) -> tuple[LSTMStudent | TCNStudent
     return model.eval(), ck
 
 
-def export(out_dir: str | Path, onnx_path: str | Path, controller_id: str | None = None) -> dict:
-    """Export the checkpoint's student as the ONNX step model (verified against its step); returns provenance."""
+def export(out_dir: str | Path, onnx_path: str | Path, controller_id: str | None = None,
+           integral_action: dict | None = None) -> dict:
+    """Export the checkpoint's student as the ONNX step model (verified against its step); returns provenance.
+    integral_action: the DT's integral term (training.integral.IntegralAction as a dict) added in the
+    step model, the network unchanged."""
     from training.export_students import export_student_step_model
+    from training.integral import IntegralAction
 
     model, ck = load_checkpoint_model(out_dir)
     cid = controller_id or ck["kind"]
     prov = {"controller_id": cid, "kind": ck["kind"], "training_step": ck["step"],
             "dataset_sha256": ck["dataset_sha256"], "config": ck["config"], "parameters": model.num_parameters()}
-    export_student_step_model(model, onnx_path, ck["obs_mean"], ck["obs_std"], prov, controller_id=cid)
+    ia = None if integral_action is None else IntegralAction.from_dict(integral_action)
+    export_student_step_model(model, onnx_path, ck["obs_mean"], ck["obs_std"], prov, controller_id=cid,
+                              integral_action=ia)
     return prov
 
 

@@ -136,3 +136,40 @@ def test_integral_gate_refuses_bad_values_by_name():
         from_teacher({**RECIPE, "release_tau_s": 0.0})
     with pytest.raises(ValueError, match="unknown keys.*bleed"):
         IntegralAction.from_dict({**from_teacher(RECIPE).as_dict(), "bleed": 1.0})
+
+
+@pytest.mark.parametrize("kind", ["lstm", "tcn", "mlp"])
+def test_baseline_step_graphs_take_the_same_integral_term(tmp_path, kind):
+    """A baseline's step model with the DT's integral action: its integrals are the state's last four
+    floats, its command is the network's plus the term (the export checks it against torch plus the
+    numpy reference to 1e-5 over 60 steps, the flown command fed back), and the term moves the command."""
+    from training.export_students import export_student_step_model
+    from training.lstm import LSTMConfig, LSTMStudent
+    from training.mlp import MLPConfig, MLPStudent
+    from training.tcn import TCNConfig, TCNStudent
+
+    cls, cfg = {"lstm": (LSTMStudent, LSTMConfig(hidden=16, n_layer=2)),
+                "tcn": (TCNStudent, TCNConfig(channels=16, n_layer=3, kernel_size=2)),
+                "mlp": (MLPStudent, MLPConfig(hidden=32, n_layer=2))}[kind]
+    torch.manual_seed(0)
+    model = cls(cfg).eval()
+    ia = from_teacher({**RECIPE, "release_tau_s": 5.0})
+    plain = export_student_step_model(model, tmp_path / "plain.onnx", MEAN, STD, {"run": "test"}, verify_steps=0)
+    path = export_student_step_model(model, tmp_path / "int.onnx", MEAN, STD, {"run": "test"}, verify_steps=60,
+                                     integral_action=ia)
+    assert read_contract(path).state_size == read_contract(plain).state_size + N_INTEGRALS
+    raw = _flight(200, seed=4)
+    integrals = ia.integrate(raw)
+    out = {}
+    for name, p in (("plain", plain), ("int", path)):
+        session = ort.InferenceSession(str(p), providers=["CPUExecutionProvider"])
+        state = np.zeros((1, read_contract(p).state_size), np.float32)
+        actions = []
+        for t in range(len(raw)):
+            action, state = session.run(None, {"obs": raw[t : t + 1], "state": state})
+            actions.append(action)
+            if name == "int":
+                np.testing.assert_allclose(state[:, -N_INTEGRALS:], integrals[t : t + 1], rtol=1e-5, atol=1e-6)
+                np.testing.assert_allclose(state[:, :4], action, atol=1e-7)
+        out[name] = np.concatenate(actions)
+    assert np.abs(out["int"] - out["plain"]).max() > 1e-3

@@ -492,6 +492,8 @@ def _select_round(dg: DaggerStage, learner: _Learner, run_dir: Path, last: Path,
                 + (f" (lost: {lost})" if lost else ""))
             if i > 0:
                 parts[i - 1][field + ("_as_flown" if as_flown else "")] = v
+            elif as_flown:  # the first training as round 1 flew it
+                first.setdefault("as_flown", {})[field] = v
             elif field == "validation":
                 first.update(v)
         return rows
@@ -509,6 +511,8 @@ def _select_round(dg: DaggerStage, learner: _Learner, run_dir: Path, last: Path,
         p["shipped"] = p["round"] == i
         if p["shipped"] and as_flown:
             p["shipped_as_flown"] = True
+    if i == 0 and as_flown:
+        first["shipped_as_flown"] = True
     return folder, i, first, kwargs
 
 

@@ -386,6 +386,51 @@ def test_train_stage_keys_reach_the_trainer_configs_by_name():
     assert all(student[k] == stage[k] for k in shared)
 
 
+def test_tiny_pipeline_ships_a_checkpoint_with_the_next_rounds_integral_action(tmp_path, monkeypatch, capsys):
+    """Round 2 adds the integral action and flies round 1's student with it; when that candidate
+    validates best, the pipeline ships round 1's checkpoint with the action: the exported step model
+    and the FMU carry the integrals, and the manifest says so."""
+    import onnx
+
+    from fmu_controller import read_contract
+    from workflows import pipeline
+    from workflows.schema import LIBRARY
+
+    monkeypatch.chdir(tmp_path)
+    text = (LIBRARY / "train_dt_tiny.yaml").read_text().replace("  rounds: 1\n", "  rounds: 2\n").replace(
+        "\ndagger:\n", "\ndagger:\n  integral_action: {tau_s: 60.0, limits: [50.0, 0.05, 5.0, 0.05], "
+        "gain_scale: 0.5, release_tau_s: 5.0}\n  integral_action_from_round: 2\n  validation_final_rounds: [0]\n")
+    wf = tmp_path / "tiny_int.yaml"
+    wf.write_text(text)
+    flown = []
+
+    def validation(cache, path, onnx_file, episodes, steps):  # the checkpoints with the action fly best
+        with_action = any(t.name.startswith("integral_leak") for t in onnx.load(onnx_file).graph.initializer)
+        flown.append((onnx_file.parent.name, onnx_file.name, with_action, episodes))
+        ret = -100.0 if onnx_file.parent.name == "round-2" and onnx_file.name == "student.onnx" else (
+            -150.0 if with_action else -200.0)
+        return {"crash_rate": 0.0, "return_mean": ret, "episodes": 8 * episodes}
+
+    monkeypatch.setattr(pipeline, "_validation", validation)
+    assert main(["run", str(wf)]) == 0
+    capsys.readouterr()
+    # candidates: the first training, round 1's own export, round 1 as round 2 flew it, round 2
+    assert [f[:3] for f in flown if f[3] == 1] == [("round-1", "student.onnx", False),
+                                                   ("round-1", "student_out.onnx", False),
+                                                   ("round-2", "student.onnx", True),
+                                                   ("round-2", "student_out.onnx", True)]
+    entry = json.loads((tmp_path / "runs/tiny/MANIFEST.json").read_text())["artifacts"]["dt_tiny.fmu"]
+    r1, r2 = entry["dagger_rounds"]
+    assert r1["shipped"] and r1["shipped_as_flown"] and not r2["shipped"]
+    assert r1["validation_as_flown"]["return_mean"] == -100.0 and r1["validation"]["return_mean"] == -200.0
+    shipped, plain = (read_contract(tmp_path / p) for p in ("runs/tiny/dt_tiny.onnx",
+                                                            "runs/tiny/train/round-1/student_out.onnx"))
+    assert shipped.state_size == plain.state_size + 4
+    assert main(["episode", "--controller", str(tmp_path / "runs/tiny/dt_tiny.fmu"), "--scenario", "nominal",
+                 "--steps", "20", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["steps"] >= 1
+
+
 def test_validation_from_round_ships_only_the_later_rounds(tmp_path, monkeypatch):
     from workflows import pipeline
     from workflows.pipeline import DaggerStage, _select_round

@@ -73,10 +73,18 @@ class TrainStudentConfig:
     checkpoint_every: int = 200
     seed: int = 0
     device: str = "auto"
+    integral_action: dict | None = None
+    """None, or the DT's integral term (training.integral.IntegralAction as a dict) in this student's step
+    model: kept with the checkpoint, so that its export flies with it; the network learns the label as
+    without (a DAgger round's setting, workflows/pipeline.py)"""
 
     def __post_init__(self) -> None:
         if self.kind not in MODELS:
             raise ValueError(f"kind {self.kind!r}: use one of {', '.join(MODELS)}")
+        if self.integral_action is not None:
+            from training.integral import IntegralAction
+
+            object.__setattr__(self, "integral_action", IntegralAction.from_dict(self.integral_action).as_dict())
 
     @property
     def model(self) -> LSTMConfig | TCNConfig | MLPConfig:
@@ -180,7 +188,8 @@ def train(dataset_dir: str | Path | list, out_dir: str | Path, cfg: TrainStudent
     opt = torch.optim.AdamW(model.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay)
     step = 0
     rng = np.random.default_rng(cfg.seed)
-    ck = load_for_resume(ckpt_path, device, ds.sha256, cfg_dict, key=_resumable)
+    ck = load_for_resume(ckpt_path, device, ds.sha256, cfg_dict, key=_resumable,
+                         defaults=json.loads(json.dumps(asdict(TrainStudentConfig(kind=cfg.kind)))))
     if ck is None and init is not None:
         model.load_state_dict(init["model"])
         log(f"initialized from {init_checkpoint} (step {init['step']})")
@@ -228,7 +237,7 @@ def export(out_dir: str | Path, onnx_path: str | Path, controller_id: str | None
            integral_action: dict | None = None) -> dict:
     """Export the checkpoint's student as the ONNX step model (verified against its step); returns provenance.
     integral_action: the DT's integral term (training.integral.IntegralAction as a dict) added in the
-    step model, the network unchanged."""
+    step model, the network unchanged, in place of the checkpoint's own (TrainStudentConfig.integral_action)."""
     from training.export_students import export_student_step_model
     from training.integral import IntegralAction
 
@@ -236,6 +245,7 @@ def export(out_dir: str | Path, onnx_path: str | Path, controller_id: str | None
     cid = controller_id or ck["kind"]
     prov = {"controller_id": cid, "kind": ck["kind"], "training_step": ck["step"],
             "dataset_sha256": ck["dataset_sha256"], "config": ck["config"], "parameters": model.num_parameters()}
+    integral_action = integral_action if integral_action is not None else ck["config"].get("integral_action")
     ia = None if integral_action is None else IntegralAction.from_dict(integral_action)
     export_student_step_model(model, onnx_path, ck["obs_mean"], ck["obs_std"], prov, controller_id=cid,
                               integral_action=ia)

@@ -180,7 +180,8 @@ class DaggerStage:
     """the integral term of the rounds from ``integral_action_from_round`` on (training.integral.
     IntegralRecipe: tau_s, limits, gain_scale, max_int_beta; None: none): the step model integrates its
     tracking errors and the sideslip and adds them to the network's command through the teacher's
-    integral gains. The first such round flies the previous round's student with it"""
+    integral gains. The first such round flies the previous round's student with it. The DT's and the
+    baselines' alike (training/integral.py; the baselines' step models take the same term)"""
     integral_action_from_round: int = 1
     validation_episodes: int = 0
     """> 0: fly the first training's student and every round's on that many validation cases per
@@ -251,7 +252,7 @@ def check_rl_pipeline(pl: Pipeline, path: Path) -> None:
 
 
 DT_ONLY_DAGGER_KEYS: tuple[str, ...] = ("burn_in_weight", "jam_window_fraction", "jammed_label", "command_margin",
-                                         "fine_errors", "integral_action")
+                                         "fine_errors")
 """``dagger:`` keys of the DT's model or loss (with their ``*_from_round``), not of a baseline's"""
 
 
@@ -376,14 +377,23 @@ def _dt_learner(dg: DaggerStage | None, cfg) -> _Learner:
 
 def _student_learner(dg: DaggerStage | None, scfg) -> _Learner:
     """A baseline's rounds fine-tune the previous round's weights for ``dagger.steps`` steps, with the
-    DT's short warm-up; the DT-only keys are refused before (check_dagger_stage)."""
+    DT's short warm-up, and take the integral action as the DT's rounds do (dagger.integral_action); the
+    DT-only keys are refused before (check_dagger_stage)."""
     from training import train_student
 
-    def export(folder: Path, path: Path, controller_id: str) -> dict:  # its FMU contract: snake_case ids
-        return train_student.export(folder, path, controller_id=controller_id.replace("-", "_"))
+    def export(folder: Path, path: Path, controller_id: str, **flight) -> dict:  # FMU contract: snake_case ids
+        return train_student.export(folder, path, controller_id=controller_id.replace("-", "_"), **flight)
 
-    return _Learner(train_student.train, export,
-                    lambda i: replace(scfg, steps=dg.steps, warmup_steps=min(scfg.warmup_steps, 20)))
+    def round_config(i: int):
+        ia = (dg.integral_action.action().as_dict()
+              if dg.integral_action is not None and i >= dg.integral_action_from_round else None)
+        return replace(scfg, steps=dg.steps, warmup_steps=min(scfg.warmup_steps, 20), integral_action=ia)
+
+    def flight_export(round_cfg) -> dict:  # a round that adds the integral action flies with it, as the DT's
+        return {"integral_action": round_cfg.integral_action} if round_cfg.integral_action else {}
+
+    return _Learner(train_student.train, export, round_config,
+                    lambda cfg: {"integral_action": cfg.integral_action} if cfg.integral_action else {}, flight_export)
 
 
 def _dagger_rounds(dg: DaggerStage, learner: _Learner, d: DatasetStage, folders: list[Path], run_dir: Path,
@@ -650,8 +660,8 @@ def run_pipeline(pl: Pipeline, wf_path: Path, wf_sha: str, root: Path | None = N
         learner = _student_learner(pl.dagger, scfg)
         lyap_path = None
 
-        def ship(folder: Path) -> None:  # a baseline's rounds never change how it flies
-            train_student.export(folder, onnx_path, controller_id=e.controller_id)
+        def ship(folder: Path, **flight) -> None:  # flight: the next round's change, where it ships as flown
+            train_student.export(folder, onnx_path, controller_id=e.controller_id, **flight)
     else:
         raise UsageError(f"{wf_path}: train.model: {t.model!r} is not one of dt, lstm, tcn, mlp")
     dagger_parts: list[dict] = []

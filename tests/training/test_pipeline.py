@@ -271,6 +271,21 @@ def test_student_pipeline_flies_dagger_rounds_of_its_own(tmp_path, monkeypatch, 
         assert main(["validate", str(bad)]) == 2
         err = capsys.readouterr().err
         assert f"dagger.{key}: {value.replace('center', repr('center'))}" in err and "for the DT's rounds only" in err
+    # the integral action is the baselines' too: round 1 flies the first training with it, and round 1's
+    # checkpoint keeps it, so that its export flies with it
+    import onnx
+
+    (tmp_path / "pi.yaml").write_text((tmp_path / "p.yaml").read_text().replace("dagger: {out: runs/dg,", (
+        "dagger: {integral_action: {tau_s: 60.0, limits: [50.0, 0.05, 5.0, 0.05], gain_scale: 0.5, "
+        "release_tau_s: 5.0}, out: runs/dgi,")).replace("runs/t2", "runs/t2i").replace("mlp2.", "mlp2i."))
+    assert main(["run", "pi.yaml"]) == 0
+    capsys.readouterr()
+    (rnd,) = json.loads((tmp_path / "runs/M.json").read_text())["artifacts"]["mlp2i.fmu"]["dagger_rounds"]
+    assert rnd["integral_action"]["release_tau_s"] == 5.0
+    has = lambda f: any(t.name.startswith("integral_leak") for t in onnx.load(f).graph.initializer)  # noqa: E731
+    assert has(tmp_path / "runs/t2i/round-1/student.onnx") and has(tmp_path / "runs/t2i/round-1/student_out.onnx")
+    assert torch.load(tmp_path / "runs/t2i/round-1/checkpoint.pt", weights_only=False)["config"]["integral_action"]
+    assert not has(tmp_path / "runs/t2/round-1/student_out.onnx")
 
 
 def test_pipeline_fmu_carries_the_export_platforms(tmp_path, monkeypatch, capsys):

@@ -493,7 +493,7 @@ def test_library_holds_the_shipped_workflows():
 
 
 def test_nointegral_arm_is_the_shipped_recipe_to_round_14_without_the_integral_action():
-    """train_dt.yaml's round 15 flies with the integral action (release 5 s) and round 14 flies its
+    """train_dt.yaml's round 15 flies with the integral action (joint gate, release 5 s) and round 14 flies its
     large validation stage whatever its rank; train_dt_nointegral.yaml resumes the same folders to
     round 14, without it, and exports outside artifacts/, into a manifest of its own."""
     from dataclasses import asdict
@@ -507,7 +507,7 @@ def test_nointegral_arm_is_the_shipped_recipe_to_round_14_without_the_integral_a
         15, 14, 15, [14])
     assert arm["dagger"]["integral_action"] is None
     assert (dg["integral_action"]["gain_scale"], dg["integral_action"]["release_tau_s"], dg["integral_action"]["gate"]) == (
-        0.5, 5.0, "each")
+        0.5, 5.0, "all")
     assert all(not str(v).startswith("artifacts/") for v in arm["export"].values() if isinstance(v, str))
     assert arm["manifest"] == "runs/nointegral/MANIFEST.json"
     fmus = {c.id: c.path for c in load_workflow("integral_ablation.yaml")[0].controllers if c.kind == "fmu"}

@@ -15,8 +15,9 @@
 # of the altitude, heading and airspeed errors, c = 20 ft, 0.035 rad = 2 deg, 4 ft/s; round 13
 # widens round 12's embedding by zero columns, so it starts from the DT shipped before); round 15
 # flies with the integral action (training/integral.py): the step model keeps leaky integrals of the
-# altitude, heading and airspeed errors and of the sideslip (60 s leak; each integrates only while
-# below 50 ft, 2.9 deg, 5 ft/s, 2.9 deg, and bleeds off with 5 s while outside) and adds them to the
+# altitude, heading and airspeed errors and of the sideslip (60 s leak; all four integrate only while
+# every error is below its limit, 50 ft, 2.9 deg, 5 ft/s, 2.9 deg, and bleed off with 5 s while one is
+# outside: a stuck rudder's sideslip switches the term off) and adds them to the
 # network's command through half the anchored teacher's own integral gains on the design airframe.
 # Round 15 flies round 14's student with it, so round 14 is two candidates: its own export and its
 # network with the integral action (no retraining). Only rounds 13-15 may ship: closed-loop
@@ -103,7 +104,7 @@ dagger:
   fine_errors: [20.0, 0.035, 4.0]
   fine_errors_from_round: 13
   integral_action: {tau_s: 60.0, limits: [50.0, 0.05, 5.0, 0.05], gain_scale: 0.5, max_int_beta: 0.3,
-                    release_tau_s: 5.0}
+                    gate: all, release_tau_s: 5.0}
   integral_action_from_round: 15
   validation_final_rounds: [14]
 export:

@@ -6,13 +6,15 @@
 # on its trim schedule, as inside its FMU. Exported as one step-model graph, the policy and the FCS
 # together (training/fcs_graph.py), checked against torch and the numpy FCS over 1,000 steps of flight,
 # built into a native FMU for linux64 and win64, recorded in artifacts/MANIFEST.json.
-# CPU budget: about 1 h on this 2-core machine, an estimate: two environments in worker processes (both
-# cores while collecting), rollouts of 2 x 1,024 steps, 4 epochs of minibatches of 512. A short run with
-# 10 epochs of minibatches of 256 and one environment spent 25 ms of CPU per step (measured under load),
-# most of it in RecurrentPPO's step-by-step LSTM passes over the rollout's sequences, which scale with
-# the epochs; at 4 epochs a step should cost under half that, so 300,000 steps take about an hour.
-# The FCS adds little to a step (one CascadedPidFcs.update, tens of microseconds).
-# Learning curve: to be measured (the first full run writes it to the manifest entry).
+# CPU budget: about 1 h on this 2-core machine: two environments in worker processes (both cores while
+# collecting), rollouts of 2 x 1,024 steps, 4 epochs of minibatches of 512. Measured (2026-12-17): 52 min
+# wall clock for 301,056 steps, from scratch, while a DT training shared the two cores. The FCS adds
+# little to a step (one CascadedPidFcs.update, tens of microseconds).
+# Learning curve (mean training return, crash share, by tenths of the run; also in the manifest entry):
+# -554 (42 %), -626 (54 %), -594 (46 %), -583 (39 %), -575 (47 %), -610 (57 %), -570 (38 %), -609 (44 %),
+# -581 (41 %), -617 (58 %): flat. The training flights start anywhere in the envelope on airframes
+# redrawn every 20 s, where the FCS's own gains lose control too. On the matrix (rl_comparison.yaml,
+# 10 seeds) it flies like the FCS, no crash; its gain scales stay within 0.7-1.4.
 workflow: train_fcs_rl
 kind: pipeline
 description: The paper's FCS+RL baseline (an RL gain scheduler over the FCS, RecurrentPPO), exported as one FMU.

@@ -49,10 +49,12 @@ def ablation_lines(ablation: dict, path: str) -> list[str]:
 TRAINING_ARMS = (
     ("dt", "shipped: airframe mixture, command tokens, rudder jams in 20 % of the training flights, fifteen "
            "DAgger rounds under the command margin, of which rounds 8-15 fly half of their randomized flights "
-           "jammed, rounds 11-15 train a jammed surface's label to its centre, rounds 12-15 add engine faults and "
-           "rounds 13-15 the fine error features"),
+           "jammed, rounds 11-15 train a jammed surface's label to its centre, rounds 12-15 add engine faults, "
+           "rounds 13-15 the fine error features and round 15 the integral action"),
+    ("dt_nointegral", "the same recipe's round 14 without the integral action (train_dt_nointegral.yaml, shipped "
+                      "before it)"),
     ("dt_round12", "the same recipe's round 12, without the fine error features (train_dt_jamlabel.yaml, "
-                   "shipped before)"),
+                   "shipped until 2026-12-16)"),
     ("dt_plain", "the same data, ten DAgger rounds with a plain tanh (train_dt_plain.yaml)"),
     ("dt_margin", "the same data, ten DAgger rounds under the command margin (round 10 of train_dt_margin.yaml)"),
     ("dt_engine", "the margin arm plus a round with engine faults in 60 % of the unjammed flights "
@@ -247,10 +249,11 @@ def round_deviations(dt: dict) -> tuple[str, ...]:
         lim = ia["limits"]
         out.append(f"Integral action (DAgger {_round_span([int(r['round']) for r in integ])}): the step model keeps "
                    "leaky integrals of the altitude, heading and airspeed errors and of the sideslip in its state "
-                   f"(leak {ia['tau_s']:g} s; each integrates only while below {lim[0]:g} ft, "
-                   f"{math.degrees(lim[1]):.3g} deg, {lim[2]:g} ft/s, {math.degrees(lim[3]):.3g} deg"
-                   + ("; all four integrate only while all are inside" if ia.get("gate") == "all" else "")
-                   + (f"; while an error is outside, its integral bleeds off with {ia['release_tau_s']:g} s"
+                   f"(leak {ia['tau_s']:g} s; "
+                   + ("all four integrate only while every error is below its limit, "
+                      if ia.get("gate") == "all" else "each integrates only while below its limit, ")
+                   + f"{lim[0]:g} ft, {math.degrees(lim[1]):.3g} deg, {lim[2]:g} ft/s, {math.degrees(lim[3]):.3g} deg"
+                   + (f", and bleeds off with {ia['release_tau_s']:g} s while its gate is closed"
                       if ia.get("release_tau_s") else "") + ") and adds them "
                    "to the network's command through fixed gains, a share of the teacher's own integral gains on the "
                    "design airframe (training/integral.py). The network learns the anchored label as before; the "

@@ -325,8 +325,12 @@ def render(manifest: dict, summary: dict, summary_path: str, ablation: dict | No
         "|---|---|---|---|---|---|---|",
     ]
     for name, a in sorted(arts.items()):
-        lines.append(f"| `{name}` | `{a['sha256'][:16]}…` | `{a['workflow']}` | `{a['dataset_sha256'][:16]}…` | "
-                     f"{a['dataset_steps']:,} | {a['training_steps']:,} | `{(a.get('code_commit') or '-')[:10]}` |")
+        # an RL agent trains in the env: no dataset, its steps are environment steps (training_timesteps)
+        data = f"`{a['dataset_sha256'][:16]}…`" if a.get("dataset_sha256") else "- (trained in the env)"
+        n_data = f"{a['dataset_steps']:,}" if a.get("dataset_steps") is not None else "-"
+        n_train = a.get("training_steps", a.get("training_timesteps"))
+        lines.append(f"| `{name}` | `{a['sha256'][:16]}…` | `{a['workflow']}` | {data} | {n_data} | "
+                     f"{'-' if n_train is None else f'{n_train:,}'} | `{(a.get('code_commit') or '-')[:10]}` |")
     rebuilt = {name: a["fmu_rebuilds"][-1] for name, a in sorted(arts.items()) if a.get("fmu_rebuilds")}
     if rebuilt:
         lines += ["", "FMUs rebuilt around the same network after a change of the FMI wrapper or builder "

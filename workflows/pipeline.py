@@ -392,8 +392,7 @@ def _student_learner(dg: DaggerStage | None, scfg) -> _Learner:
     def flight_export(round_cfg) -> dict:  # a round that adds the integral action flies with it, as the DT's
         return {"integral_action": round_cfg.integral_action} if round_cfg.integral_action else {}
 
-    return _Learner(train_student.train, export, round_config,
-                    lambda cfg: {"integral_action": cfg.integral_action} if cfg.integral_action else {}, flight_export)
+    return _Learner(train_student.train, export, round_config, flight_export, flight_export)  # notes: the same key
 
 
 def _dagger_rounds(dg: DaggerStage, learner: _Learner, d: DatasetStage, folders: list[Path], run_dir: Path,

@@ -12,6 +12,8 @@ need it.
 from __future__ import annotations
 
 import json
+import time
+from contextlib import contextmanager
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
@@ -395,8 +397,49 @@ def _student_learner(dg: DaggerStage | None, scfg) -> _Learner:
     return _Learner(train_student.train, export, round_config, flight_export, flight_export)  # notes: the same key
 
 
+
+class StageClock:
+    """The wall-clock seconds of a pipeline's stages, kept in ``path`` (``timings.json`` in the training
+    folder) across resumes, so that a run from scratch is timed even when it is interrupted: each run of
+    the pipeline appends one entry per stage as it starts (``seconds`` null) and fills it in when the
+    stage ends. A stage that a resumed run finds done costs it well under a second. An entry still open
+    is a stage that an interrupted run had begun; its time up to the interruption is not counted
+    (``summary`` reports how many). ``path`` None: nothing is kept (the pipeline's own tests)."""
+
+    def __init__(self, path: Path | None):
+        self.path = path
+        self.entries: list[dict] = []
+        if path is not None and path.is_file():
+            try:
+                self.entries = json.loads(path.read_text())["stages"]
+            except (ValueError, KeyError, TypeError) as err:
+                raise UsageError(f"{path}: not a stage-timings file ({err}); move it aside to start its record "
+                                 "afresh") from None
+
+    def _write(self) -> None:
+        if self.path is not None:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+            atomic_write_bytes(self.path, json.dumps({"stages": self.entries, **self.summary()}, indent=1).encode())
+
+    @contextmanager
+    def __call__(self, stage: str):
+        entry = {"stage": stage, "started_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()), "seconds": None}
+        self.entries.append(entry)
+        self._write()
+        t0 = time.perf_counter()
+        yield
+        entry["seconds"] = round(time.perf_counter() - t0, 2)
+        self._write()
+
+    def summary(self) -> dict:
+        done = [e["seconds"] for e in self.entries if e["seconds"] is not None]
+        return {"total_seconds": round(sum(done), 1), "stages_timed": len(done),
+                "stages_interrupted": len(self.entries) - len(done)}
+
+
 def _dagger_rounds(dg: DaggerStage, learner: _Learner, d: DatasetStage, folders: list[Path], run_dir: Path,
-                   base: Path, wf_path: Path, log) -> tuple[Path, dict, list[dict], int]:
+                   base: Path, wf_path: Path, log, clock: StageClock | None = None
+                   ) -> tuple[Path, dict, list[dict], int]:
     """Round i: export the latest student, fly it with the teacher labelling, fine-tune on all data
     (``folders``, the first training's, then the rounds').
 
@@ -408,6 +451,7 @@ def _dagger_rounds(dg: DaggerStage, learner: _Learner, d: DatasetStage, folders:
     """
     from training.collect import DaggerConfig, collect
 
+    clock = clock or StageClock(None)
     folders = list(folders)
     parts: list[dict] = []
     prev, res = run_dir, {}
@@ -416,20 +460,21 @@ def _dagger_rounds(dg: DaggerStage, learner: _Learner, d: DatasetStage, folders:
         rdir.mkdir(parents=True, exist_ok=True)
         student = rdir / "student.onnx"
         round_cfg = learner.round_config(i)
-        if not student.exists():
-            tmp = rdir / ".student.onnx.tmp"
-            learner.export(prev, tmp, controller_id=f"dagger-round-{i}-student", **learner.flight_export(round_cfg))
-            tmp.replace(student)
         beta = dg.teacher_fraction * dg.teacher_fraction_decay ** (i - 1)
         ds_i = _resolve(base, dg.out) / f"round-{i}"
         log(f"  dagger round {i}/{dg.rounds}: {dg.episodes} episodes, teacher flies {beta:.0%} of steps -> {ds_i}")
         airframes = _round_airframe_keys(dg, d, i)
-        m = collect(DaggerConfig(episodes=dg.episodes, episode_steps=d.steps, seed=dg.seed + 10000 * i,
-                                 episodes_per_shard=d.episodes_per_shard, student_onnx=str(student),
-                                 student_sha256=sha256_file(student), teacher_fraction=beta,
-                                 nominal_fraction=dg.nominal_fraction, teacher=d.teacher,
-                                 **airframes),
-                    ds_i, command=f"workflows run {wf_path}")
+        with clock(f"dagger round {i}: export and collect"):
+            if not student.exists():
+                tmp = rdir / ".student.onnx.tmp"
+                learner.export(prev, tmp, controller_id=f"dagger-round-{i}-student", **learner.flight_export(round_cfg))
+                tmp.replace(student)
+            m = collect(DaggerConfig(episodes=dg.episodes, episode_steps=d.steps, seed=dg.seed + 10000 * i,
+                                     episodes_per_shard=d.episodes_per_shard, student_onnx=str(student),
+                                     student_sha256=sha256_file(student), teacher_fraction=beta,
+                                     nominal_fraction=dg.nominal_fraction, teacher=d.teacher,
+                                     **airframes),
+                        ds_i, command=f"workflows run {wf_path}")
         crashes = sum(s.get("crashes", 0) for s in m["shards"])
         log(f"  dagger round {i}: {m['n_steps']} steps, {crashes} of {m['n_episodes']} episodes crashed")
         parts.append({"round": i, "dataset_sha256": m["dataset_sha256"], "steps": m["n_steps"],
@@ -439,17 +484,18 @@ def _dagger_rounds(dg: DaggerStage, learner: _Learner, d: DatasetStage, folders:
                          if "airframe_engine" in airframes else {}),
                       **learner.round_notes(round_cfg)})
         folders.append(ds_i)
-        res = learner.train(folders, rdir, round_cfg,
-                            log=lambda msg: log(f"  {msg}"), init_checkpoint=prev / "checkpoint.pt")
+        with clock(f"dagger round {i}: fine-tune"):
+            res = learner.train(folders, rdir, round_cfg,
+                                log=lambda msg: log(f"  {msg}"), init_checkpoint=prev / "checkpoint.pt")
         prev = rdir
     shipped, first, kwargs = dg.rounds, None, {}
     if dg.validation_episodes > 0:
-        prev, shipped, first, kwargs = _select_round(dg, learner, run_dir, prev, parts, log)
+        prev, shipped, first, kwargs = _select_round(dg, learner, run_dir, prev, parts, log, clock)
     return prev, res, parts, shipped, first, kwargs
 
 
 def _select_round(dg: DaggerStage, learner: _Learner, run_dir: Path, last: Path, parts: list[dict],
-                  log) -> tuple[Path, int, dict, dict]:
+                  log, clock: StageClock | None = None) -> tuple[Path, int, dict, dict]:
     """The checkpoint folder whose student flies the validation cases best (fewest crashes, then the
     highest mean return), its round, the first training's validation and the ``export`` keywords it
     ships with. With ``validation_final_episodes``, the first stage's best ``validation_final_top``
@@ -459,6 +505,7 @@ def _select_round(dg: DaggerStage, learner: _Learner, run_dir: Path, last: Path,
     retraining). Each student's result is kept in ``run_dir/validation.json`` by sha256 and stage size;
     each round's goes into its ``parts`` entry (``validation``, ``validation_final`` for the finalists;
     ``..._as_flown`` for the second variant)."""
+    clock = clock or StageClock(None)
     final = last / "student_out.onnx"  # the last round's own student (the others were flown in the next round)
     if not final.exists():
         tmp = last / ".student_out.onnx.tmp"
@@ -491,7 +538,8 @@ def _select_round(dg: DaggerStage, learner: _Learner, run_dir: Path, last: Path,
         rows = []
         for k in indices:
             i, folder, onnx_file, _, as_flown = candidates[k]
-            v = _validation(cache, cache_path, onnx_file, episodes, dg.validation_steps)
+            with clock(f"{title} of round {i}" + (" as flown" if as_flown else "")):
+                v = _validation(cache, cache_path, onnx_file, episodes, dg.validation_steps)
             rows.append((v["crash_rate"], -v["return_mean"], k))
             lost = ", ".join(f"{s} {c['crashes']}" for s, c in (v.get("by_scenario") or {}).items() if c["crashes"])
             name = "first training" if i == 0 else f"after DAgger round {i}"
@@ -632,20 +680,22 @@ def run_pipeline(pl: Pipeline, wf_path: Path, wf_sha: str, root: Path | None = N
         if not (_resolve(base, f) / "manifest.json").is_file():
             raise UsageError(f"{wf_path}: train.include: {f}: no dataset there (no manifest.json)")
     check_dagger_stage(pl, wf_path)
-    ds_dir = _resolve(base, d.out)
+    ds_dir, run_dir = _resolve(base, d.out), _resolve(base, t.out)
+    clock = StageClock(run_dir / "timings.json")
     log(f"[1/4] dataset -> {ds_dir}")
-    manifest = collect(CollectConfig(episodes=d.episodes, episode_steps=d.steps, seed=d.seed,
-                                     episodes_per_shard=d.episodes_per_shard, teacher=d.teacher,
-                                     **d.airframe_keys()), ds_dir,
-                       command=f"workflows run {wf_path}")
-    run_dir = _resolve(base, t.out)
+    with clock("dataset"):
+        manifest = collect(CollectConfig(episodes=d.episodes, episode_steps=d.steps, seed=d.seed,
+                                         episodes_per_shard=d.episodes_per_shard, teacher=d.teacher,
+                                         **d.airframe_keys()), ds_dir,
+                           command=f"workflows run {wf_path}")
     log(f"[2/4] train {t.model} -> {run_dir}")
     onnx_path, fmu_path = _resolve(base, e.onnx), _resolve(base, e.fmu)
     lyap_path = _resolve(base, e.lyapunov_onnx) if e.lyapunov_onnx else None
     attn_path = _resolve(base, e.attention_onnx) if e.attention_onnx else None
     if t.model == "dt":
         cfg = _config(TrainDTConfig, t, lyapunov=LyapunovConfig(steps=t.lyapunov_steps), model=_config(DTConfig, t))
-        res = train(ds_dir, run_dir, cfg, log=lambda m: log(f"  {m}"))
+        with clock("first training"):
+            res = train(ds_dir, run_dir, cfg, log=lambda m: log(f"  {m}"))
         learner, folders = _dt_learner(pl.dagger, cfg), [ds_dir]
 
         def ship(folder: Path, **flight) -> None:  # flight: the next round's change, where it ships as flown
@@ -655,7 +705,8 @@ def run_pipeline(pl: Pipeline, wf_path: Path, wf_sha: str, root: Path | None = N
 
         scfg = _config(train_student.TrainStudentConfig, t, kind=t.model)
         folders = [ds_dir] + [_resolve(base, f) for f in t.include]
-        res = train_student.train(folders if t.include else ds_dir, run_dir, scfg, log=lambda m: log(f"  {m}"))
+        with clock("first training"):
+            res = train_student.train(folders if t.include else ds_dir, run_dir, scfg, log=lambda m: log(f"  {m}"))
         learner = _student_learner(pl.dagger, scfg)
         lyap_path = None
 
@@ -668,12 +719,18 @@ def run_pipeline(pl: Pipeline, wf_path: Path, wf_sha: str, root: Path | None = N
     total_steps = t.steps
     if pl.dagger is not None:
         run_dir, res, dagger_parts, shipped, first_validation, ship_kwargs = _dagger_rounds(
-            pl.dagger, learner, d, folders, run_dir, base, wf_path, log)
+            pl.dagger, learner, d, folders, run_dir, base, wf_path, log, clock)
         total_steps = t.steps + shipped * pl.dagger.steps
     log(f"[3/4] export -> {onnx_path}")
-    ship(run_dir, **ship_kwargs)
+    with clock("export"):
+        ship(run_dir, **ship_kwargs)
     log(f"[4/4] FMU ({', '.join(e.platforms)}) -> {fmu_path}")
-    _build_fmu(e, onnx_path, fmu_path)
+    with clock("FMU build"):
+        _build_fmu(e, onnx_path, fmu_path)
+    timing = clock.summary()
+    log(f"  stage times: {timing['total_seconds'] / 60:.1f} min over {timing['stages_timed']} stages"
+        + (f", {timing['stages_interrupted']} interrupted (not counted)" if timing["stages_interrupted"] else "")
+        + f" ({_relative(clock.path, base)})")
 
     files = [onnx_path, fmu_path] + [f for f in (lyap_path, attn_path) if f]
     _write_manifest(pl, files, fmu_path, base, wf_path, wf_sha, {
@@ -684,8 +741,9 @@ def run_pipeline(pl: Pipeline, wf_path: Path, wf_sha: str, root: Path | None = N
         "airframes": {k.removeprefix("airframe_"): v for k, v in d.airframe_keys().items()},
         "training_dataset_sha256": res["dataset_sha256"],
         "included_datasets": [_relative(_resolve(base, f), base) for f in t.include],
+        "stage_timings": {**timing, "file": _relative(clock.path, base)},
     })
     summary = {"workflow": pl.workflow, "dataset_sha256": manifest["dataset_sha256"],
                "dataset_steps": manifest["n_steps"], "dagger_rounds": dagger_parts,
-               "training": res, "artifacts": {f.name: sha256_file(f) for f in files}}
+               "training": res, "stage_timings": timing, "artifacts": {f.name: sha256_file(f) for f in files}}
     return summary

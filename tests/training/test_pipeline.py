@@ -24,6 +24,15 @@ def test_tiny_pipeline_end_to_end(tmp_path, monkeypatch, capsys):
     (rnd,) = entry["dagger_rounds"]  # one DAgger round: the student flew, the teacher labelled
     assert rnd["round"] == 1 and 1 <= rnd["episodes"] <= 2 and rnd["steps"] >= 2 and rnd["teacher_fraction"] == 0.5
     assert (tmp_path / "runs/tiny/train/round-1/checkpoint.pt").is_file()
+    # every stage was timed (the record in the training folder, its summary in the manifest)
+    timings = json.loads((tmp_path / "runs/tiny/train/timings.json").read_text())
+    stages = [t["stage"] for t in timings["stages"]]
+    assert stages[:4] == ["dataset", "first training", "dagger round 1: export and collect", "dagger round 1: fine-tune"]
+    assert stages[-2:] == ["export", "FMU build"] and any(s.startswith("final validation of round") for s in stages)
+    assert entry["stage_timings"] == {**{k: timings[k] for k in ("total_seconds", "stages_timed",
+                                                                 "stages_interrupted")},
+                                      "file": "runs/tiny/train/timings.json"}
+    assert timings["stages_interrupted"] == 0 and timings["total_seconds"] > 0
     # the round fine-tuned under the command margin (dagger.command_margin_from_round: 1), the first
     # training without; the round's student clips its stretched squash in the graph
     import onnx
@@ -681,3 +690,29 @@ def _tiny_dagger_refused(tmp_path, capsys, line: str, command: str) -> str:
     bad.write_text((LIBRARY / "train_dt_tiny.yaml").read_text().replace("\ndagger:\n", f"\ndagger:\n  {line}\n"))
     assert main([command, str(bad)]) == 2
     return capsys.readouterr().err
+
+
+def test_stage_clock_keeps_a_record_across_an_interrupted_run(tmp_path):
+    """A run killed inside a stage leaves that stage's entry open (not counted); the resumed run appends its
+    own entries to the same record; a file that is not a record is refused by name."""
+    from workflows.errors import UsageError
+    from workflows.pipeline import StageClock
+
+    path = tmp_path / "timings.json"
+    clock = StageClock(path)
+    with clock("dataset"):
+        pass
+    with pytest.raises(KeyboardInterrupt):
+        with clock("first training"):
+            raise KeyboardInterrupt  # the run is killed here
+    resumed = StageClock(path)
+    with resumed("first training"):
+        pass
+    record = json.loads(path.read_text())
+    assert [e["stage"] for e in record["stages"]] == ["dataset", "first training", "first training"]
+    assert record["stages"][1]["seconds"] is None and record["stages"][2]["seconds"] >= 0.0
+    assert (record["stages_timed"], record["stages_interrupted"]) == (2, 1)
+    assert resumed.summary() == {k: record[k] for k in ("total_seconds", "stages_timed", "stages_interrupted")}
+    path.write_text("[1, 2]")
+    with pytest.raises(UsageError, match="timings.json: not a stage-timings file"):
+        StageClock(path)

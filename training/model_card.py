@@ -130,29 +130,42 @@ def held_out_lines(campaign: dict, path: str) -> list[str]:
 
 
 def label_gap_lines(gap: dict, path: str) -> list[str]:
-    """Mean |DT command - anchored teacher's label| along the DT's own flights, by scenario. A surface
-    the scenario jams is marked: its command moves nothing, so its gap says nothing."""
+    """Mean |DT command - label| along the DT's own flights, by scenario: against the anchored teacher's
+    label, and, where the DT was trained against another labeller (workflows.label_gap.TrainedLabeller:
+    its integral term added, a jammed surface's label at its centre), against that one too. A surface the
+    scenario jams is marked: its command moves nothing, so its gap says nothing."""
     from plant.faults import get_scenario
 
     rows = gap.get("scenarios") or {}
     if not rows:
         raise ValueError(f"{path}: no scenarios (the output of `workflows label-gap --json`)")
     first = next(iter(rows.values()))
+    lab = first.get("trained_labeller")
     lines = [f"## Label gap along its own flights (`{path}`)", "",
-             f"Mean |command - label| of the anchored teacher over every step the DT flew, {first['episodes']}",
-             "test cases per scenario (`workflows label-gap`; normalized command units, surfaces in [-1, 1],",
-             "throttle in [0, 1]; a jammed surface's command moves nothing and is left out of the largest gap):",
-             "", "| scenario | aileron | elevator | rudder | throttle | crashes |", "|---|---|---|---|---|---|"]
-    worst = (0.0, "")
-    for s, r in rows.items():
-        m = r["mean_abs"]
-        jammed = {k.split(".")[0] for k, v in get_scenario(s).parameters.items() if k.endswith(".jam") and v > 0.5}
-        cells = [f"{m[k]:.3f}" + (" (jammed)" if k in jammed else "") for k in ("aileron", "elevator", "rudder")]
-        lines.append(f"| {s} | " + " | ".join(cells) + f" | {m['throttle']:.3f} | {r['crashes']}/{r['episodes']} |")
-        for k in ("aileron", "elevator", "rudder"):
-            if k not in jammed and m[k] > worst[0]:
-                worst = (m[k], f"{k}, {s}")
-    lines += ["", f"Largest surface gap in the table: {worst[0]:.3f} ({worst[1]}; the goal: at most 0.03)."]
+             f"Mean |command - label| over every step the DT flew, {first['episodes']} test cases per scenario",
+             "(`workflows label-gap`; normalized command units, surfaces in [-1, 1], throttle in [0, 1]; a jammed",
+             "surface's command moves nothing and is left out of the largest gap)."]
+    tables = [("mean_abs", "the anchored teacher's label")]
+    if lab is not None:
+        what = " and ".join(x for x in ("its integral term added along the flight" if lab["integral_action"] else "",
+                                        "a jammed surface's own label at its centre"
+                                        if lab["jammed_label"] == "center" else "") if x)
+        tables.insert(0, ("mean_abs_trained", f"the label it was trained against (the anchored teacher's, {what})"))
+    for key, title in tables:
+        lines += ["", f"Against {title}:", "",
+                  "| scenario | aileron | elevator | rudder | throttle | crashes |", "|---|---|---|---|---|---|"]
+        worst = (0.0, "")
+        for s, r in rows.items():
+            m = r[key]
+            jammed = {k.split(".")[0] for k, v in get_scenario(s).parameters.items() if k.endswith(".jam") and v > 0.5}
+            cells = [f"{m[k]:.3f}" + (" (jammed)" if k in jammed else "") for k in ("aileron", "elevator", "rudder")]
+            lines.append(f"| {s} | " + " | ".join(cells) + f" | {m['throttle']:.3f} | {r['crashes']}/{r['episodes']} |")
+            for k in ("aileron", "elevator", "rudder"):
+                if k not in jammed and m[k] > worst[0]:
+                    worst = (m[k], f"{k}, {s}")
+        meets = sum(all(r[key][k] <= 0.03 for k in ("aileron", "elevator", "rudder")) for r in rows.values())
+        lines += ["", f"Largest surface gap in the table: {worst[0]:.3f} ({worst[1]}; the goal: at most 0.03); "
+                  f"{meets} of {len(rows)} scenarios meet 0.03 on all three surfaces."]
     return lines
 
 

@@ -91,6 +91,14 @@ def cmd_label_gap(args: argparse.Namespace) -> int:
                               if share > 0)
             print(f"{r.scenario:28s} " + " ".join(f"{x:8.3f}" for x in r.mean_abs) + f"  {r.crashes}/{r.episodes}"
                   + (f"   ({stops})" if stops else ""))
+        if rows and rows[0].labeller is not None:
+            lab = rows[0].labeller
+            print("against the label it was trained against (the anchored teacher"
+                  + (" plus its integral term along the flight" if lab["integral_action"] else "")
+                  + (", a jammed surface's own label at its centre" if lab["jammed_label"] == "center" else "")
+                  + "):")
+            for r in rows:
+                print(f"{r.scenario:28s} " + " ".join(f"{x:8.3f}" for x in r.mean_abs_trained))
     return 0
 
 

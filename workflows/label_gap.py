@@ -7,12 +7,23 @@ asks the anchored teacher (training.teacher, no memory of its own flight, so its
 the state, set-points and physical parameters alone: the DAgger labeller) what it would command,
 and records |command - label| per channel; the controller's command is what flies.
 
+A student may be trained against a labeller that differs from the anchored teacher in two recorded
+ways (its ONNX step model's provenance, inside the FMU): with an integral action (training.integral)
+its network learns the anchored label and flies it plus the integral term, so its labeller is the
+anchored teacher plus that term, the integrators running along the flight being labelled; with
+``jammed_label: center`` a jammed surface's own command is trained to the centre of its range, not to
+the jam's position the anchored teacher gives. For such a controller the probe also records the gap
+to that labeller (``mean_abs_trained``): the integrals come from the controller's own inputs through
+the same numpy reference the export is checked against, so they are the FMU's to float precision.
+
     workflows label-gap --controller PATH.fmu [--scenario NAME ...] [--episodes N] [--json]
 """
 
 from __future__ import annotations
 
+import zipfile
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -21,6 +32,7 @@ from plant.parameters import PARAMETER_NAMES
 from plant.sim import ACTION_HIGH, ACTION_LOW
 from plant.trim import TrimResult
 from workflows.controllers import make_controller
+from workflows.errors import UsageError
 
 CHANNELS = ("aileron", "elevator", "rudder", "throttle")
 """the four commands, in the action's order (plant.signals.ACTION)"""
@@ -28,21 +40,69 @@ STOP_TOLERANCE = 1e-3
 """a label within this of an actuator stop counts as at the stop"""
 
 
-class LabelProbe:
-    """Wraps a controller: flies its commands and records their distance to the teacher's labels."""
+@dataclass(frozen=True)
+class TrainedLabeller:
+    """How a student's training label differs from the anchored teacher's (module docstring)."""
 
-    def __init__(self, inner: Controller, teacher: str = "anchored"):
+    integral_action: dict | None = None
+    """training.integral.IntegralAction's dict, as the step model flies it"""
+    centre_jammed: bool = False
+    """a jammed surface's own command was trained to 0"""
+
+    @property
+    def differs(self) -> bool:
+        return self.integral_action is not None or self.centre_jammed
+
+    def as_dict(self) -> dict:
+        return {"integral_action": self.integral_action is not None,
+                "jammed_label": "center" if self.centre_jammed else "teacher"}
+
+
+def trained_labeller(controller: str) -> TrainedLabeller:
+    """The labeller recorded in a controller FMU's step model (resources/model.onnx, ``ftdt.provenance``);
+    a built-in controller or an FMU without that record: the anchored teacher's label as it is."""
+    if Path(controller).suffix != ".fmu":
+        return TrainedLabeller()
+    import onnx
+    from google.protobuf.message import DecodeError
+
+    from fmu_controller.contract import read_contract
+    from fmu_controller.errors import ContractError
+
+    try:
+        with zipfile.ZipFile(controller) as z:
+            prov = read_contract(onnx.load_from_string(z.read("resources/model.onnx"))).provenance
+    except (KeyError, zipfile.BadZipFile, OSError, ContractError, DecodeError) as err:
+        raise UsageError(f"controller FMU {controller!r}: no readable step model in resources/model.onnx "
+                         f"({err})") from None
+    config = prov.get("config") if isinstance(prov.get("config"), dict) else {}
+    return TrainedLabeller(prov.get("integral_action"), config.get("jammed_label") == "center")
+
+
+class LabelProbe:
+    """Wraps a controller: flies its commands and records their distance to the teacher's labels, and,
+    with a ``labeller`` that differs, to the label it was trained against."""
+
+    def __init__(self, inner: Controller, teacher: str = "anchored", labeller: TrainedLabeller | None = None):
+        from training.integral import IntegralAction
         from training.teacher import LqrTeacher, teacher_preset
 
         self.inner, self.name = inner, inner.name
         self._teacher = LqrTeacher(teacher_preset(teacher))
+        self.labeller = labeller or TrainedLabeller()
+        self._integral = (IntegralAction.from_dict(self.labeller.integral_action)
+                          if self.labeller.integral_action is not None else None)
         self.gaps: list[np.ndarray] = []
+        self.trained_gaps: list[np.ndarray] = []
         self.at_stop: list[np.ndarray] = []
 
     def reset(self, trim: TrimResult) -> None:
+        from training.integral import N_INTEGRALS
+
         self.inner.reset(trim)
         self._trim, self._started = trim, False
-        self.gaps, self.at_stop = [], []
+        self._integrals = np.zeros(N_INTEGRALS, np.float32)
+        self.gaps, self.trained_gaps, self.at_stop = [], [], []
 
     def step(self, inputs: np.ndarray, plant_info: dict) -> np.ndarray:
         action = np.asarray(self.inner.step(inputs, plant_info), dtype=float)
@@ -54,6 +114,14 @@ class LabelProbe:
         # what flies is the command clipped to the actuator ranges (the env clips it the same way)
         flown = np.clip(action, ACTION_LOW, ACTION_HIGH)
         self.gaps.append(np.abs(flown - label))
+        if self.labeller.differs:
+            trained = np.asarray(label, dtype=float)
+            if self.labeller.centre_jammed:
+                trained = np.where([params.get(f"{c}.jam", 0.0) > 0.5 for c in CHANNELS], 0.0, trained)
+            if self._integral is not None:  # the integrators as the step model runs them, on its own inputs
+                self._integrals = self._integral.leak_step(self._integrals, np.asarray(inputs, np.float32))
+                trained = self._integral.command(trained, self._integrals).astype(float)
+            self.trained_gaps.append(np.abs(flown - trained))
         self.at_stop.append((np.abs(label - ACTION_LOW) <= STOP_TOLERANCE)
                             | (np.abs(label - ACTION_HIGH) <= STOP_TOLERANCE))
         return action
@@ -77,18 +145,27 @@ class LabelGap:
     stop_gap: tuple[float, float, float, float] = (np.nan,) * 4
     """mean |command - label| over those steps (NaN where there are none): how far short of a stop
     the controller stays where the teacher commands it (training.dt.DTConfig.command_margin)"""
+    mean_abs_trained: tuple[float, float, float, float] | None = None
+    """mean |command - the label it was trained against| (TrainedLabeller), where that differs"""
+    labeller: dict | None = None
+    """TrainedLabeller.as_dict, where it differs"""
 
     @classmethod
-    def from_flights(cls, scenario: str, flights: list[tuple[np.ndarray, bool, str, np.ndarray]]) -> LabelGap:
-        """The scenario's row from its flights: (|gap| per step, crashed, controller name, label at a stop)."""
+    def from_flights(cls, scenario: str, flights: list[tuple], labeller: TrainedLabeller | None = None) -> LabelGap:
+        """The scenario's row from its flights: (|gap| per step, crashed, controller name, label at a stop
+        [, |gap| to the trained labeller per step])."""
         g = np.concatenate([f[0] for f in flights])
         stop = np.concatenate([f[3] for f in flights])
         n_stop = stop.sum(axis=0)
         stop_gap = np.where(n_stop > 0, (g * stop).sum(axis=0) / np.maximum(n_stop, 1), np.nan)
         mean = (lambda a: a.mean(axis=0)) if len(g) else (lambda a: np.full(4, np.nan))
+        trained = None
+        if labeller is not None and labeller.differs:
+            trained = tuple(float(x) for x in mean(np.concatenate([f[4] for f in flights])))
         return cls(scenario, flights[0][2], len(flights), len(g), sum(f[1] for f in flights),
                    tuple(float(x) for x in mean(g)), tuple(float(x) for x in mean(stop)),
-                   tuple(float(x) for x in stop_gap))
+                   tuple(float(x) for x in stop_gap), trained,
+                   labeller.as_dict() if trained is not None else None)
 
     def as_dict(self) -> dict:
         finite = lambda x: None if not np.isfinite(x) else x  # noqa: E731 (JSON has no NaN)
@@ -96,29 +173,32 @@ class LabelGap:
                 "steps": self.steps, "crashes": self.crashes,
                 "mean_abs": dict(zip(CHANNELS, self.mean_abs, strict=True)),
                 "label_at_stop_share": dict(zip(CHANNELS, self.stop_share, strict=True)),
-                "gap_at_stop": {c: finite(v) for c, v in zip(CHANNELS, self.stop_gap, strict=True)}}
+                "gap_at_stop": {c: finite(v) for c, v in zip(CHANNELS, self.stop_gap, strict=True)},
+                **({"mean_abs_trained": dict(zip(CHANNELS, self.mean_abs_trained, strict=True)),
+                    "trained_labeller": self.labeller} if self.mean_abs_trained is not None else {})}
 
 
-def _fly(args: tuple[str, str, int, int, str]) -> tuple[np.ndarray, bool, str, np.ndarray]:
-    spec_str, scenario, seed, steps, teacher = args
-    probe = LabelProbe(make_controller(spec_str), teacher)
+def _fly(args: tuple) -> tuple[np.ndarray, bool, str, np.ndarray, np.ndarray]:
+    spec_str, scenario, seed, steps, teacher, labeller = args
+    probe = LabelProbe(make_controller(spec_str), teacher, labeller)
     try:
         res = run_episode(spec_from_seed(scenario, seed, steps=steps), probe)
     finally:
         probe.close()
-    gaps = np.array(probe.gaps) if probe.gaps else np.zeros((0, 4))
-    at_stop = np.array(probe.at_stop) if probe.at_stop else np.zeros((0, 4), bool)
-    return gaps, res.crashed, res.controller, at_stop
+    rows = lambda a, dtype=float: np.array(a, dtype=dtype) if a else np.zeros((0, 4), dtype)  # noqa: E731
+    return rows(probe.gaps), res.crashed, res.controller, rows(probe.at_stop, bool), rows(probe.trained_gaps)
 
 
 def label_gap(controller: str, scenarios: list[str], episodes: int, steps: int = 1000, seed: int = 0,
               teacher: str = "anchored", workers: int | None = None) -> list[LabelGap]:
-    """One LabelGap per scenario over the test cases ``seed .. seed + episodes - 1``, on all cores."""
-    tasks = [(controller, s, seed + i, steps, teacher) for s in scenarios for i in range(episodes)]
+    """One LabelGap per scenario over the test cases ``seed .. seed + episodes - 1``, on all cores; for a
+    controller trained against another labeller (trained_labeller), its gap to that one too."""
+    labeller = trained_labeller(controller)
+    tasks = [(controller, s, seed + i, steps, teacher, labeller) for s in scenarios for i in range(episodes)]
     from training.validate import map_on_cores
 
     out = map_on_cores(_fly, tasks, workers)
-    return [LabelGap.from_flights(s, out[j * episodes:(j + 1) * episodes]) for j, s in enumerate(scenarios)]
+    return [LabelGap.from_flights(s, out[j * episodes:(j + 1) * episodes], labeller) for j, s in enumerate(scenarios)]
 
 
-__all__ = ["LabelGap", "LabelProbe", "label_gap"]
+__all__ = ["LabelGap", "LabelProbe", "TrainedLabeller", "label_gap", "trained_labeller"]

@@ -177,6 +177,15 @@ def test_model_card_tabulates_the_training_ablation_the_label_gap_and_the_airfra
     assert "| nominal | 0.021 | 0.012 | 0.044 | 0.070 | 0/10 |" in card
     assert "| jammed_rudder | 0.030 | 0.010 | 1.300 (jammed) | 0.100 | 0/10 |" in card
     assert "Largest surface gap in the table: 0.044 (rudder, nominal;" in card  # the jammed rudder's 1.3 says nothing
+    for r, trained in zip(gap["scenarios"].values(), (0.02, 0.01), strict=True):  # the label it was trained against
+        r["mean_abs_trained"] = {k: trained for k in ("aileron", "elevator", "rudder", "throttle")}
+        r["trained_labeller"] = {"integral_action": True, "jammed_label": "center"}
+    card = render(manifest, summary, "s", label_gap=gap, label_gap_path="runs/gap.json")
+    ours, anchored = card.index("Against the label it was trained against"), card.index("Against the anchored")
+    assert ours < card.index("| nominal | 0.020 | 0.020 | 0.020 | 0.020 | 0/10 |") < anchored
+    assert "its integral term added along the flight and a jammed surface's own label at its centre" in card
+    assert "0.020 (aileron, nominal; the goal: at most 0.03); 2 of 2 scenarios meet 0.03" in card
+    assert "0.044 (rudder, nominal; the goal: at most 0.03); 0 of 2 scenarios meet 0.03" in card
     assert "## Deviations from the paper" in card and "DAgger" in card
     del entry["airframes"]  # an artifact from before the mixture: the paper's draws
     assert "the paper's domain randomization (every row" in render(manifest, summary, "s")

@@ -76,3 +76,65 @@ def test_the_gap_at_the_stops_is_taken_over_the_steps_whose_label_is_at_a_stop(c
     d = row.as_dict()
     assert d["gap_at_stop"]["throttle"] == pytest.approx(0.1) and d["label_at_stop_share"]["throttle"] > 0.2
     assert all(v is None for c, v in d["gap_at_stop"].items() if d["label_at_stop_share"][c] == 0.0)
+
+
+def test_the_gap_to_the_trained_labeller_adds_the_integral_term_and_centres_a_jammed_surface():
+    """A controller that flies the anchored label plus the integral term of a recorded recipe, with a
+    jammed rudder's command at 0, is the labeller it was trained against: no gap to it, a gap to the
+    anchored teacher (the integral term, and the jam's position)."""
+    from plant.episode import run_episode, spec_from_seed
+    from workflows.controllers import make_controller
+    from workflows.label_gap import LabelGap, LabelProbe, TrainedLabeller
+
+    gains = np.zeros((4, 4))
+    gains[0, 1], gains[2, 3], gains[3, 2] = 0.2, 0.3, 0.01  # heading -> aileron, sideslip -> rudder, airspeed
+    recipe = {"gains": gains.tolist(), "limits": [50.0, 0.05, 5.0, 0.05], "tau_s": 60.0}
+
+    class Trained:
+        def __init__(self):
+            from training.integral import IntegralAction
+
+            self.inner, self.name, self.ia = make_controller("teacher_anchored"), "trained", IntegralAction.from_dict(
+                recipe)
+
+        def reset(self, trim):
+            self.inner.reset(trim)
+            self.i = np.zeros(4, np.float32)
+
+        def step(self, inputs, info):
+            label = np.array(self.inner.step(inputs, info), dtype=float)
+            label[2] = 0.0 if info["privileged"][PARAMETER_NAMES.index("rudder.jam")] > 0.5 else label[2]
+            self.i = self.ia.leak_step(self.i, np.asarray(inputs, np.float32))
+            return self.ia.command(label, self.i).astype(float)
+
+        def close(self):
+            self.inner.close()
+
+    from plant.parameters import PARAMETER_NAMES
+
+    labeller = TrainedLabeller(recipe, centre_jammed=True)
+    probe = LabelProbe(Trained(), labeller=labeller)
+    res = run_episode(spec_from_seed("jammed_rudder", 0, steps=300), probe)
+    row = LabelGap.from_flights("jammed_rudder", [(np.array(probe.gaps), res.crashed, "trained",
+                                                   np.array(probe.at_stop), np.array(probe.trained_gaps))], labeller)
+    assert row.steps == 300 and np.allclose(row.mean_abs_trained, 0.0, atol=1e-6)
+    assert row.mean_abs[2] > 0.05 and row.mean_abs[0] > 1e-4  # the jam's position; the aileron's integral term
+    d = row.as_dict()
+    assert d["trained_labeller"] == {"integral_action": True, "jammed_label": "center"}
+    assert set(d["mean_abs_trained"]) == {"aileron", "elevator", "rudder", "throttle"}
+
+
+def test_the_labeller_is_read_from_the_fmus_step_model_and_a_broken_one_is_refused(tmp_path):
+    from workflows.errors import UsageError
+    from workflows.label_gap import trained_labeller
+
+    assert not trained_labeller("fcs").differs
+    from pathlib import Path
+
+    shipped = trained_labeller(str(Path(__file__).parents[2] / "artifacts" / "dt_controller.fmu"))
+    assert shipped.as_dict() == {"integral_action": True, "jammed_label": "center"}  # as train_dt.yaml's round 15
+    assert len(shipped.integral_action["gains"]) == 4
+    bad = tmp_path / "broken.fmu"
+    bad.write_bytes(b"not a zip")
+    with pytest.raises(UsageError, match="broken.fmu"):
+        trained_labeller(str(bad))

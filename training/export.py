@@ -54,8 +54,8 @@ def _verify_against_torch(model: Any, path: Path, inputs: DTGraphInputs, n_steps
         with torch.no_grad():
             t_action, t_state = model.step(obs_norm, t_state, inputs.target_rtg)
         if integral is not None:
-            integrals = integral.leak_step(integrals, raw)
-            t_action = torch.from_numpy(integral.command(t_action.numpy(), integrals))
+            integrals, flown = integral.step(t_action.numpy(), integrals, raw)
+            t_action = torch.from_numpy(flown)
             t_state[:, : t_action.shape[1]] = t_action
         err = float(np.max(np.abs(action - t_action.numpy())))
         if not err <= 1e-4:

@@ -229,8 +229,8 @@ def max_step_error(model: Any, path: str | os.PathLike, obs_mean, obs_std, n_ste
             with torch.no_grad():
                 t_action, t_state = model.step(obs_norm, t_state)
             if integral_action is not None:
-                integrals = integral_action.leak_step(integrals, raw)
-                t_action = torch.from_numpy(integral_action.command(t_action.numpy(), integrals))
+                integrals, flown = integral_action.step(t_action.numpy(), integrals, raw)
+                t_action = torch.from_numpy(flown)
                 t_state = t_state.clone()
                 t_state[:, :N_ACTION] = t_action  # the flown command is the next a_{t-1}
             ts = np.concatenate([t_state.numpy(), integrals], axis=1)

@@ -156,6 +156,13 @@ class IntegralAction:
         u = np.asarray(network, np.float32) + np.asarray(integrals, np.float32) @ g.T
         return np.clip(u, np.asarray(ACTION_LOW, np.float32), np.asarray(ACTION_HIGH, np.float32))
 
+    def step(self, network: np.ndarray, previous: np.ndarray, raw_inputs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """One control step of the term as the step model runs it: (I_t, the flown command) from the
+        network's command, I_{t-1} and the raw controller inputs of step t, float32. The reference the
+        exports are checked against, and the label probe's (workflows.label_gap)."""
+        integrals = self.leak_step(previous, raw_inputs)
+        return integrals, self.command(network, integrals)
+
     # ------------------------------------------------------------------------------------- graph
     def graph_integrals(self, g: GraphBuilder, obs: str, previous: str) -> str:
         """I_t [1, 4] from the raw inputs ``obs`` [1, 19] and I_{t-1} ``previous`` [1, 4]."""
@@ -228,4 +235,5 @@ def _teacher_integral_gains(max_int_beta: float) -> np.ndarray:
     return integral_lqr(tp, tp.A, tp.B, TeacherConfig(), max_int_beta)[:, 10:14]
 
 
-__all__ = ["INTEGRAL_ERRORS", "INTEGRAL_GATES", "N_INTEGRALS", "IntegralAction", "IntegralRecipe", "teacher_integral_gains"]
+__all__ = ["INTEGRAL_ERRORS", "INTEGRAL_GATES", "N_INTEGRALS", "IntegralAction", "IntegralRecipe",
+           "teacher_integral_gains"]

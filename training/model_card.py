@@ -379,7 +379,7 @@ def render(manifest: dict, summary: dict, summary_path: str, ablation: dict | No
             lines.append(f"| 0 (first training) | - | - | - | - | - | {val(first)} | {'yes' if shipped else ''} |")
         flown = lambda r: (f"; as round {r['round'] + 1} flew it (with its change): {val(r['validation_as_flown'])}"  # noqa: E731
                            if r.get("validation_as_flown") else "")
-        ship = lambda r: ("yes, with round %d's change" % (r["round"] + 1) if r.get("shipped_as_flown")  # noqa: E731
+        ship = lambda r: (f"yes, with round {r['round'] + 1}'s change" if r.get("shipped_as_flown")  # noqa: E731
                           else "yes" if r.get("shipped") else "")
         lines += [f"| {r['round']} | {100 * r['teacher_fraction']:.1f} % | {r['episodes']} | {r['crashed_episodes']} | "
                   f"{r['steps']:,} | `{r['dataset_sha256'][:16]}…` | {val(r.get('validation'))}{flown(r)} | "

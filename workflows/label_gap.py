@@ -119,8 +119,9 @@ class LabelProbe:
             if self.labeller.centre_jammed:
                 trained = np.where([params.get(f"{c}.jam", 0.0) > 0.5 for c in CHANNELS], 0.0, trained)
             if self._integral is not None:  # the integrators as the step model runs them, on its own inputs
-                self._integrals = self._integral.leak_step(self._integrals, np.asarray(inputs, np.float32))
-                trained = self._integral.command(trained, self._integrals).astype(float)
+                self._integrals, flown_label = self._integral.step(trained, self._integrals,
+                                                                   np.asarray(inputs, np.float32))
+                trained = flown_label.astype(float)
             self.trained_gaps.append(np.abs(flown - trained))
         self.at_stop.append((np.abs(label - ACTION_LOW) <= STOP_TOLERANCE)
                             | (np.abs(label - ACTION_HIGH) <= STOP_TOLERANCE))

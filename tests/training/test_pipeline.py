@@ -27,7 +27,8 @@ def test_tiny_pipeline_end_to_end(tmp_path, monkeypatch, capsys):
     # every stage was timed (the record in the training folder, its summary in the manifest)
     timings = json.loads((tmp_path / "runs/tiny/train/timings.json").read_text())
     stages = [t["stage"] for t in timings["stages"]]
-    assert stages[:4] == ["dataset", "first training", "dagger round 1: export and collect", "dagger round 1: fine-tune"]
+    assert stages[:4] == ["dataset", "first training", "dagger round 1: export and collect",
+                          "dagger round 1: fine-tune"]
     assert stages[-2:] == ["export", "FMU build"] and any(s.startswith("final validation of round") for s in stages)
     assert entry["stage_timings"] == {**{k: timings[k] for k in ("total_seconds", "stages_timed",
                                                                  "stages_interrupted")},

@@ -137,6 +137,14 @@ class Dataset:
         return int(len(self.starts) - 1)
 
 
+def training_labels(ds: Dataset, jammed_label: str) -> np.ndarray:
+    """The labels a student fits (training.configs.JAMMED_LABELS): the teacher's, or with ``center`` a
+    jammed surface's own command label at 0, the centre of its range, in place of the jam's position."""
+    if jammed_label == "center":
+        return np.where(ds.jammed_channels, np.float32(0.0), ds.labels).astype(ds.labels.dtype)
+    return ds.labels
+
+
 def load_manifest(folder: Path) -> dict:
     mpath = Path(folder) / "manifest.json"
     if not mpath.is_file():

@@ -32,7 +32,7 @@ import torch
 from plant.observation import features
 from training.checkpoint import load_for_resume, save_checkpoint
 from training.configs import JAMMED_LABELS, TrainDTConfig
-from training.dataset import Dataset, load_datasets
+from training.dataset import Dataset, load_datasets, training_labels
 from training.dt import DecisionTransformer, DTConfig
 from training.loop import WeightAverage, optimize
 from training.lyapunov import LyapunovConfig, LyapunovNet, OneStepModel, export_lyapunov_onnx, train_lyapunov
@@ -112,9 +112,7 @@ def prepare(ds: Dataset, cfg: TrainDTConfig, normalization: tuple[np.ndarray, np
         raise ValueError(f"start_windows {cfg.start_windows!r} is not all or long")
     if cfg.jammed_label not in JAMMED_LABELS:
         raise ValueError(f"jammed_label {cfg.jammed_label!r} is not one of {', '.join(JAMMED_LABELS)}")
-    labels = None
-    if cfg.jammed_label == "center":
-        labels = np.where(ds.jammed_channels, np.float32(0.0), ds.labels).astype(ds.labels.dtype)
+    labels = training_labels(ds, cfg.jammed_label) if cfg.jammed_label == "center" else None
     if cfg.action_weighting == "inverse_variance":
         w = 1.0 / np.maximum((ds.labels if labels is None else labels).astype(np.float64).var(axis=0), 1e-6)
         w = w / w.mean()

@@ -38,7 +38,8 @@ import torch
 
 from plant.observation import features
 from training.checkpoint import load_for_resume, resumable, save_checkpoint
-from training.dataset import Dataset, load_datasets
+from training.configs import JAMMED_LABELS
+from training.dataset import Dataset, load_datasets, training_labels
 from training.loop import optimize
 from training.lstm import LSTMConfig, LSTMStudent
 from training.mlp import MLPConfig, MLPStudent
@@ -78,9 +79,15 @@ class TrainStudentConfig:
     model: kept with the checkpoint, so that its export flies with it; the network learns the label as
     without (a DAgger round's setting, workflows/pipeline.py)"""
 
+    jammed_label: str = "teacher"
+    """a jammed surface's own command label (training.configs.JAMMED_LABELS): the teacher's (the jam's
+    position, which the anchored teacher gives), or center (0, as the DT's rounds 11-15 train it)"""
+
     def __post_init__(self) -> None:
         if self.kind not in MODELS:
             raise ValueError(f"kind {self.kind!r}: use one of {', '.join(MODELS)}")
+        if self.jammed_label not in JAMMED_LABELS:
+            raise ValueError(f"jammed_label {self.jammed_label!r} is not one of {', '.join(JAMMED_LABELS)}")
         if self.integral_action is not None:
             from training.integral import IntegralAction
 
@@ -154,12 +161,12 @@ def _resumable(config: dict) -> dict:
     return resumable(config, set(MODELS) - {config["kind"]})
 
 
-def _batch(p: Prepared, ds: Dataset, rng: np.random.Generator, bsz: int, device: str):
+def _batch(p: Prepared, labels: np.ndarray, rng: np.random.Generator, bsz: int, device: str):
     pick = rng.integers(len(p.window_starts), size=bsz)
     idx = p.window_starts[pick][:, None] + np.arange(p.burn_in + p.window)[None, :]  # (B, burn-in + K)
     scored = (np.arange(p.burn_in + p.window) >= p.burn_in)[None, :] | p.at_episode_start[pick][:, None]
     t = lambda a: torch.from_numpy(a[idx]).to(device)  # noqa: E731
-    return t(p.feats), t(p.prev_actions), t(ds.labels), torch.from_numpy(scored).to(device)
+    return t(p.feats), t(p.prev_actions), t(labels), torch.from_numpy(scored).to(device)
 
 
 def train(dataset_dir: str | Path | list, out_dir: str | Path, cfg: TrainStudentConfig, log=print,
@@ -180,6 +187,7 @@ def train(dataset_dir: str | Path | list, out_dir: str | Path, cfg: TrainStudent
         if init["kind"] != cfg.kind:
             raise ValueError(f"{init_checkpoint}: a {init['kind']} checkpoint cannot start a {cfg.kind} run")
     p = prepare(ds, cfg, None if init is None else (init["obs_mean"], init["obs_std"]))
+    labels = training_labels(ds, cfg.jammed_label)
     ckpt_path = out / "checkpoint.pt"
     cfg_dict = json.loads(json.dumps(asdict(cfg)))
 
@@ -213,7 +221,7 @@ def train(dataset_dir: str | Path | list, out_dir: str | Path, cfg: TrainStudent
         f"{len(p.window_starts)} window starts")
 
     def loss_fn() -> tuple[torch.Tensor, dict]:
-        obs, prev, label, scored = _batch(p, ds, rng, cfg.batch_size, device)
+        obs, prev, label, scored = _batch(p, labels, rng, cfg.batch_size, device)
         pred = model(obs, prev)  # (B, burn-in + K, 4)
         err = ((pred - label) ** 2).mean(dim=-1)  # (B, burn-in + K)
         loss = (err * scored).sum() / scored.sum()

@@ -72,7 +72,8 @@ class DatasetStage:
 
 TRAINER_KEYS: tuple[tuple[str, type, str], ...] = (
     *((k, TrainDTConfig, k) for k in ("steps", "batch_size", "lr", "weight_decay", "lyapunov_gamma", "start_windows",
-                                      "burn_in_weight", "lr_schedule", "lr_min_ratio", "ema_decay", "seed")),
+                                      "burn_in_weight", "lr_schedule", "lr_min_ratio", "ema_decay", "seed",
+                                      "jammed_label")),
     *((k, DTConfig, k) for k in ("context_steps", "d_model", "n_layer", "n_head", "action_tokens", "command_margin")),
     ("lyapunov_steps", LyapunovConfig, "steps"),
 )
@@ -85,11 +86,11 @@ def _train_stage() -> type:
     already collected, each checked against its manifest, aggregated after the pipeline's own, e.g.
     the shipped DT's DAgger rounds, so that a baseline learns from the DT's data) and the trainers'
     keys of TRAINER_KEYS, each with the type and default of its home (the students' trainer,
-    training/train_student.py, shares steps, batch_size, lr, weight_decay and seed, with the same
-    defaults). DT only: action_tokens (False: the a-tokens carry no command), command_margin (> 0
-    stretches the output squash past the stops and clips the flown command; 0 the plain tanh),
-    start_windows (all, or long: only flights of a whole window), burn_in_weight (of the first
-    training), lr_schedule with lr_min_ratio (constant, or cosine: decay to lr_min_ratio x lr at the
+    training/train_student.py, shares steps, batch_size, lr, weight_decay, seed and jammed_label (teacher,
+    or center: a jammed surface's own label at 0), with the same defaults). DT only: action_tokens
+    (False: the a-tokens carry no command), command_margin (> 0 stretches the output squash past the
+    stops and clips the flown command; 0 the plain tanh), start_windows (all, or long: only flights of a
+    whole window), burn_in_weight (of the first training), lr_schedule with lr_min_ratio (constant, or cosine: decay to lr_min_ratio x lr at the
     end of the first training and of every DAgger round), ema_decay (> 0 flies, fine-tunes and exports
     a moving average of the weights)."""
     import typing
@@ -253,8 +254,7 @@ def check_rl_pipeline(pl: Pipeline, path: Path) -> None:
         raise UsageError(f"{path}: rl.{e}") from None
 
 
-DT_ONLY_DAGGER_KEYS: tuple[str, ...] = ("burn_in_weight", "jam_window_fraction", "jammed_label", "command_margin",
-                                         "fine_errors")
+DT_ONLY_DAGGER_KEYS: tuple[str, ...] = ("burn_in_weight", "jam_window_fraction", "command_margin", "fine_errors")
 """``dagger:`` keys of the DT's model or loss (with their ``*_from_round``), not of a baseline's"""
 
 
@@ -262,6 +262,9 @@ def check_dagger_stage(pl: Pipeline, path: Path) -> None:
     """The ``dagger:`` keys whose values the schema's types do not bound, and the DT's own keys in a
     baseline's rounds; UsageError naming the key and value otherwise. Torch-free, so ``workflows
     validate`` refuses them before anything runs."""
+    if pl.train is not None and pl.train.jammed_label not in JAMMED_LABELS:
+        raise UsageError(f"{path}: train.jammed_label: {pl.train.jammed_label!r} is not one of "
+                         f"{', '.join(JAMMED_LABELS)}")
     dg = pl.dagger
     if dg is None:
         return
@@ -379,8 +382,8 @@ def _dt_learner(dg: DaggerStage | None, cfg) -> _Learner:
 
 def _student_learner(dg: DaggerStage | None, scfg) -> _Learner:
     """A baseline's rounds fine-tune the previous round's weights for ``dagger.steps`` steps, with the
-    DT's short warm-up, and take the integral action as the DT's rounds do (dagger.integral_action); the
-    DT-only keys are refused before (check_dagger_stage)."""
+    DT's short warm-up, and take the integral action and the jammed label as the DT's rounds do
+    (dagger.integral_action, dagger.jammed_label); the DT-only keys are refused before (check_dagger_stage)."""
     from training import train_student
 
     def export(folder: Path, path: Path, controller_id: str, **flight) -> dict:  # FMU contract: snake_case ids
@@ -389,12 +392,18 @@ def _student_learner(dg: DaggerStage | None, scfg) -> _Learner:
     def round_config(i: int):
         ia = (dg.integral_action.action().as_dict()
               if dg.integral_action is not None and i >= dg.integral_action_from_round else None)
-        return replace(scfg, steps=dg.steps, warmup_steps=min(scfg.warmup_steps, 20), integral_action=ia)
+        label = dg.jammed_label if dg.jammed_label is not None and i >= dg.jammed_label_from_round else scfg.jammed_label
+        return replace(scfg, steps=dg.steps, warmup_steps=min(scfg.warmup_steps, 20), integral_action=ia,
+                       jammed_label=label)
 
     def flight_export(round_cfg) -> dict:  # a round that adds the integral action flies with it, as the DT's
         return {"integral_action": round_cfg.integral_action} if round_cfg.integral_action else {}
 
-    return _Learner(train_student.train, export, round_config, flight_export, flight_export)  # notes: the same key
+    def round_notes(round_cfg) -> dict:
+        return {**flight_export(round_cfg),
+                **({"jammed_label": round_cfg.jammed_label} if round_cfg.jammed_label != "teacher" else {})}
+
+    return _Learner(train_student.train, export, round_config, round_notes, flight_export)
 
 
 
@@ -402,9 +411,11 @@ class StageClock:
     """The wall-clock seconds of a pipeline's stages, kept in ``path`` (``timings.json`` in the training
     folder) across resumes, so that a run from scratch is timed even when it is interrupted: each run of
     the pipeline appends one entry per stage as it starts (``seconds`` null) and fills it in when the
-    stage ends. A stage that a resumed run finds done costs it well under a second. An entry still open
-    is a stage that an interrupted run had begun; its time up to the interruption is not counted
-    (``summary`` reports how many). ``path`` None: nothing is kept (the pipeline's own tests)."""
+    stage ends. A stage that a resumed run finds done costs it well under a second. A stage stopped by
+    an exception (Ctrl-C, SIGINT, an error) records its time so far with ``interrupted`` and counts it,
+    though part of that work may be redone (a conservative total); an entry still open is a stage of a
+    run killed outright (SIGKILL, power), whose time is not known and not counted (``summary`` reports
+    both). ``path`` None: nothing is kept (the pipeline's own tests)."""
 
     def __init__(self, path: Path | None):
         self.path = path
@@ -427,14 +438,20 @@ class StageClock:
         self.entries.append(entry)
         self._write()
         t0 = time.perf_counter()
-        yield
+        try:
+            yield
+        except BaseException:  # Ctrl-C, SIGINT, an error: the time spent so far counts (its work may be lost)
+            entry.update(seconds=round(time.perf_counter() - t0, 2), interrupted=True)
+            self._write()
+            raise
         entry["seconds"] = round(time.perf_counter() - t0, 2)
         self._write()
 
     def summary(self) -> dict:
         done = [e["seconds"] for e in self.entries if e["seconds"] is not None]
         return {"total_seconds": round(sum(done), 1), "stages_timed": len(done),
-                "stages_interrupted": len(self.entries) - len(done)}
+                "stages_interrupted": sum(e["seconds"] is None or bool(e.get("interrupted")) for e in self.entries),
+                "stages_killed_untimed": len(self.entries) - len(done)}
 
 
 def _dagger_rounds(dg: DaggerStage, learner: _Learner, d: DatasetStage, folders: list[Path], run_dir: Path,
@@ -512,17 +529,17 @@ def _select_round(dg: DaggerStage, learner: _Learner, run_dir: Path, last: Path,
         learner.export(last, tmp, controller_id="dagger-final-student")
         tmp.replace(final)
     # (round, checkpoint folder, student file, export keywords, as flown by the next round with its change)
-    candidates = [(0, run_dir, run_dir / "round-1" / "student.onnx", {}, False)]
-    for i in range(1, dg.rounds):
-        folder, flown = run_dir / f"round-{i}", run_dir / f"round-{i + 1}" / "student.onnx"
+    candidates = []
+    for i in range(0, dg.rounds):  # 0: the first training, which flies without a round's change
+        folder, flown = (run_dir / f"round-{i}" if i else run_dir), run_dir / f"round-{i + 1}" / "student.onnx"
         change = learner.flight_export(learner.round_config(i + 1))
-        if change != learner.flight_export(learner.round_config(i)):
+        if change != (learner.flight_export(learner.round_config(i)) if i else {}):
             # round i + 1 flew this checkpoint with its own change: its own export is a candidate, and so is
             # the checkpoint with the change (the file round i + 1 flew), shipped with that change
             own = folder / "student_out.onnx"
             if not own.exists():
                 tmp = folder / ".student_out.onnx.tmp"
-                learner.export(folder, tmp, controller_id=f"dagger-round-{i}-student")
+                learner.export(folder, tmp, controller_id=f"dagger-round-{i}-student" if i else "first-training-student")
                 tmp.replace(own)
             candidates.append((i, folder, own, {}, False))
             candidates.append((i, folder, flown, change, True))
@@ -729,7 +746,9 @@ def run_pipeline(pl: Pipeline, wf_path: Path, wf_sha: str, root: Path | None = N
         _build_fmu(e, onnx_path, fmu_path)
     timing = clock.summary()
     log(f"  stage times: {timing['total_seconds'] / 60:.1f} min over {timing['stages_timed']} stages"
-        + (f", {timing['stages_interrupted']} interrupted (not counted)" if timing["stages_interrupted"] else "")
+        + (f", {timing['stages_interrupted']} interrupted" if timing["stages_interrupted"] else "")
+        + (f" ({timing['stages_killed_untimed']} killed outright, not counted)"
+           if timing["stages_killed_untimed"] else "")
         + f" ({_relative(clock.path, base)})")
 
     files = [onnx_path, fmu_path] + [f for f in (lyap_path, attn_path) if f]

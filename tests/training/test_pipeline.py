@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import time
 
 import pytest
 
@@ -31,7 +32,7 @@ def test_tiny_pipeline_end_to_end(tmp_path, monkeypatch, capsys):
                           "dagger round 1: fine-tune"]
     assert stages[-2:] == ["export", "FMU build"] and any(s.startswith("final validation of round") for s in stages)
     assert entry["stage_timings"] == {**{k: timings[k] for k in ("total_seconds", "stages_timed",
-                                                                 "stages_interrupted")},
+                                                                 "stages_interrupted", "stages_killed_untimed")},
                                       "file": "runs/tiny/train/timings.json"}
     assert timings["stages_interrupted"] == 0 and timings["total_seconds"] > 0
     # the round fine-tuned under the command margin (dagger.command_margin_from_round: 1), the first
@@ -285,11 +286,18 @@ def test_student_pipeline_flies_dagger_rounds_of_its_own(tmp_path, monkeypatch, 
         train([tmp_path / "runs/d2"], tmp_path / "runs/x", TrainStudentConfig(kind="tcn", steps=1),
               init_checkpoint=tmp_path / "runs/t2/checkpoint.pt")
     bad = tmp_path / "bad.yaml"
-    for key, value in (("fine_errors", "[20.0, 0.035, 4.0]"), ("jammed_label", "center"), ("command_margin", "0.1")):
+    for key, value in (("fine_errors", "[20.0, 0.035, 4.0]"), ("command_margin", "0.1")):
         bad.write_text((tmp_path / "p.yaml").read_text().replace("dagger: {", f"dagger: {{{key}: {value}, "))
         assert main(["validate", str(bad)]) == 2
         err = capsys.readouterr().err
-        assert f"dagger.{key}: {value.replace('center', repr('center'))}" in err and "for the DT's rounds only" in err
+        assert f"dagger.{key}: {value}" in err and "for the DT's rounds only" in err
+    # the jammed label is the baselines' too (train.jammed_label, dagger.jammed_label); a bad one is named
+    bad.write_text((tmp_path / "p.yaml").read_text().replace("dagger: {", "dagger: {jammed_label: center, "))
+    assert main(["validate", str(bad)]) == 0
+    capsys.readouterr()
+    bad.write_text((tmp_path / "p.yaml").read_text().replace("train: {", "train: {jammed_label: middle, "))
+    assert main(["validate", str(bad)]) == 2
+    assert "train.jammed_label: 'middle' is not one of teacher, center" in capsys.readouterr().err
     # the integral action is the baselines' too: round 1 flies the first training with it, and round 1's
     # checkpoint keeps it, so that its export flies with it
     import onnx
@@ -305,6 +313,14 @@ def test_student_pipeline_flies_dagger_rounds_of_its_own(tmp_path, monkeypatch, 
     assert has(tmp_path / "runs/t2i/round-1/student.onnx") and has(tmp_path / "runs/t2i/round-1/student_out.onnx")
     assert torch.load(tmp_path / "runs/t2i/round-1/checkpoint.pt", weights_only=False)["config"]["integral_action"]
     assert not has(tmp_path / "runs/t2/round-1/student_out.onnx")
+    # round 1 flew the first training with the term, so the first training is two candidates: its own
+    # export (without) and the file round 1 flew (with); both flew the validation cases
+    assert not has(tmp_path / "runs/t2i/student_out.onnx")
+    first = json.loads((tmp_path / "runs/M.json").read_text())["artifacts"]["mlp2i.fmu"]["first_training_validation"]
+    assert first["episodes"] == 8 and first["as_flown"]["validation"]["episodes"] == 8
+    first_ships = not json.loads((tmp_path / "runs/M.json").read_text())["artifacts"]["mlp2i.fmu"][
+        "dagger_rounds"][0]["shipped"]
+    assert has(tmp_path / "runs/mlp2i.onnx") == (not first_ships or bool(first.get("shipped_as_flown")))
 
 
 def test_pipeline_fmu_carries_the_export_platforms(tmp_path, monkeypatch, capsys):
@@ -714,15 +730,50 @@ def test_stage_clock_keeps_a_record_across_an_interrupted_run(tmp_path):
         pass
     with pytest.raises(KeyboardInterrupt):
         with clock("first training"):
-            raise KeyboardInterrupt  # the run is killed here
+            time.sleep(0.05)
+            raise KeyboardInterrupt  # Ctrl-C: the time so far counts
+    killed = json.loads(path.read_text())
+    killed["stages"].append({"stage": "dagger round 1: fine-tune", "started_utc": "x", "seconds": None})
+    path.write_text(json.dumps(killed))  # then a run killed outright inside a stage: its entry stays open
     resumed = StageClock(path)
-    with resumed("first training"):
+    with resumed("dagger round 1: fine-tune"):
         pass
     record = json.loads(path.read_text())
-    assert [e["stage"] for e in record["stages"]] == ["dataset", "first training", "first training"]
-    assert record["stages"][1]["seconds"] is None and record["stages"][2]["seconds"] >= 0.0
-    assert (record["stages_timed"], record["stages_interrupted"]) == (2, 1)
-    assert resumed.summary() == {k: record[k] for k in ("total_seconds", "stages_timed", "stages_interrupted")}
+    assert [e["stage"] for e in record["stages"]] == ["dataset", "first training", "dagger round 1: fine-tune",
+                                                      "dagger round 1: fine-tune"]
+    assert record["stages"][1]["interrupted"] and record["stages"][1]["seconds"] >= 0.05
+    assert record["stages"][2]["seconds"] is None and record["stages"][3]["seconds"] >= 0.0
+    assert (record["stages_timed"], record["stages_interrupted"], record["stages_killed_untimed"]) == (3, 2, 1)
+    assert record["total_seconds"] >= 0.05
+    assert resumed.summary() == {k: record[k] for k in ("total_seconds", "stages_timed", "stages_interrupted",
+                                                        "stages_killed_untimed")}
     path.write_text("[1, 2]")
     with pytest.raises(UsageError, match="timings.json: not a stage-timings file"):
         StageClock(path)
+
+
+def test_a_baselines_rounds_take_the_jammed_label_and_its_trainer_centres_the_jammed_surface():
+    """dagger.jammed_label applies to a baseline's rounds as to the DT's; the label fitted for a jammed
+    surface's own command is then 0, every other label the teacher's."""
+    import numpy as np
+
+    from training.dataset import Dataset, training_labels
+    from training.train_student import TrainStudentConfig
+    from workflows.pipeline import DaggerStage, _student_learner
+
+    learner = _student_learner(DaggerStage(out="x", rounds=3, jammed_label="center", jammed_label_from_round=2),
+                               TrainStudentConfig(kind="mlp"))
+    assert [learner.round_config(i).jammed_label for i in (1, 2, 3)] == ["teacher", "center", "center"]
+    assert learner.round_notes(learner.round_config(2)) == {"jammed_label": "center"}
+    assert learner.round_notes(learner.round_config(1)) == {}
+    n = 3
+    labels = np.full((n, 4), 0.4, np.float32)
+    jammed = np.zeros((n, 4), bool)
+    jammed[1, 2] = True  # the rudder is jammed at the second step
+    ds = Dataset(np.zeros((n, 19), np.float32), labels, labels.copy(), np.zeros(n, np.float32),
+                 np.zeros((n, 7), np.float32), np.zeros(n, np.int64), np.array([0, n]), {}, "x", jammed_channels=jammed)
+    centred = training_labels(ds, "center")
+    assert centred[1, 2] == 0.0 and np.count_nonzero(centred == 0.4) == 4 * n - 1
+    assert training_labels(ds, "teacher") is ds.labels
+    with pytest.raises(ValueError, match="jammed_label 'zero' is not one of teacher, center"):
+        TrainStudentConfig(kind="mlp", jammed_label="zero")

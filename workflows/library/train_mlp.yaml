@@ -14,6 +14,12 @@
 # the best mean return. Before, the baselines learnt from the DT's data only: the DT's rounds
 # correct the DT's own drift, not the baseline's, so a baseline met states in flight that no label
 # covered.
+# As the DT's rounds: a jammed surface's own label is trained to its centre (jammed_label: center,
+# in the first training and every round, as the DT's rounds 11-15 train it on all their data), and
+# every round flies with the DT's integral action (the same recipe: leaky integrals of the tracking
+# errors and the sideslip, jointly gated, half the anchored teacher's integral gains), so that a
+# round's checkpoint is two candidates, its own export and its export with the term (the next
+# round's change), and the first training's too; the validation gate picks among them.
 workflow: train_mlp
 kind: pipeline
 description: The paper's mlp baseline under the DT's protocol (its data, 3 DAgger rounds of its own, the validation gate), exported as an FMU.
@@ -34,6 +40,7 @@ train:
   steps: 16000
   batch_size: 256
   lr: 0.0003
+  jammed_label: center
   include: [runs/data/dagger_fe/round-1, runs/data/dagger_fe/round-2, runs/data/dagger_fe/round-3, runs/data/dagger_fe/round-4, runs/data/dagger_fe/round-5, runs/data/dagger_fe/round-6, runs/data/dagger_fe/round-7, runs/data/dagger_fe/round-8, runs/data/dagger_fe/round-9, runs/data/dagger_fe/round-10, runs/data/dagger_fe/round-11, runs/data/dagger_fe/round-12, runs/data/dagger_fe/round-13, runs/data/dagger_fe/round-14, runs/data/dagger_fe/round-15]
 dagger:
   out: runs/data/dagger_mlp
@@ -45,6 +52,10 @@ dagger:
   nominal_fraction: 0.25
   airframe_jam: 0.5
   airframe_engine: 0.3
+  jammed_label: center
+  integral_action: {tau_s: 60.0, limits: [50.0, 0.05, 5.0, 0.05], gain_scale: 0.5, max_int_beta: 0.3,
+                    gate: all, release_tau_s: 5.0}
+  integral_action_from_round: 1
   validation_episodes: 10
   validation_from_round: 0
   seed: 500000

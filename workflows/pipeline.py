@@ -12,6 +12,8 @@ need it.
 from __future__ import annotations
 
 import json
+import signal
+import threading
 import time
 from contextlib import contextmanager
 from dataclasses import dataclass, field, replace
@@ -90,9 +92,9 @@ def _train_stage() -> type:
     or center: a jammed surface's own label at 0), with the same defaults). DT only: action_tokens
     (False: the a-tokens carry no command), command_margin (> 0 stretches the output squash past the
     stops and clips the flown command; 0 the plain tanh), start_windows (all, or long: only flights of a
-    whole window), burn_in_weight (of the first training), lr_schedule with lr_min_ratio (constant, or cosine: decay to lr_min_ratio x lr at the
-    end of the first training and of every DAgger round), ema_decay (> 0 flies, fine-tunes and exports
-    a moving average of the weights)."""
+    whole window), burn_in_weight (of the first training), lr_schedule with lr_min_ratio (constant, or
+    cosine: decay to lr_min_ratio x lr at the end of the first training and of every DAgger round),
+    ema_decay (> 0 flies, fine-tunes and exports a moving average of the weights)."""
     import typing
     from dataclasses import fields, make_dataclass
 
@@ -392,7 +394,8 @@ def _student_learner(dg: DaggerStage | None, scfg) -> _Learner:
     def round_config(i: int):
         ia = (dg.integral_action.action().as_dict()
               if dg.integral_action is not None and i >= dg.integral_action_from_round else None)
-        label = dg.jammed_label if dg.jammed_label is not None and i >= dg.jammed_label_from_round else scfg.jammed_label
+        label = (dg.jammed_label if dg.jammed_label is not None and i >= dg.jammed_label_from_round
+                 else scfg.jammed_label)
         return replace(scfg, steps=dg.steps, warmup_steps=min(scfg.warmup_steps, 20), integral_action=ia,
                        jammed_label=label)
 
@@ -453,6 +456,25 @@ class StageClock:
                 "stages_interrupted": sum(e["seconds"] is None or bool(e.get("interrupted")) for e in self.entries),
                 "stages_killed_untimed": len(self.entries) - len(done)}
 
+
+@contextmanager
+def _sigterm_as_interrupt():
+    """Inside: SIGTERM (a scheduler's stop, ``kill``) raises KeyboardInterrupt in the pipeline, as Ctrl-C
+    does, so that the stage it stops records its time (StageClock) before the run ends; a background
+    job, whose SIGINT the shell ignores, is stopped this way too. Only from the main thread (signal
+    handlers cannot be set elsewhere); the previous handler is restored on leaving."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def stop(signum, frame):
+        raise KeyboardInterrupt(f"signal {signum} (SIGTERM)")
+
+    previous = signal.signal(signal.SIGTERM, stop)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
 
 def _dagger_rounds(dg: DaggerStage, learner: _Learner, d: DatasetStage, folders: list[Path], run_dir: Path,
                    base: Path, wf_path: Path, log, clock: StageClock | None = None
@@ -539,7 +561,8 @@ def _select_round(dg: DaggerStage, learner: _Learner, run_dir: Path, last: Path,
             own = folder / "student_out.onnx"
             if not own.exists():
                 tmp = folder / ".student_out.onnx.tmp"
-                learner.export(folder, tmp, controller_id=f"dagger-round-{i}-student" if i else "first-training-student")
+                learner.export(folder, tmp,
+                               controller_id=f"dagger-round-{i}-student" if i else "first-training-student")
                 tmp.replace(own)
             candidates.append((i, folder, own, {}, False))
             candidates.append((i, folder, flown, change, True))
@@ -677,6 +700,12 @@ def run_pipeline(pl: Pipeline, wf_path: Path, wf_sha: str, root: Path | None = N
     base = root or Path.cwd()
     if pl.rl is not None:
         return run_rl_pipeline(pl, wf_path, wf_sha, base, log)
+    with _sigterm_as_interrupt():
+        return _run_student_pipeline(pl, wf_path, wf_sha, base, log)
+
+
+def _run_student_pipeline(pl: Pipeline, wf_path: Path, wf_sha: str, base: Path, log) -> dict:
+    """run_pipeline's DT and baseline pipelines: dataset, first training, DAgger rounds, export, FMU."""
     try:
         import torch  # noqa: F401
     except ImportError:

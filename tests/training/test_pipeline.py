@@ -777,3 +777,21 @@ def test_a_baselines_rounds_take_the_jammed_label_and_its_trainer_centres_the_ja
     assert training_labels(ds, "teacher") is ds.labels
     with pytest.raises(ValueError, match="jammed_label 'zero' is not one of teacher, center"):
         TrainStudentConfig(kind="mlp", jammed_label="zero")
+
+
+def test_a_pipeline_stopped_by_sigterm_records_the_stage_it_stopped(tmp_path):
+    """SIGTERM inside the pipeline is an interruption like Ctrl-C: the stage's time so far is kept."""
+    import os
+    import signal
+
+    from workflows.pipeline import StageClock, _sigterm_as_interrupt
+
+    clock = StageClock(tmp_path / "timings.json")
+    before = signal.getsignal(signal.SIGTERM)
+    with pytest.raises(KeyboardInterrupt, match="SIGTERM"), _sigterm_as_interrupt():
+        with clock("dataset"):
+            os.kill(os.getpid(), signal.SIGTERM)
+            time.sleep(5)  # the handler raises before this ends
+    (entry,) = json.loads((tmp_path / "timings.json").read_text())["stages"]
+    assert entry["interrupted"] and entry["seconds"] < 5
+    assert signal.getsignal(signal.SIGTERM) is before  # restored

@@ -94,8 +94,13 @@ def training_ablation_lines(ablation: dict, path: str, trained: frozenset[str] =
     if "fcs" in dict(arms):
         cells = ablation["scenarios"].values()
         beats = sum(c["dt"]["return_mean"] >= c["fcs"]["return_mean"] for c in cells if "dt" in c and "fcs" in c)
+        worse = [f"{s} ({100 * c['dt']['crash_rate']:.0f} % against {100 * c['fcs']['crash_rate']:.0f} %)"
+                 for s, c in ablation["scenarios"].items()
+                 if "dt" in c and "fcs" in c and c["dt"]["crash_rate"] > c["fcs"]["crash_rate"]]
         lines += ["", f"The shipped DT's return is at least the FCS's in {beats} of {len(ablation['scenarios'])} "
-                  "scenarios of this table."]
+                  "scenarios of this table; "
+                  + (f"it loses control more often than the FCS in {', '.join(worse)}: do not rely on it there."
+                     if worse else "it loses control no more often than the FCS in any.")]
     for a, _ in arms:
         if a.startswith("dt_"):
             cells = [c for c in ablation["scenarios"].values() if "dt" in c and a in c]

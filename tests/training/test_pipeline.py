@@ -176,6 +176,7 @@ def test_model_card_tabulates_the_training_ablation_the_label_gap_and_the_airfra
     assert "| yaw_moment_bias (*held out*) | -400.0 ± 5.0 (10 %) | -390.0 ± 5.0 (30 %) | -290.0 ± 5.0 (0 %) |" in card
     assert "| `dt` | `dt_paper_airframes` | `fcs` |" in card and "`dt_no_command_tokens`" not in card
     assert "at least the FCS's in 1 of 2 scenarios" in card
+    assert "it loses control more often than the FCS in yaw_moment_bias (10 % against 0 %)" in card
     assert "| nominal | 0.021 | 0.012 | 0.044 | 0.070 | 0/10 |" in card
     assert "| jammed_rudder | 0.030 | 0.010 | 1.300 (jammed) | 0.100 | 0/10 |" in card
     assert "Largest surface gap in the table: 0.044 (rudder, nominal;" in card  # the jammed rudder's 1.3 says nothing

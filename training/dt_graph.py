@@ -26,6 +26,7 @@ from onnx import TensorProto, helper
 
 from plant.signals import N_ACTION, N_OBS
 from training.dt_layout import FINE_ERROR_FEATURES, TOKENS_PER_STEP, DTDims, alibi_slopes
+from training.envelope import AlphaLimit
 from training.integral import N_INTEGRALS, IntegralAction
 from training.onnx_graph import IR_VERSION, OPSET, GraphBuilder, controller_model, float32_weights, state_dict_arrays
 
@@ -117,6 +118,8 @@ class DTGraphInputs:
     integral_action: IntegralAction | None = None
     """DTConfig.integral_action: integrators of the tracking errors in the step model's state, whose
     term is added to the network's command (training.integral)."""
+    alpha_limit: AlphaLimit | None = None
+    """the angle-of-attack limiter on the flown command (training.envelope), set at export."""
 
     @classmethod
     def from_module(cls, model: Any, obs_mean: np.ndarray, obs_std: np.ndarray, target_rtg: float,
@@ -259,8 +262,8 @@ def rtg_token(w: Mapping[str, np.ndarray], target_rtg: float) -> np.ndarray:
 def dt_step_onnx(inputs: DTGraphInputs, *, controller_id: str = "dt") -> onnx.ModelProto:
     """The DT as an ONNX step model (obs [1, 19], state [1, N_STATE]) -> (action [1, 4], state_out).
     The action and the a_{t-1} kept in the state are the clipped, flown command (command_margin), with
-    the integral term added when ``inputs.integral_action`` is set; its integrals are the state's last
-    four entries."""
+    the integral term added when ``inputs.integral_action`` is set (its integrals are the state's last
+    four entries), then limited by ``inputs.alpha_limit`` when set."""
     w, dims = inputs.checked_weights()
     integral = inputs.integral_action
     state_size = dims.state_size + (N_INTEGRALS if integral is not None else 0)
@@ -319,14 +322,19 @@ def dt_step_onnx(inputs: DTGraphInputs, *, controller_id: str = "dt") -> onnx.Mo
         new_caches.append(g.reshape(g.slice(vt_all, n_new, c + n_new, 2), [1, c * d]))
 
     # the s_t token (row 2) predicts a_t
-    action = dt_action_output(g, w, x, 2, inputs.command_margin, output=None if integral else "action")
+    limit = inputs.alpha_limit
+    action = dt_action_output(g, w, x, 2, inputs.command_margin,
+                              output=None if integral or limit else "action")
     tail = []
     if integral is not None:
         previous = g.slice("state", dims.state_size, state_size, 1)
         integrals = integral.graph_integrals(g, "obs", previous)
         action = integral.graph_command(g, action, integrals)
-        g.op("Identity", [action], output="action")
         tail = [integrals]
+    if limit is not None:
+        action = limit.graph_command(g, action, "obs")
+    if integral is not None or limit is not None:
+        g.op("Identity", [action], output="action")
     added = g.op(
         "Add", [g.op("Add", [count, g.const(np.float32(n_new - 1))]), g.op("Cast", [started], to=TensorProto.FLOAT)]
     )
@@ -338,7 +346,8 @@ def dt_step_onnx(inputs: DTGraphInputs, *, controller_id: str = "dt") -> onnx.Mo
         controller_id=controller_id,
         provenance={**dict(inputs.provenance), "target_rtg": float(inputs.target_rtg),
                     "context_steps": inputs.context_steps,
-                    **({"integral_action": integral.as_dict()} if integral is not None else {})},
+                    **({"integral_action": integral.as_dict()} if integral is not None else {}),
+                    **({"alpha_limit": limit.as_dict()} if limit is not None else {})},
         graph_name="dt_step",
     )
 

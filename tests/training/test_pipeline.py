@@ -35,6 +35,11 @@ def test_tiny_pipeline_end_to_end(tmp_path, monkeypatch, capsys):
                                                                  "stages_interrupted", "stages_killed_untimed")},
                                       "file": "runs/tiny/train/timings.json"}
     assert timings["stages_interrupted"] == 0 and timings["total_seconds"] > 0
+    # the shipped step model carries the angle-of-attack limiter (export.alpha_limit), recorded twice
+    from fmu_controller import read_contract
+
+    assert entry["alpha_limit"] == {"alpha_max_deg": 12.0, "gain": 3.0}
+    assert read_contract(tmp_path / "runs/tiny/dt_tiny.onnx").provenance["alpha_limit"] == entry["alpha_limit"]
     # the round fine-tuned under the command margin (dagger.command_margin_from_round: 1), the first
     # training without; the round's student clips its stretched squash in the graph
     import onnx

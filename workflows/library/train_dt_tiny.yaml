@@ -37,6 +37,7 @@ dagger:
   command_margin_from_round: 1
 export:
   controller_id: dt_tiny
+  alpha_limit: {alpha_max_deg: 12.0, gain: 3.0}
   onnx: runs/tiny/dt_tiny.onnx
   fmu: runs/tiny/dt_tiny.fmu
   lyapunov_onnx: runs/tiny/lyapunov_tiny.onnx

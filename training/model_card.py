@@ -280,6 +280,31 @@ def round_deviations(dt: dict) -> tuple[str, ...]:
     return tuple(out)
 
 
+def envelope_deviation(dt: dict) -> str:
+    """The deviation bullet of the angle-of-attack limiter the shipped step model carries (the manifest
+    entry's ``alpha_limit``), "" without one."""
+    lim = dt.get("alpha_limit")
+    if not lim:
+        return ""
+    return (f"Angle-of-attack limiter (at export, training/envelope.py): the step model adds "
+            f"{float(lim['gain']):g} x max(0, alpha - {float(lim['alpha_max_deg']):g} deg) (per rad) of nose-down "
+            "elevator to the command it flies and keeps as the next a-token, alpha the measured angle of attack; "
+            "below the limit it adds exactly 0. Envelope protection as a fly-by-wire law gives it; the "
+            "validation candidates fly without it. The paper's student has none.")
+
+
+def timing_line(dt: dict) -> str:
+    """The training configuration's line on the pipeline's recorded stage times, "" without them."""
+    t = dt.get("stage_timings")
+    if not t:
+        return ""
+    extra = "".join((f", {t['stages_interrupted']} of them interrupted and resumed" if t.get("stages_interrupted") else "",
+                     f"; {t['stages_killed_untimed']} killed outright and not counted" if t.get("stages_killed_untimed")
+                     else ""))
+    return (f"Stage times as recorded by the pipeline (`{t.get('file', 'timings.json')}`): "
+            f"{float(t['total_seconds']) / 60:.1f} min over {t['stages_timed']} stages{extra}.")
+
+
 def validation_lines(dt: dict) -> list[str]:
     """Known-limit lines from the shipped round's validation on the pipeline's cases (the larger stage
     when it flew one): the cases where it lost control, by scenario; [] without a recorded loss."""
@@ -401,6 +426,8 @@ def render(manifest: dict, summary: dict, summary_path: str, ablation: dict | No
         "Paper-size DT (3 layers, 4 heads, 128 wide, 60-step context, ALiBi over a banded causal mask),",
         "return-to-go = mean reward over the next 5 s, Lyapunov loss through a learned one-step model",
         "(training/train_dt.py, training/lyapunov.py).",
+    ]
+    lines += [t for t in (timing_line(dt),) if t] + [
         "",
         f"## Validation results (`{summary_path}`, {summary.get('episodes_per_cell', '?')} episodes per cell)",
         "",
@@ -424,6 +451,7 @@ def render(manifest: dict, summary: dict, summary_path: str, ablation: dict | No
         lines += [""] + ablation_lines(ablation, ablation_path)
     deviations = DEVIATIONS + ((jam_deviation(dt),) if (dt.get("airframes") or {}).get("jam") else ())
     deviations += tuple(d for d in (engine_deviation(dt),) if d) + round_deviations(dt)
+    deviations += tuple(d for d in (envelope_deviation(dt),) if d)
     lines += ["", "## Deviations from the paper", ""] + [f"- {d}" for d in deviations]
     lines += [
         "",

@@ -410,6 +410,27 @@ def test_model_card_names_the_engine_fault_rounds_and_only_when_there_are_some()
     assert "[0, 0.4 / 0.7]" in engine_deviation(dt)
 
 
+def test_model_card_names_the_alpha_limiter_and_the_stage_times_only_when_recorded():
+    from training.model_card import envelope_deviation, render, timing_line
+
+    assert envelope_deviation({}) == "" and timing_line({}) == ""
+    dt = {"alpha_limit": {"alpha_max_deg": 12.0, "gain": 3.0},
+          "stage_timings": {"total_seconds": 10830.0, "stages_timed": 19, "stages_interrupted": 2,
+                            "stages_killed_untimed": 1, "file": "runs/train/dt_fe/timings.json"}}
+    assert "3 x max(0, alpha - 12 deg)" in envelope_deviation(dt)
+    line = timing_line(dt)
+    assert "180.5 min over 19 stages, 2 of them interrupted" in line and "1 killed outright" in line
+    assert "runs/train/dt_fe/timings.json" in line
+    entry = {"sha256": "ab" * 32, "workflow": "train_dt.yaml", "workflow_sha256": "cd" * 32, "command": "c",
+             "controller_id": "dt", **dt}
+    card = render({"artifacts": {"dt_controller.fmu": entry}}, {"scenarios": {}}, "s")
+    deviations = card.split("## Deviations from the paper")[1].split("## Known limits")[0]
+    assert "Angle-of-attack limiter" in deviations and "180.5 min over 19 stages" in card
+    del entry["alpha_limit"], entry["stage_timings"]
+    card = render({"artifacts": {"dt_controller.fmu": entry}}, {"scenarios": {}}, "s")
+    assert "Angle-of-attack limiter" not in card and "Stage times" not in card
+
+
 def test_train_stage_keys_reach_the_trainer_configs_by_name():
     from dataclasses import fields
 

@@ -26,7 +26,7 @@ from onnx import TensorProto, helper
 
 from plant.signals import N_ACTION, N_OBS
 from training.dt_layout import FINE_ERROR_FEATURES, TOKENS_PER_STEP, DTDims, alibi_slopes
-from training.envelope import AlphaLimit
+from training.envelope import Envelope
 from training.integral import N_INTEGRALS, IntegralAction
 from training.onnx_graph import IR_VERSION, OPSET, GraphBuilder, controller_model, float32_weights, state_dict_arrays
 
@@ -118,8 +118,8 @@ class DTGraphInputs:
     integral_action: IntegralAction | None = None
     """DTConfig.integral_action: integrators of the tracking errors in the step model's state, whose
     term is added to the network's command (training.integral)."""
-    alpha_limit: AlphaLimit | None = None
-    """the angle-of-attack limiter on the flown command (training.envelope), set at export."""
+    envelope: Envelope | None = None
+    """the angle-of-attack and bank limiters on the flown command (training.envelope), set at export."""
 
     @classmethod
     def from_module(cls, model: Any, obs_mean: np.ndarray, obs_std: np.ndarray, target_rtg: float,
@@ -263,7 +263,7 @@ def dt_step_onnx(inputs: DTGraphInputs, *, controller_id: str = "dt") -> onnx.Mo
     """The DT as an ONNX step model (obs [1, 19], state [1, N_STATE]) -> (action [1, 4], state_out).
     The action and the a_{t-1} kept in the state are the clipped, flown command (command_margin), with
     the integral term added when ``inputs.integral_action`` is set (its integrals are the state's last
-    four entries), then limited by ``inputs.alpha_limit`` when set."""
+    four entries), then limited by ``inputs.envelope`` when set."""
     w, dims = inputs.checked_weights()
     integral = inputs.integral_action
     state_size = dims.state_size + (N_INTEGRALS if integral is not None else 0)
@@ -322,7 +322,7 @@ def dt_step_onnx(inputs: DTGraphInputs, *, controller_id: str = "dt") -> onnx.Mo
         new_caches.append(g.reshape(g.slice(vt_all, n_new, c + n_new, 2), [1, c * d]))
 
     # the s_t token (row 2) predicts a_t
-    limit = inputs.alpha_limit
+    limit = inputs.envelope
     action = dt_action_output(g, w, x, 2, inputs.command_margin,
                               output=None if integral or limit else "action")
     tail = []
@@ -347,7 +347,7 @@ def dt_step_onnx(inputs: DTGraphInputs, *, controller_id: str = "dt") -> onnx.Mo
         provenance={**dict(inputs.provenance), "target_rtg": float(inputs.target_rtg),
                     "context_steps": inputs.context_steps,
                     **({"integral_action": integral.as_dict()} if integral is not None else {}),
-                    **({"alpha_limit": limit.as_dict()} if limit is not None else {})},
+                    **({"envelope": limit.as_dict()} if limit is not None else {})},
         graph_name="dt_step",
     )
 

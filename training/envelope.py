@@ -1,20 +1,28 @@
-"""Angle-of-attack limiter around a student: envelope protection inside its step model.
+"""Envelope protection around a student: angle-of-attack and bank-angle limiters inside its step model.
 
-A learned policy can fly into a stall that its teacher avoids. Measured on the shipped DT with the
-engine out: it holds altitude in a glide at 12-14 deg of angle of attack and 128 ft/s, where the
-anchored teacher glides at 8.5 deg and 143 ft/s, and a gust then takes 2 of 10 flights past the
-stall (|alpha| 30 deg) in their last seconds; the FCS loses none. Fly-by-wire control laws keep the
-angle of attack below a limit whatever the pilot commands (alpha protection); this module gives a
-student the simplest such law, a proportional nose-down elevator above a limit:
+A learned policy can fly into a stall or an overbank that its teacher avoids. Measured on the shipped
+DT: with the engine out it holds altitude in a glide at 12-14 deg of angle of attack and 128 ft/s,
+where the anchored teacher glides at 8.5 deg and 143 ft/s, and a gust then takes 2 of 10 flights past
+the stall (|alpha| 30 deg); with the rudder run away to its stop (25 deg of sideslip, a turn it cannot
+stop) it reverses the turn when the heading error passes 180 deg, rolls to 60-65 deg of bank against
+the sideslip, pulls, and stalls in 6 of 10 flights (the FCS, whose bank command stops at 30 deg, in
+1). Fly-by-wire control laws keep the angle of attack and the bank inside limits whatever the pilot
+commands (alpha and bank-angle protection); this module gives a student the simplest such laws, each
+optional:
 
-    u_elev = clip(u_elev + gain * max(0, alpha - alpha_max))   positive elevator: trailing edge down
+    u_elev += alpha_gain * max(0, alpha - alpha_max)                     positive elevator: nose down
+    u_ail  -= sign(phi) * (bank_gain * max(0, |phi| - bank_max)
+                           + roll_rate_gain * max(0, sign(phi) * p) * [|phi| > bank_max])
+    u = clip(u)                                                          positive aileron: roll right
 
-with alpha the measured angle of attack among the controller's raw inputs. Below the limit the term
-is exactly 0 and the command is the student's to the last bit, so every flight that stays below it
-is the flight without the limiter. The limited command is what flies and what the step model keeps
-as the next a-token. Negative angles of attack are not limited. Torch-free: the graph part builds
-into the students' ONNX step models (training/dt_graph.py, training/export_students.py), the numpy
-part is its reference.
+with alpha, phi and p the measured angle of attack, bank angle and body roll rate among the
+controller's raw inputs: above the bank limit the aileron is pushed back toward wings level in
+proportion to the excess, and a roll rate that still increases the bank is damped. Inside both limits
+each term is exactly 0 and the command is the student's to the last bit, so every flight that stays
+inside them is the flight without the limiters. The limited command is what flies and what the step
+model keeps as the next a-token. Negative angles of attack are not limited. Torch-free: the graph part
+builds into the students' ONNX step models (training/dt_graph.py, training/export_students.py), the
+numpy part is its reference.
 """
 
 from __future__ import annotations
@@ -30,63 +38,140 @@ from training.onnx_graph import GraphBuilder
 
 ALPHA_INPUT = CONTROLLER_INPUT_NAMES.index("alpha_rad")
 """the measured angle of attack's column in the 19 raw controller inputs"""
-ELEVATOR = 1
-"""the elevator command's column in the action"""
+PHI_INPUT = CONTROLLER_INPUT_NAMES.index("phi_rad")
+"""the measured bank angle's column"""
+ROLL_RATE_INPUT = CONTROLLER_INPUT_NAMES.index("p_rad_s")
+"""the measured body roll rate's column"""
+AILERON, ELEVATOR = 0, 1
+"""the aileron and elevator commands' columns in the action"""
+
+KEYS = ("alpha_max_deg", "alpha_gain", "bank_max_deg", "bank_gain", "roll_rate_gain")
+"""``export.envelope`` keys: each limiter is on when its ``*_max_deg`` is given, with its gain"""
+
+_BOUNDS = {"alpha_max_deg": (0.0, 30.0), "alpha_gain": (0.0, 100.0), "bank_max_deg": (0.0, 90.0),
+           "bank_gain": (0.0, 100.0), "roll_rate_gain": (0.0, 100.0)}
 
 
 @dataclass(frozen=True)
-class AlphaLimit:
-    """The limiter: ``alpha_max_deg``, where it starts, and ``gain``, elevator command (normalized, of
-    [-1, 1]) per rad of angle of attack above it."""
+class Envelope:
+    """The limiters: ``alpha_max_deg`` where the angle-of-attack limiter starts and ``alpha_gain``,
+    elevator command (normalized, of [-1, 1]) per rad above it; ``bank_max_deg`` where the bank-angle
+    limiter starts, ``bank_gain``, aileron command per rad of bank beyond it, and ``roll_rate_gain``,
+    aileron command per rad/s of roll rate away from wings level while beyond it. A limiter whose
+    ``*_max_deg`` is None is off."""
 
-    alpha_max_deg: float
-    gain: float
+    alpha_max_deg: float | None = None
+    alpha_gain: float = 0.0
+    bank_max_deg: float | None = None
+    bank_gain: float = 0.0
+    roll_rate_gain: float = 0.0
 
     def __post_init__(self) -> None:
-        for key, lo, hi in (("alpha_max_deg", 0.0, 30.0), ("gain", 0.0, 100.0)):
+        on = {"alpha": self.alpha_max_deg is not None, "bank": self.bank_max_deg is not None}
+        for key in KEYS:
             v = getattr(self, key)
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not lo < float(v) <= hi:
-                raise ValueError(f"alpha_limit {key} {v!r} must be a number in ({lo:g}, {hi:g}]")
+            law = "alpha" if key.startswith("alpha") else "bank"
+            if not on[law]:
+                if key.endswith("_max_deg") or v == 0.0:
+                    continue
+                raise ValueError(f"envelope {key} {v!r} needs {law}_max_deg (its limiter is off without it)")
+            lo, hi = _BOUNDS[key]
+            ok_zero = key == "roll_rate_gain"
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) \
+                    or not ((lo <= float(v)) if ok_zero else (lo < float(v))) or float(v) > hi:
+                raise ValueError(f"envelope {key} {v!r} must be a number in "
+                                 f"{'[' if ok_zero else '('}{lo:g}, {hi:g}]")
             object.__setattr__(self, key, float(v))
+        if not any(on.values()):
+            raise ValueError("envelope sets no limiter: give alpha_max_deg with alpha_gain, or bank_max_deg "
+                             "with bank_gain, or both")
 
     @classmethod
-    def from_dict(cls, d: Mapping) -> AlphaLimit:
+    def from_dict(cls, d: Mapping) -> Envelope:
         if not isinstance(d, Mapping):
-            raise ValueError(f"alpha_limit {d!r} must be a mapping with alpha_max_deg and gain")
-        unknown, missing = set(d) - {"alpha_max_deg", "gain"}, {"alpha_max_deg", "gain"} - set(d)
-        if unknown or missing:
-            raise ValueError(f"alpha_limit has unknown keys {sorted(unknown)} or lacks {sorted(missing)}; "
-                             "its keys: alpha_max_deg, gain")
-        return cls(d["alpha_max_deg"], d["gain"])
+            raise ValueError(f"envelope {d!r} must be a mapping of {', '.join(KEYS)}")
+        unknown = sorted(set(d) - set(KEYS))
+        if unknown:
+            raise ValueError(f"envelope has unknown keys {unknown}; its keys: {', '.join(KEYS)}")
+        for on, needs in (("alpha_max_deg", ("alpha_gain",)), ("bank_max_deg", ("bank_gain",))):
+            missing = [k for k in (on, *needs) if k not in d]
+            given = [k for k in (on, *needs) if k in d]
+            if given and missing:
+                raise ValueError(f"envelope gives {given} but lacks {missing}")
+        if "roll_rate_gain" in d and "bank_max_deg" not in d:
+            raise ValueError("envelope roll_rate_gain needs bank_max_deg and bank_gain (it acts beyond the bank limit)")
+        return cls(**{k: d[k] for k in KEYS if k in d})
 
     def as_dict(self) -> dict:
-        return {"alpha_max_deg": self.alpha_max_deg, "gain": self.gain}
+        out = {}
+        if self.alpha_max_deg is not None:
+            out.update(alpha_max_deg=self.alpha_max_deg, alpha_gain=self.alpha_gain)
+        if self.bank_max_deg is not None:
+            out.update(bank_max_deg=self.bank_max_deg, bank_gain=self.bank_gain, roll_rate_gain=self.roll_rate_gain)
+        return out
 
     @property
     def alpha_max_rad(self) -> float:
         """float32, as the graph holds it"""
         return float(np.float32(math.radians(self.alpha_max_deg)))
 
+    @property
+    def bank_max_rad(self) -> float:
+        """float32, as the graph holds it"""
+        return float(np.float32(math.radians(self.bank_max_deg)))
+
+    def near_limits(self, raw: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+        """Export checks: ``raw`` [1, 19] with the angle of attack and the bank (either sign, a roll rate
+        either way) within 0.1 rad either side of the limiters' thresholds, in place; returns it."""
+        if self.alpha_max_deg is not None:
+            raw[:, ALPHA_INPUT] = self.alpha_max_rad + 0.1 * rng.uniform(-1, 1)
+        if self.bank_max_deg is not None:
+            raw[:, PHI_INPUT] = rng.choice([-1.0, 1.0]) * (self.bank_max_rad + 0.1 * rng.uniform(-1, 1))
+            raw[:, ROLL_RATE_INPUT] = 0.3 * rng.uniform(-1, 1)
+        return raw
+
     # ------------------------------------------------------------------------------ numpy reference
     def command(self, flown: np.ndarray, raw_inputs: np.ndarray) -> np.ndarray:
         """[..., 4] flown command, [..., 19] raw inputs -> the limited command, float32."""
-        u = np.array(flown, dtype=np.float32, copy=True)
-        alpha = np.asarray(raw_inputs, np.float32)[..., ALPHA_INPUT]
-        over = np.maximum(alpha - np.float32(self.alpha_max_rad), np.float32(0.0)) * np.float32(self.gain)
-        u[..., ELEVATOR] = u[..., ELEVATOR] + over
-        return np.clip(u, np.asarray(ACTION_LOW, np.float32), np.asarray(ACTION_HIGH, np.float32))
+        f32 = np.float32
+        u = np.array(flown, dtype=f32, copy=True)
+        raw = np.asarray(raw_inputs, f32)
+        if self.alpha_max_deg is not None:
+            over = np.maximum(raw[..., ALPHA_INPUT] - f32(self.alpha_max_rad), f32(0.0))
+            u[..., ELEVATOR] = u[..., ELEVATOR] + over * f32(self.alpha_gain)
+        if self.bank_max_deg is not None:
+            phi, p = raw[..., PHI_INPUT], raw[..., ROLL_RATE_INPUT]
+            s = np.sign(phi).astype(f32)
+            over = np.maximum(np.abs(phi) - f32(self.bank_max_rad), f32(0.0))
+            rate = np.maximum(s * p, f32(0.0)) * np.sign(over).astype(f32)
+            u[..., AILERON] = u[..., AILERON] - s * (over * f32(self.bank_gain) + rate * f32(self.roll_rate_gain))
+        return np.clip(u, np.asarray(ACTION_LOW, f32), np.asarray(ACTION_HIGH, f32))
 
     # ------------------------------------------------------------------------------------- graph
     def graph_command(self, g: GraphBuilder, action: str, obs: str) -> str:
         """The limited command [1, 4] from the flown command ``action`` [1, 4] and the raw inputs ``obs``."""
-        alpha = g.slice(obs, ALPHA_INPUT, ALPHA_INPUT + 1, 1)
-        over = g.op("Relu", [g.op("Sub", [alpha, g.const(np.float32(self.alpha_max_rad), "alpha_max")])])
-        row = np.zeros((1, len(ACTION_LOW)), np.float32)
-        row[0, ELEVATOR] = self.gain
-        u = g.op("Add", [action, g.op("Mul", [over, g.const(row, "alpha_limit_gain")])])
-        lo, hi = (g.const(np.asarray(v, np.float32)[None], n) for v, n in ((ACTION_LOW, "alpha_lo"),
-                                                                              (ACTION_HIGH, "alpha_hi")))
-        return g.op("Min", [g.op("Max", [u, lo]), hi], "alpha_limited")
+        n = len(ACTION_LOW)
+        u = action
+        if self.alpha_max_deg is not None:
+            alpha = g.slice(obs, ALPHA_INPUT, ALPHA_INPUT + 1, 1)
+            over = g.op("Relu", [g.op("Sub", [alpha, g.const(np.float32(self.alpha_max_rad), "alpha_max")])])
+            row = np.zeros((1, n), np.float32)
+            row[0, ELEVATOR] = self.alpha_gain
+            u = g.op("Add", [u, g.op("Mul", [over, g.const(row, "alpha_gain")])])
+        if self.bank_max_deg is not None:
+            phi = g.slice(obs, PHI_INPUT, PHI_INPUT + 1, 1)
+            p = g.slice(obs, ROLL_RATE_INPUT, ROLL_RATE_INPUT + 1, 1)
+            s = g.op("Sign", [phi], "bank_sign")
+            over = g.op("Relu", [g.op("Sub", [g.op("Abs", [phi]), g.const(np.float32(self.bank_max_rad), "bank_max")])])
+            rate = g.op("Mul", [g.op("Relu", [g.op("Mul", [s, p])]), g.op("Sign", [over])], "roll_away")
+            mag = g.op("Add", [g.op("Mul", [over, g.const(np.float32(self.bank_gain), "bank_gain")]),
+                               g.op("Mul", [rate, g.const(np.float32(self.roll_rate_gain), "roll_rate_gain")])])
+            row = np.zeros((1, n), np.float32)
+            row[0, AILERON] = 1.0
+            u = g.op("Sub", [u, g.op("Mul", [g.op("Mul", [s, mag]), g.const(row, "bank_row")])])
+        lo, hi = (g.const(np.asarray(v, np.float32)[None], name) for v, name in ((ACTION_LOW, "envelope_lo"),
+                                                                                 (ACTION_HIGH, "envelope_hi")))
+        return g.op("Min", [g.op("Max", [u, lo]), hi], "envelope_limited")
 
 
-__all__ = ["ALPHA_INPUT", "ELEVATOR", "AlphaLimit"]
+__all__ = ["AILERON", "ALPHA_INPUT", "ELEVATOR", "KEYS", "PHI_INPUT", "ROLL_RATE_INPUT", "Envelope"]

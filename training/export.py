@@ -13,7 +13,6 @@ import onnx
 
 from plant.signals import N_CONTROLLER_INPUTS
 from training.dt_graph import DTGraphInputs, dt_step_onnx
-from training.envelope import ALPHA_INPUT
 from training.integral import N_INTEGRALS
 from training.onnx_graph import controller_features, normalize
 
@@ -26,7 +25,8 @@ def export_dt_step_model(model: Any, path: str | os.PathLike, inputs: DTGraphInp
     statistics. The export is checked against the module's own `step` for `verify_steps` random steps
     with onnxruntime (0 to skip); with an integral action, against `step` and the integral term's
     numpy reference (training.integral), the flown command fed back as the next a-token; with an
-    angle-of-attack limiter, its numpy reference (training.envelope) after that.
+    envelope protection (angle-of-attack and bank limiters), its numpy reference (training.envelope)
+    after that.
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -42,7 +42,7 @@ def _verify_against_torch(model: Any, path: Path, inputs: DTGraphInputs, n_steps
 
     session = ort.InferenceSession(str(path), providers=["CPUExecutionProvider"])
     rng = np.random.default_rng(0)
-    integral, limit = inputs.integral_action, inputs.alpha_limit
+    integral, limit = inputs.integral_action, inputs.envelope
     n_int = 0 if integral is None else N_INTEGRALS
     state = np.zeros((1, model.state_size + n_int), np.float32)
     t_state = torch.zeros(1, model.state_size)
@@ -51,8 +51,8 @@ def _verify_against_torch(model: Any, path: Path, inputs: DTGraphInputs, n_steps
         raw = (rng.standard_normal((1, N_CONTROLLER_INPUTS)) * 2.0).astype(np.float32)
         if integral is not None:  # errors within the integrators' limits, so that they integrate
             raw[0, 0:3] = raw[0, 3:6] + 0.01 * raw[0, 0:3]
-        if limit is not None:  # either side of the limit
-            raw[0, ALPHA_INPUT] = limit.alpha_max_rad + 0.1 * rng.uniform(-1, 1)
+        if limit is not None:  # either side of the limits
+            limit.near_limits(raw, rng)
         action, state = session.run(None, {"obs": raw, "state": state})
         obs_norm = torch.from_numpy(normalize(controller_features(raw), inputs.obs_mean, inputs.obs_std))
         with torch.no_grad():

@@ -28,7 +28,7 @@ import numpy as np
 import onnx
 
 from plant.signals import N_ACTION, N_CONTROLLER_INPUTS
-from training.envelope import ALPHA_INPUT, AlphaLimit
+from training.envelope import Envelope
 from training.integral import N_INTEGRALS, IntegralAction
 from training.onnx_graph import (
     GraphBuilder,
@@ -116,12 +116,12 @@ def student_step_onnx(
     provenance: Mapping[str, Any],
     controller_id: str | None = None,
     integral_action: IntegralAction | None = None,
-    alpha_limit: AlphaLimit | None = None,
+    envelope: Envelope | None = None,
 ) -> onnx.ModelProto:
     """An LSTM / TCN / MLP student as an ONNX step model (obs [1, 19], state) -> (action [1, 4], state_out),
     from its state_dict() arrays; controller_id defaults to the kind. ``integral_action``: the DT's
     integral term (training/integral.py) added to the network's command, its integrals the state's last
-    four floats; ``alpha_limit``: the angle-of-attack limiter on the flown command (training/envelope.py)."""
+    four floats; ``envelope``: the angle-of-attack and bank limiters on the flown command (training/envelope.py)."""
     w = float32_weights(weights)
     g = GraphBuilder()
     x, new_state, state_size, facts = STUDENT_NODES[kind](g, w, obs_mean, obs_std)
@@ -133,9 +133,9 @@ def student_step_onnx(
         action = integral_action.graph_command(g, action, tail[0])
         state_size += N_INTEGRALS
         facts = {**facts, "integral_action": integral_action.as_dict()}
-    if alpha_limit is not None:
-        action = alpha_limit.graph_command(g, action, "obs")
-        facts = {**facts, "alpha_limit": alpha_limit.as_dict()}
+    if envelope is not None:
+        action = envelope.graph_command(g, action, "obs")
+        facts = {**facts, "envelope": envelope.as_dict()}
     action = g.op("Identity", [action], output="action")
     if new_state or tail:
         g.op("Concat", [action, *new_state, *tail], output="state_out", axis=1)
@@ -169,7 +169,7 @@ def export_student_step_model(
     controller_id: str | None = None,
     verify_steps: int = 50,
     integral_action: IntegralAction | None = None,
-    alpha_limit: AlphaLimit | None = None,
+    envelope: Envelope | None = None,
 ) -> Path:
     """Export an LSTM / TCN / MLP student as the ONNX step model at `path`; returns the path.
 
@@ -181,13 +181,13 @@ def export_student_step_model(
     weights = state_dict_arrays(model)
     onnx_model = student_step_onnx(kind, weights, obs_mean=obs_mean, obs_std=obs_std, provenance=provenance,
                                    controller_id=controller_id, integral_action=integral_action,
-                                   alpha_limit=alpha_limit)
+                                   envelope=envelope)
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     onnx.save(onnx_model, path)
     if verify_steps:
         err = max_step_error(model, path, obs_mean, obs_std, verify_steps, integral_action=integral_action,
-                             alpha_limit=alpha_limit)
+                             envelope=envelope)
         if not err <= VERIFY_ATOL:
             raise RuntimeError(f"exported ONNX differs from {type(model).__name__}.step by {err:.3g}; exporter bug")
     return path
@@ -206,12 +206,13 @@ def raw_inputs_for(obs_mean, obs_std, rng: np.random.Generator, scale: float = 2
 
 
 def max_step_error(model: Any, path: str | os.PathLike, obs_mean, obs_std, n_steps: int, seed: int = 0,
-                   integral_action: IntegralAction | None = None, alpha_limit: AlphaLimit | None = None) -> float:
+                   integral_action: IntegralAction | None = None, envelope: Envelope | None = None) -> float:
     """Largest |ONNX - torch step| of the action, and of the state relative to 1 + |state|, each run
     in its own closed loop for n_steps from the initial state. With an integral action the torch side
     adds the term's numpy reference (training/integral.py) and feeds the flown command back, and the
     inputs sit near the set-points so that the errors integrate; with an angle-of-attack limiter, its
-    numpy reference (training/envelope.py) after that, the angle of attack within 0.1 rad of its limit."""
+    numpy reference (training/envelope.py) after that, the angle of attack and the bank within 0.1 rad of
+    their limits."""
     import onnxruntime as ort
     import torch
 
@@ -233,8 +234,8 @@ def max_step_error(model: Any, path: str | os.PathLike, obs_mean, obs_std, n_ste
                 raw[:, 0:3] = raw[:, 3:6] + np.float32(0.5) * np.asarray(integral_action.limits[:3], np.float32) \
                     * rng.uniform(-1, 1, 3).astype(np.float32)
                 raw[:, 7] = 0.5 * integral_action.limits[3] * rng.uniform(-1, 1)
-            if alpha_limit is not None:  # either side of the limit
-                raw[:, ALPHA_INPUT] = alpha_limit.alpha_max_rad + 0.1 * rng.uniform(-1, 1)
+            if envelope is not None:  # either side of the limits
+                envelope.near_limits(raw, rng)
             action, state = session.run(None, {"obs": raw, "state": state})
             obs_norm = torch.from_numpy(normalize(controller_features(raw), obs_mean, obs_std))
             with torch.no_grad():
@@ -242,9 +243,9 @@ def max_step_error(model: Any, path: str | os.PathLike, obs_mean, obs_std, n_ste
             flown = t_action.numpy()
             if integral_action is not None:
                 integrals, flown = integral_action.step(flown, integrals, raw)
-            if alpha_limit is not None:
-                flown = alpha_limit.command(flown, raw)
-            if integral_action is not None or alpha_limit is not None:
+            if envelope is not None:
+                flown = envelope.command(flown, raw)
+            if integral_action is not None or envelope is not None:
                 t_action = torch.from_numpy(flown)
                 t_state = t_state.clone()
                 t_state[:, :N_ACTION] = t_action  # the flown command is the next a_{t-1}

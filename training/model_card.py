@@ -281,16 +281,23 @@ def round_deviations(dt: dict) -> tuple[str, ...]:
 
 
 def envelope_deviation(dt: dict) -> str:
-    """The deviation bullet of the angle-of-attack limiter the shipped step model carries (the manifest
-    entry's ``alpha_limit``), "" without one."""
-    lim = dt.get("alpha_limit")
-    if not lim:
+    """The deviation bullet of the envelope protection the shipped step model carries (the manifest
+    entry's ``envelope``), "" without one."""
+    env = dt.get("envelope")
+    if not env:
         return ""
-    return (f"Angle-of-attack limiter (at export, training/envelope.py): the step model adds "
-            f"{float(lim['gain']):g} x max(0, alpha - {float(lim['alpha_max_deg']):g} deg) (per rad) of nose-down "
-            "elevator to the command it flies and keeps as the next a-token, alpha the measured angle of attack; "
-            "below the limit it adds exactly 0. Envelope protection as a fly-by-wire law gives it; the "
-            "validation candidates fly without it. The paper's student has none.")
+    laws = []
+    if env.get("alpha_max_deg") is not None:
+        laws.append(f"{float(env['alpha_gain']):g} x max(0, alpha - {float(env['alpha_max_deg']):g} deg) of nose-down "
+                    "elevator (per rad)")
+    if env.get("bank_max_deg") is not None:
+        laws.append(f"{float(env['bank_gain']):g} x max(0, |phi| - {float(env['bank_max_deg']):g} deg) of aileron "
+                    f"toward wings level (per rad), plus {float(env.get('roll_rate_gain', 0.0)):g} per rad/s of roll "
+                    "rate away from level while beyond the limit")
+    return ("Envelope protection (at export, training/envelope.py): the step model adds " + "; and ".join(laws)
+            + " to the command it flies and keeps as the next a-token, from the measured angle of attack, bank and "
+            "roll rate; inside the limits it adds exactly 0. Alpha and bank-angle protection as a fly-by-wire law "
+            "gives them; the validation candidates fly without it. The paper's student has none.")
 
 
 def timing_line(dt: dict) -> str:

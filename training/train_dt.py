@@ -272,21 +272,21 @@ def train(dataset_dir: str | Path | list, out_dir: str | Path, cfg: TrainDTConfi
 
 def export(out_dir: str | Path, onnx_path: str | Path, lyapunov_onnx: str | Path | None = None,
            controller_id: str = "dt", attention_onnx: str | Path | None = None,
-           integral_action: dict | None = None, alpha_limit: dict | None = None) -> dict:
+           integral_action: dict | None = None, envelope: dict | None = None) -> dict:
     """Export the checkpoint's DT as the ONNX step model (and V as ONNX); returns provenance.
 
     attention_onnx: also write the attention probe there (training/attention.py; by convention
     ``dt_attention.onnx`` next to the step model), for the campaign report's attention maps.
     integral_action: the step model's integral term (DTConfig.integral_action) in place of the
     checkpoint's: a DAgger round that adds it flies the previous round's student with it.
-    alpha_limit: the angle-of-attack limiter on the step model's flown command (training.envelope.AlphaLimit
-    as a dict; the pipeline's ``export.alpha_limit``).
+    envelope: the angle-of-attack and bank limiters on the step model's flown command
+    (training.envelope.Envelope as a dict; the pipeline's ``export.envelope``).
     """
     from dataclasses import replace
 
     from training.attention import export_dt_attention_onnx
     from training.dt_graph import DTGraphInputs
-    from training.envelope import AlphaLimit
+    from training.envelope import Envelope
     from training.export import export_dt_step_model
 
     ck = torch.load(Path(out_dir) / "checkpoint.pt", map_location="cpu", weights_only=False)
@@ -297,8 +297,8 @@ def export(out_dir: str | Path, onnx_path: str | Path, lyapunov_onnx: str | Path
     prov = {"controller_id": controller_id, "training_step": ck["step"], "dataset_sha256": ck["dataset_sha256"],
             "config": ck["config"], "target_rtg": ck["target_rtg"]}
     inputs = DTGraphInputs.from_module(model, ck["obs_mean"], ck["obs_std"], ck["target_rtg"], prov)
-    if alpha_limit is not None:
-        inputs = replace(inputs, alpha_limit=AlphaLimit.from_dict(alpha_limit))
+    if envelope is not None:
+        inputs = replace(inputs, envelope=Envelope.from_dict(envelope))
     export_dt_step_model(model, onnx_path, inputs)
     if lyapunov_onnx and ck.get("lyapunov"):
         V = LyapunovNet()

@@ -242,12 +242,12 @@ def load_checkpoint_model(out_dir: str | Path) -> tuple[LSTMStudent | TCNStudent
 
 
 def export(out_dir: str | Path, onnx_path: str | Path, controller_id: str | None = None,
-           integral_action: dict | None = None, alpha_limit: dict | None = None) -> dict:
+           integral_action: dict | None = None, envelope: dict | None = None) -> dict:
     """Export the checkpoint's student as the ONNX step model (verified against its step); returns provenance.
     integral_action: the DT's integral term (training.integral.IntegralAction as a dict) added in the
     step model, the network unchanged, in place of the checkpoint's own (TrainStudentConfig.integral_action).
-    alpha_limit: the angle-of-attack limiter (training.envelope.AlphaLimit as a dict) on the flown command."""
-    from training.envelope import AlphaLimit
+    envelope: the angle-of-attack and bank limiters (training.envelope.Envelope as a dict) on the flown command."""
+    from training.envelope import Envelope
     from training.export_students import export_student_step_model
     from training.integral import IntegralAction
 
@@ -259,7 +259,7 @@ def export(out_dir: str | Path, onnx_path: str | Path, controller_id: str | None
     ia = None if integral_action is None else IntegralAction.from_dict(integral_action)
     export_student_step_model(model, onnx_path, ck["obs_mean"], ck["obs_std"], prov, controller_id=cid,
                               integral_action=ia,
-                              alpha_limit=None if alpha_limit is None else AlphaLimit.from_dict(alpha_limit))
+                              envelope=None if envelope is None else Envelope.from_dict(envelope))
     return prov
 
 

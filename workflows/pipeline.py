@@ -222,9 +222,9 @@ class ExportStage:
     """DT only: the attention probe (training/attention.py) for a campaign's ``attention_onnx``"""
     platforms: list[str] = field(default_factory=lambda: ["linux64"])
     """FMI platforms the FMU carries binaries for (fmu_controller.build.PLATFORMS: linux64, win64)"""
-    alpha_limit: dict[str, float] | None = None
-    """the angle-of-attack limiter of the shipped step model (training.envelope.AlphaLimit: alpha_max_deg,
-    gain); the validation candidates fly without it"""
+    envelope: dict[str, float] | None = None
+    """envelope protection of the shipped step model (training.envelope.Envelope: alpha_max_deg and
+    alpha_gain, bank_max_deg, bank_gain and roll_rate_gain); the validation candidates fly without it"""
 
 
 @dataclass(frozen=True)
@@ -267,11 +267,11 @@ def check_dagger_stage(pl: Pipeline, path: Path) -> None:
     """The ``dagger:`` keys whose values the schema's types do not bound, and the DT's own keys in a
     baseline's rounds; UsageError naming the key and value otherwise. Torch-free, so ``workflows
     validate`` refuses them before anything runs."""
-    if pl.export.alpha_limit is not None:
-        from training.envelope import AlphaLimit
+    if pl.export.envelope is not None:
+        from training.envelope import Envelope
 
         try:
-            AlphaLimit.from_dict(pl.export.alpha_limit)
+            Envelope.from_dict(pl.export.envelope)
         except ValueError as e:
             raise UsageError(f"{path}: export.{e}") from None
     if pl.train is not None and pl.train.jammed_label not in JAMMED_LABELS:
@@ -756,7 +756,7 @@ def _run_student_pipeline(pl: Pipeline, wf_path: Path, wf_sha: str, base: Path, 
 
         def ship(folder: Path, **flight) -> None:  # flight: the next round's change, where it ships as flown
             export(folder, onnx_path, lyap_path, controller_id=e.controller_id, attention_onnx=attn_path,
-                   alpha_limit=e.alpha_limit, **flight)
+                   envelope=e.envelope, **flight)
     elif t.model in ("lstm", "tcn", "mlp"):
         from training import train_student
 
@@ -768,7 +768,7 @@ def _run_student_pipeline(pl: Pipeline, wf_path: Path, wf_sha: str, base: Path, 
         lyap_path = None
 
         def ship(folder: Path, **flight) -> None:  # flight: the next round's change, where it ships as flown
-            train_student.export(folder, onnx_path, controller_id=e.controller_id, alpha_limit=e.alpha_limit, **flight)
+            train_student.export(folder, onnx_path, controller_id=e.controller_id, envelope=e.envelope, **flight)
     else:
         raise UsageError(f"{wf_path}: train.model: {t.model!r} is not one of dt, lstm, tcn, mlp")
     dagger_parts: list[dict] = []
@@ -801,7 +801,7 @@ def _run_student_pipeline(pl: Pipeline, wf_path: Path, wf_sha: str, base: Path, 
         "training_dataset_sha256": res["dataset_sha256"],
         "included_datasets": [_relative(_resolve(base, f), base) for f in t.include],
         "stage_timings": {**timing, "file": _relative(clock.path, base)},
-        **({"alpha_limit": e.alpha_limit} if e.alpha_limit is not None else {}),
+        **({"envelope": e.envelope} if e.envelope is not None else {}),
     })
     summary = {"workflow": pl.workflow, "dataset_sha256": manifest["dataset_sha256"],
                "dataset_steps": manifest["n_steps"], "dagger_rounds": dagger_parts,

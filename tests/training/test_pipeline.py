@@ -35,11 +35,12 @@ def test_tiny_pipeline_end_to_end(tmp_path, monkeypatch, capsys):
                                                                  "stages_interrupted", "stages_killed_untimed")},
                                       "file": "runs/tiny/train/timings.json"}
     assert timings["stages_interrupted"] == 0 and timings["total_seconds"] > 0
-    # the shipped step model carries the angle-of-attack limiter (export.alpha_limit), recorded twice
+    # the shipped step model carries the envelope protection (export.envelope), recorded twice
     from fmu_controller import read_contract
 
-    assert entry["alpha_limit"] == {"alpha_max_deg": 12.0, "gain": 3.0}
-    assert read_contract(tmp_path / "runs/tiny/dt_tiny.onnx").provenance["alpha_limit"] == entry["alpha_limit"]
+    assert entry["envelope"] == {"alpha_max_deg": 12.0, "alpha_gain": 3.0, "bank_max_deg": 45.0, "bank_gain": 4.0,
+                                 "roll_rate_gain": 0.5}
+    assert read_contract(tmp_path / "runs/tiny/dt_tiny.onnx").provenance["envelope"] == entry["envelope"]
     # the round fine-tuned under the command margin (dagger.command_margin_from_round: 1), the first
     # training without; the round's student clips its stretched squash in the graph
     import onnx
@@ -410,14 +411,16 @@ def test_model_card_names_the_engine_fault_rounds_and_only_when_there_are_some()
     assert "[0, 0.4 / 0.7]" in engine_deviation(dt)
 
 
-def test_model_card_names_the_alpha_limiter_and_the_stage_times_only_when_recorded():
+def test_model_card_names_the_envelope_protection_and_the_stage_times_only_when_recorded():
     from training.model_card import envelope_deviation, render, timing_line
 
     assert envelope_deviation({}) == "" and timing_line({}) == ""
-    dt = {"alpha_limit": {"alpha_max_deg": 12.0, "gain": 3.0},
+    dt = {"envelope": {"alpha_max_deg": 12.0, "alpha_gain": 3.0},
           "stage_timings": {"total_seconds": 10830.0, "stages_timed": 19, "stages_interrupted": 2,
                             "stages_killed_untimed": 1, "file": "runs/train/dt_fe/timings.json"}}
-    assert "3 x max(0, alpha - 12 deg)" in envelope_deviation(dt)
+    assert "3 x max(0, alpha - 12 deg)" in envelope_deviation(dt) and "|phi|" not in envelope_deviation(dt)
+    both = {"envelope": {**dt["envelope"], "bank_max_deg": 45.0, "bank_gain": 4.0, "roll_rate_gain": 0.5}}
+    assert "4 x max(0, |phi| - 45 deg)" in envelope_deviation(both) and "0.5 per rad/s" in envelope_deviation(both)
     line = timing_line(dt)
     assert "180.5 min over 19 stages, 2 of them interrupted" in line and "1 killed outright" in line
     assert "runs/train/dt_fe/timings.json" in line
@@ -425,10 +428,10 @@ def test_model_card_names_the_alpha_limiter_and_the_stage_times_only_when_record
              "controller_id": "dt", **dt}
     card = render({"artifacts": {"dt_controller.fmu": entry}}, {"scenarios": {}}, "s")
     deviations = card.split("## Deviations from the paper")[1].split("## Known limits")[0]
-    assert "Angle-of-attack limiter" in deviations and "180.5 min over 19 stages" in card
-    del entry["alpha_limit"], entry["stage_timings"]
+    assert "Envelope protection" in deviations and "180.5 min over 19 stages" in card
+    del entry["envelope"], entry["stage_timings"]
     card = render({"artifacts": {"dt_controller.fmu": entry}}, {"scenarios": {}}, "s")
-    assert "Angle-of-attack limiter" not in card and "Stage times" not in card
+    assert "Envelope protection" not in card and "Stage times" not in card
 
 
 def test_train_stage_keys_reach_the_trainer_configs_by_name():
@@ -459,7 +462,7 @@ def test_train_stage_keys_reach_the_trainer_configs_by_name():
         assert stage[key] == next(f.default for f in fields(home) if f.name == name), key
     student = {f.name: f.default for f in fields(TrainStudentConfig)}
     shared = set(student) & set(stage) - {"model"}
-    assert shared == {"steps", "batch_size", "lr", "weight_decay", "seed"}
+    assert shared == {"steps", "batch_size", "lr", "weight_decay", "seed", "jammed_label"}
     assert all(student[k] == stage[k] for k in shared)
 
 
@@ -822,3 +825,18 @@ def test_a_pipeline_stopped_by_sigterm_records_the_stage_it_stopped(tmp_path):
     (entry,) = json.loads((tmp_path / "timings.json").read_text())["stages"]
     assert entry["interrupted"] and entry["seconds"] < 5
     assert signal.getsignal(signal.SIGTERM) is before  # restored
+
+
+@pytest.mark.parametrize(("envelope", "needle"), [
+    ("{alpha_max_deg: 12.0, gain: 3.0}", "export.envelope has unknown keys ['gain']"),
+    ("{bank_max_deg: 45.0}", "export.envelope gives ['bank_max_deg'] but lacks ['bank_gain']"),
+    ("{alpha_max_deg: 40.0, alpha_gain: 3.0}", "export.envelope alpha_max_deg 40.0 must be a number in (0, 30]")])
+def test_a_bad_envelope_is_refused_by_workflows_validate(tmp_path, capsys, envelope, needle):
+    from workflows.schema import LIBRARY
+
+    text = (LIBRARY / "train_dt_tiny.yaml").read_text()
+    line = next(x for x in text.splitlines() if x.startswith("  envelope:"))
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(text.replace(line, f"  envelope: {envelope}"))
+    assert main(["validate", str(bad)]) == 2
+    assert needle in capsys.readouterr().err

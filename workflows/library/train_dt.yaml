@@ -24,7 +24,7 @@
 # validation on 80 cases (10 per scenario, seeds from 100,000), then the best of them and both
 # round-14 candidates (the one shipped before the integral action) on 800 (100 per scenario, the
 # paper's scale, recorded in the manifest); fewest crashes, then the best mean return. Then the ONNX
-# step model, with an angle-of-attack limiter (export.alpha_limit, training/envelope.py: nose-down
+# step model, with an angle-of-attack limiter (export.envelope, training/envelope.py: nose-down
 # elevator, 3 per rad above 12 deg, 4 deg below the plant's stall break at 16 deg; the validation
 # candidates fly without it; the shipped DT's flights of the eight matrix scenarios stay below 7.2 deg,
 # where it does nothing), and the native FMU,
@@ -117,4 +117,4 @@ export:
   lyapunov_onnx: artifacts/lyapunov.onnx
   attention_onnx: artifacts/dt_attention.onnx
   platforms: [linux64, win64]
-  alpha_limit: {alpha_max_deg: 12.0, gain: 3.0}
+  envelope: {alpha_max_deg: 12.0, alpha_gain: 3.0}

@@ -37,7 +37,7 @@ dagger:
   command_margin_from_round: 1
 export:
   controller_id: dt_tiny
-  alpha_limit: {alpha_max_deg: 12.0, gain: 3.0}
+  envelope: {alpha_max_deg: 12.0, alpha_gain: 3.0, bank_max_deg: 45.0, bank_gain: 4.0, roll_rate_gain: 0.5}
   onnx: runs/tiny/dt_tiny.onnx
   fmu: runs/tiny/dt_tiny.fmu
   lyapunov_onnx: runs/tiny/lyapunov_tiny.onnx

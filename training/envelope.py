@@ -6,18 +6,21 @@ where the anchored teacher glides at 8.5 deg and 143 ft/s, and a gust then takes
 the stall (|alpha| 30 deg); with the rudder run away to its stop (25 deg of sideslip, a turn it cannot
 stop) it reverses the turn when the heading error passes 180 deg, rolls to 60-65 deg of bank against
 the sideslip, pulls, and stalls in 6 of 10 flights (the FCS, whose bank command stops at 30 deg, in
-1). Fly-by-wire control laws keep the angle of attack and the bank inside limits whatever the pilot
-commands (alpha and bank-angle protection); this module gives a student the simplest such laws, each
-optional:
+1); in a glide with the engine out it holds altitude at the cost of airspeed until the speed falls
+through the floor (120 ft/s). Fly-by-wire control laws keep the angle of attack, the bank and the
+airspeed inside limits whatever the pilot commands (alpha, bank-angle and low-speed protection); this
+module gives a student the simplest such laws, each optional:
 
     u_elev += alpha_gain * max(0, alpha - alpha_max)                     positive elevator: nose down
     u_ail  -= sign(phi) * (bank_gain * max(0, |phi| - bank_max)
                            + roll_rate_gain * max(0, sign(phi) * p) * [|phi| > bank_max])
+    u_elev += speed_gain * max(0, speed_min - V)
     u = clip(u)                                                          positive aileron: roll right
 
-with alpha, phi and p the measured angle of attack, bank angle and body roll rate among the
-controller's raw inputs: above the bank limit the aileron is pushed back toward wings level in
-proportion to the excess, and a roll rate that still increases the bank is damped. Inside both limits
+with alpha, phi, p and V the measured angle of attack, bank angle, body roll rate and true airspeed
+among the controller's raw inputs: above the bank limit the aileron is pushed back toward wings level
+in proportion to the excess, and a roll rate that still increases the bank is damped; below the speed
+floor the nose goes down, trading altitude for airspeed. Inside both limits
 each term is exactly 0 and the command is the student's to the last bit, so every flight that stays
 inside them is the flight without the limiters. The limited command is what flies and what the step
 model keeps as the next a-token. Negative angles of attack are not limited. Torch-free: the graph part
@@ -42,14 +45,25 @@ PHI_INPUT = CONTROLLER_INPUT_NAMES.index("phi_rad")
 """the measured bank angle's column"""
 ROLL_RATE_INPUT = CONTROLLER_INPUT_NAMES.index("p_rad_s")
 """the measured body roll rate's column"""
+SPEED_INPUT = CONTROLLER_INPUT_NAMES.index("vt_fps")
+"""the measured true airspeed's column"""
 AILERON, ELEVATOR = 0, 1
 """the aileron and elevator commands' columns in the action"""
 
-KEYS = ("alpha_max_deg", "alpha_gain", "bank_max_deg", "bank_gain", "roll_rate_gain")
-"""``export.envelope`` keys: each limiter is on when its ``*_max_deg`` is given, with its gain"""
+LAWS: dict[str, tuple[str, tuple[str, ...], tuple[str, ...]]] = {
+    "alpha": ("alpha_max_deg", ("alpha_gain",), ()),
+    "bank": ("bank_max_deg", ("bank_gain",), ("roll_rate_gain",)),
+    "speed": ("speed_min_fps", ("speed_gain",), ()),
+}
+"""each limiter: the threshold key that turns it on, the gains it needs with it, the optional ones"""
+KEYS = tuple(k for on, needs, opt in LAWS.values() for k in (on, *needs, *opt))
+"""``export.envelope`` keys"""
 
 _BOUNDS = {"alpha_max_deg": (0.0, 30.0), "alpha_gain": (0.0, 100.0), "bank_max_deg": (0.0, 90.0),
-           "bank_gain": (0.0, 100.0), "roll_rate_gain": (0.0, 100.0)}
+           "bank_gain": (0.0, 100.0), "roll_rate_gain": (0.0, 100.0), "speed_min_fps": (0.0, 400.0),
+           "speed_gain": (0.0, 1.0)}
+_ZERO_OK = frozenset(k for _, _, opt in LAWS.values() for k in opt)
+"""optional gains may be 0"""
 
 
 @dataclass(frozen=True)
@@ -57,34 +71,36 @@ class Envelope:
     """The limiters: ``alpha_max_deg`` where the angle-of-attack limiter starts and ``alpha_gain``,
     elevator command (normalized, of [-1, 1]) per rad above it; ``bank_max_deg`` where the bank-angle
     limiter starts, ``bank_gain``, aileron command per rad of bank beyond it, and ``roll_rate_gain``,
-    aileron command per rad/s of roll rate away from wings level while beyond it. A limiter whose
-    ``*_max_deg`` is None is off."""
+    aileron command per rad/s of roll rate away from wings level while beyond it; ``speed_min_fps``
+    where the low-speed protection starts and ``speed_gain``, nose-down elevator command per ft/s of
+    true airspeed below it. A limiter whose threshold is None is off."""
 
     alpha_max_deg: float | None = None
     alpha_gain: float = 0.0
     bank_max_deg: float | None = None
     bank_gain: float = 0.0
     roll_rate_gain: float = 0.0
+    speed_min_fps: float | None = None
+    speed_gain: float = 0.0
 
     def __post_init__(self) -> None:
-        on = {"alpha": self.alpha_max_deg is not None, "bank": self.bank_max_deg is not None}
-        for key in KEYS:
-            v = getattr(self, key)
-            law = "alpha" if key.startswith("alpha") else "bank"
-            if not on[law]:
-                if key.endswith("_max_deg") or v == 0.0:
-                    continue
-                raise ValueError(f"envelope {key} {v!r} needs {law}_max_deg (its limiter is off without it)")
-            lo, hi = _BOUNDS[key]
-            ok_zero = key == "roll_rate_gain"
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) \
-                    or not ((lo <= float(v)) if ok_zero else (lo < float(v))) or float(v) > hi:
-                raise ValueError(f"envelope {key} {v!r} must be a number in "
-                                 f"{'[' if ok_zero else '('}{lo:g}, {hi:g}]")
-            object.__setattr__(self, key, float(v))
-        if not any(on.values()):
-            raise ValueError("envelope sets no limiter: give alpha_max_deg with alpha_gain, or bank_max_deg "
-                             "with bank_gain, or both")
+        for law, (on, needs, opt) in LAWS.items():
+            for key in (on, *needs, *opt):
+                v = getattr(self, key)
+                if getattr(self, on) is None:
+                    if key == on or v == 0.0:
+                        continue
+                    raise ValueError(f"envelope {key} {v!r} needs {on} (its limiter is off without it)")
+                lo, hi = _BOUNDS[key]
+                zero_ok = key in _ZERO_OK
+                if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) \
+                        or not ((lo <= float(v)) if zero_ok else (lo < float(v))) or float(v) > hi:
+                    raise ValueError(f"envelope {key} {v!r} must be a number in "
+                                     f"{'[' if zero_ok else '('}{lo:g}, {hi:g}]")
+                object.__setattr__(self, key, float(v))
+        if all(getattr(self, on) is None for on, _, _ in LAWS.values()):
+            raise ValueError("envelope sets no limiter: give " + ", or ".join(
+                f"{on} with {', '.join(needs)}" for on, needs, _ in LAWS.values()))
 
     @classmethod
     def from_dict(cls, d: Mapping) -> Envelope:
@@ -93,22 +109,19 @@ class Envelope:
         unknown = sorted(set(d) - set(KEYS))
         if unknown:
             raise ValueError(f"envelope has unknown keys {unknown}; its keys: {', '.join(KEYS)}")
-        for on, needs in (("alpha_max_deg", ("alpha_gain",)), ("bank_max_deg", ("bank_gain",))):
+        for on, needs, opt in LAWS.values():
             missing = [k for k in (on, *needs) if k not in d]
             given = [k for k in (on, *needs) if k in d]
             if given and missing:
                 raise ValueError(f"envelope gives {given} but lacks {missing}")
-        if "roll_rate_gain" in d and "bank_max_deg" not in d:
-            raise ValueError("envelope roll_rate_gain needs bank_max_deg and bank_gain (it acts beyond the bank limit)")
+            for k in opt:
+                if k in d and on not in d:
+                    raise ValueError(f"envelope {k} needs {on} and {', '.join(needs)} (it acts beyond that limit)")
         return cls(**{k: d[k] for k in KEYS if k in d})
 
     def as_dict(self) -> dict:
-        out = {}
-        if self.alpha_max_deg is not None:
-            out.update(alpha_max_deg=self.alpha_max_deg, alpha_gain=self.alpha_gain)
-        if self.bank_max_deg is not None:
-            out.update(bank_max_deg=self.bank_max_deg, bank_gain=self.bank_gain, roll_rate_gain=self.roll_rate_gain)
-        return out
+        return {k: getattr(self, k) for on, needs, opt in LAWS.values() if getattr(self, on) is not None
+                for k in (on, *needs, *opt)}
 
     @property
     def alpha_max_rad(self) -> float:
@@ -128,6 +141,8 @@ class Envelope:
         if self.bank_max_deg is not None:
             raw[:, PHI_INPUT] = rng.choice([-1.0, 1.0]) * (self.bank_max_rad + 0.1 * rng.uniform(-1, 1))
             raw[:, ROLL_RATE_INPUT] = 0.3 * rng.uniform(-1, 1)
+        if self.speed_min_fps is not None:
+            raw[:, SPEED_INPUT] = self.speed_min_fps + 20.0 * rng.uniform(-1, 1)
         return raw
 
     # ------------------------------------------------------------------------------ numpy reference
@@ -145,6 +160,9 @@ class Envelope:
             over = np.maximum(np.abs(phi) - f32(self.bank_max_rad), f32(0.0))
             rate = np.maximum(s * p, f32(0.0)) * np.sign(over).astype(f32)
             u[..., AILERON] = u[..., AILERON] - s * (over * f32(self.bank_gain) + rate * f32(self.roll_rate_gain))
+        if self.speed_min_fps is not None:
+            under = np.maximum(f32(self.speed_min_fps) - raw[..., SPEED_INPUT], f32(0.0))
+            u[..., ELEVATOR] = u[..., ELEVATOR] + under * f32(self.speed_gain)
         return np.clip(u, np.asarray(ACTION_LOW, f32), np.asarray(ACTION_HIGH, f32))
 
     # ------------------------------------------------------------------------------------- graph
@@ -169,9 +187,15 @@ class Envelope:
             row = np.zeros((1, n), np.float32)
             row[0, AILERON] = 1.0
             u = g.op("Sub", [u, g.op("Mul", [g.op("Mul", [s, mag]), g.const(row, "bank_row")])])
+        if self.speed_min_fps is not None:
+            vt = g.slice(obs, SPEED_INPUT, SPEED_INPUT + 1, 1)
+            under = g.op("Relu", [g.op("Sub", [g.const(np.float32(self.speed_min_fps), "speed_min"), vt])])
+            row = np.zeros((1, n), np.float32)
+            row[0, ELEVATOR] = self.speed_gain
+            u = g.op("Add", [u, g.op("Mul", [under, g.const(row, "speed_gain")])])
         lo, hi = (g.const(np.asarray(v, np.float32)[None], name) for v, name in ((ACTION_LOW, "envelope_lo"),
                                                                                  (ACTION_HIGH, "envelope_hi")))
         return g.op("Min", [g.op("Max", [u, lo]), hi], "envelope_limited")
 
 
-__all__ = ["AILERON", "ALPHA_INPUT", "ELEVATOR", "KEYS", "PHI_INPUT", "ROLL_RATE_INPUT", "Envelope"]
+__all__ = ["AILERON", "ALPHA_INPUT", "ELEVATOR", "KEYS", "LAWS", "PHI_INPUT", "ROLL_RATE_INPUT", "SPEED_INPUT", "Envelope"]

@@ -49,10 +49,10 @@ def _verify_against_torch(model: Any, path: Path, inputs: DTGraphInputs, n_steps
     integrals = np.zeros((1, n_int), np.float32)
     for _ in range(n_steps):
         raw = (rng.standard_normal((1, N_CONTROLLER_INPUTS)) * 2.0).astype(np.float32)
-        if integral is not None:  # errors within the integrators' limits, so that they integrate
-            raw[0, 0:3] = raw[0, 3:6] + 0.01 * raw[0, 0:3]
         if limit is not None:  # either side of the limits
             limit.near_limits(raw, rng)
+        if integral is not None:  # errors within the integrators' limits, so that they integrate
+            raw[0, 0:3] = raw[0, 3:6] + 0.01 * raw[0, 0:3]
         action, state = session.run(None, {"obs": raw, "state": state})
         obs_norm = torch.from_numpy(normalize(controller_features(raw), inputs.obs_mean, inputs.obs_std))
         with torch.no_grad():

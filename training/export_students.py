@@ -230,12 +230,12 @@ def max_step_error(model: Any, path: str | os.PathLike, obs_mean, obs_std, n_ste
     try:
         for _ in range(n_steps):
             raw = raw_inputs_for(obs_mean, obs_std, rng)
+            if envelope is not None:  # either side of the limits
+                envelope.near_limits(raw, rng)
             if integral_action is not None:  # errors within the integrators' limits, so that they integrate
                 raw[:, 0:3] = raw[:, 3:6] + np.float32(0.5) * np.asarray(integral_action.limits[:3], np.float32) \
                     * rng.uniform(-1, 1, 3).astype(np.float32)
                 raw[:, 7] = 0.5 * integral_action.limits[3] * rng.uniform(-1, 1)
-            if envelope is not None:  # either side of the limits
-                envelope.near_limits(raw, rng)
             action, state = session.run(None, {"obs": raw, "state": state})
             obs_norm = torch.from_numpy(normalize(controller_features(raw), obs_mean, obs_std))
             with torch.no_grad():

@@ -294,10 +294,14 @@ def envelope_deviation(dt: dict) -> str:
         laws.append(f"{float(env['bank_gain']):g} x max(0, |phi| - {float(env['bank_max_deg']):g} deg) of aileron "
                     f"toward wings level (per rad), plus {float(env.get('roll_rate_gain', 0.0)):g} per rad/s of roll "
                     "rate away from level while beyond the limit")
+    if env.get("speed_min_fps") is not None:
+        laws.append(f"{float(env['speed_gain']):g} x max(0, {float(env['speed_min_fps']):g} ft/s - V) of nose-down "
+                    "elevator (per ft/s)")
     return ("Envelope protection (at export, training/envelope.py): the step model adds " + "; and ".join(laws)
-            + " to the command it flies and keeps as the next a-token, from the measured angle of attack, bank and "
-            "roll rate; inside the limits it adds exactly 0. Alpha and bank-angle protection as a fly-by-wire law "
-            "gives them; the validation candidates fly without it. The paper's student has none.")
+            + " to the command it flies and keeps as the next a-token, from the measured angle of attack, bank, "
+            "roll rate and airspeed; inside the limits it adds exactly 0. Alpha, bank-angle and low-speed "
+            "protection as a fly-by-wire law gives them; the validation candidates fly without it. The paper's "
+            "student has none.")
 
 
 def timing_line(dt: dict) -> str:

@@ -224,7 +224,8 @@ class ExportStage:
     """FMI platforms the FMU carries binaries for (fmu_controller.build.PLATFORMS: linux64, win64)"""
     envelope: dict[str, float] | None = None
     """envelope protection of the shipped step model (training.envelope.Envelope: alpha_max_deg and
-    alpha_gain, bank_max_deg, bank_gain and roll_rate_gain); the validation candidates fly without it"""
+    alpha_gain; bank_max_deg, bank_gain and roll_rate_gain; speed_min_fps and speed_gain); the
+    validation candidates fly without it"""
 
 
 @dataclass(frozen=True)

@@ -15,7 +15,8 @@ import onnxruntime as ort  # noqa: E402
 from fmu_controller import read_contract  # noqa: E402
 from training.dt import DecisionTransformer, DTConfig  # noqa: E402
 from training.dt_graph import DTGraphInputs  # noqa: E402
-from training.envelope import AILERON, ALPHA_INPUT, ELEVATOR, PHI_INPUT, ROLL_RATE_INPUT, Envelope  # noqa: E402
+from training.envelope import (  # noqa: E402
+    AILERON, ALPHA_INPUT, ELEVATOR, PHI_INPUT, ROLL_RATE_INPUT, SPEED_INPUT, Envelope)
 from training.export import export_dt_step_model  # noqa: E402
 from training.integral import IntegralRecipe  # noqa: E402
 
@@ -23,16 +24,20 @@ MEAN = np.r_[0, 0, 0, 3000, np.zeros(13)].astype(np.float32)
 STD = np.r_[140, 1.5, 1.4, 100, np.ones(13)].astype(np.float32)
 ALPHA = Envelope(alpha_max_deg=12.0, alpha_gain=3.0)
 BOTH = Envelope(alpha_max_deg=12.0, alpha_gain=3.0, bank_max_deg=45.0, bank_gain=4.0, roll_rate_gain=0.5)
+ALL = Envelope(alpha_max_deg=12.0, alpha_gain=3.0, bank_max_deg=45.0, bank_gain=4.0, roll_rate_gain=0.5,
+               speed_min_fps=200.0, speed_gain=0.01)
 
 
 def _flight(n: int, seed: int) -> np.ndarray:
-    """Raw controller inputs whose angle of attack sweeps from 2 to 22 deg and back, and whose bank
-    sweeps from 0 to +-60 deg (a quarter period later), rolling away from level half the time."""
+    """Raw controller inputs whose angle of attack sweeps from 2 to 22 deg and back, whose bank sweeps
+    from 0 to +-60 deg (a quarter period later), rolling away from level half the time, and whose
+    airspeed dips from 300 to 160 ft/s and back."""
     rng = np.random.default_rng(seed)
     raw = (0.1 * rng.standard_normal((n, 19))).astype(np.float32)
-    raw[:, 3], raw[:, 4], raw[:, 5] = 3000.0, 0.2, 300.0
-    raw[:, 0:3] = raw[:, 3:6] + 0.01 * raw[:, 0:3]
     t = np.arange(n) / 9.0
+    raw[:, 3], raw[:, 4] = 3000.0, 0.2
+    raw[:, SPEED_INPUT] = (300.0 - 140.0 * np.sin(t / 3.0) ** 2).astype(np.float32)
+    raw[:, 0:3] = raw[:, 3:6] + 0.01 * raw[:, 0:3]
     raw[:, ALPHA_INPUT] = np.radians(12.0 - 10.0 * np.cos(t)).astype(np.float32)
     raw[:, PHI_INPUT] = np.radians(60.0 * np.sin(t / 2.0) ** 2 * np.sign(np.sin(t / 4.0 + 0.1))).astype(np.float32)
     return raw
@@ -51,10 +56,14 @@ def _fly(path, raw: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 def _inside(env: Envelope, raw: np.ndarray) -> np.ndarray:
     ok = raw[:, ALPHA_INPUT] < env.alpha_max_rad
-    return ok & (np.abs(raw[:, PHI_INPUT]) < env.bank_max_rad) if env.bank_max_deg is not None else ok
+    if env.bank_max_deg is not None:
+        ok &= np.abs(raw[:, PHI_INPUT]) < env.bank_max_rad
+    if env.speed_min_fps is not None:
+        ok &= raw[:, SPEED_INPUT] > env.speed_min_fps
+    return ok
 
 
-@pytest.mark.parametrize(("integral", "env"), [(False, ALPHA), (True, ALPHA), (True, BOTH)])
+@pytest.mark.parametrize(("integral", "env"), [(False, ALPHA), (True, ALPHA), (True, BOTH), (True, ALL)])
 def test_dt_step_model_limits_as_the_reference(tmp_path, integral, env):
     """The export checks the graph against torch plus the reference (the flown command fed back); along a
     flight that crosses the limits the steps before the first crossing equal the model without the limiters
@@ -78,6 +87,8 @@ def test_dt_step_model_limits_as_the_reference(tmp_path, integral, env):
     assert first_out > 5 and np.array_equal(a_lim[:first_out], a_plain[:first_out])  # inside: the same bits
     np.testing.assert_array_equal(tokens, a_lim)  # the limited command is the next a-token
     above = raw[:, ALPHA_INPUT] > env.alpha_max_rad + 0.02
+    if env.speed_min_fps is not None:
+        above |= raw[:, SPEED_INPUT] < env.speed_min_fps - 10.0
     assert above.sum() > 10 and (a_lim[above, ELEVATOR] > a_plain[above, ELEVATOR]).mean() > 0.8
     if env.bank_max_deg is not None:
         beyond = np.abs(raw[:, PHI_INPUT]) > env.bank_max_rad + 0.05
@@ -111,6 +122,16 @@ def test_reference_rolls_toward_level_beyond_the_bank_limit_either_way():
     assert np.array_equal(out[:, 1:], u[:, 1:])  # the other commands untouched (alpha limiter off)
 
 
+def test_reference_pitches_down_below_the_speed_floor_only():
+    env = Envelope(speed_min_fps=200.0, speed_gain=0.01)
+    u = np.tile(np.array([0.1, -0.6, 0.0, 1.0], np.float32), (3, 1))
+    raw = np.zeros((3, 19), np.float32)
+    raw[:, SPEED_INPUT] = [150.0, 200.0, 320.0]
+    out = env.command(u, raw)
+    assert out[0, ELEVATOR] == pytest.approx(-0.6 + 0.01 * 50.0, abs=1e-6)
+    assert np.array_equal(out[1:], u[1:]) and np.array_equal(out[:, [0, 2, 3]], u[:, [0, 2, 3]])
+
+
 @pytest.mark.parametrize("kind", ["lstm", "mlp"])
 def test_baseline_step_models_take_the_same_limiters(tmp_path, kind):
     from training.export_students import export_student_step_model
@@ -123,14 +144,14 @@ def test_baseline_step_models_take_the_same_limiters(tmp_path, kind):
     model = cls(cfg).eval()
     plain = export_student_step_model(model, tmp_path / "plain.onnx", MEAN, STD, {"run": "test"}, verify_steps=0)
     limited = export_student_step_model(model, tmp_path / "lim.onnx", MEAN, STD, {"run": "test"}, verify_steps=60,
-                                        envelope=BOTH)
+                                        envelope=ALL)
     raw = _flight(100, seed=2)
     a_plain, _ = _fly(plain, raw)
     a_lim, _ = _fly(limited, raw)
-    inside = _inside(BOTH, raw)
+    inside = _inside(ALL, raw)
     if kind == "mlp":  # memoryless: every step inside the limits is the same, and outside the reference
         assert np.array_equal(a_lim[inside], a_plain[inside])
-        np.testing.assert_allclose(a_lim, BOTH.command(a_plain, raw), atol=1e-6)
+        np.testing.assert_allclose(a_lim, ALL.command(a_plain, raw), atol=1e-6)
     assert np.abs(a_lim - a_plain).max() > 0.05
 
 
@@ -145,6 +166,8 @@ def test_baseline_step_models_take_the_same_limiters(tmp_path, kind):
     ({"bank_gain": 4.0}, "lacks ['bank_max_deg']"),
     ({"alpha_max_deg": 12.0, "alpha_gain": 3.0, "roll_rate_gain": 0.5}, "roll_rate_gain needs bank_max_deg"),
     ({}, "sets no limiter"),
+    ({"speed_min_fps": 200.0, "speed_gain": 2.0}, "speed_gain 2.0 must be a number in (0, 1]"),
+    ({"speed_gain": 0.01}, "lacks ['speed_min_fps']"),
     ([12.0, 3.0], "must be a mapping")])
 def test_bad_envelope_settings_are_refused_by_name(given, needle):
     with pytest.raises(ValueError, match="envelope") as err:
@@ -165,10 +188,10 @@ def test_a_trial_around_the_shipped_step_model_flies_as_the_envelope_inside_it(t
     model = DecisionTransformer(DTConfig(d_model=32, n_layer=2, context_steps=4)).eval()
     inputs = DTGraphInputs.from_module(model, MEAN, STD, 0.7, {"run": "test"})
     plain = export_dt_step_model(model, tmp_path / "plain.onnx", inputs)
-    limited = export_dt_step_model(model, tmp_path / "limited.onnx", replace(inputs, envelope=BOTH))
+    limited = export_dt_step_model(model, tmp_path / "limited.onnx", replace(inputs, envelope=ALL))
     raw = _flight(120, seed=3)
     a_lim, _ = _fly(limited, raw)
-    trial = EnvelopedStudent(plain, sha256_file(plain), BOTH)
+    trial = EnvelopedStudent(plain, sha256_file(plain), ALL)
     trial.reset(None)
     a_trial = np.stack([trial.step(x, {}) for x in raw.astype(np.float64)])
     np.testing.assert_allclose(a_trial, a_lim, atol=2e-5)

@@ -39,7 +39,7 @@ def test_tiny_pipeline_end_to_end(tmp_path, monkeypatch, capsys):
     from fmu_controller import read_contract
 
     assert entry["envelope"] == {"alpha_max_deg": 12.0, "alpha_gain": 3.0, "bank_max_deg": 45.0, "bank_gain": 4.0,
-                                 "roll_rate_gain": 0.5}
+                                 "roll_rate_gain": 0.5, "speed_min_fps": 200.0, "speed_gain": 0.01}
     assert read_contract(tmp_path / "runs/tiny/dt_tiny.onnx").provenance["envelope"] == entry["envelope"]
     # the round fine-tuned under the command margin (dagger.command_margin_from_round: 1), the first
     # training without; the round's student clips its stretched squash in the graph
@@ -421,6 +421,8 @@ def test_model_card_names_the_envelope_protection_and_the_stage_times_only_when_
     assert "3 x max(0, alpha - 12 deg)" in envelope_deviation(dt) and "|phi|" not in envelope_deviation(dt)
     both = {"envelope": {**dt["envelope"], "bank_max_deg": 45.0, "bank_gain": 4.0, "roll_rate_gain": 0.5}}
     assert "4 x max(0, |phi| - 45 deg)" in envelope_deviation(both) and "0.5 per rad/s" in envelope_deviation(both)
+    speed = {"envelope": {**dt["envelope"], "speed_min_fps": 200.0, "speed_gain": 0.01}}
+    assert "0.01 x max(0, 200 ft/s - V)" in envelope_deviation(speed) and "|phi|" not in envelope_deviation(speed)
     line = timing_line(dt)
     assert "180.5 min over 19 stages, 2 of them interrupted" in line and "1 killed outright" in line
     assert "runs/train/dt_fe/timings.json" in line

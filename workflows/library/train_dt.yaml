@@ -24,10 +24,12 @@
 # validation on 80 cases (10 per scenario, seeds from 100,000), then the best of them and both
 # round-14 candidates (the one shipped before the integral action) on 800 (100 per scenario, the
 # paper's scale, recorded in the manifest); fewest crashes, then the best mean return. Then the ONNX
-# step model, with an angle-of-attack limiter (export.envelope, training/envelope.py: nose-down
-# elevator, 3 per rad above 12 deg, 4 deg below the plant's stall break at 16 deg; the validation
-# candidates fly without it; the shipped DT's flights of the eight matrix scenarios stay below 7.2 deg,
-# where it does nothing), and the native FMU,
+# step model, with envelope protection (export.envelope, training/envelope.py): an angle-of-attack
+# limiter (nose-down elevator, 3 per rad above 12 deg, 4 deg below the plant's stall break at 16 deg)
+# and low-speed protection (nose-down elevator, 0.01 per ft/s below 200 ft/s, 60 ft/s below the
+# envelope's slowest airspeed and 80 above the speed floor that ends a flight); the validation
+# candidates fly without them; along the DT's flights of 17 of the 20 scenarios of
+# integral_ablation.yaml they do nothing (training.envelope_trial, seeds 0-4), and the native FMU,
 # for linux64 and win64 (export.platforms). Each stage resumes after an interruption.
 # Rounds 1-12 are train_dt_jamlabel.yaml's (which shipped its round 12 before; its folders, copied
 # into these), and round 13's data is train_dt_rounds.yaml's (flown by the same round-12 student).
@@ -117,4 +119,4 @@ export:
   lyapunov_onnx: artifacts/lyapunov.onnx
   attention_onnx: artifacts/dt_attention.onnx
   platforms: [linux64, win64]
-  envelope: {alpha_max_deg: 12.0, alpha_gain: 3.0}
+  envelope: {alpha_max_deg: 12.0, alpha_gain: 3.0, speed_min_fps: 200.0, speed_gain: 0.01}

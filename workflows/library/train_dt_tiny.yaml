@@ -37,7 +37,7 @@ dagger:
   command_margin_from_round: 1
 export:
   controller_id: dt_tiny
-  envelope: {alpha_max_deg: 12.0, alpha_gain: 3.0, bank_max_deg: 45.0, bank_gain: 4.0, roll_rate_gain: 0.5}
+  envelope: {alpha_max_deg: 12.0, alpha_gain: 3.0, bank_max_deg: 45.0, bank_gain: 4.0, roll_rate_gain: 0.5, speed_min_fps: 200.0, speed_gain: 0.01}
   onnx: runs/tiny/dt_tiny.onnx
   fmu: runs/tiny/dt_tiny.fmu
   lyapunov_onnx: runs/tiny/lyapunov_tiny.onnx

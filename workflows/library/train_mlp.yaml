@@ -64,4 +64,4 @@ export:
   onnx: runs/train/mlp/mlp_controller.onnx  # also inside the FMU (resources/); not kept in artifacts/
   fmu: artifacts/mlp_controller.fmu
   platforms: [linux64, win64]
-  envelope: {alpha_max_deg: 12.0, alpha_gain: 3.0}  # as the DT's
+  envelope: {alpha_max_deg: 12.0, alpha_gain: 3.0, speed_min_fps: 200.0, speed_gain: 0.01}  # as the DT's

@@ -159,8 +159,11 @@ def cmd_validate(args: argparse.Namespace) -> int:
             print(f"{path}: valid pipeline {wf.workflow!r}: RL agent {wf.rl.agent} ({algorithm}), {wf.rl.timesteps} "
                   f"environment steps, exports {wf.export.onnx} and {wf.export.fmu}")
             return 0
+        env = wf.export.envelope
+        limits = "" if env is None else " with envelope protection (" + ", ".join(
+            f"{k} {v:g}" for k, v in env.items()) + ")"
         print(f"{path}: valid pipeline {wf.workflow!r}: dataset {wf.dataset.episodes} episodes x {wf.dataset.steps} "
-              f"steps, {wf.train.steps} training steps, exports {wf.export.onnx} and {wf.export.fmu}")
+              f"steps, {wf.train.steps} training steps, exports {wf.export.onnx} and {wf.export.fmu}{limits}")
         return 0
     from workflows.cases import expand
 

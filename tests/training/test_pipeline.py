@@ -829,6 +829,16 @@ def test_a_pipeline_stopped_by_sigterm_records_the_stage_it_stopped(tmp_path):
     assert signal.getsignal(signal.SIGTERM) is before  # restored
 
 
+def test_workflows_validate_names_the_envelope_protection(capsys):
+    from workflows.schema import LIBRARY
+
+    assert main(["validate", str(LIBRARY / "train_dt.yaml")]) == 0
+    out = capsys.readouterr().out
+    assert "with envelope protection (alpha_max_deg 12, alpha_gain 3, speed_min_fps 200, speed_gain 0.01)" in out
+    assert main(["validate", str(LIBRARY / "train_dt_plain.yaml")]) == 0
+    assert "envelope" not in capsys.readouterr().out
+
+
 @pytest.mark.parametrize(("envelope", "needle"), [
     ("{alpha_max_deg: 12.0, gain: 3.0}", "export.envelope has unknown keys ['gain']"),
     ("{bank_max_deg: 45.0}", "export.envelope gives ['bank_max_deg'] but lacks ['bank_gain']"),

@@ -135,7 +135,8 @@ class Envelope:
 
     def near_limits(self, raw: np.ndarray, rng: np.random.Generator) -> np.ndarray:
         """Export checks: ``raw`` [1, 19] with the angle of attack and the bank (either sign, a roll rate
-        either way) within 0.1 rad either side of the limiters' thresholds, in place; returns it."""
+        either way) within 0.1 rad, and the airspeed within 20 ft/s, either side of the limiters'
+        thresholds, in place; returns it."""
         if self.alpha_max_deg is not None:
             raw[:, ALPHA_INPUT] = self.alpha_max_rad + 0.1 * rng.uniform(-1, 1)
         if self.bank_max_deg is not None:

@@ -148,6 +148,18 @@ def cmd_rebuild_fmus(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_reproduce_check(args: argparse.Namespace) -> int:
+    from workflows.reproduce import DIFFERS, format_rows, reproduce_check
+    from workflows.schema import Workflow, load_workflow
+
+    wf, path, _ = load_workflow(args.file)
+    if isinstance(wf, Workflow):
+        raise UsageError(f"{path}: a campaign, not a training pipeline (kind: pipeline)")
+    rows = reproduce_check(wf, Path(args.manifest or wf.manifest), Path.cwd())
+    print(json.dumps(rows, indent=1) if args.json else format_rows(rows))
+    return 1 if any(r["status"] == DIFFERS for r in rows) else 0
+
+
 def cmd_validate(args: argparse.Namespace) -> int:
     from training.configs import DEFAULT_ALGORITHM
     from workflows.schema import Workflow, load_workflow
@@ -265,6 +277,13 @@ def build_parser() -> argparse.ArgumentParser:
     b = sub.add_parser("build-fmu", help="package an ONNX step model as an FMI 2.0 co-simulation FMU")
     fmu_cli.add_arguments(b)  # one command line: the same as python -m fmu_controller.cli
     b.set_defaults(func=fmu_cli.run)
+
+    rc = sub.add_parser("reproduce-check", help="compare the datasets a training pipeline's run has written with "
+                                                "the sha256 its manifest records; runs nothing")
+    rc.add_argument("file", help="the pipeline, e.g. train_dt.yaml")
+    rc.add_argument("--manifest", default=None, help="default: the pipeline's manifest (artifacts/MANIFEST.json)")
+    rc.add_argument("--json", action="store_true")
+    rc.set_defaults(func=cmd_reproduce_check)
 
     rb = sub.add_parser("rebuild-fmus", help="rebuild a manifest's FMUs around the networks they carry (after a "
                                              "change of the FMI wrapper or builder), recorded in the manifest")

@@ -205,3 +205,28 @@ def test_a_trial_around_the_shipped_step_model_flies_as_the_envelope_inside_it(t
     assert main([str(plain), "--envelope", "{bank", "--scenarios", "nominal"]) == 2
     assert main([str(tmp_path / "none.onnx"), "--envelope", '{"alpha_max_deg": 12, "alpha_gain": 3}',
                  "--scenarios", "nominal"]) == 2
+
+
+def test_the_native_fmu_limits_as_onnxruntime(tmp_path):
+    """The limiters' operators (Relu, Sign, Abs, clip) in the generated C: the FMU equals onnxruntime along a
+    flight that crosses all three limits."""
+    from fmu_controller import build_fmu
+    from tests.fmu_controller.fmu_runner import FMI_OK, ControllerInstance, ExtractedFmu, OrtStepper
+    from training.export_students import export_student_step_model
+    from training.mlp import MLPConfig, MLPStudent
+
+    torch.manual_seed(1)
+    onnx_path = export_student_step_model(MLPStudent(MLPConfig(hidden=32)).eval(), tmp_path / "mlp.onnx", MEAN, STD,
+                                          {"run": "test"}, verify_steps=0, envelope=ALL)
+    fmu_path = build_fmu(onnx_path, tmp_path / "mlp_controller.fmu").fmu_path
+    raw = _flight(120, seed=4).astype(np.float64)
+    ref = OrtStepper(onnx_path)
+    expected = np.stack([ref.step(x) for x in raw])
+    with ExtractedFmu(fmu_path) as fmu, ControllerInstance(fmu) as inst:
+        got = []
+        for x in raw:
+            status, out = inst.step(x)
+            assert status == FMI_OK
+            got.append(out)
+    assert (~_inside(ALL, raw.astype(np.float32))).sum() > 30
+    np.testing.assert_allclose(np.stack(got), expected, atol=1e-5)

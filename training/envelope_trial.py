@@ -44,6 +44,9 @@ class EnvelopedStudent:
     def step(self, inputs: np.ndarray, plant_info: dict) -> np.ndarray:
         x = np.asarray(inputs, dtype=np.float64)
         u = self._student.act(x)
+        if not np.array_equal(self._student.state[0, :N_ACTION], u.astype(np.float32)):
+            raise ValueError(f"{self.path}: its state does not begin with the command it flies (the step-model "
+                             "contract of this project's students); the trial cannot write the limited command back")
         if self.envelope is None:
             return u
         v = self.envelope.command(u.astype(np.float32), x.astype(np.float32)).astype(np.float64)

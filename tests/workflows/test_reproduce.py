@@ -12,9 +12,12 @@ from workflows.schema import LIBRARY
 TINY = LIBRARY / "train_dt_tiny.yaml"
 
 
-def _dataset(folder: Path, sha: str, steps: int = 10) -> None:
+def _dataset(folder: Path, sha: str, steps: int = 10, shards: int = 2) -> None:
+    """A dataset manifest of 2 shards of 5 episodes each; fewer ``shards``: still being collected."""
     folder.mkdir(parents=True, exist_ok=True)
-    (folder / "manifest.json").write_text(json.dumps({"dataset_sha256": sha, "n_steps": steps}))
+    (folder / "manifest.json").write_text(json.dumps({
+        "dataset_sha256": sha, "n_steps": steps, "config": {"episodes": 10, "episodes_per_shard": 5},
+        "shards": [{"file": f"shard-{i:05d}.parquet"} for i in range(shards)]}))
 
 
 def _setup(tmp_path: Path, monkeypatch) -> Path:
@@ -38,7 +41,7 @@ def test_finished_stages_match_and_the_rest_are_not_run_yet(tmp_path, monkeypatc
     assert main(["reproduce-check", str(TINY), "--manifest", str(manifest)]) == 0
     out = capsys.readouterr().out
     assert "expert dataset  match" in out and "dagger round 1  match" in out and "dagger round 2  not run" in out
-    assert "2 match, 0 differ, 1 not run yet" in out
+    assert "2 match, 0 differ, 0 in progress, 1 not run yet" in out
     assert main(["reproduce-check", str(TINY), "--manifest", str(manifest), "--json"]) == 0
     rows = json.loads(capsys.readouterr().out)
     assert [r["status"] for r in rows] == ["match", "match", "not run"] and rows[2]["found_sha256"] is None
@@ -51,7 +54,16 @@ def test_a_round_whose_data_differs_exits_1(tmp_path, monkeypatch, capsys):
     _dataset(tmp_path / yaml.safe_load(TINY.read_text())["dagger"]["out"] / "round-2", "d" * 64)
     assert main(["reproduce-check", str(TINY), "--manifest", str(manifest)]) == 1
     out = capsys.readouterr().out
-    assert "dagger round 2  differs  recorded cccccccccccccccc  found dddddddddddddddd" in out
+    assert "dagger round 2  differs     recorded cccccccccccccccc  found dddddddddddddddd" in out
+
+
+def test_a_round_still_being_collected_is_in_progress_not_a_difference(tmp_path, monkeypatch, capsys):
+    import yaml
+
+    manifest = _setup(tmp_path, monkeypatch)
+    _dataset(tmp_path / yaml.safe_load(TINY.read_text())["dagger"]["out"] / "round-2", "d" * 64, shards=1)
+    assert main(["reproduce-check", str(TINY), "--manifest", str(manifest)]) == 0
+    assert "dagger round 2  in progress" in capsys.readouterr().out
 
 
 def test_bad_input_is_named(tmp_path, monkeypatch, capsys):

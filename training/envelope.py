@@ -84,7 +84,7 @@ class Envelope:
     speed_gain: float = 0.0
 
     def __post_init__(self) -> None:
-        for law, (on, needs, opt) in LAWS.items():
+        for on, needs, opt in LAWS.values():
             for key in (on, *needs, *opt):
                 v = getattr(self, key)
                 if getattr(self, on) is None:
@@ -199,4 +199,5 @@ class Envelope:
         return g.op("Min", [g.op("Max", [u, lo]), hi], "envelope_limited")
 
 
-__all__ = ["AILERON", "ALPHA_INPUT", "ELEVATOR", "KEYS", "LAWS", "PHI_INPUT", "ROLL_RATE_INPUT", "SPEED_INPUT", "Envelope"]
+__all__ = ["AILERON", "ALPHA_INPUT", "ELEVATOR", "KEYS", "LAWS", "PHI_INPUT", "ROLL_RATE_INPUT", "SPEED_INPUT",
+           "Envelope"]

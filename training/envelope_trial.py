@@ -25,25 +25,24 @@ import numpy as np
 
 from plant.signals import N_ACTION
 from training.envelope import Envelope
+from training.validate import OnnxStudent
 
 
-class EnvelopedStudent:
+class EnvelopedStudent(OnnxStudent):
     """A student's ONNX step model with ``envelope`` (None: as shipped) after it; counts the steps at
     which the envelope changed the command."""
 
     def __init__(self, path: str | Path, sha256: str, envelope: Envelope | None):
-        self.path, self.sha256, self.envelope, self.name = str(path), sha256, envelope, "student"
-        self.active = 0
+        super().__init__(path, sha256)
+        self.envelope, self.active = envelope, 0
 
     def reset(self, trim) -> None:
-        from training.collect import StudentStepModel
-
-        self._student = StudentStepModel(self.path, self.sha256)
+        super().reset(trim)
         self.active = 0
 
     def step(self, inputs: np.ndarray, plant_info: dict) -> np.ndarray:
         x = np.asarray(inputs, dtype=np.float64)
-        u = self._student.act(x)
+        u = super().step(x, plant_info)
         if not np.array_equal(self._student.state[0, :N_ACTION], u.astype(np.float32)):
             raise ValueError(f"{self.path}: its state does not begin with the command it flies (the step-model "
                              "contract of this project's students); the trial cannot write the limited command back")
@@ -54,9 +53,6 @@ class EnvelopedStudent:
             self.active += 1
             self._student.state[0, :N_ACTION] = v.astype(np.float32)  # the limited command is the next a-token
         return v
-
-    def close(self) -> None:
-        pass
 
 
 def _fly(task: tuple) -> dict:
@@ -104,7 +100,8 @@ def _seeds(text: str) -> list[int]:
             return list(range(lo, hi + 1))
         return [int(v) for v in text.split(",")]
     except ValueError:
-        raise argparse.ArgumentTypeError(f"--seeds {text!r}: give a range such as 10-14 or a list such as 1,4,7") from None
+        raise argparse.ArgumentTypeError(f"--seeds {text!r}: give a range such as 10-14 or a list such as 1,4,7"
+                                         ) from None
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -309,7 +309,8 @@ def timing_line(dt: dict) -> str:
     t = dt.get("stage_timings")
     if not t:
         return ""
-    extra = "".join((f", {t['stages_interrupted']} of them interrupted and resumed" if t.get("stages_interrupted") else "",
+    extra = "".join((f", {t['stages_interrupted']} of them interrupted and resumed"
+                     if t.get("stages_interrupted") else "",
                      f"; {t['stages_killed_untimed']} killed outright and not counted" if t.get("stages_killed_untimed")
                      else ""))
     return (f"Stage times as recorded by the pipeline (`{t.get('file', 'timings.json')}`): "

@@ -13,6 +13,7 @@ import json
 from pathlib import Path
 
 from workflows.errors import UsageError
+from workflows.pipeline import _resolve
 
 MATCH, DIFFERS, NOT_RUN, IN_PROGRESS = "match", "differs", "not run", "in progress"
 
@@ -48,10 +49,10 @@ def reproduce_check(pl, manifest_path: Path, base: Path) -> list[dict]:
         raise UsageError(f"{manifest_path}: no entry {name!r} (export.fmu of {pl.workflow!r}); it lists "
                          f"{', '.join(sorted(arts))}")
     entry = arts[name]
-    resolve = lambda p: Path(p) if Path(p).is_absolute() else base / p  # noqa: E731
-    wanted = [("expert dataset", resolve(pl.dataset.out), entry.get("dataset_sha256"), entry.get("dataset_steps"))]
+    wanted = [("expert dataset", _resolve(base, pl.dataset.out), entry.get("dataset_sha256"),
+               entry.get("dataset_steps"))]
     if pl.dagger is not None:
-        wanted += [(f"dagger round {r['round']}", resolve(pl.dagger.out) / f"round-{r['round']}",
+        wanted += [(f"dagger round {r['round']}", _resolve(base, pl.dagger.out) / f"round-{r['round']}",
                     r.get("dataset_sha256"), r.get("steps")) for r in entry.get("dagger_rounds") or []]
     rows = []
     for stage, folder, recorded, steps in wanted:

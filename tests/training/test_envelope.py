@@ -15,8 +15,7 @@ import onnxruntime as ort  # noqa: E402
 from fmu_controller import read_contract  # noqa: E402
 from training.dt import DecisionTransformer, DTConfig  # noqa: E402
 from training.dt_graph import DTGraphInputs  # noqa: E402
-from training.envelope import (  # noqa: E402
-    AILERON, ALPHA_INPUT, ELEVATOR, PHI_INPUT, ROLL_RATE_INPUT, SPEED_INPUT, Envelope)
+from training.envelope import AILERON, ALPHA_INPUT, ELEVATOR, PHI_INPUT, ROLL_RATE_INPUT, SPEED_INPUT, Envelope  # noqa: E402
 from training.export import export_dt_step_model  # noqa: E402
 from training.integral import IntegralRecipe  # noqa: E402
 

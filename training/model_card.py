@@ -171,6 +171,40 @@ def label_gap_lines(gap: dict, path: str) -> list[str]:
         meets = sum(all(r[key][k] <= 0.03 for k in ("aileron", "elevator", "rudder")) for r in rows.values())
         lines += ["", f"Largest surface gap in the table: {worst[0]:.3f} ({worst[1]}; the goal: at most 0.03); "
                   f"{meets} of {len(rows)} scenarios meet 0.03 on all three surfaces."]
+    if all("by_phase" in r for r in rows.values()):
+        lines += _label_gap_phase_lines(rows, tables[0])
+    return lines
+
+
+PHASE_TITLES = {"before_fault": "before the fault", "fault_to_change": "fault to set-point change",
+                "manoeuvre": "40 s after the change", "settled": "settled (to the end)"}
+"""workflows.label_gap.phase_bounds's phases, as the card's columns"""
+
+
+def _label_gap_phase_lines(rows: dict, table: tuple[str, str]) -> list[str]:
+    """Where along the flight the gap lies: the largest working-surface gap per phase of the test case."""
+    from plant.faults import get_scenario
+
+    key, title = table
+    phases = list(next(iter(rows.values()))["by_phase"])
+    lines = ["", f"By phase of the flight, against {title}: the largest gap of the working surfaces (the",
+             "channel in brackets). A privileged teacher knows a fault's new trim at once; the student infers it",
+             "from the flight, so its gap concentrates after the fault and in the manoeuvre.", "",
+             "| scenario | " + " | ".join(PHASE_TITLES.get(p, p) for p in phases) + " |",
+             "|---|" + "---|" * len(phases)]
+    settled_meets = 0
+    for s, r in rows.items():
+        jammed = {k.split(".")[0] for k, v in get_scenario(s).parameters.items() if k.endswith(".jam") and v > 0.5}
+        cells = []
+        for p in phases:
+            m = r["by_phase"][p].get(key) or {}
+            vals = [(m[k], k) for k in ("aileron", "elevator", "rudder") if k not in jammed and m.get(k) is not None]
+            cells.append(f"{max(vals)[0]:.3f} ({max(vals)[1]})" if vals else "-")
+            if p == "settled" and vals and max(vals)[0] <= 0.03:
+                settled_meets += 1
+        lines.append(f"| {s} | " + " | ".join(cells) + " |")
+    if "settled" in phases:
+        lines += ["", f"In settled flight {settled_meets} of {len(rows)} scenarios meet 0.03 on every working surface."]
     return lines
 
 

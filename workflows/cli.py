@@ -99,6 +99,12 @@ def cmd_label_gap(args: argparse.Namespace) -> int:
                   + "):")
             for r in rows:
                 print(f"{r.scenario:28s} " + " ".join(f"{x:8.3f}" for x in r.mean_abs_trained))
+        print("by phase of the flight (before the fault / fault to set-point change / the 40 s after the change "
+              "/ settled), the largest surface gap:")
+        for r in rows:
+            cells = [max((x for x in c["mean_abs"][:3] if x is not None), default=float("nan"))
+                     for c in (r.by_phase or {}).values()]
+            print(f"{r.scenario:28s} " + " ".join(f"{x:8.3f}" for x in cells))
     return 0
 
 

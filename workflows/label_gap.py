@@ -38,6 +38,20 @@ CHANNELS = ("aileron", "elevator", "rudder", "throttle")
 """the four commands, in the action's order (plant.signals.ACTION)"""
 STOP_TOLERANCE = 1e-3
 """a label within this of an actuator stop counts as at the stop"""
+SETTLE_S = 40.0
+"""the manoeuvre after the set-point change: the teacher's shaped ramps (3 deg/s, 30 ft/s climb) finish
+a 90 deg, 1,000 ft change in about 33 s; from this long after the change on, the flight counts as settled"""
+
+
+def phase_bounds(spec) -> tuple[tuple[str, int, int | None], ...]:
+    """The test case's phases in steps: before the fault, from the fault to the set-point change, the
+    manoeuvre (SETTLE_S after the change), settled flight to the end."""
+    from plant.signals import CONTROL_PERIOD_S
+
+    fault, change = round(spec.fault_time_s / CONTROL_PERIOD_S), round(spec.setpoint_time_s / CONTROL_PERIOD_S)
+    settled = change + round(SETTLE_S / CONTROL_PERIOD_S)
+    return (("before_fault", 0, fault), ("fault_to_change", fault, change), ("manoeuvre", change, settled),
+            ("settled", settled, None))
 
 
 @dataclass(frozen=True)
@@ -150,11 +164,16 @@ class LabelGap:
     """mean |command - the label it was trained against| (TrainedLabeller), where that differs"""
     labeller: dict | None = None
     """TrainedLabeller.as_dict, where it differs"""
+    by_phase: dict | None = None
+    """phase (phase_bounds) -> {"steps": n, "mean_abs": per channel[, "mean_abs_trained": per channel]}:
+    where along the flight the gap lies (a privileged teacher knows a fault's new trim at once; the
+    student has to infer it from the flight)"""
 
     @classmethod
-    def from_flights(cls, scenario: str, flights: list[tuple], labeller: TrainedLabeller | None = None) -> LabelGap:
+    def from_flights(cls, scenario: str, flights: list[tuple], labeller: TrainedLabeller | None = None,
+                     phases: tuple | None = None) -> LabelGap:
         """The scenario's row from its flights: (|gap| per step, crashed, controller name, label at a stop
-        [, |gap| to the trained labeller per step])."""
+        [, |gap| to the trained labeller per step]); ``phases``: phase_bounds of the flights' test cases."""
         g = np.concatenate([f[0] for f in flights])
         stop = np.concatenate([f[3] for f in flights])
         n_stop = stop.sum(axis=0)
@@ -163,10 +182,21 @@ class LabelGap:
         trained = None
         if labeller is not None and labeller.differs:
             trained = tuple(float(x) for x in mean(np.concatenate([f[4] for f in flights])))
+        by_phase = None
+        if phases is not None:
+            by_phase = {}
+            for name, a, b in phases:  # a crashed flight ends early: its later phases have fewer steps
+                cell = {}
+                keys = [("mean_abs", 0)] + ([("mean_abs_trained", 4)] if trained is not None else [])
+                for key, k in keys:
+                    part = np.concatenate([f[k][a:b] for f in flights])
+                    cell["steps"] = len(part)
+                    cell[key] = [float(x) for x in part.mean(axis=0)] if len(part) else [None] * 4
+                by_phase[name] = cell
         return cls(scenario, flights[0][2], len(flights), len(g), sum(f[1] for f in flights),
                    tuple(float(x) for x in mean(g)), tuple(float(x) for x in mean(stop)),
                    tuple(float(x) for x in stop_gap), trained,
-                   labeller.as_dict() if trained is not None else None)
+                   labeller.as_dict() if trained is not None else None, by_phase)
 
     def as_dict(self) -> dict:
         finite = lambda x: None if not np.isfinite(x) else x  # noqa: E731 (JSON has no NaN)
@@ -176,7 +206,11 @@ class LabelGap:
                 "label_at_stop_share": dict(zip(CHANNELS, self.stop_share, strict=True)),
                 "gap_at_stop": {c: finite(v) for c, v in zip(CHANNELS, self.stop_gap, strict=True)},
                 **({"mean_abs_trained": dict(zip(CHANNELS, self.mean_abs_trained, strict=True)),
-                    "trained_labeller": self.labeller} if self.mean_abs_trained is not None else {})}
+                    "trained_labeller": self.labeller} if self.mean_abs_trained is not None else {}),
+                **({"by_phase": {name: {"steps": c["steps"],
+                                        **{k: dict(zip(CHANNELS, c[k], strict=True))
+                                           for k in ("mean_abs", "mean_abs_trained") if k in c}}
+                                 for name, c in self.by_phase.items()}} if self.by_phase is not None else {})}
 
 
 def _fly(args: tuple) -> tuple[np.ndarray, bool, str, np.ndarray, np.ndarray]:
@@ -199,7 +233,9 @@ def label_gap(controller: str, scenarios: list[str], episodes: int, steps: int =
     from training.validate import map_on_cores
 
     out = map_on_cores(_fly, tasks, workers)
-    return [LabelGap.from_flights(s, out[j * episodes:(j + 1) * episodes], labeller) for j, s in enumerate(scenarios)]
+    return [LabelGap.from_flights(s, out[j * episodes:(j + 1) * episodes], labeller,
+                                  phase_bounds(spec_from_seed(s, seed, steps=steps)))
+            for j, s in enumerate(scenarios)]
 
 
-__all__ = ["LabelGap", "LabelProbe", "TrainedLabeller", "label_gap", "trained_labeller"]
+__all__ = ["LabelGap", "LabelProbe", "TrainedLabeller", "label_gap", "phase_bounds", "trained_labeller"]

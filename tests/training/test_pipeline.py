@@ -383,6 +383,34 @@ def test_dagger_rounds_switch_to_their_own_command_margin():
     assert _round_train_config(DaggerStage(out="y"), cfg, 5).model == cfg.model  # None: the first training's
 
 
+def test_model_card_tabulates_the_label_gap_by_phase_leaving_a_jammed_surface_out():
+    from training.model_card import render
+
+    entry = {"sha256": "ab" * 32, "workflow": "train_dt.yaml", "workflow_sha256": "cd" * 32,
+             "command": "workflows run train_dt.yaml", "code_commit": "0123456789abcdef", "dataset_sha256": "ef" * 32,
+             "dataset_steps": 600000, "training_steps": 2000, "controller_id": "dt", "teacher": "anchored"}
+    summary = {"scenarios": {"nominal": {"dt": {"return_mean": -1.0, "return_std": 0.0, "crash_rate": 0.0}}}}
+    ch = lambda a, e, r: {"aileron": a, "elevator": e, "rudder": r, "throttle": 0.5}  # noqa: E731
+    phases = lambda *cells: {p: {"steps": 100, "mean_abs": c} for p, c in  # noqa: E731
+                             zip(("before_fault", "fault_to_change", "manoeuvre", "settled"), cells, strict=True)}
+    gap = {"scenarios": {
+        "damaged_wing": {"episodes": 1, "crashes": 0, "steps": 400, "mean_abs": ch(0.1, 0.02, 0.05),
+                         "by_phase": phases(ch(0.01, 0.02, 0.0), ch(0.2, 0.01, 0.05), ch(0.15, 0.02, 0.1),
+                                            ch(0.02, 0.025, 0.01))},
+        "jammed_rudder": {"episodes": 1, "crashes": 0, "steps": 400, "mean_abs": ch(0.1, 0.02, 0.9),
+                          "by_phase": phases(ch(0.01, 0.02, 0.0), ch(0.05, 0.01, 0.9), ch(0.04, 0.02, 0.9),
+                                             ch(0.04, 0.01, 0.9))}}}
+    card = render({"artifacts": {"dt_controller.fmu": entry}}, summary, "s", label_gap=gap, label_gap_path="g.json")
+    assert ("| scenario | before the fault | fault to set-point change | 40 s after the change | settled (to the end) |"
+            in card)
+    assert "| damaged_wing | 0.020 (elevator) | 0.200 (aileron) | 0.150 (aileron) | 0.025 (elevator) |" in card
+    assert "| jammed_rudder | 0.020 (elevator) | 0.050 (aileron) | 0.040 (aileron) | 0.040 (aileron) |" in card
+    assert "In settled flight 1 of 2 scenarios meet 0.03 on every working surface." in card
+    del gap["scenarios"]["damaged_wing"]["by_phase"]  # a label-gap file from before the phases: no such table
+    assert "By phase of the flight" not in render({"artifacts": {"dt_controller.fmu": entry}}, summary, "s",
+                                                  label_gap=gap, label_gap_path="g.json")
+
+
 def test_model_card_names_each_jam_share_of_the_training_data():
     from training.model_card import jam_deviation
 

@@ -138,3 +138,28 @@ def test_the_labeller_is_read_from_the_fmus_step_model_and_a_broken_one_is_refus
     bad.write_bytes(b"not a zip")
     with pytest.raises(UsageError, match="broken.fmu"):
         trained_labeller(str(bad))
+
+
+def test_the_gap_is_split_by_phase_of_the_flight_and_the_phases_partition_it(capsys):
+    """Before the fault, fault to set-point change, the 40 s manoeuvre after it, settled flight: the
+    phases' steps add up to the flight's and their step-weighted means to the whole flight's gap; a
+    phase the flight did not reach has no steps and no mean."""
+    from plant.episode import spec_from_seed
+    from workflows.label_gap import phase_bounds
+
+    assert phase_bounds(spec_from_seed("nominal", 0)) == (("before_fault", 0, 100), ("fault_to_change", 100, 200),
+                                                         ("manoeuvre", 200, 600), ("settled", 600, None))
+    fcs, = label_gap("fcs", ["damaged_wing"], episodes=1, steps=250, workers=1)
+    steps = {k: c["steps"] for k, c in fcs.by_phase.items()}
+    assert steps == {"before_fault": 100, "fault_to_change": 100, "manoeuvre": 50, "settled": 0}
+    assert fcs.by_phase["settled"]["mean_abs"] == [None] * 4
+    weighted = sum(np.array(c["mean_abs"]) * c["steps"] for c in fcs.by_phase.values() if c["steps"]) / fcs.steps
+    assert np.allclose(weighted, fcs.mean_abs, atol=1e-12)
+    # the wing's damage needs a new aileron trim the FCS finds only by feedback: the gap grows after the fault
+    assert fcs.by_phase["fault_to_change"]["mean_abs"][0] > fcs.by_phase["before_fault"]["mean_abs"][0]
+    out = fcs.as_dict()["by_phase"]
+    assert set(out) == {"before_fault", "fault_to_change", "manoeuvre", "settled"}
+    assert set(out["manoeuvre"]["mean_abs"]) == {"aileron", "elevator", "rudder", "throttle"}
+    assert main(["label-gap", "--controller", "fcs", "--scenario", "damaged_wing", "--episodes", "1",
+                 "--steps", "250", "--workers", "1"]) == 0
+    assert "by phase of the flight" in capsys.readouterr().out

@@ -172,7 +172,7 @@ def label_gap_lines(gap: dict, path: str) -> list[str]:
         lines += ["", f"Largest surface gap in the table: {worst[0]:.3f} ({worst[1]}; the goal: at most 0.03); "
                   f"{meets} of {len(rows)} scenarios meet 0.03 on all three surfaces."]
     if all("by_phase" in r for r in rows.values()):
-        lines += _label_gap_phase_lines(rows, tables[0])
+        lines += _label_gap_phase_lines(rows, tables[-1])  # the anchored teacher's label, the goal's measure
     return lines
 
 

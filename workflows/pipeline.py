@@ -12,6 +12,7 @@ need it.
 from __future__ import annotations
 
 import json
+import os
 import signal
 import threading
 import time
@@ -322,10 +323,14 @@ def _config(cls, stage: TrainStage, **given):
 
 
 def _relative(path: Path, base: Path) -> str:
-    try:
-        return str(path.resolve().relative_to(base.resolve()))
-    except ValueError:
-        return str(path)
+    """``path`` relative to the checkout ``base`` for the manifest; as it was given first, so that a
+    ``runs`` folder linked to another disk still reads ``runs/...``, then with links resolved."""
+    for p, b in ((Path(os.path.abspath(path)), Path(os.path.abspath(base))), (path.resolve(), base.resolve())):
+        try:
+            return str(p.relative_to(b))
+        except ValueError:
+            pass
+    return str(path)
 
 
 def _resolve(base: Path, p: str) -> Path:

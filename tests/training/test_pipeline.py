@@ -880,3 +880,16 @@ def test_a_bad_envelope_is_refused_by_workflows_validate(tmp_path, capsys, envel
     bad.write_text(text.replace(line, f"  envelope: {envelope}"))
     assert main(["validate", str(bad)]) == 2
     assert needle in capsys.readouterr().err
+
+
+def test_manifest_paths_stay_relative_when_runs_is_a_link_to_another_disk(tmp_path):
+    from workflows.pipeline import _relative
+
+    checkout, disk = tmp_path / "checkout", tmp_path / "disk"
+    (disk / "train").mkdir(parents=True)
+    checkout.mkdir()
+    (checkout / "runs").symlink_to(disk)
+    assert _relative(checkout / "runs/train/timings.json", checkout) == "runs/train/timings.json"
+    assert _relative(checkout / "artifacts/x.fmu", checkout) == "artifacts/x.fmu"
+    outside = tmp_path / "elsewhere/y.json"
+    assert _relative(outside, checkout) == str(outside)  # outside the checkout: kept as given

@@ -62,3 +62,4 @@ export:
   lyapunov_onnx: runs/nointegral/lyapunov.onnx
   attention_onnx: runs/nointegral/dt_attention.onnx
   platforms: [linux64, win64]
+  envelope: {alpha_max_deg: 12.0, alpha_gain: 3.0, speed_min_fps: 200.0, speed_gain: 0.01}  # as train_dt.yaml's, so the arms differ by the term alone

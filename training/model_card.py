@@ -134,13 +134,18 @@ def held_out_lines(campaign: dict, path: str) -> list[str]:
     return lines
 
 
+def _jammed_surfaces(scenario: str) -> set[str]:
+    """The surfaces the scenario jams: their command moves nothing, so their gap says nothing."""
+    from plant.faults import get_scenario
+
+    return {k.split(".")[0] for k, v in get_scenario(scenario).parameters.items() if k.endswith(".jam") and v > 0.5}
+
+
 def label_gap_lines(gap: dict, path: str) -> list[str]:
     """Mean |DT command - label| along the DT's own flights, by scenario: against the anchored teacher's
     label, and, where the DT was trained against another labeller (workflows.label_gap.TrainedLabeller:
     its integral term added, a jammed surface's label at its centre), against that one too. A surface the
     scenario jams is marked: its command moves nothing, so its gap says nothing."""
-    from plant.faults import get_scenario
-
     rows = gap.get("scenarios") or {}
     if not rows:
         raise ValueError(f"{path}: no scenarios (the output of `workflows label-gap --json`)")
@@ -162,7 +167,7 @@ def label_gap_lines(gap: dict, path: str) -> list[str]:
         worst = (0.0, "")
         for s, r in rows.items():
             m = r[key]
-            jammed = {k.split(".")[0] for k, v in get_scenario(s).parameters.items() if k.endswith(".jam") and v > 0.5}
+            jammed = _jammed_surfaces(s)
             cells = [f"{m[k]:.3f}" + (" (jammed)" if k in jammed else "") for k in ("aileron", "elevator", "rudder")]
             lines.append(f"| {s} | " + " | ".join(cells) + f" | {m['throttle']:.3f} | {r['crashes']}/{r['episodes']} |")
             for k in ("aileron", "elevator", "rudder"):
@@ -183,8 +188,6 @@ PHASE_TITLES = {"before_fault": "before the fault", "fault_to_change": "fault to
 
 def _label_gap_phase_lines(rows: dict, table: tuple[str, str]) -> list[str]:
     """Where along the flight the gap lies: the largest working-surface gap per phase of the test case."""
-    from plant.faults import get_scenario
-
     key, title = table
     phases = list(next(iter(rows.values()))["by_phase"])
     lines = ["", f"By phase of the flight, against {title}: the largest gap of the working surfaces (the",
@@ -194,7 +197,7 @@ def _label_gap_phase_lines(rows: dict, table: tuple[str, str]) -> list[str]:
              "|---|" + "---|" * len(phases)]
     settled_meets = 0
     for s, r in rows.items():
-        jammed = {k.split(".")[0] for k, v in get_scenario(s).parameters.items() if k.endswith(".jam") and v > 0.5}
+        jammed = _jammed_surfaces(s)
         cells = []
         for p in phases:
             m = r["by_phase"][p].get(key) or {}

@@ -184,15 +184,13 @@ class LabelGap:
             trained = tuple(float(x) for x in mean(np.concatenate([f[4] for f in flights])))
         by_phase = None
         if phases is not None:
+            keys = [("mean_abs", 0)] + ([("mean_abs_trained", 4)] if trained is not None else [])
             by_phase = {}
             for name, a, b in phases:  # a crashed flight ends early: its later phases have fewer steps
-                cell = {}
-                keys = [("mean_abs", 0)] + ([("mean_abs_trained", 4)] if trained is not None else [])
-                for key, k in keys:
-                    part = np.concatenate([f[k][a:b] for f in flights])
-                    cell["steps"] = len(part)
-                    cell[key] = [float(x) for x in part.mean(axis=0)] if len(part) else [None] * 4
-                by_phase[name] = cell
+                parts = {key: np.concatenate([f[k][a:b] for f in flights]) for key, k in keys}
+                n = len(parts["mean_abs"])
+                by_phase[name] = {"steps": n, **{key: [float(x) for x in part.mean(axis=0)] if n else [None] * 4
+                                                 for key, part in parts.items()}}
         return cls(scenario, flights[0][2], len(flights), len(g), sum(f[1] for f in flights),
                    tuple(float(x) for x in mean(g)), tuple(float(x) for x in mean(stop)),
                    tuple(float(x) for x in stop_gap), trained,

@@ -92,7 +92,14 @@ class DTConfig(ControllerDims):
     the anchored label as before; the flown command, and so the a-tokens of the data it flies, carry
     the term."""
 
+    aux_outputs: int = 0
+    """> 0: an auxiliary head on the s-tokens' last layer predicts that many privileged quantities
+    (the plant's parameter vector, training.train_dt.TrainDTConfig.aux_weight) from the history, a
+    training-only output: the step model, its state and its ONNX export leave it out"""
+
     def __post_init__(self) -> None:
+        if self.aux_outputs < 0:
+            raise ValueError(f"aux_outputs {self.aux_outputs!r} must be >= 0")
         scales = tuple(float(c) for c in self.fine_errors)
         if scales and (len(scales) != FINE_ERROR_FEATURES or not all(0.0 < c < float("inf") for c in scales)):
             raise ValueError(f"fine_errors {list(self.fine_errors)!r} must be empty or {FINE_ERROR_FEATURES} "
@@ -181,9 +188,19 @@ class TrainDTConfig:
     ema_decay: float = 0.0
     """> 0: keep an exponential moving average of the weights (training.loop.WeightAverage) and export,
     fly and fine-tune from it; 0: the raw weights (the recipes before the average)"""
+    aux_weight: float = 0.0
+    """> 0: the DT also predicts the privileged parameter vector of the airframe it flies (every
+    ``priv.<parameter>`` column, standardized by the first training's data) from the history, with this
+    weight on the mean squared error beside the command loss. The teacher's label depends on the
+    airframe, which the student must identify in context; the auxiliary target asks the s-token's
+    representation to carry that identification. 0: no auxiliary head (the recipes before it)"""
     checkpoint_every: int = 200
     seed: int = 0
     device: str = "auto"
+
+    def __post_init__(self) -> None:
+        if not 0.0 <= self.aux_weight < float("inf"):
+            raise ValueError(f"aux_weight {self.aux_weight!r} must be >= 0 and finite")
 
 
 RL_AGENTS = ("rl", "rl_dr", "fcs_rl")

@@ -29,7 +29,7 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from plant.parameters import PARAMETER_NAMES
+from plant.parameters import DEFAULTS, PARAMETER_NAMES
 from plant.signals import ACTION_NAMES, CONTROLLER_INPUT_NAMES, LYAPUNOV_STATE_NAMES
 from training.provenance import sha256_file
 
@@ -119,6 +119,10 @@ class Dataset:
     jammed: np.ndarray | None = None
     """(N,) bool: a control surface is jammed at that step, for drawing windows of the fault the
     students fit worst (training.train_dt.TrainDTConfig.jam_window_fraction)"""
+    privileged: np.ndarray | None = None
+    """(N, len(PRIV_COLS)) float32, the plant's parameter vector at each step, where loaded
+    (``load_dataset(..., privileged=True)``, for the DT's auxiliary head); a parameter a shard
+    predates reads as its default value"""
 
     def __post_init__(self) -> None:
         if self.part_offsets is None:
@@ -145,6 +149,15 @@ def training_labels(ds: Dataset, jammed_label: str) -> np.ndarray:
     return ds.labels
 
 
+def _privileged(t: pa.Table) -> np.ndarray:
+    """(rows, len(PRIV_COLS)) float32 parameter vectors of a table; a column the shard predates is the
+    parameter's default (plant.parameters.DEFAULTS: a parameter added later was at it before)."""
+    names = set(t.column_names)
+    return np.stack([t.column(c).to_numpy().astype(np.float32) if c in names
+                     else np.full(t.num_rows, DEFAULTS[c.removeprefix("priv.")], dtype=np.float32)
+                     for c in PRIV_COLS], axis=1)
+
+
 def load_manifest(folder: Path) -> dict:
     mpath = Path(folder) / "manifest.json"
     if not mpath.is_file():
@@ -158,15 +171,16 @@ def load_manifest(folder: Path) -> dict:
     return m
 
 
-def load_datasets(folders, verify: bool = True) -> Dataset:
+def load_datasets(folders, verify: bool = True, privileged: bool = False) -> Dataset:
     """One dataset or several aggregated (the expert data plus DAgger rounds), episodes kept apart.
 
     ``folders``: a folder or a list of folders. The identity of an aggregate is the sha256 of its
     parts' identities in the given order; ``manifest`` is ``{"parts": [manifest, ...]}``.
+    ``privileged``: also load the parameter vector (``Dataset.privileged``).
     """
     if isinstance(folders, (str, Path)):
-        return load_dataset(folders, verify)
-    parts = [load_dataset(f, verify) for f in folders]
+        return load_dataset(folders, verify, privileged)
+    parts = [load_dataset(f, verify, privileged) for f in folders]
     if not parts:
         raise DatasetError("no dataset folder given")
     if len(parts) == 1:
@@ -180,11 +194,11 @@ def load_datasets(folders, verify: bool = True) -> Dataset:
         lyap=cat("lyap"), episode=np.concatenate([p.episode + o for p, o in zip(parts, ep_offsets, strict=False)]),
         starts=np.concatenate([p.starts[:-1] + o for p, o in zip(parts, offsets, strict=False)] + [offsets[-1:]]),
         manifest={"parts": [p.manifest for p in parts]}, sha256=h, part_offsets=offsets,
-        jammed_channels=cat("jammed_channels"),
+        jammed_channels=cat("jammed_channels"), privileged=cat("privileged") if privileged else None,
     )
 
 
-def load_dataset(folder: str | Path, verify: bool = True) -> Dataset:
+def load_dataset(folder: str | Path, verify: bool = True, privileged: bool = False) -> Dataset:
     folder = Path(folder)
     m = load_manifest(folder)
     if not m.get("shards"):
@@ -217,8 +231,10 @@ def load_dataset(folder: str | Path, verify: bool = True) -> Dataset:
         episode=ep_sorted, starts=np.r_[starts, len(order)], manifest=m, sha256=dataset_hash(m),
         jammed_channels=np.stack([t.column(c).to_numpy() > 0.5 if c in JAM_COLS else np.zeros(t.num_rows, dtype=bool)
                                   for c in CHANNEL_JAM_COLS], axis=1)[order],
+        privileged=_privileged(t)[order] if privileged else None,
     )
-    for name, arr in (("inputs", ds.inputs), ("labels", ds.labels), ("rewards", ds.rewards)):
+    for name, arr in (("inputs", ds.inputs), ("labels", ds.labels), ("rewards", ds.rewards),
+                      *((("privileged", ds.privileged),) if privileged else ())):
         if not np.all(np.isfinite(arr)):
             raise DatasetError(f"{folder}: non-finite values in {name}")
     return ds

@@ -109,6 +109,8 @@ class DecisionTransformer(StepModel):
         self.blocks = nn.ModuleList(Block(cfg) for _ in range(cfg.n_layer))
         self.ln_f = nn.LayerNorm(d)
         self.head = nn.Linear(d, cfg.act_dim)
+        # training only (DTConfig.aux_outputs): the step form and its ONNX graph never read it
+        self.aux_head = nn.Linear(d, cfg.aux_outputs) if cfg.aux_outputs else None
         self.register_buffer("slopes", torch.from_numpy(alibi_slopes(cfg.n_head)), persistent=False)
         nn.init.normal_(self.type_embedding, std=0.02)
 
@@ -132,8 +134,14 @@ class DecisionTransformer(StepModel):
         self.fine_offset.copy_((mean / c).float())
 
     def widen(self, weights: dict) -> dict:
-        """``weights`` of a student without the fine error features, for this one: their embedding
-        columns start at zero (the same function as before) and the scales are this model's."""
+        """``weights`` of another student of this size for this one: without the fine error features,
+        their embedding columns start at zero (the same function as before) and the scales are this
+        model's; the auxiliary head (DTConfig.aux_outputs), a training-only output, is dropped where this
+        model has none and starts from this model's initialization where ``weights`` have none."""
+        aux = {k: v for k, v in self.state_dict().items() if k.startswith("aux_head.")}
+        weights = {k: v for k, v in weights.items() if not k.startswith("aux_head.") or aux}
+        if aux and not any(k.startswith("aux_head.") for k in weights):
+            weights = {**weights, **{k: v.clone() for k, v in aux.items()}}
         if not self.config.fine_errors or "fine_scale" in weights:
             return weights
         e = weights["embed_obs.weight"]
@@ -152,12 +160,15 @@ class DecisionTransformer(StepModel):
         return -self.slopes[:, None, None] * dist[None].to(self.slopes.dtype)  # (H, n, m)
 
     def forward(self, rtg: torch.Tensor, obs_features: torch.Tensor, actions: torch.Tensor,
-                clip: bool = True) -> torch.Tensor:
+                clip: bool = True, aux: bool = False) -> torch.Tensor | tuple[torch.Tensor, torch.Tensor]:
         """rtg (B, T, 1), obs_features (B, T, 17) normalized, actions (B, T, 4) -> predicted actions (B, T, 4).
 
         The prediction for step t sees R, s up to t and actions up to t - 1, within the window.
-        ``clip=False``: the unclipped squash (``squash``), for the training loss.
+        ``clip=False``: the unclipped squash (``squash``), for the training loss. ``aux``: also the
+        auxiliary head's prediction (B, T, aux_outputs) from the same s-tokens.
         """
+        if aux and self.aux_head is None:
+            raise ValueError("aux=True, but this DT has no auxiliary head (DTConfig.aux_outputs = 0)")
         b, t, _ = obs_features.shape
         d = self.config.d_model
         tokens = torch.stack(
@@ -177,7 +188,8 @@ class DecisionTransformer(StepModel):
             x = x + block.dropout(block.attn.attend_banded(q, k, v, w, q_len, bias))
             x = block.tail(x)
         s_tokens = self.ln_f(x[:, 1::TOKENS_PER_STEP])  # (B, T, D)
-        return self.squash(self.head(s_tokens), clip)
+        actions_out = self.squash(self.head(s_tokens), clip)
+        return (actions_out, self.aux_head(s_tokens)) if aux else actions_out
 
     def _chunk_bias(self, q_len: int, w: int, device) -> torch.Tensor:
         """ALiBi bias of a query chunk over its keys, -inf outside the causal band: (H, q_len, q_len + w - 1).

@@ -126,7 +126,8 @@ class DTGraphInputs:
                     provenance: Mapping[str, Any]) -> DTGraphInputs:
         """The inputs for a torch training.dt.DecisionTransformer and its checkpoint's statistics."""
         cfg = model.config
-        return cls(state_dict_arrays(model), cfg.n_head, cfg.context_steps, obs_mean, obs_std, target_rtg,
+        weights = {k: v for k, v in state_dict_arrays(model).items() if not k.startswith("aux_head.")}  # training only
+        return cls(weights, cfg.n_head, cfg.context_steps, obs_mean, obs_std, target_rtg,
                    provenance, cfg.command_margin, cfg.integral)
 
     def checked_weights(self) -> tuple[dict[str, np.ndarray], DTDims]:

@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import argparse
 import json
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -77,12 +77,18 @@ class Prepared:
     jam_window_starts: np.ndarray | None = None  # window starts whose last step is jammed
     label_weights: np.ndarray | None = None  # (N, 4) per-step label weights (None: all 1)
     labels: np.ndarray | None = None  # (N, 4) the labels trained on (None: the dataset's, the teacher's)
+    aux_targets: np.ndarray | None = None  # (N, P) standardized parameter vectors (TrainDTConfig.aux_weight)
+    aux_mean: np.ndarray | None = None  # (P,) their normalization, kept by every fine-tuning round
+    aux_std: np.ndarray | None = None
 
 
-def prepare(ds: Dataset, cfg: TrainDTConfig, normalization: tuple[np.ndarray, np.ndarray, float] | None = None
-            ) -> Prepared:
+def prepare(ds: Dataset, cfg: TrainDTConfig, normalization: tuple[np.ndarray, np.ndarray, float] | None = None,
+            aux_normalization: tuple[np.ndarray, np.ndarray] | None = None) -> Prepared:
     """Normalized features, return-to-go and window tables; ``normalization`` = (mean, std, target_rtg)
-    of the run being fine-tuned (DAgger rounds keep the first round's, so the weights stay valid)."""
+    of the run being fine-tuned (DAgger rounds keep the first round's, so the weights stay valid).
+    With ``cfg.aux_weight`` > 0, the auxiliary targets: the dataset's parameter vectors
+    (``Dataset.privileged``) standardized by ``aux_normalization`` = (mean, std) of the run being
+    fine-tuned, or by this dataset's own (a constant parameter's spread floored at 1)."""
     f = features(ds.inputs.astype(np.float64))
     if normalization is None:
         mean, std = f.mean(axis=0), np.maximum(f.std(axis=0), 1e-3)
@@ -132,9 +138,25 @@ def prepare(ds: Dataset, cfg: TrainDTConfig, normalization: tuple[np.ndarray, np
     label_weights = None
     if cfg.jammed_label_weight != 1.0:
         label_weights = np.where(ds.jammed_channels, np.float32(cfg.jammed_label_weight), np.float32(1.0))
+    aux = aux_mean = aux_std = None
+    if cfg.aux_weight > 0:
+        if ds.privileged is None:
+            raise ValueError("aux_weight > 0, but the dataset was loaded without its parameter vectors "
+                             "(training.dataset.load_datasets(..., privileged=True))")
+        if aux_normalization is None:
+            pv = ds.privileged.astype(np.float64)
+            aux_mean, aux_std = pv.mean(axis=0), pv.std(axis=0)
+            aux_std = np.where(aux_std > 1e-6, aux_std, 1.0)
+        else:
+            aux_mean, aux_std = (np.asarray(a, dtype=np.float64) for a in aux_normalization)
+        if aux_mean.shape != (ds.privileged.shape[1],):
+            raise ValueError(f"auxiliary normalization has {aux_mean.shape[0]} parameters, the dataset "
+                             f"{ds.privileged.shape[1]}")
+        aux = ((ds.privileged - aux_mean) / aux_std).astype(np.float32)
+        aux_mean, aux_std = aux_mean.astype(np.float32), aux_std.astype(np.float32)
     return Prepared(((f - mean) / std).astype(np.float32), mean.astype(np.float32), std.astype(np.float32), rtg,
                     target, window_starts, burn, first_rows, first_len, w.astype(np.float32), window_p, jam_starts,
-                    label_weights, labels)
+                    label_weights, labels, aux, aux_mean, aux_std)
 
 
 def burn_in_steps(cfg: TrainDTConfig) -> int:
@@ -145,7 +167,9 @@ def burn_in_steps(cfg: TrainDTConfig) -> int:
 
 
 def _batch(p: Prepared, ds: Dataset, rng: np.random.Generator, bsz: int, k: int, device: str,
-           start_fraction: float, burn_in_weight: float = 0.0, jam_fraction: float = 0.0):
+           start_fraction: float, burn_in_weight: float = 0.0, jam_fraction: float = 0.0, with_aux: bool = False):
+    """A batch of windows: (rtg, features, flown commands, labels, Lyapunov states, scored-step
+    weights, label weights or None), and with ``with_aux`` the auxiliary targets after them."""
     n_first = int(round(start_fraction * bsz))
     first = rng.choice(len(p.episode_starts), size=n_first)
     n_jam = int(round(jam_fraction * (bsz - n_first))) if p.jam_window_starts is not None else 0
@@ -164,8 +188,9 @@ def _batch(p: Prepared, ds: Dataset, rng: np.random.Generator, bsz: int, k: int,
     scored[:n_first] = (steps < length[:n_first, None]).astype(np.float32)
     idx = s[:, None] + np.minimum(steps, length[:, None] - 1)  # (B, burn-in + K)
     t = lambda a: torch.from_numpy(a[idx]).to(device)  # noqa: E731
-    return (t(p.rtg)[..., None], t(p.feats), t(ds.executed), t(ds.labels if p.labels is None else p.labels), t(ds.lyap),
-            torch.from_numpy(scored).to(device), None if p.label_weights is None else t(p.label_weights))
+    out = (t(p.rtg)[..., None], t(p.feats), t(ds.executed), t(ds.labels if p.labels is None else p.labels), t(ds.lyap),
+           torch.from_numpy(scored).to(device), None if p.label_weights is None else t(p.label_weights))
+    return (*out, t(p.aux_targets)) if with_aux else out
 
 
 def train(dataset_dir: str | Path | list, out_dir: str | Path, cfg: TrainDTConfig, log=print,
@@ -180,18 +205,20 @@ def train(dataset_dir: str | Path | list, out_dir: str | Path, cfg: TrainDTConfi
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     device = resolve_device(cfg.device)
-    ds = load_datasets(dataset_dir)
+    ds = load_datasets(dataset_dir, privileged=cfg.aux_weight > 0)
     ckpt_path = out / "checkpoint.pt"
     init = None
     if init_checkpoint is not None:
         init = torch.load(init_checkpoint, map_location=device, weights_only=False)
     # a fine-tuning run keeps its initial run's normalization, also when it resumes (its weights were
     # trained with it); a first run computes its own from its dataset, the same again on resume
-    p = prepare(ds, cfg, None if init is None else (init["obs_mean"], init["obs_std"], init["target_rtg"]))
+    aux_norm = None if init is None or init.get("aux_mean") is None else (init["aux_mean"], init["aux_std"])
+    p = prepare(ds, cfg, None if init is None else (init["obs_mean"], init["obs_std"], init["target_rtg"]), aux_norm)
     cfg_dict = json.loads(json.dumps(asdict(cfg)))
 
     torch.manual_seed(cfg.seed)
-    model = DecisionTransformer(cfg.model).to(device)
+    model_cfg = replace(cfg.model, aux_outputs=len(p.aux_mean)) if cfg.aux_weight > 0 else cfg.model
+    model = DecisionTransformer(model_cfg).to(device)
     model.set_normalization(p.mean, p.std)
     opt = torch.optim.AdamW(model.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay)
     V = g = None
@@ -230,10 +257,11 @@ def train(dataset_dir: str | Path | list, out_dir: str | Path, cfg: TrainDTConfi
 
     def save(step: int) -> None:
         ck = {"model": model.state_dict(), "optimizer": opt.state_dict(), "step": step,
-              "model_args": asdict(cfg.model), "config": cfg_dict, "dataset_sha256": ds.sha256,
+              "model_args": asdict(model.config), "config": cfg_dict, "dataset_sha256": ds.sha256,
               "dataset_dir": [str(d) for d in dataset_dir] if isinstance(dataset_dir, list) else str(dataset_dir),
               "init_checkpoint": str(init_checkpoint) if init_checkpoint else None,
               "obs_mean": p.mean, "obs_std": p.std, "target_rtg": p.target_rtg,
+              "aux_mean": p.aux_mean, "aux_std": p.aux_std,
               "rng": rng.bit_generator.state,
               "lyapunov": {"V": V.state_dict(), "g": g.state_dict()} if V is not None else None}
         if average is not None:
@@ -245,16 +273,21 @@ def train(dataset_dir: str | Path | list, out_dir: str | Path, cfg: TrainDTConfi
     log(f"action loss weights {p.action_weights.round(3).tolist()}")
 
     def loss_fn() -> tuple[torch.Tensor, dict]:
-        rtg, obs, act, label, lyap, scored, label_w = _batch(p, ds, rng, cfg.batch_size, k, device,
-                                                                 cfg.start_fraction, cfg.burn_in_weight,
-                                                                 cfg.jam_window_fraction)
+        rtg, obs, act, label, lyap, scored, label_w, *aux_t = _batch(
+            p, ds, rng, cfg.batch_size, k, device, cfg.start_fraction, cfg.burn_in_weight, cfg.jam_window_fraction,
+            with_aux=cfg.aux_weight > 0)
         # (B, burn-in + K, 4); only the scored (exact) positions count. Unclipped: with a command margin
         # a label at a stop is a finite pre-activation, and a prediction past it is pulled back
-        pred = model(rtg, obs, act, clip=False)
+        pred, *aux_pred = model(rtg, obs, act, clip=False, aux=True) if aux_t else (model(rtg, obs, act, clip=False),)
         w = scored / scored.sum()
         sq = (pred - label) ** 2 if label_w is None else label_w * (pred - label) ** 2
         loss_dt = torch.sum(w * torch.mean(aw * sq, dim=-1))
         loss = loss_dt
+        extra = {}
+        if aux_t:
+            loss_aux = torch.sum(w * torch.mean((aux_pred[0] - aux_t[0]) ** 2, dim=-1))
+            loss = loss + cfg.aux_weight * loss_aux
+            extra["loss_aux"] = loss_aux.detach()
         loss_lyap = torch.zeros(())
         if V is not None and cfg.lyapunov_gamma > 0:
             s0 = lyap.reshape(-1, 7)
@@ -262,7 +295,7 @@ def train(dataset_dir: str | Path | list, out_dir: str | Path, cfg: TrainDTConfi
             hinge = torch.relu(V(s1) - V(s0) + cfg.lyapunov_margin)
             loss_lyap = torch.sum(w.reshape(-1) * hinge)
             loss = loss + cfg.lyapunov_gamma * loss_lyap
-        return loss, {"loss_dt": loss_dt.detach(), "loss_lyapunov": loss_lyap.detach()}
+        return loss, {"loss_dt": loss_dt.detach(), "loss_lyapunov": loss_lyap.detach(), **extra}
 
     stats = optimize(model, opt, lr=cfg.lr, warmup_steps=cfg.warmup_steps, start=step, steps=cfg.steps,
                      checkpoint_every=cfg.checkpoint_every, loss_fn=loss_fn, save=save, log=log,

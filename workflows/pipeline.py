@@ -76,7 +76,7 @@ class DatasetStage:
 TRAINER_KEYS: tuple[tuple[str, type, str], ...] = (
     *((k, TrainDTConfig, k) for k in ("steps", "batch_size", "lr", "weight_decay", "lyapunov_gamma", "start_windows",
                                       "burn_in_weight", "lr_schedule", "lr_min_ratio", "ema_decay", "seed",
-                                      "jammed_label")),
+                                      "jammed_label", "aux_weight")),
     *((k, DTConfig, k) for k in ("context_steps", "d_model", "n_layer", "n_head", "action_tokens", "command_margin")),
     ("lyapunov_steps", LyapunovConfig, "steps"),
 )
@@ -95,7 +95,9 @@ def _train_stage() -> type:
     stops and clips the flown command; 0 the plain tanh), start_windows (all, or long: only flights of a
     whole window), burn_in_weight (of the first training), lr_schedule with lr_min_ratio (constant, or
     cosine: decay to lr_min_ratio x lr at the end of the first training and of every DAgger round),
-    ema_decay (> 0 flies, fine-tunes and exports a moving average of the weights)."""
+    ema_decay (> 0 flies, fine-tunes and exports a moving average of the weights), aux_weight (> 0: an
+    auxiliary head predicts the airframe's parameter vector from the history, in the first training
+    and every round)."""
     import typing
     from dataclasses import fields, make_dataclass
 
@@ -735,6 +737,8 @@ def _run_student_pipeline(pl: Pipeline, wf_path: Path, wf_sha: str, base: Path, 
     _check_platforms(e, wf_path)
     if d.teacher not in TEACHER_PRESETS:
         raise UsageError(f"{wf_path}: dataset.teacher: {d.teacher!r} is not one of {', '.join(TEACHER_PRESETS)}")
+    if t.model != "dt" and t.aux_weight != 0.0:
+        raise UsageError(f"{wf_path}: train.aux_weight: {t.aux_weight!r} is for the DT only (train.model: {t.model})")
     if t.include and t.model == "dt":
         raise UsageError(f"{wf_path}: train.include: extra datasets are for the students (lstm, tcn, mlp); "
                          "the DT's own rounds come from dagger:")

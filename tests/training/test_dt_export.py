@@ -259,7 +259,9 @@ def test_fine_error_features_widen_exactly_and_export(tmp_path):
     np.testing.assert_allclose(torch.tanh(x).numpy(), np.tanh(feats[:, :3] / np.array(scales)), atol=1e-5)
     a_plain, _ = _rollout_step(plain, obs)
     a_fine, _ = _rollout_step(fine, obs)
-    assert torch.equal(a_plain, a_fine)
+    # the same function: equal up to the float rounding of a matrix product with three more (zero)
+    # columns, whose blocking differs between CPUs (bit-equal with AVX-512, 3e-7 apart with AVX2)
+    torch.testing.assert_close(a_fine, a_plain, atol=2e-6, rtol=0)
     with torch.no_grad():  # now let the new columns matter
         fine.embed_obs.weight[:, 17:].copy_(torch.randn(32, 3))
     a_fine, _ = _rollout_step(fine, obs)

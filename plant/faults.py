@@ -28,6 +28,12 @@ class FaultScenario:
     sensors: tuple[SensorFault, ...] = ()
     """sensor faults (plant/sensor_faults.py): what the controller reads, not the aircraft"""
 
+    @property
+    def jammed_surfaces(self) -> frozenset[str]:
+        """The surfaces this scenario jams: their command moves nothing (so a command gap there says
+        nothing about the controller)."""
+        return frozenset(k.split(".")[0] for k, v in self.parameters.items() if k.endswith(".jam") and v > 0.5)
+
     def sensors_at_severity(self, severity: float) -> tuple[SensorFault, ...]:
         return tuple(f.at_severity(severity) for f in self.sensors) if severity > 0.0 else ()
 

@@ -134,11 +134,11 @@ def held_out_lines(campaign: dict, path: str) -> list[str]:
     return lines
 
 
-def _jammed_surfaces(scenario: str) -> set[str]:
-    """The surfaces the scenario jams: their command moves nothing, so their gap says nothing."""
+def _jammed_surfaces(scenario: str) -> frozenset[str]:
+    """The surfaces the scenario jams (FaultScenario.jammed_surfaces): their gap says nothing."""
     from plant.faults import get_scenario
 
-    return {k.split(".")[0] for k, v in get_scenario(scenario).parameters.items() if k.endswith(".jam") and v > 0.5}
+    return get_scenario(scenario).jammed_surfaces
 
 
 def label_gap_lines(gap: dict, path: str) -> list[str]:

@@ -69,6 +69,7 @@ def cmd_episode(args: argparse.Namespace) -> int:
 
 def cmd_label_gap(args: argparse.Namespace) -> int:
     from plant.faults import SCENARIO_NAMES, get_scenario
+    from plant.properties import SURFACE_NAMES
     from workflows.controllers import make_controller
     from workflows.label_gap import label_gap
 
@@ -100,9 +101,11 @@ def cmd_label_gap(args: argparse.Namespace) -> int:
             for r in rows:
                 print(f"{r.scenario:28s} " + " ".join(f"{x:8.3f}" for x in r.mean_abs_trained))
         print("by phase of the flight (before the fault / fault to set-point change / the 40 s after the change "
-              "/ settled), the largest surface gap:")
+              "/ settled), the largest gap of a surface the scenario does not jam:")
         for r in rows:
-            cells = [max((x for x in c["mean_abs"][:3] if x is not None), default=float("nan"))
+            jammed = get_scenario(r.scenario).jammed_surfaces
+            cells = [max((x for k, x in zip(SURFACE_NAMES, c["mean_abs"][:3], strict=True)
+                          if x is not None and k not in jammed), default=float("nan"))
                      for c in (r.by_phase or {}).values()]
             print(f"{r.scenario:28s} " + " ".join(f"{x:8.3f}" for x in cells))
     return 0

@@ -163,3 +163,20 @@ def test_the_gap_is_split_by_phase_of_the_flight_and_the_phases_partition_it(cap
     assert main(["label-gap", "--controller", "fcs", "--scenario", "damaged_wing", "--episodes", "1",
                  "--steps", "250", "--workers", "1"]) == 0
     assert "by phase of the flight" in capsys.readouterr().out
+
+
+def test_the_phase_line_leaves_out_the_surface_the_scenario_jams(capsys):
+    """A jammed surface's command moves nothing: the text output's largest gap by phase, like the
+    model card's table, is over the other surfaces."""
+    from plant.faults import get_scenario
+
+    assert get_scenario("jammed_rudder").jammed_surfaces == {"rudder"}
+    assert get_scenario("nominal").jammed_surfaces == frozenset()
+    fcs, = label_gap("fcs", ["jammed_rudder"], episodes=1, steps=150, workers=1)
+    assert main(["label-gap", "--controller", "fcs", "--scenario", "jammed_rudder", "--episodes", "1",
+                 "--steps", "150", "--workers", "1"]) == 0
+    out = capsys.readouterr().out.splitlines()
+    line = out[next(i for i, s in enumerate(out) if s.startswith("by phase")) + 1].split()
+    assert line[0] == "jammed_rudder"
+    for cell, c in zip(line[1:3], list(fcs.by_phase.values())[:2], strict=True):
+        assert float(cell) == pytest.approx(max(c["mean_abs"][:2]), abs=6e-4)

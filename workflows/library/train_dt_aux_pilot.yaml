@@ -8,7 +8,7 @@
 # folder, seeds and validation cases as the reference arm, so the two compare case by case.
 workflow: train_dt_aux_pilot
 kind: pipeline
-description: "train_dt_pilot.yaml with the auxiliary head: the DT also predicts the airframe's parameter vector from the history (train.aux_weight 0.1), in its first training and both DAgger rounds; the same expert data and validation cases (exports under runs/pilot_aux/; not shipped)."
+description: "train_dt_pilot.yaml with the auxiliary head: the DT also predicts the airframe's parameter vector from the history (train.aux_weight 0.1), in its first training and all four DAgger rounds; the same expert data and validation cases (exports under runs/pilot_aux/; not shipped)."
 dataset:
   out: runs/data/expert_jam
   episodes: 600
@@ -36,7 +36,7 @@ train:
   start_windows: long
 dagger:
   out: runs/data/pilot_aux_dagger
-  rounds: 2
+  rounds: 4
   episodes: 100
   teacher_fraction: 0.5
   teacher_fraction_decay: 0.5
@@ -59,7 +59,7 @@ dagger:
   integral_action: {tau_s: 60.0, limits: [50.0, 0.05, 5.0, 0.05], gain_scale: 0.5, max_int_beta: 0.3,
                     gate: all, release_tau_s: 5.0}
   integral_action_from_round: 15
-  validation_final_rounds: [2]
+  validation_final_rounds: [4]
 export:
   controller_id: dt_aux_pilot
   onnx: runs/pilot_aux/dt_aux_pilot.onnx

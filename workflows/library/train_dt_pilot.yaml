@@ -1,13 +1,13 @@
 # A short arm for comparing training changes inside one session: the shipped recipe
-# (train_dt.yaml) with its expert data, first training and DAgger rounds 1-2 exactly as there, then
-# every student (the first training's, rounds 1 and 2) validated on 80 cases and round 2 on 240
+# (train_dt.yaml) with its expert data, first training and DAgger rounds 1-4 exactly as there, then
+# every student (the first training's, rounds 1-4) validated on 80 cases and round 4 on 240
 # (30 per scenario). Its partner train_dt_aux_pilot.yaml changes one thing, the auxiliary head; the
 # two share the expert data folder and the validation seeds, so their students are compared case by
-# case. About 50 min on the 2-core machine (collection 12, first training 10, about 10 a round,
-# validation). Not a candidate for shipping: it stops at round 2.
+# case. About 70 min on the 2-core machine (collection 12, first training 10, about 10 a round,
+# validation). Not a candidate for shipping: it stops at round 4.
 workflow: train_dt_pilot
 kind: pipeline
-description: "The shipped recipe (train_dt.yaml) cut to its first training and two DAgger rounds, every student validated on 80 cases and round 2 on 240: the reference arm of train_dt_aux_pilot.yaml (exports under runs/pilot/; not shipped)."
+description: "The shipped recipe (train_dt.yaml) cut to its first training and four DAgger rounds, every student validated on 80 cases and round 4 on 240: the reference arm of train_dt_aux_pilot.yaml (exports under runs/pilot/; not shipped)."
 dataset:
   out: runs/data/expert_jam
   episodes: 600
@@ -34,7 +34,7 @@ train:
   start_windows: long
 dagger:
   out: runs/data/pilot_dagger
-  rounds: 2
+  rounds: 4
   episodes: 100
   teacher_fraction: 0.5
   teacher_fraction_decay: 0.5
@@ -57,7 +57,7 @@ dagger:
   integral_action: {tau_s: 60.0, limits: [50.0, 0.05, 5.0, 0.05], gain_scale: 0.5, max_int_beta: 0.3,
                     gate: all, release_tau_s: 5.0}
   integral_action_from_round: 15
-  validation_final_rounds: [2]
+  validation_final_rounds: [4]
 export:
   controller_id: dt_pilot
   onnx: runs/pilot/dt_pilot.onnx

@@ -66,3 +66,4 @@ export:
   fmu: runs/pilot_aux/dt_aux_pilot.fmu
   platforms: [linux64]
   envelope: {alpha_max_deg: 12.0, alpha_gain: 3.0, speed_min_fps: 200.0, speed_gain: 0.01}
+manifest: runs/pilot_aux/MANIFEST.json

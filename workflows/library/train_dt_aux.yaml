@@ -6,7 +6,9 @@
 # 600 episodes); the first training, the rounds and the validation run in folders of their own, and
 # the exports go under runs/aux/ with their own manifest, so the shipped DT and its manifest stay as
 # they are. In the pilot to round 4 (the README gives the table) the head raised round 4's validation
-# return from -275.0 to -213.1 over 240 cases and cut its losses from 12.1 % to 3.8 %. About
+# return from -275.0 to -213.1 over 240 cases and cut its losses from 12.1 % to 3.8 %, but on the
+# held-out faults it lost 2 of 10 jammed-aileron and 1 of 10 lateral-damping-loss flights where the
+# reference lost none (and was ahead in the other four). About
 # 2 h on the 2-core machine after the expert data (as train_dt.yaml: first training 10 min, about 9-11
 # min a round, the validation stages). Then the matrix and the held-out campaigns, flying
 # runs/aux/dt_aux_controller.fmu beside the shipped DT (as integral_ablation.yaml flies

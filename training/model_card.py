@@ -20,6 +20,7 @@ import math
 from pathlib import Path
 
 from plant.envelope import H_MAX_FT, H_MIN_FT, VT_MAX_FPS, VT_MIN_FPS
+from plant.faults import get_scenario
 from plant.randomization import AirframeMix
 from plant.signals import ACTION, CONTROLLER_INPUTS
 
@@ -134,13 +135,6 @@ def held_out_lines(campaign: dict, path: str) -> list[str]:
     return lines
 
 
-def _jammed_surfaces(scenario: str) -> frozenset[str]:
-    """The surfaces the scenario jams (FaultScenario.jammed_surfaces): their gap says nothing."""
-    from plant.faults import get_scenario
-
-    return get_scenario(scenario).jammed_surfaces
-
-
 def label_gap_lines(gap: dict, path: str) -> list[str]:
     """Mean |DT command - label| along the DT's own flights, by scenario: against the anchored teacher's
     label, and, where the DT was trained against another labeller (workflows.label_gap.TrainedLabeller:
@@ -167,7 +161,7 @@ def label_gap_lines(gap: dict, path: str) -> list[str]:
         worst = (0.0, "")
         for s, r in rows.items():
             m = r[key]
-            jammed = _jammed_surfaces(s)
+            jammed = get_scenario(s).jammed_surfaces  # their gap says nothing
             cells = [f"{m[k]:.3f}" + (" (jammed)" if k in jammed else "") for k in ("aileron", "elevator", "rudder")]
             lines.append(f"| {s} | " + " | ".join(cells) + f" | {m['throttle']:.3f} | {r['crashes']}/{r['episodes']} |")
             for k in ("aileron", "elevator", "rudder"):
@@ -197,7 +191,7 @@ def _label_gap_phase_lines(rows: dict, table: tuple[str, str]) -> list[str]:
              "|---|" + "---|" * len(phases)]
     settled_meets = 0
     for s, r in rows.items():
-        jammed = _jammed_surfaces(s)
+        jammed = get_scenario(s).jammed_surfaces  # their gap says nothing
         cells = []
         for p in phases:
             m = r["by_phase"][p].get(key) or {}

@@ -311,6 +311,19 @@ def round_deviations(dt: dict) -> tuple[str, ...]:
     return tuple(out)
 
 
+def aux_deviation(dt: dict) -> str:
+    """The deviation bullet of a DT trained with the auxiliary head (the manifest entry's
+    ``aux_weight``), "" without one."""
+    w = float(dt.get("aux_weight") or 0.0)
+    if not w:
+        return ""
+    return (f"Auxiliary head (the first training and every DAgger round, weight {w:g} on its loss): a linear head "
+            "on the s-tokens predicts the standardized privileged parameter vector of the airframe being flown "
+            "(the dataset's `priv.` columns) from the history, beside the command loss, so that the network "
+            "learns to identify its airframe in context (training/train_dt.py). The step model and the FMU leave "
+            "the head out. The paper's DT has no auxiliary loss.")
+
+
 def envelope_deviation(dt: dict) -> str:
     """The deviation bullet of the envelope protection the shipped step model carries (the manifest
     entry's ``envelope``), "" without one."""
@@ -494,7 +507,7 @@ def render(manifest: dict, summary: dict, summary_path: str, ablation: dict | No
         lines += [""] + ablation_lines(ablation, ablation_path)
     deviations = DEVIATIONS + ((jam_deviation(dt),) if (dt.get("airframes") or {}).get("jam") else ())
     deviations += tuple(d for d in (engine_deviation(dt),) if d) + round_deviations(dt)
-    deviations += tuple(d for d in (envelope_deviation(dt),) if d)
+    deviations += tuple(d for d in (aux_deviation(dt), envelope_deviation(dt)) if d)
     lines += ["", "## Deviations from the paper", ""] + [f"- {d}" for d in deviations]
     lines += [
         "",

@@ -812,6 +812,7 @@ def _run_student_pipeline(pl: Pipeline, wf_path: Path, wf_sha: str, base: Path, 
         "included_datasets": [_relative(_resolve(base, f), base) for f in t.include],
         "stage_timings": {**timing, "file": _relative(clock.path, base)},
         **({"envelope": e.envelope} if e.envelope is not None else {}),
+        **({"aux_weight": t.aux_weight} if t.aux_weight else {}),
     })
     summary = {"workflow": pl.workflow, "dataset_sha256": manifest["dataset_sha256"],
                "dataset_steps": manifest["n_steps"], "dagger_rounds": dagger_parts,

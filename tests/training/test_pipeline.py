@@ -41,6 +41,7 @@ def test_tiny_pipeline_end_to_end(tmp_path, monkeypatch, capsys):
     assert entry["envelope"] == {"alpha_max_deg": 12.0, "alpha_gain": 3.0, "bank_max_deg": 45.0, "bank_gain": 4.0,
                                  "roll_rate_gain": 0.5, "speed_min_fps": 200.0, "speed_gain": 0.01}
     assert read_contract(tmp_path / "runs/tiny/dt_tiny.onnx").provenance["envelope"] == entry["envelope"]
+    assert "aux_weight" not in entry  # trained without the auxiliary head
     # the round fine-tuned under the command margin (dagger.command_margin_from_round: 1), the first
     # training without; the round's student clips its stretched squash in the graph
     import onnx
@@ -462,6 +463,27 @@ def test_model_card_names_the_envelope_protection_and_the_stage_times_only_when_
     del entry["envelope"], entry["stage_timings"]
     card = render({"artifacts": {"dt_controller.fmu": entry}}, {"scenarios": {}}, "s")
     assert "Envelope protection" not in card and "Stage times" not in card
+
+
+def test_a_pipeline_with_the_auxiliary_head_records_it_and_the_card_names_it(tmp_path, monkeypatch, capsys):
+    from training.model_card import aux_deviation, render
+    from workflows import pipeline
+    from workflows.schema import LIBRARY
+
+    monkeypatch.chdir(tmp_path)
+    wf = tmp_path / "tiny_aux.yaml"
+    wf.write_text((LIBRARY / "train_dt_tiny.yaml").read_text().replace("\ntrain:\n", "\ntrain:\n  aux_weight: 0.05\n"))
+    monkeypatch.setattr(pipeline, "_validation", lambda cache, path, onnx_file, episodes, steps: {
+        "crash_rate": 0.0, "return_mean": -100.0, "episodes": 8 * episodes})
+    assert main(["run", str(wf)]) == 0
+    capsys.readouterr()
+    entry = json.loads((tmp_path / "runs/tiny/MANIFEST.json").read_text())["artifacts"]["dt_tiny.fmu"]
+    assert entry["aux_weight"] == 0.05
+    assert "weight 0.05" in aux_deviation(entry) and aux_deviation({}) == ""
+    card = render({"artifacts": {"dt_controller.fmu": entry}}, {"scenarios": {}}, "s")
+    assert "Auxiliary head" in card.split("## Deviations from the paper")[1]
+    del entry["aux_weight"]
+    assert "Auxiliary head" not in render({"artifacts": {"dt_controller.fmu": entry}}, {"scenarios": {}}, "s")
 
 
 def test_train_stage_keys_reach_the_trainer_configs_by_name():

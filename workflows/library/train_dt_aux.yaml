@@ -12,7 +12,13 @@
 # 2 h on the 2-core machine after the expert data (as train_dt.yaml: first training 10 min, about 9-11
 # min a round, the validation stages). Then the matrix and the held-out campaigns, flying
 # runs/aux/dt_aux_controller.fmu beside the shipped DT (as integral_ablation.yaml flies
-# runs/nointegral/), decide whether it ships.
+# runs/nointegral/), decide whether it ships. Run once (2026-12-23, 137.3 min by its stages' times):
+# the gate picked round 14 with round 15's integral action (0 lost, -155.4 on the 800 cases, the
+# shipped DT -147.2; round 15 -141.3 but 2 jammed-rudder flights lost). In closed loop its FMU flies
+# 1-10 worse than the shipped DT in 15 of 20 scenarios and below the FCS after the jammed rudder, so
+# it did not ship; it is better after semi-wing damage, the yaw-moment bias and the engine out, and
+# keeps all 10 rudder-runaway flights (the shipped DT loses 6), but loses 8 of 10 jammed-aileron
+# flights (the shipped DT 2). The README gives the table.
 workflow: train_dt_aux
 kind: pipeline
 description: "train_dt.yaml with the auxiliary head (train.aux_weight 0.1: the DT also predicts the airframe's parameter vector from its history) in the first training and all 15 DAgger rounds, in folders of its own; the same validation gate (exports under runs/aux/; a candidate, not shipped)."

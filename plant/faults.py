@@ -174,8 +174,8 @@ HELD_OUT_SCENARIOS: dict[str, FaultScenario] = {
             "jammed_aileron",
             "Jammed aileron",
             "Aileron stuck at 3 deg (right wing down): roll only through the rudder and sideslip.",
-            notes=f"3 deg of the +-{_AILERON_MAX_DEG:g} deg travel = {3 / _AILERON_MAX_DEG:g} normalized. No "
-                  "training draw jams a surface, and the matrix jams only the rudder.",
+            notes=f"3 deg of the +-{_AILERON_MAX_DEG:g} deg travel = {3 / _AILERON_MAX_DEG:g} normalized. The "
+                  "shipped recipes' training draws jam only the rudder, and so does the matrix.",
             aileron__jam=1.0,
             aileron__jam_norm=3.0 / _AILERON_MAX_DEG,
         ),

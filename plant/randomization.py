@@ -69,10 +69,13 @@ _check_table(PAPER_TABLE)
 
 
 JAM_SURFACES = ("rudder",)
-"""surfaces a jam episode may jam. The rudder only: with jams of the aileron the anchored teacher
-itself loses most flights from 0.4 of travel on (measured: 11 of 18 aileron-jam flights of 0.1-0.7
-crashed, 2 of 22 rudder-jam flights), and data of a failing teacher teaches failure. Aileron jams stay
-a fault kind training never sees (the held-out jammed_aileron)."""
+"""surfaces a jam episode may jam by default. The rudder: with jams of the aileron over its whole
+range the anchored teacher itself loses most flights from 0.4 of travel on (measured: 11 of 18
+aileron-jam flights of 0.1-0.7 crashed, 2 of 22 rudder-jam flights), and data of a failing teacher
+teaches failure. Aileron jams of a smaller range are AirframeMix.jam_aileron's, off by default, so
+that by default they stay a fault kind training never sees (the held-out jammed_aileron). Even at
+0.1-0.3 of travel the anchored teacher loses 13 of 30 such flights on the shipped mixture of
+airframes (2 of 20 at 0.1-0.2 on the design airframe): no recipe uses them yet."""
 JAM_MIN_NORM = 0.1
 """smallest jam deflection, normalized"""
 JAM_ONSET_S = (5.0, 60.0)
@@ -96,6 +99,11 @@ class AirframeMix:
     JAM_ONSET_S) and stays jammed to the episode's end, across redraws of the airframe, at a normalized
     deflection of random sign and magnitude uniform in [JAM_MIN_NORM, jam_max_norm]"""
     jam_max_norm: float = 0.7
+    jam_aileron: float = 0.0
+    """share of the jam episodes that jam the aileron instead, at a deflection of random sign and
+    magnitude uniform in [JAM_MIN_NORM, jam_aileron_max_norm]; 0 (the default) draws nothing more, so
+    a mix without aileron jams draws what it drew before"""
+    jam_aileron_max_norm: float = 0.3
     engine: float = 0.0
     """share of the episodes without a jam whose engine loses thrust at a random time (uniform in
     ENGINE_ONSET_S) to the episode's end, across redraws of the airframe: engine.thrust_scale uniform
@@ -114,6 +122,11 @@ class AirframeMix:
         if not (np.isfinite(self.jam_max_norm) and JAM_MIN_NORM <= self.jam_max_norm <= 1.0):
             raise InvalidValueError(
                 f"airframe mix: jam_max_norm = {self.jam_max_norm!r} must be in [{JAM_MIN_NORM:g}, 1]")
+        if not (np.isfinite(self.jam_aileron) and 0.0 <= self.jam_aileron <= 1.0):
+            raise InvalidValueError(f"airframe mix: jam_aileron = {self.jam_aileron!r} must be in [0, 1]")
+        if not (np.isfinite(self.jam_aileron_max_norm) and JAM_MIN_NORM <= self.jam_aileron_max_norm <= 1.0):
+            raise InvalidValueError(f"airframe mix: jam_aileron_max_norm = {self.jam_aileron_max_norm!r} "
+                                    f"must be in [{JAM_MIN_NORM:g}, 1]")
         if not (np.isfinite(self.engine) and 0.0 <= self.engine <= 1.0):
             raise InvalidValueError(f"airframe mix: engine = {self.engine!r} must be in [0, 1]")
         if not (np.isfinite(self.engine_max_scale) and 0.0 <= self.engine_max_scale < 1.0):
@@ -181,10 +194,13 @@ class DomainRandomizer:
         self._next_t = self.resample_period_s if self.enabled and self.resample_period_s > 0 else float("inf")
         self._fault, self._fault_kind, self._fault_t, self._fault_on = {}, "", float("inf"), False
         if self.enabled and self.mix.jam > 0.0 and float(rng.random()) < self.mix.jam:
-            surface = JAM_SURFACES[int(rng.integers(len(JAM_SURFACES)))]
+            if self.mix.jam_aileron > 0.0 and float(rng.random()) < self.mix.jam_aileron:
+                surface, most = "aileron", self.mix.jam_aileron_max_norm
+            else:
+                surface, most = JAM_SURFACES[int(rng.integers(len(JAM_SURFACES)))], self.mix.jam_max_norm
             sign = 1.0 if rng.random() < 0.5 else -1.0
             self._fault = {f"{surface}.jam": 1.0,
-                           f"{surface}.jam_norm": sign * float(rng.uniform(JAM_MIN_NORM, self.mix.jam_max_norm))}
+                           f"{surface}.jam_norm": sign * float(rng.uniform(JAM_MIN_NORM, most))}
             self._fault_kind, self._fault_t = "jam", float(rng.uniform(*JAM_ONSET_S))
         elif self.enabled and self.mix.engine > 0.0 and float(rng.random()) < self.mix.engine:
             self._fault = {"engine.thrust_scale": float(rng.uniform(0.0, self.mix.engine_max_scale))}

@@ -68,15 +68,19 @@ class CollectConfig:
     airframe_sparse_rows: int = 3
     airframe_jam: float = 0.0
     airframe_jam_max_norm: float = 0.7
+    airframe_jam_aileron: float = 0.0
+    airframe_jam_aileron_max_norm: float = 0.3
     airframe_engine: float = 0.0
     airframe_engine_max_scale: float = 0.7
     """the randomized airframes' joint distribution (plant.randomization.AirframeMix): shares of
     design-airframe and sparse draws, the most rows a sparse draw perturbs; the rest all rows at once;
-    the shares of episodes with a rudder jam and with an engine fault, and their severities"""
+    the shares of episodes with a jam (of the jams, the share on the aileron instead of the rudder) and
+    with an engine fault, and their severities"""
 
     LATER_FIELDS: ClassVar[tuple[str, ...]] = ("teacher", "airframe_design", "airframe_sparse",
                                                "airframe_sparse_rows", "airframe_jam", "airframe_jam_max_norm",
-                                               "airframe_engine", "airframe_engine_max_scale")
+                                               "airframe_engine", "airframe_engine_max_scale",
+                                               "airframe_jam_aileron", "airframe_jam_aileron_max_norm")
     """fields added after datasets were collected: hashed only when they differ from their default,
     so a dataset collected before a field existed keeps its identity"""
 
@@ -92,7 +96,8 @@ class CollectConfig:
 
     def airframes(self) -> AirframeMix:
         return AirframeMix(self.airframe_design, self.airframe_sparse, self.airframe_sparse_rows, self.airframe_jam,
-                           self.airframe_jam_max_norm, self.airframe_engine, self.airframe_engine_max_scale)
+                           self.airframe_jam_max_norm, self.airframe_jam_aileron, self.airframe_jam_aileron_max_norm,
+                           self.airframe_engine, self.airframe_engine_max_scale)
 
     def randomized(self, rng: np.random.Generator) -> bool:
         """Whether this episode's airframe is randomized: every expert episode's is (draws nothing)."""

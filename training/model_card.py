@@ -70,10 +70,32 @@ TRAINING_ARMS = (
 )
 
 
+TRAINED_KIND = {"thrust_loss": "engine", "engine_out": "engine", "jammed_aileron": "aileron jam"}
+"""scenarios outside the matrix that a recipe can bring into training, and the fault family that does"""
+
+
+def trained_scenarios(dt: dict) -> frozenset[str]:
+    """The held-out, engine and actuator scenarios inside the shipped DT's training family: the engine
+    faults with engine-fault rounds or data, the jammed aileron with aileron jams in its data or rounds."""
+    out = {"thrust_loss", "engine_out"} if engine_deviation(dt) else set()
+    if aileron_jam_share(dt):
+        out.add("jammed_aileron")
+    return frozenset(out)
+
+
+def aileron_jam_share(dt: dict) -> float:
+    """The largest share of jams on the aileron in the expert data or any DAgger round (0: none)."""
+    mix = dt.get("airframes") or {}
+    shares = [float(mix.get("jam_aileron", 0.0)) if mix.get("jam") else 0.0]
+    shares += [float(r.get("airframe_jam_aileron", 0.0)) for r in dt.get("dagger_rounds") or []
+               if float(r.get("airframe_jam", 0.0)) > 0]
+    return max(shares)
+
+
 def training_ablation_lines(ablation: dict, path: str, trained: frozenset[str] = frozenset()) -> list[str]:
     """What each change of the recipe buys: every arm present in the campaign, per scenario, with the
-    held-out faults marked; ``trained``: engine and actuator scenarios inside the shipped DT's training
-    family (its engine-fault rounds), marked as such instead."""
+    held-out faults marked; ``trained``: held-out, engine and actuator scenarios inside the shipped DT's
+    training family (trained_scenarios: its engine-fault or aileron-jam data), marked as such instead."""
     from plant.faults import ENGINE_ACTUATOR_SCENARIOS, HELD_OUT_SCENARIOS
 
     arms = [(a, t) for a, t in TRAINING_ARMS if any(a in c for c in ablation["scenarios"].values())]
@@ -88,8 +110,8 @@ def training_ablation_lines(ablation: dict, path: str, trained: frozenset[str] =
              + "; ".join(f"`{a}` {t}" for a, t in arms) + ".", "",
              "| scenario | " + " | ".join(f"`{a}`" for a, _ in arms) + " |", "|---|" + "---|" * len(arms)]
     for s, c in ablation["scenarios"].items():
-        name = (f"{s} (*held out*)" if s in HELD_OUT_SCENARIOS
-                else f"{s} (*engine, in training*)" if s in trained
+        name = (f"{s} (*{TRAINED_KIND.get(s, 'fault')}, in training*)" if s in trained
+                else f"{s} (*held out*)" if s in HELD_OUT_SCENARIOS
                 else f"{s} (*held out, engine/actuator*)" if s in ENGINE_ACTUATOR_SCENARIOS else s)
         lines.append(f"| {name} | " + " | ".join(_cell(c[a]) if a in c else "-" for a, _ in arms) + " |")
     if "fcs" in dict(arms):
@@ -112,9 +134,10 @@ def training_ablation_lines(ablation: dict, path: str, trained: frozenset[str] =
     return lines
 
 
-def held_out_lines(campaign: dict, path: str) -> list[str]:
+def held_out_lines(campaign: dict, path: str, trained: frozenset[str] = frozenset()) -> list[str]:
     """The held-out faults of an unseen_faults.yaml campaign: every controller, and whether the DT
-    crashes only where the FCS does."""
+    crashes only where the FCS does. ``trained``: held-out scenarios inside the shipped DT's training
+    family (trained_scenarios), shown marked and left out of the sentence about unseen faults."""
     from plant.faults import HELD_OUT_SCENARIOS
 
     rows = [(s, c) for s, c in campaign["scenarios"].items() if s in HELD_OUT_SCENARIOS and "dt" in c]
@@ -125,11 +148,15 @@ def held_out_lines(campaign: dict, path: str) -> list[str]:
              "Faults never seen in training, its validation or the fault matrix (plant/faults.py",
              "HELD_OUT_SCENARIOS), from the same test cases:", "",
              "| fault | " + " | ".join(f"{c} return (crash %)" for c in ctrls) + " |", "|---|" + "---|" * len(ctrls)]
-    lines += [f"| {s} | " + " | ".join(_cell(c[k]) for k in ctrls) + " |" for s, c in rows]
-    if "fcs" in ctrls:
-        worse_crash = [s for s, c in rows if c["fcs"]["crash_rate"] == 0 and c["dt"]["crash_rate"] > 0]
-        beats = sum(c["dt"]["return_mean"] >= c["fcs"]["return_mean"] for _, c in rows)
-        lines += ["", f"The DT's return is at least the FCS's in {beats} of {len(rows)} held-out faults; "
+    marked = {s: f"{s} (*{TRAINED_KIND.get(s, 'fault')}, in training for this DT*)" for s in trained}
+    lines += [f"| {marked.get(s, s)} | " + " | ".join(_cell(c[k]) for k in ctrls) + " |" for s, c in rows]
+    unseen = [(s, c) for s, c in rows if s not in trained]
+    if "fcs" in ctrls and unseen:
+        worse_crash = [s for s, c in unseen if c["fcs"]["crash_rate"] == 0 and c["dt"]["crash_rate"] > 0]
+        beats = sum(c["dt"]["return_mean"] >= c["fcs"]["return_mean"] for _, c in unseen)
+        lines += ["", f"The DT's return is at least the FCS's in {beats} of {len(unseen)} held-out faults"
+                  + (f" outside its training ({', '.join(s for s, _ in rows if s in trained)} is inside it)"
+                     if len(unseen) < len(rows) else "") + "; "
                   + (f"it crashes where the FCS does not in {', '.join(worse_crash)}." if worse_crash
                      else "it crashes in none where the FCS crashes in none.")]
     return lines
@@ -217,6 +244,9 @@ def _airframes(a: dict) -> str:
         jam = (f", and in {100 * mix['jam']:.0f} % of the randomized episodes a rudder jam from a random time "
                f"(5-60 s) at a random deflection (0.1-{mix.get('jam_max_norm', 0.7):g} of its travel, either sign) "
                "to the episode's end")
+        if mix.get("jam_aileron"):
+            jam += (f", {100 * mix['jam_aileron']:.0f} % of those jams on the aileron instead "
+                    f"(0.1-{mix.get('jam_aileron_max_norm', 0.3):g} of its travel)")
     return (f"a mixture of airframes within the paper's randomization ranges ({100 * mix['design']:.0f} % design "
             f"airframe, {100 * mix['sparse']:.0f} % sparse draws of 1 to {mix['sparse_rows']} rows of the table, "
             f"{100 * rest:.0f} % the paper's all-rows draws; plant/randomization.py AirframeMix), redrawn every 20 s"
@@ -236,9 +266,17 @@ def jam_deviation(dt: dict) -> str:
 
     where = [f"{100 * share:.0f} % of the randomized episodes of the expert data"]
     where += [f"{100 * v:.0f} % in DAgger {rounds(ids)}" for v, ids in by_share.items()]
-    return (f"Rudder jams in the training data ({', '.join(where)}): the paper's table cannot express a jam. "
-            "The matrix's jammed_rudder lies inside this family, so for this student it is not an unseen fault; "
-            "aileron jams stay unseen (the held-out jammed_aileron).")
+    text = (f"Rudder jams in the training data ({', '.join(where)}): the paper's table cannot express a jam. "
+            "The matrix's jammed_rudder lies inside this family, so for this student it is not an unseen fault; ")
+    aileron = aileron_jam_share(dt)
+    if not aileron:
+        return text + "aileron jams stay unseen (the held-out jammed_aileron)."
+    ids = [int(r["round"]) for r in dt.get("dagger_rounds") or [] if float(r.get("airframe_jam_aileron", 0.0)) > 0]
+    mix = dt.get("airframes") or {}
+    where = (["the expert data"] if mix.get("jam_aileron") else []) + (
+        [f"DAgger round {ids[0]}" if len(ids) == 1 else f"DAgger rounds {ids[0]}-{ids[-1]}"] if ids else [])
+    return text + (f"up to {100 * aileron:.0f} % of the jams are on the aileron ({' and '.join(where)}), so the "
+                   "held-out jammed_aileron lies inside its training family too and is marked so in the tables.")
 
 
 def engine_deviation(dt: dict) -> str:
@@ -499,10 +537,9 @@ def render(manifest: dict, summary: dict, summary_path: str, ablation: dict | No
     if label_gap is not None:
         lines += [""] + label_gap_lines(label_gap, label_gap_path)
     if held_out is not None:
-        lines += [""] + held_out_lines(held_out, held_out_path)
+        lines += [""] + held_out_lines(held_out, held_out_path, trained_scenarios(dt))
     if training_ablation is not None:
-        trained = frozenset({"thrust_loss", "engine_out"}) if engine_deviation(dt) else frozenset()
-        lines += [""] + training_ablation_lines(training_ablation, training_ablation_path, trained)
+        lines += [""] + training_ablation_lines(training_ablation, training_ablation_path, trained_scenarios(dt))
     if ablation is not None:
         lines += [""] + ablation_lines(ablation, ablation_path)
     deviations = DEVIATIONS + ((jam_deviation(dt),) if (dt.get("airframes") or {}).get("jam") else ())

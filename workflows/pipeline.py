@@ -53,6 +53,10 @@ class DatasetStage:
     """share of randomized episodes whose rudder jams at a random time (5-60 s) and deflection (0.1 to
     airframe_jam_max_norm of its travel, either sign) for the rest of the flight; 0: none (the paper)"""
     airframe_jam_max_norm: float = 0.7
+    airframe_jam_aileron: float = 0.0
+    """share of those jams that jam the aileron instead (0.1 to airframe_jam_aileron_max_norm of its
+    travel, either sign); 0: rudder jams only"""
+    airframe_jam_aileron_max_norm: float = 0.3
     airframe_engine: float = 0.0
     """share of the randomized episodes without a jam whose engine loses thrust at a random time (5-60
     s) for the rest of the flight, to a thrust scale uniform in [0, airframe_engine_max_scale] (0: the
@@ -67,6 +71,9 @@ class DatasetStage:
                 "airframe_sparse_rows": self.airframe_sparse_rows}
         if self.airframe_jam > 0.0:
             keys.update(airframe_jam=self.airframe_jam, airframe_jam_max_norm=self.airframe_jam_max_norm)
+            if self.airframe_jam_aileron > 0.0:
+                keys.update(airframe_jam_aileron=self.airframe_jam_aileron,
+                            airframe_jam_aileron_max_norm=self.airframe_jam_aileron_max_norm)
         if self.airframe_engine > 0.0:
             keys.update(airframe_engine=self.airframe_engine,
                         airframe_engine_max_scale=self.airframe_engine_max_scale)
@@ -160,6 +167,10 @@ class DaggerStage:
     airframe_jam_to_round: int | None = None
     """last round that flies ``airframe_jam`` (None: every round from ``airframe_jam_from_round`` on);
     the rounds after it fly the dataset's share again"""
+    airframe_jam_aileron: float | None = None
+    """share of a round's jams on the aileron (DatasetStage.airframe_jam_aileron) in the rounds from
+    ``airframe_jam_aileron_from_round`` on (None: the dataset's share in every round)"""
+    airframe_jam_aileron_from_round: int = 1
     airframe_engine: float | None = None
     """share of randomized flights with an engine fault (DatasetStage.airframe_engine) in the rounds
     from ``airframe_engine_from_round`` on (None: the dataset's share in every round)"""
@@ -282,8 +293,13 @@ def check_dagger_stage(pl: Pipeline, path: Path) -> None:
         raise UsageError(f"{path}: train.jammed_label: {pl.train.jammed_label!r} is not one of "
                          f"{', '.join(JAMMED_LABELS)}")
     dg = pl.dagger
+    if pl.dataset is not None:
+        _check_airframes(pl.dataset, f"{path}: dataset")
     if dg is None:
         return
+    if pl.dataset is not None:
+        for i in range(1, dg.rounds + 1):
+            _check_airframes(_round_dataset(dg, pl.dataset, i), f"{path}: dagger round {i}")
     if pl.train is not None and pl.train.model != "dt":
         defaults = DaggerStage(out=dg.out)
         for key in DT_ONLY_DAGGER_KEYS:
@@ -314,6 +330,18 @@ def check_dagger_stage(pl: Pipeline, path: Path) -> None:
             raise UsageError(f"{path}: dagger.{e}") from None
 
 
+def _check_airframes(d: DatasetStage, where: str) -> None:
+    """The airframe mixture of every ``airframe_*`` key of ``d``, drawn or not (a bad value is refused
+    where it is written), or UsageError naming the key and its value."""
+    from plant.errors import InvalidValueError
+    from plant.randomization import AirframeMix
+
+    try:
+        AirframeMix(**{k.removeprefix("airframe_"): v for k, v in vars(d).items() if k.startswith("airframe_")})
+    except InvalidValueError as e:
+        raise UsageError(f"{where}: {e} (the airframe_* keys)") from None
+
+
 def _config(cls, stage: TrainStage, **given):
     """``cls`` (a trainer's config dataclass) from the train stage's keys of the same name, plus
     ``given``: the stage keys are the trainers' own names, so no key is mapped by hand. ``model``
@@ -341,14 +369,21 @@ def _resolve(base: Path, p: str) -> Path:
 
 
 def _round_airframe_keys(dg: DaggerStage, d: DatasetStage, i: int) -> dict:
-    """The airframe mixture of DAgger round ``i``: the dataset's, with the round's jam and engine-fault
-    shares."""
+    """The airframe mixture of DAgger round ``i``: the dataset's, with the round's jam, aileron-jam and
+    engine-fault shares."""
+    return _round_dataset(dg, d, i).airframe_keys()
+
+
+def _round_dataset(dg: DaggerStage, d: DatasetStage, i: int) -> DatasetStage:
+    """The dataset stage with round ``i``'s airframe shares in place of its own."""
     last = dg.airframe_jam_to_round
     if dg.airframe_jam is not None and i >= dg.airframe_jam_from_round and (last is None or i <= last):
         d = replace(d, airframe_jam=dg.airframe_jam)
+    if dg.airframe_jam_aileron is not None and i >= dg.airframe_jam_aileron_from_round:
+        d = replace(d, airframe_jam_aileron=dg.airframe_jam_aileron)
     if dg.airframe_engine is not None and i >= dg.airframe_engine_from_round:
         d = replace(d, airframe_engine=dg.airframe_engine)
-    return d.airframe_keys()
+    return d
 
 
 def _round_train_config(dg: DaggerStage, cfg, i: int):
@@ -537,6 +572,8 @@ def _dagger_rounds(dg: DaggerStage, learner: _Learner, d: DatasetStage, folders:
         parts.append({"round": i, "dataset_sha256": m["dataset_sha256"], "steps": m["n_steps"],
                       "episodes": m["n_episodes"], "crashed_episodes": crashes, "teacher_fraction": beta,
                       "airframe_jam": airframes.get("airframe_jam", 0.0),
+                      **({k: airframes[k] for k in ("airframe_jam_aileron", "airframe_jam_aileron_max_norm")}
+                         if "airframe_jam_aileron" in airframes else {}),
                       **({k: airframes[k] for k in ("airframe_engine", "airframe_engine_max_scale")}
                          if "airframe_engine" in airframes else {}),
                       **learner.round_notes(round_cfg)})

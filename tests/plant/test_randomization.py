@@ -231,9 +231,49 @@ def test_a_mix_without_engine_faults_draws_as_before():
         assert b.engine_fault == {}
 
 
+def test_aileron_jams_take_their_share_of_the_jams_within_their_own_range():
+    from plant.randomization import JAM_MIN_NORM
+
+    mix = AirframeMix(design=0.15, sparse=0.65, jam=0.6, jam_aileron=0.5, jam_aileron_max_norm=0.25)
+    kinds, aileron = {"aileron": 0, "rudder": 0}, []
+    for seed in range(300):
+        dr = DomainRandomizer(resample_period_s=20.0, mix=mix)
+        first = dr.reset(np.random.default_rng(seed))
+        assert "aileron.jam" not in first and "rudder.jam" not in first
+        jam = dr.jam
+        if not jam:
+            continue
+        surface = "aileron" if "aileron.jam" in jam else "rudder"
+        assert f"{'rudder' if surface == 'aileron' else 'aileron'}.jam" not in jam  # one surface a flight
+        kinds[surface] += 1
+        norm = abs(jam[f"{surface}.jam_norm"])
+        assert JAM_MIN_NORM <= norm <= (0.25 if surface == "aileron" else 0.7)
+        if surface == "aileron":
+            aileron.append(jam["aileron.jam_norm"])
+            later = [d for t in np.arange(0.1, 100.0, 0.1) if (d := dr.update(float(t))) is not None]
+            assert later[-1]["aileron.jam"] == 1.0 and later[-1]["aileron.jam_norm"] == jam["aileron.jam_norm"]
+    total = kinds["aileron"] + kinds["rudder"]
+    assert total / 300 == pytest.approx(0.6, abs=0.08)
+    assert kinds["aileron"] / total == pytest.approx(0.5, abs=0.1)
+    assert min(aileron) < 0 < max(aileron) and max(abs(v) for v in aileron) > 0.2
+
+
+def test_a_mix_without_aileron_jams_draws_as_before():
+    # with jam_aileron = 0 no number is drawn for it: the rudder-jam recipes' datasets stay the same
+    a = DomainRandomizer(mix=AirframeMix(design=0.1, sparse=0.5, jam=0.5, engine=0.3))
+    b = DomainRandomizer(mix=AirframeMix(design=0.1, sparse=0.5, jam=0.5, engine=0.3, jam_aileron=0.0,
+                                         jam_aileron_max_norm=0.2))
+    for seed in range(30):
+        ra, rb = np.random.default_rng(seed), np.random.default_rng(seed)
+        assert a.reset(ra) == b.reset(rb) and a.jam == b.jam and a.engine_fault == b.engine_fault
+        assert ra.random() == rb.random() and "aileron.jam" not in b.jam
+
+
 @pytest.mark.parametrize("kw", [{"design": -0.1}, {"sparse": 1.5}, {"design": 0.6, "sparse": 0.6},
                                 {"sparse_rows": 0}, {"sparse_rows": 18}, {"design": float("nan")},
                                 {"jam": 1.5}, {"jam_max_norm": 0.05}, {"jam_max_norm": float("nan")},
+                                {"jam_aileron": 1.2}, {"jam_aileron": float("nan")}, {"jam_aileron_max_norm": 0.0},
+                                {"jam_aileron_max_norm": 1.5},
                                 {"engine": -0.5}, {"engine": float("inf")}, {"engine_max_scale": 1.0}])
 def test_bad_mix_is_refused_with_its_key(kw):
     with pytest.raises(InvalidValueError, match=next(iter(kw)) if "design" not in kw or len(kw) == 1 else "design"):

@@ -282,18 +282,21 @@ def test_centred_jam_label_replaces_only_the_jammed_surfaces_label(round0):
         prepare(ds, TrainDTConfig(**{**cfg.__dict__, "jammed_label": "zero"}))
 
 
-def test_the_loader_flags_the_jammed_surface_per_command(tmp_path):
-    """Collected jam flights: jammed_channels marks the rudder's command exactly where
-    priv.rudder.jam is set, never another command."""
+@pytest.mark.parametrize("surface, channel, keys", [("rudder", 2, {}),
+                                                     ("aileron", 0, {"airframe_jam_aileron": 1.0})])
+def test_the_loader_flags_the_jammed_surface_per_command(tmp_path, surface, channel, keys):
+    """Collected jam flights: jammed_channels marks the jammed surface's command exactly where
+    priv.<surface>.jam is set, never another command (rudder jams, and aileron jams when the mix
+    puts every jam on the aileron)."""
     # a jam sets in 5-60 s into a flight (plant.randomization.JAM_ONSET_S): 61 s flights all see it
     collect(CollectConfig(episodes=2, episode_steps=610, episodes_per_shard=2, seed=3, airframe_design=0.0,
-                          airframe_sparse=1.0, airframe_sparse_rows=1, airframe_jam=1.0), tmp_path / "jam",
+                          airframe_sparse=1.0, airframe_sparse_rows=1, airframe_jam=1.0, **keys), tmp_path / "jam",
             workers=1, progress=False)
     ds = load_dataset(tmp_path / "jam")
     t = pq.read_table(tmp_path / "jam" / "shard-00000.parquet")
     order = np.lexsort((t.column("step").to_numpy(), t.column("episode").to_numpy()))
-    rudder = t.column("priv.rudder.jam").to_numpy()[order] > 0.5
-    assert 0 < rudder.sum() < ds.n_steps
-    np.testing.assert_array_equal(ds.jammed_channels[:, 2], rudder)
-    assert not ds.jammed_channels[:, [0, 1, 3]].any()
-    np.testing.assert_array_equal(ds.jammed, rudder)
+    jammed = t.column(f"priv.{surface}.jam").to_numpy()[order] > 0.5
+    assert 0 < jammed.sum() < ds.n_steps
+    np.testing.assert_array_equal(ds.jammed_channels[:, channel], jammed)
+    assert not ds.jammed_channels[:, [c for c in range(4) if c != channel]].any()
+    np.testing.assert_array_equal(ds.jammed, jammed)

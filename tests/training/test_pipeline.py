@@ -362,6 +362,15 @@ def test_dagger_rounds_switch_to_their_own_jam_share():
     assert "airframe_engine" not in _round_airframe_keys(eng, d, 10)
     assert _round_airframe_keys(eng, d, 11) == {**d.airframe_keys(), "airframe_jam": 0.5, "airframe_engine": 0.3,
                                                 "airframe_engine_max_scale": 0.7}
+    # aileron jams: a share of the jams, from their own round on; absent from the keys while 0
+    ail = DaggerStage(out="y", rounds=12, airframe_jam=0.5, airframe_jam_from_round=8, airframe_jam_aileron=0.3,
+                      airframe_jam_aileron_from_round=10)
+    assert "airframe_jam_aileron" not in _round_airframe_keys(ail, d, 9)
+    assert _round_airframe_keys(ail, d, 10) == {**d.airframe_keys(), "airframe_jam": 0.5, "airframe_jam_aileron": 0.3,
+                                                "airframe_jam_aileron_max_norm": 0.3}
+    assert "airframe_jam_aileron" not in d.airframe_keys()
+    assert DatasetStage(out="x", airframe_jam=0.2, airframe_jam_aileron=0.4,
+                        airframe_jam_aileron_max_norm=0.25).airframe_keys()["airframe_jam_aileron_max_norm"] == 0.25
     # a recipe without jams keeps its keys (and so its rounds' data) as they were
     plain = DatasetStage(out="x")
     assert _round_airframe_keys(DaggerStage(out="y"), plain, 3) == plain.airframe_keys()
@@ -424,6 +433,35 @@ def test_model_card_names_each_jam_share_of_the_training_data():
     # rounds of a manifest from before the per-round share draw the expert data's
     del dt["dagger_rounds"][2]["airframe_jam"]
     assert "20 % in DAgger rounds 1-3" in jam_deviation(dt)
+
+
+def test_model_card_brings_the_jammed_aileron_into_training_only_with_aileron_jams():
+    from training.model_card import _airframes, held_out_lines, jam_deviation, trained_scenarios
+
+    rudder_only = {"airframes": {"design": 0.15, "sparse": 0.65, "sparse_rows": 3, "jam": 0.2},
+                   "dagger_rounds": [{"round": i, "airframe_jam": 0.5} for i in (1, 2, 3)]}
+    assert "aileron jams stay unseen" in jam_deviation(rudder_only)
+    assert trained_scenarios(rudder_only) == frozenset() and "aileron" not in _airframes(rudder_only)
+    rounds = {**rudder_only, "dagger_rounds": [{"round": 1, "airframe_jam": 0.5},
+                                               {"round": 2, "airframe_jam": 0.5, "airframe_jam_aileron": 0.3},
+                                               {"round": 3, "airframe_jam": 0.5, "airframe_jam_aileron": 0.3}]}
+    text = jam_deviation(rounds)
+    assert "up to 30 % of the jams are on the aileron (DAgger rounds 2-3)" in text and "stay unseen" not in text
+    assert trained_scenarios(rounds) == frozenset({"jammed_aileron"})
+    data = {**rudder_only, "airframes": {**rudder_only["airframes"], "jam_aileron": 0.4, "jam_aileron_max_norm": 0.25}}
+    assert "(the expert data)" in jam_deviation(data)
+    assert "40 % of those jams on the aileron instead (0.1-0.25 of its travel)" in _airframes(data)
+    cell = {"return_mean": -500.0, "return_std": 10.0, "crash_rate": 0.2}
+    fcs = {"return_mean": -800.0, "return_std": 10.0, "crash_rate": 1.0}
+    campaign = {"episodes_per_cell": 10, "scenarios": {
+        "jammed_aileron": {"dt": cell, "fcs": fcs},
+        "heavy_aft_cg": {"dt": {**cell, "crash_rate": 0.1}, "fcs": {**fcs, "crash_rate": 0.0}}}}
+    plain = "\n".join(held_out_lines(campaign, "u.json"))
+    assert "| jammed_aileron |" in plain and "in 2 of 2 held-out faults;" in plain
+    marked = "\n".join(held_out_lines(campaign, "u.json", trained_scenarios(rounds)))
+    assert "| jammed_aileron (*aileron jam, in training for this DT*) |" in marked
+    assert "in 1 of 1 held-out faults outside its training (jammed_aileron is inside it)" in marked
+    assert "crashes where the FCS does not in heavy_aft_cg" in marked
 
 
 def test_model_card_names_the_engine_fault_rounds_and_only_when_there_are_some():
@@ -915,3 +953,29 @@ def test_manifest_paths_stay_relative_when_runs_is_a_link_to_another_disk(tmp_pa
     assert _relative(checkout / "artifacts/x.fmu", checkout) == "artifacts/x.fmu"
     outside = tmp_path / "elsewhere/y.json"
     assert _relative(outside, checkout) == str(outside)  # outside the checkout: kept as given
+
+
+@pytest.mark.parametrize("stage, key, value, where", [
+    ("dataset", "airframe_jam_aileron", 1.5, "dataset"),
+    ("dataset", "airframe_jam_aileron_max_norm", 0.0, "dataset"),
+    ("dagger", "airframe_jam_aileron", -0.2, "dagger round 9"),
+    ("dagger", "airframe_jam", 2.0, "dagger round 8"),
+])
+def test_a_bad_airframe_share_is_refused_before_anything_runs(tmp_path, capsys, stage, key, value, where):
+    """workflows validate names the stage, the first round and the key of an airframe mixture that no
+    collection could draw, instead of failing at that round's collection hours later."""
+    from pathlib import Path
+
+    import yaml
+
+    doc = yaml.safe_load((Path(__file__).parents[2] / "workflows/library/train_dt.yaml").read_text())
+    if stage == "dagger":
+        doc["dagger"][key] = value
+        doc["dagger"].setdefault(f"{key}_from_round", 9)
+    else:
+        doc["dataset"][key] = value
+    path = tmp_path / "bad.yaml"
+    path.write_text(yaml.safe_dump(doc))
+    assert main(["validate", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert f"{where}: airframe mix: {key.removeprefix('airframe_')} = {value!r}" in err and str(path) in err

@@ -492,6 +492,35 @@ def test_library_holds_the_shipped_workflows():
             "train_tcn.yaml", "train_mlp.yaml", "certification_example.yaml"} <= set(SHIPPED)
 
 
+def test_auxiliary_head_arms_change_only_what_their_headers_say():
+    """train_dt_aux.yaml is train_dt.yaml with the head (train.aux_weight) in folders of its own;
+    train_dt_aux_ail.yaml is train_dt_aux.yaml with rounds 16-18 putting 30 % of the jams on the
+    aileron (its range set in the dataset stage, which leaves the expert data's keys as they are)."""
+    from dataclasses import asdict
+
+    from workflows.pipeline import _round_airframe_keys
+
+    ship, aux, ail = (asdict(load_workflow(n)[0]) for n in ("train_dt.yaml", "train_dt_aux.yaml",
+                                                             "train_dt_aux_ail.yaml"))
+    assert {k for k in aux["train"] if aux["train"][k] != ship["train"][k]} == {"out", "aux_weight"}
+    assert {k for k in aux["dagger"] if aux["dagger"][k] != ship["dagger"][k]} == {"out"}
+    assert aux["dataset"] == ship["dataset"] and aux["train"]["aux_weight"] == 0.1
+    assert {k for k in ail["train"] if ail["train"][k] != aux["train"][k]} == {"out"}
+    assert {k for k in ail["dagger"] if ail["dagger"][k] != aux["dagger"][k]} == {
+        "out", "rounds", "airframe_jam_aileron", "airframe_jam_aileron_from_round"}
+    assert {k for k in ail["dataset"] if ail["dataset"][k] != aux["dataset"][k]} == {"airframe_jam_aileron_max_norm"}
+    pl_aux, pl_ail = load_workflow("train_dt_aux.yaml")[0], load_workflow("train_dt_aux_ail.yaml")[0]
+    assert pl_ail.dataset.airframe_keys() == pl_aux.dataset.airframe_keys()  # the same expert data
+    for i in range(1, 16):  # rounds 1-15 draw what train_dt_aux.yaml's drew
+        assert _round_airframe_keys(pl_ail.dagger, pl_ail.dataset, i) == _round_airframe_keys(
+            pl_aux.dagger, pl_aux.dataset, i)
+    r16 = _round_airframe_keys(pl_ail.dagger, pl_ail.dataset, 16)
+    assert (ail["dagger"]["rounds"], r16["airframe_jam_aileron"], r16["airframe_jam_aileron_max_norm"]) == (18, 0.3, 0.25)
+    for arm in (aux, ail):
+        assert all(not str(v).startswith("artifacts/") for v in arm["export"].values() if isinstance(v, str))
+        assert not arm["manifest"].startswith("artifacts/")
+
+
 def test_nointegral_arm_is_the_shipped_recipe_to_round_14_without_the_integral_action():
     """train_dt.yaml's round 15 flies with the integral action (joint gate, release 5 s) and round 14 flies its
     large validation stage whatever its rank; train_dt_nointegral.yaml resumes the same folders to

@@ -75,7 +75,8 @@ aileron-jam flights of 0.1-0.7 crashed, 2 of 22 rudder-jam flights), and data of
 teaches failure. Aileron jams of a smaller range are AirframeMix.jam_aileron's, off by default, so
 that by default they stay a fault kind training never sees (the held-out jammed_aileron). Even at
 0.1-0.3 of travel the anchored teacher loses 13 of 30 such flights on the shipped mixture of
-airframes (2 of 20 at 0.1-0.2 on the design airframe): no recipe uses them yet."""
+airframes (2 of 20 at 0.1-0.2 on the design airframe): no expert data draws them; the DAgger
+rounds of train_dt_aux_ail.yaml do (the student flies, the teacher only labels)."""
 JAM_MIN_NORM = 0.1
 """smallest jam deflection, normalized"""
 JAM_ONSET_S = (5.0, 60.0)

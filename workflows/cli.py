@@ -169,6 +169,20 @@ def cmd_reproduce_check(args: argparse.Namespace) -> int:
     return 1 if any(r["status"] == DIFFERS for r in rows) else 0
 
 
+def cmd_export_round(args: argparse.Namespace) -> int:
+    from workflows.pipeline import export_round
+    from workflows.schema import Workflow, load_workflow
+
+    wf, path, sha = load_workflow(args.file)
+    if isinstance(wf, Workflow) or wf.rl is not None:
+        raise UsageError(f"{path}: not a student's training pipeline (kind: pipeline with dataset: and train:)")
+    platforms = tuple(p.strip() for p in args.platforms.split(",")) if args.platforms else None
+    out = Path(args.out) if args.out else Path("runs") / f"{path.stem}_round{args.round}"
+    r = export_round(wf, path, sha, args.round, out, as_flown=args.as_flown, platforms=platforms)
+    print(json.dumps(r) if args.json else f"{r['fmu']} ({r['controller_id']}; manifest {r['manifest']})")
+    return 0
+
+
 def cmd_validate(args: argparse.Namespace) -> int:
     from training.configs import DEFAULT_ALGORITHM
     from workflows.schema import Workflow, load_workflow
@@ -293,6 +307,19 @@ def build_parser() -> argparse.ArgumentParser:
     rc.add_argument("--manifest", default=None, help="default: the pipeline's manifest (artifacts/MANIFEST.json)")
     rc.add_argument("--json", action="store_true")
     rc.set_defaults(func=cmd_reproduce_check)
+
+    xr = sub.add_parser("export-round", help="export one round of a training pipeline's run (any candidate, not "
+                                             "only the one its gate shipped) as an ONNX step model and FMU")
+    xr.add_argument("file", help="the pipeline, e.g. train_dt.yaml (its run's checkpoints must be there)")
+    xr.add_argument("--round", type=int, required=True, help="0: the first training; i: after DAgger round i")
+    xr.add_argument("--as-flown", action="store_true",
+                    help="with the change the next round flew it with (the integral action), as the gate's "
+                         "candidate of that name")
+    xr.add_argument("--out", default=None, help="folder for the ONNX, the FMU and their manifest (default "
+                                                "runs/<pipeline>_round<i>)")
+    xr.add_argument("--platforms", default=None, help="comma-separated FMI platforms (default: the pipeline's)")
+    xr.add_argument("--json", action="store_true")
+    xr.set_defaults(func=cmd_export_round)
 
     rb = sub.add_parser("rebuild-fmus", help="rebuild a manifest's FMUs around the networks they carry (after a "
                                              "change of the FMI wrapper or builder), recorded in the manifest")

@@ -855,3 +855,67 @@ def _run_student_pipeline(pl: Pipeline, wf_path: Path, wf_sha: str, base: Path, 
                "dataset_steps": manifest["n_steps"], "dagger_rounds": dagger_parts,
                "training": res, "stage_timings": timing, "artifacts": {f.name: sha256_file(f) for f in files}}
     return summary
+
+
+def export_round(pl: Pipeline, wf_path: Path, wf_sha: str, round_: int, out_dir: Path, *, as_flown: bool = False,
+                 platforms: tuple[str, ...] | None = None, base: Path | None = None) -> dict:
+    """Export one candidate of a pipeline's run, whatever its gate picked: the first training's checkpoint
+    (``round_`` 0) or DAgger round ``round_``'s, with the pipeline's ``export.envelope``, and with
+    ``as_flown`` the change the next round flew it with (the integral action), as the gate's candidates
+    are; then its FMU for ``platforms`` (default the pipeline's) and a manifest in ``out_dir`` (sha256,
+    the checkpoint's folder, the round, the command). For comparing candidates in closed loop; the
+    pipeline's own artifacts and manifest are left as they are. UsageError names a round the run does
+    not have."""
+    from training.provenance import code_state
+
+    base = Path.cwd() if base is None else base
+    t, e, dg = pl.train, pl.export, pl.dagger
+    rounds = dg.rounds if dg is not None else 0
+    if not 0 <= round_ <= rounds:
+        raise UsageError(f"{wf_path}: --round {round_}: the pipeline has rounds 0 (the first training) to {rounds}")
+    run_dir = _resolve(base, t.out)
+    folder = run_dir / f"round-{round_}" if round_ else run_dir
+    if not (folder / "checkpoint.pt").is_file():
+        raise UsageError(f"{wf_path}: --round {round_}: no checkpoint at {_relative(folder, base)} "
+                         f"(run `workflows run {wf_path.name}` first)")
+    if t.model == "dt":
+        cfg = _config(TrainDTConfig, t, lyapunov=LyapunovConfig(steps=t.lyapunov_steps), model=_config(DTConfig, t))
+        learner = _dt_learner(dg, cfg)
+    else:
+        from training import train_student
+
+        learner = _student_learner(dg, _config(train_student.TrainStudentConfig, t, kind=t.model))
+    flight = {}
+    if as_flown:
+        if round_ >= rounds:
+            raise UsageError(f"{wf_path}: --as-flown: round {round_} is the last; no round flew it")
+        flight = learner.flight_export(learner.round_config(round_ + 1))
+        if flight == (learner.flight_export(learner.round_config(round_)) if round_ else {}):
+            raise UsageError(f"{wf_path}: --as-flown: round {round_ + 1} flies round {round_} without a change")
+    cid = f"{e.controller_id}_round{round_}" + ("_as_flown" if as_flown else "")
+    out_dir.mkdir(parents=True, exist_ok=True)
+    onnx_path, fmu_path = out_dir / f"{cid}.onnx", out_dir / f"{cid}.fmu"
+    if t.model == "dt":
+        from training.train_dt import export
+
+        export(folder, onnx_path, controller_id=cid, envelope=e.envelope, **flight)
+    else:
+        from training import train_student
+
+        train_student.export(folder, onnx_path, controller_id=cid, envelope=e.envelope, **flight)
+    _build_fmu(replace(e, platforms=tuple(platforms or e.platforms)), onnx_path, fmu_path)
+    command = f"workflows export-round {wf_path.name} --round {round_}" + (" --as-flown" if as_flown else "")
+    code = code_state()
+    entry = {"workflow": wf_path.name, "workflow_sha256": wf_sha, "command": command, "round": round_,
+             "as_flown": as_flown, "checkpoint": _relative(folder / "checkpoint.pt", base),
+             "checkpoint_sha256": sha256_file(folder / "checkpoint.pt"), "code_commit": code["commit"],
+             "code_dirty": code["dirty"], **({"flight": flight} if flight else {}),
+             **({"envelope": e.envelope} if e.envelope is not None else {})}
+    mpath = out_dir / "MANIFEST.json"
+    entries = json.loads(mpath.read_text()) if mpath.is_file() else {"artifacts": {}}
+    for f in (onnx_path, fmu_path):
+        entries["artifacts"][f.name] = {"sha256": sha256_file(f), "path": _relative(f, base), **entry,
+                                        **({"platforms": list(platforms or e.platforms)} if f == fmu_path else {})}
+    atomic_write_bytes(mpath, (json.dumps(entries, indent=1, sort_keys=True) + "\n").encode())
+    return {"onnx": str(onnx_path), "fmu": str(fmu_path), "manifest": str(mpath), "controller_id": cid,
+            "round": round_, "as_flown": as_flown}

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import time
+from pathlib import Path
 
 import pytest
 
@@ -102,6 +103,35 @@ def test_tiny_pipeline_end_to_end(tmp_path, monkeypatch, capsys):
     assert main(["run", "train_dt_tiny.yaml"]) == 0
     again = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
     assert again["dataset_sha256"] == summary["dataset_sha256"]
+    # export-round: any candidate as an FMU, with the pipeline's envelope; the shipped one flies as the
+    # pipeline's own export does, step for step
+    shipped_round = 1 if rnd["shipped"] else 0
+    assert main(["export-round", "train_dt_tiny.yaml", "--round", str(shipped_round), "--platforms", "linux64",
+                 "--out", "runs/xr", "--json"]) == 0
+    xr = json.loads(capsys.readouterr().out)
+    assert xr["controller_id"] == f"dt_tiny_round{shipped_round}" and Path(xr["fmu"]).is_file()
+    import onnxruntime as ort
+
+    runs = [ort.InferenceSession(str(f), providers=["CPUExecutionProvider"])
+            for f in (tmp_path / "runs/tiny/dt_tiny.onnx", Path(xr["onnx"]))]
+    rng = np.random.default_rng(0)
+    states = [np.zeros([1, *[d if isinstance(d, int) else 1 for d in r.get_inputs()[1].shape[1:]]], np.float32)
+              for r in runs]
+    for _ in range(5):
+        obs = rng.standard_normal((1, 19)).astype(np.float32)
+        outs = [r.run(None, {"obs": obs, "state": st}) for r, st in zip(runs, states, strict=True)]
+        np.testing.assert_array_equal(outs[0][0], outs[1][0])
+        states = [o[1] for o in outs]
+    xm = json.loads((tmp_path / "runs/xr/MANIFEST.json").read_text())["artifacts"][f"dt_tiny_round{shipped_round}.fmu"]
+    assert xm["round"] == shipped_round and xm["envelope"] == entry["envelope"] and xm["platforms"] == ["linux64"]
+    assert xm["command"] == f"workflows export-round train_dt_tiny.yaml --round {shipped_round}"
+    assert xm["checkpoint"] == ("runs/tiny/train/round-1/checkpoint.pt" if shipped_round else
+                                "runs/tiny/train/checkpoint.pt")
+    # a round the run does not have, or an --as-flown that no round flew, is refused by name
+    assert main(["export-round", "train_dt_tiny.yaml", "--round", "2"]) == 2
+    assert "--round 2: the pipeline has rounds 0 (the first training) to 1" in capsys.readouterr().err
+    assert main(["export-round", "train_dt_tiny.yaml", "--round", "1", "--as-flown"]) == 2
+    assert "--as-flown: round 1 is the last; no round flew it" in capsys.readouterr().err
 
 
 def test_pipeline_refuses_an_unknown_teacher(tmp_path, monkeypatch, capsys):

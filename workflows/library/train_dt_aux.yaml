@@ -19,10 +19,10 @@
 # it did not ship; it is better after semi-wing damage, the yaw-moment bias and the engine out, and
 # keeps all 10 rudder-runaway flights (the shipped DT loses 6), but loses 8 of 10 jammed-aileron
 # flights (the shipped DT 2). The README gives the table.
-# Its round 15 (the gate's runner-up: 2 jammed-rudder losses of 800, -141.3), exported by hand with
-# the same envelope and flown the same way: the best matrix DT measured (jammed rudder -200.2,
-# semi-wing damage -135.9) but 8 of 10 jammed-aileron flights lost and the yaw-moment bias below the
-# FCS. A 16th round (rounds: 16, the folders copied) validated at -169.9 on the 80 cases, worse.
+# Its round 15 (the gate's runner-up: 2 jammed-rudder losses of 800, -141.3; `workflows
+# export-round train_dt_aux.yaml --round 15`, with the same envelope), flown the same way: the
+# best matrix DT measured (jammed rudder -200.2, semi-wing damage -135.9) but 8 of 10 jammed-aileron
+# flights lost and the yaw-moment bias below the FCS. A 16th round (rounds: 16, the folders copied) validated at -169.9 on the 80 cases, worse.
 workflow: train_dt_aux
 kind: pipeline
 description: "train_dt.yaml with the auxiliary head (train.aux_weight 0.1: the DT also predicts the airframe's parameter vector from its history) in the first training and all 15 DAgger rounds, in folders of its own; the same validation gate (exports under runs/aux/; a candidate, not shipped)."

@@ -9,8 +9,8 @@
 # suite): rounds 16-18 lost 17, 13, 14 of their 100 flights (round 16 of train_dt_aux.yaml with
 # rudder jams only: 6) and validated at -176.1, -181.2 (4 semi-wing-damage flights lost) and -156.9
 # on the 80 cases, below round 15's -144.8, so the gate ships what train_dt_aux.yaml ships (the run
-# was stopped before its 800-case stage). Round 18, exported by hand with the shipped envelope and
-# flown on integral_ablation.yaml's cases, keeps all 10 jammed-aileron flights (-506.2; the shipped
+# was stopped before its 800-case stage). Round 18 (`workflows export-round train_dt_aux_ail.yaml
+# --round 18`, with the shipped envelope), flown on integral_ablation.yaml's cases, keeps all 10 jammed-aileron flights (-506.2; the shipped
 # DT loses 2, train_dt_aux.yaml's round 15 8) and flies the jammed rudder at -178.9 (the teacher
 # -169.0), but the semi-wing damage at -192.7, below the FCS: it answers the damaged wing's roll
 # moment with the rudder as it learned for a stuck aileron (matrix seed 0, 35 s into the turn: 0.46

@@ -435,6 +435,18 @@ def _dt_learner(dg: DaggerStage | None, cfg) -> _Learner:
     return _Learner(train, export, lambda i: _round_train_config(dg, cfg, i), _dt_round_notes, flight_export)
 
 
+def _learner(pl: Pipeline) -> tuple[_Learner, object]:
+    """The pipeline's learner (the DT's or a baseline's, train.model) and its first training's config."""
+    t = pl.train
+    if t.model == "dt":
+        cfg = _config(TrainDTConfig, t, lyapunov=LyapunovConfig(steps=t.lyapunov_steps), model=_config(DTConfig, t))
+        return _dt_learner(pl.dagger, cfg), cfg
+    from training import train_student
+
+    scfg = _config(train_student.TrainStudentConfig, t, kind=t.model)
+    return _student_learner(pl.dagger, scfg), scfg
+
+
 def _student_learner(dg: DaggerStage | None, scfg) -> _Learner:
     """A baseline's rounds fine-tune the previous round's weights for ``dagger.steps`` steps, with the
     DT's short warm-up, and take the integral action and the jammed label as the DT's rounds do
@@ -588,6 +600,13 @@ def _dagger_rounds(dg: DaggerStage, learner: _Learner, d: DatasetStage, folders:
     return prev, res, parts, shipped, first, kwargs
 
 
+def _next_round_change(learner: _Learner, i: int) -> dict:
+    """The export keywords of the change with which round i + 1 flies checkpoint i (0: the first
+    training), where it flies it otherwise than i was flown (the integral action); {} where not."""
+    change = learner.flight_export(learner.round_config(i + 1))
+    return change if change != (learner.flight_export(learner.round_config(i)) if i else {}) else {}
+
+
 def _select_round(dg: DaggerStage, learner: _Learner, run_dir: Path, last: Path, parts: list[dict],
                   log, clock: StageClock | None = None) -> tuple[Path, int, dict, dict]:
     """The checkpoint folder whose student flies the validation cases best (fewest crashes, then the
@@ -609,8 +628,8 @@ def _select_round(dg: DaggerStage, learner: _Learner, run_dir: Path, last: Path,
     candidates = []
     for i in range(0, dg.rounds):  # 0: the first training, which flies without a round's change
         folder, flown = (run_dir / f"round-{i}" if i else run_dir), run_dir / f"round-{i + 1}" / "student.onnx"
-        change = learner.flight_export(learner.round_config(i + 1))
-        if change != (learner.flight_export(learner.round_config(i)) if i else {}):
+        change = _next_round_change(learner, i)
+        if change:
             # round i + 1 flew this checkpoint with its own change: its own export is a candidate, and so is
             # the checkpoint with the change (the file round i + 1 flew), shipped with that change
             own = folder / "student_out.onnx"
@@ -796,10 +815,10 @@ def _run_student_pipeline(pl: Pipeline, wf_path: Path, wf_sha: str, base: Path, 
     lyap_path = _resolve(base, e.lyapunov_onnx) if e.lyapunov_onnx else None
     attn_path = _resolve(base, e.attention_onnx) if e.attention_onnx else None
     if t.model == "dt":
-        cfg = _config(TrainDTConfig, t, lyapunov=LyapunovConfig(steps=t.lyapunov_steps), model=_config(DTConfig, t))
+        learner, cfg = _learner(pl)
         with clock("first training"):
             res = train(ds_dir, run_dir, cfg, log=lambda m: log(f"  {m}"))
-        learner, folders = _dt_learner(pl.dagger, cfg), [ds_dir]
+        folders = [ds_dir]
 
         def ship(folder: Path, **flight) -> None:  # flight: the next round's change, where it ships as flown
             export(folder, onnx_path, lyap_path, controller_id=e.controller_id, attention_onnx=attn_path,
@@ -807,11 +826,10 @@ def _run_student_pipeline(pl: Pipeline, wf_path: Path, wf_sha: str, base: Path, 
     elif t.model in ("lstm", "tcn", "mlp"):
         from training import train_student
 
-        scfg = _config(train_student.TrainStudentConfig, t, kind=t.model)
+        learner, scfg = _learner(pl)
         folders = [ds_dir] + [_resolve(base, f) for f in t.include]
         with clock("first training"):
             res = train_student.train(folders if t.include else ds_dir, run_dir, scfg, log=lambda m: log(f"  {m}"))
-        learner = _student_learner(pl.dagger, scfg)
         lyap_path = None
 
         def ship(folder: Path, **flight) -> None:  # flight: the next round's change, where it ships as flown
@@ -878,19 +896,13 @@ def export_round(pl: Pipeline, wf_path: Path, wf_sha: str, round_: int, out_dir:
     if not (folder / "checkpoint.pt").is_file():
         raise UsageError(f"{wf_path}: --round {round_}: no checkpoint at {_relative(folder, base)} "
                          f"(run `workflows run {wf_path.name}` first)")
-    if t.model == "dt":
-        cfg = _config(TrainDTConfig, t, lyapunov=LyapunovConfig(steps=t.lyapunov_steps), model=_config(DTConfig, t))
-        learner = _dt_learner(dg, cfg)
-    else:
-        from training import train_student
-
-        learner = _student_learner(dg, _config(train_student.TrainStudentConfig, t, kind=t.model))
+    learner, _ = _learner(pl)
     flight = {}
     if as_flown:
         if round_ >= rounds:
             raise UsageError(f"{wf_path}: --as-flown: round {round_} is the last; no round flew it")
-        flight = learner.flight_export(learner.round_config(round_ + 1))
-        if flight == (learner.flight_export(learner.round_config(round_)) if round_ else {}):
+        flight = _next_round_change(learner, round_)
+        if not flight:
             raise UsageError(f"{wf_path}: --as-flown: round {round_ + 1} flies round {round_} without a change")
     cid = f"{e.controller_id}_round{round_}" + ("_as_flown" if as_flown else "")
     out_dir.mkdir(parents=True, exist_ok=True)

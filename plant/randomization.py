@@ -83,6 +83,12 @@ JAM_ONSET_S = (5.0, 60.0)
 """range of the jam's onset time within the episode (uniform)"""
 ENGINE_ONSET_S = JAM_ONSET_S
 """range of the engine fault's onset time within the episode (uniform)"""
+DIHEDRAL_NAMES = ("scale.Clb", "scale.Clr")
+"""the rolling moments of sideslip and of yaw rate, which a damaged semi-wing weakens or reverses"""
+DIHEDRAL_MAX_SCALE = 0.5
+"""largest scale of a dihedral fault: the low end of the table's range of these rows"""
+DIHEDRAL_ONSET_S = JAM_ONSET_S
+"""range of the dihedral fault's onset time within the episode (uniform)"""
 
 
 @dataclass(frozen=True)
@@ -110,6 +116,12 @@ class AirframeMix:
     ENGINE_ONSET_S) to the episode's end, across redraws of the airframe: engine.thrust_scale uniform
     in [0, engine_max_scale] (0 is the engine out)"""
     engine_max_scale: float = 0.7
+    dihedral: float = 0.0
+    """share of the episodes with neither a jam nor an engine fault whose dihedral effect weakens or
+    reverses at a random time (uniform in DIHEDRAL_ONSET_S) to the episode's end, across redraws of the
+    airframe: each of DIHEDRAL_NAMES uniform in [dihedral_min_scale, DIHEDRAL_MAX_SCALE], below the
+    table's range (a fault family beyond the paper's table; 0, the default, draws nothing more)"""
+    dihedral_min_scale: float = -1.5
 
     def __post_init__(self) -> None:
         for name in ("design", "sparse"):
@@ -133,6 +145,11 @@ class AirframeMix:
         if not (np.isfinite(self.engine_max_scale) and 0.0 <= self.engine_max_scale < 1.0):
             raise InvalidValueError(
                 f"airframe mix: engine_max_scale = {self.engine_max_scale!r} must be in [0, 1)")
+        if not (np.isfinite(self.dihedral) and 0.0 <= self.dihedral <= 1.0):
+            raise InvalidValueError(f"airframe mix: dihedral = {self.dihedral!r} must be in [0, 1]")
+        if not (np.isfinite(self.dihedral_min_scale) and -3.0 <= self.dihedral_min_scale < DIHEDRAL_MAX_SCALE):
+            raise InvalidValueError(f"airframe mix: dihedral_min_scale = {self.dihedral_min_scale!r} "
+                                    f"must be in [-3, {DIHEDRAL_MAX_SCALE:g})")
         if not 1 <= self.sparse_rows <= len(PAPER_TABLE):
             raise InvalidValueError(
                 f"airframe mix: sparse_rows = {self.sparse_rows!r} must be in 1..{len(PAPER_TABLE)}")
@@ -206,6 +223,10 @@ class DomainRandomizer:
         elif self.enabled and self.mix.engine > 0.0 and float(rng.random()) < self.mix.engine:
             self._fault = {"engine.thrust_scale": float(rng.uniform(0.0, self.mix.engine_max_scale))}
             self._fault_kind, self._fault_t = "engine", float(rng.uniform(*ENGINE_ONSET_S))
+        elif self.enabled and self.mix.dihedral > 0.0 and float(rng.random()) < self.mix.dihedral:
+            self._fault = {n: float(rng.uniform(self.mix.dihedral_min_scale, DIHEDRAL_MAX_SCALE))
+                           for n in DIHEDRAL_NAMES}
+            self._fault_kind, self._fault_t = "dihedral", float(rng.uniform(*DIHEDRAL_ONSET_S))
         return dict(self.current)
 
     @property
@@ -217,6 +238,11 @@ class DomainRandomizer:
     def engine_fault(self) -> dict[str, float]:
         """This episode's engine fault (empty if none) and its onset time in s."""
         return dict(self._fault, onset_s=self._fault_t) if self._fault_kind == "engine" else {}
+
+    @property
+    def dihedral_fault(self) -> dict[str, float]:
+        """This episode's dihedral fault (empty if none) and its onset time in s."""
+        return dict(self._fault, onset_s=self._fault_t) if self._fault_kind == "dihedral" else {}
 
     def update(self, t_s: float) -> dict[str, float] | None:
         """New draw if the period elapsed at time ``t_s`` or the episode's fault sets in, else None."""

@@ -72,15 +72,18 @@ class CollectConfig:
     airframe_jam_aileron_max_norm: float = 0.3
     airframe_engine: float = 0.0
     airframe_engine_max_scale: float = 0.7
+    airframe_dihedral: float = 0.0
+    airframe_dihedral_min_scale: float = -1.5
     """the randomized airframes' joint distribution (plant.randomization.AirframeMix): shares of
     design-airframe and sparse draws, the most rows a sparse draw perturbs; the rest all rows at once;
     the shares of episodes with a jam (of the jams, the share on the aileron instead of the rudder) and
-    with an engine fault, and their severities"""
+    with an engine fault or a weakened or reversed dihedral effect, and their severities"""
 
     LATER_FIELDS: ClassVar[tuple[str, ...]] = ("teacher", "airframe_design", "airframe_sparse",
                                                "airframe_sparse_rows", "airframe_jam", "airframe_jam_max_norm",
                                                "airframe_engine", "airframe_engine_max_scale",
-                                               "airframe_jam_aileron", "airframe_jam_aileron_max_norm")
+                                               "airframe_jam_aileron", "airframe_jam_aileron_max_norm",
+                                               "airframe_dihedral", "airframe_dihedral_min_scale")
     """fields added after datasets were collected: hashed only when they differ from their default,
     so a dataset collected before a field existed keeps its identity"""
 
@@ -97,7 +100,8 @@ class CollectConfig:
     def airframes(self) -> AirframeMix:
         return AirframeMix(self.airframe_design, self.airframe_sparse, self.airframe_sparse_rows, self.airframe_jam,
                            self.airframe_jam_max_norm, self.airframe_jam_aileron, self.airframe_jam_aileron_max_norm,
-                           self.airframe_engine, self.airframe_engine_max_scale)
+                           self.airframe_engine, self.airframe_engine_max_scale, self.airframe_dihedral,
+                           self.airframe_dihedral_min_scale)
 
     def randomized(self, rng: np.random.Generator) -> bool:
         """Whether this episode's airframe is randomized: every expert episode's is (draws nothing)."""

@@ -21,7 +21,7 @@ from pathlib import Path
 
 from plant.envelope import H_MAX_FT, H_MIN_FT, VT_MAX_FPS, VT_MIN_FPS
 from plant.faults import get_scenario
-from plant.randomization import AirframeMix
+from plant.randomization import DIHEDRAL_MAX_SCALE, AirframeMix
 from plant.signals import ACTION, CONTROLLER_INPUTS
 
 
@@ -247,6 +247,9 @@ def _airframes(a: dict) -> str:
         if mix.get("jam_aileron"):
             jam += (f", {100 * mix['jam_aileron']:.0f} % of those jams on the aileron instead "
                     f"(0.1-{mix.get('jam_aileron_max_norm', 0.3):g} of its travel)")
+    if mix.get("dihedral"):
+        jam += (f", and in {100 * mix['dihedral']:.0f} % of the episodes without another fault a dihedral fault "
+                f"(scale.Clb, scale.Clr in [{mix.get('dihedral_min_scale', -1.5):g}, 0.5]) from a random time")
     return (f"a mixture of airframes within the paper's randomization ranges ({100 * mix['design']:.0f} % design "
             f"airframe, {100 * mix['sparse']:.0f} % sparse draws of 1 to {mix['sparse_rows']} rows of the table, "
             f"{100 * rest:.0f} % the paper's all-rows draws; plant/randomization.py AirframeMix), redrawn every 20 s"
@@ -299,6 +302,28 @@ def engine_deviation(dt: dict) -> str:
             "the paper's table has no engine row. "
             "The engine faults thrust_loss and engine_out lie inside this family, so for this student they are "
             "not unseen faults.")
+
+
+def dihedral_deviation(dt: dict) -> str:
+    """The deviation bullet of a DT whose training flights weaken or reverse the dihedral effect
+    (DAgger rounds with ``airframe_dihedral``, or expert data whose mixture draws them), or "" if none do."""
+    mix = dt.get("airframes") or {}
+    share = float(mix.get("dihedral", 0.0))
+    rounds = [r for r in dt.get("dagger_rounds") or [] if float(r.get("airframe_dihedral", share)) > 0]
+    where = [f"{100 * share:.0f} % of the randomized episodes without another fault in the expert data"] if share else []
+    if rounds:
+        shares = sorted({float(r.get("airframe_dihedral", share)) for r in rounds})
+        where.append(f"{' / '.join(f'{100 * v:.0f} %' for v in shares)} of those in DAgger "
+                     f"{_round_span([int(r['round']) for r in rounds])}")
+    if not where:
+        return ""
+    low = float(mix.get("dihedral_min_scale", AirframeMix.dihedral_min_scale))
+    lows = sorted({float(r.get("airframe_dihedral_min_scale", low)) for r in rounds} | ({low} if share else set()))
+    return (f"Dihedral faults in the training data ({', '.join(where)}): from a random time the rolling moments "
+            f"of sideslip and of yaw rate (scale.Clb, scale.Clr) are each scaled by a random value in "
+            f"[{' / '.join(f'{v:g}' for v in lows)}, {DIHEDRAL_MAX_SCALE:g}], below the paper's range (0.5-3), "
+            "negative values reversing the effect. The matrix's damaged_wing (both -1.0) has this signature "
+            "among its changes, so for this student it is not a fault unlike its training.")
 
 
 def _round_span(ids: list[int]) -> str:
@@ -543,7 +568,7 @@ def render(manifest: dict, summary: dict, summary_path: str, ablation: dict | No
     if ablation is not None:
         lines += [""] + ablation_lines(ablation, ablation_path)
     deviations = DEVIATIONS + ((jam_deviation(dt),) if (dt.get("airframes") or {}).get("jam") else ())
-    deviations += tuple(d for d in (engine_deviation(dt),) if d) + round_deviations(dt)
+    deviations += tuple(d for d in (engine_deviation(dt), dihedral_deviation(dt)) if d) + round_deviations(dt)
     deviations += tuple(d for d in (aux_deviation(dt), envelope_deviation(dt)) if d)
     lines += ["", "## Deviations from the paper", ""] + [f"- {d}" for d in deviations]
     lines += [

@@ -62,6 +62,11 @@ class DatasetStage:
     s) for the rest of the flight, to a thrust scale uniform in [0, airframe_engine_max_scale] (0: the
     engine out); 0: none (the paper)"""
     airframe_engine_max_scale: float = 0.7
+    airframe_dihedral: float = 0.0
+    """share of the randomized episodes with neither a jam nor an engine fault whose dihedral effect
+    (scale.Clb, scale.Clr) weakens or reverses at a random time (5-60 s) for the rest of the flight, each
+    uniform in [airframe_dihedral_min_scale, 0.5], below the paper's range; 0: none (the paper)"""
+    airframe_dihedral_min_scale: float = -1.5
 
     def airframe_keys(self) -> dict:
         """The airframe mixture as the collection configs' keys (training.collect.CollectConfig). The
@@ -77,6 +82,9 @@ class DatasetStage:
         if self.airframe_engine > 0.0:
             keys.update(airframe_engine=self.airframe_engine,
                         airframe_engine_max_scale=self.airframe_engine_max_scale)
+        if self.airframe_dihedral > 0.0:
+            keys.update(airframe_dihedral=self.airframe_dihedral,
+                        airframe_dihedral_min_scale=self.airframe_dihedral_min_scale)
         return keys
 
 
@@ -175,6 +183,10 @@ class DaggerStage:
     """share of randomized flights with an engine fault (DatasetStage.airframe_engine) in the rounds
     from ``airframe_engine_from_round`` on (None: the dataset's share in every round)"""
     airframe_engine_from_round: int = 1
+    airframe_dihedral: float | None = None
+    """share of randomized flights with a dihedral fault (DatasetStage.airframe_dihedral) in the rounds
+    from ``airframe_dihedral_from_round`` on (None: the dataset's share in every round)"""
+    airframe_dihedral_from_round: int = 1
     jam_window_fraction: float = 0.0
     """fine-tuning of the rounds from ``jam_window_from_round`` on: share of the mid-flight windows
     that end with a jammed surface (training.train_dt.TrainDTConfig.jam_window_fraction)"""
@@ -369,8 +381,8 @@ def _resolve(base: Path, p: str) -> Path:
 
 
 def _round_airframe_keys(dg: DaggerStage, d: DatasetStage, i: int) -> dict:
-    """The airframe mixture of DAgger round ``i``: the dataset's, with the round's jam, aileron-jam and
-    engine-fault shares."""
+    """The airframe mixture of DAgger round ``i``: the dataset's, with the round's jam, aileron-jam,
+    engine-fault and dihedral-fault shares."""
     return _round_dataset(dg, d, i).airframe_keys()
 
 
@@ -383,6 +395,8 @@ def _round_dataset(dg: DaggerStage, d: DatasetStage, i: int) -> DatasetStage:
         d = replace(d, airframe_jam_aileron=dg.airframe_jam_aileron)
     if dg.airframe_engine is not None and i >= dg.airframe_engine_from_round:
         d = replace(d, airframe_engine=dg.airframe_engine)
+    if dg.airframe_dihedral is not None and i >= dg.airframe_dihedral_from_round:
+        d = replace(d, airframe_dihedral=dg.airframe_dihedral)
     return d
 
 
@@ -588,6 +602,8 @@ def _dagger_rounds(dg: DaggerStage, learner: _Learner, d: DatasetStage, folders:
                          if "airframe_jam_aileron" in airframes else {}),
                       **({k: airframes[k] for k in ("airframe_engine", "airframe_engine_max_scale")}
                          if "airframe_engine" in airframes else {}),
+                      **({k: airframes[k] for k in ("airframe_dihedral", "airframe_dihedral_min_scale")}
+                         if "airframe_dihedral" in airframes else {}),
                       **learner.round_notes(round_cfg)})
         folders.append(ds_i)
         with clock(f"dagger round {i}: fine-tune"):

@@ -269,12 +269,54 @@ def test_a_mix_without_aileron_jams_draws_as_before():
         assert ra.random() == rb.random() and "aileron.jam" not in b.jam
 
 
+def test_dihedral_faults_weaken_or_reverse_the_dihedral_only_in_flights_without_another_fault():
+    from plant.randomization import DIHEDRAL_MAX_SCALE, DIHEDRAL_NAMES
+
+    mix = AirframeMix(design=0.15, sparse=0.65, jam=0.3, engine=0.3, dihedral=0.6, dihedral_min_scale=-1.2)
+    n_dihedral, scales = 0, []
+    for seed in range(300):
+        dr = DomainRandomizer(resample_period_s=20.0, mix=mix)
+        first = dr.reset(np.random.default_rng(seed))
+        fault = dr.dihedral_fault
+        if not fault:
+            continue
+        n_dihedral += 1
+        assert not dr.jam and not dr.engine_fault  # one fault a flight
+        assert set(fault) == {*DIHEDRAL_NAMES, "onset_s"} and 5.0 <= fault["onset_s"] <= 60.0
+        for n in DIHEDRAL_NAMES:
+            assert -1.2 <= fault[n] <= DIHEDRAL_MAX_SCALE
+            scales.append(fault[n])
+            assert first.get(n, 1.0) != fault[n]  # not from the start
+        later = [(t, d) for t in np.arange(0.1, 100.0, 0.1) if (d := dr.update(float(t))) is not None]
+        onset = next(t for t, d in later if d.get(DIHEDRAL_NAMES[0]) == fault[DIHEDRAL_NAMES[0]])
+        assert onset == pytest.approx(fault["onset_s"], abs=0.11)
+        # it stays across the airframe's redraws, which draw these rows in the table's own range
+        after = [d for t, d in later if t > onset + 1.0]
+        assert all(d[n] == fault[n] for d in after for n in DIHEDRAL_NAMES)
+        assert all(n not in d or d[n] != fault[n] for t, d in later if t < onset - 1.0 for n in DIHEDRAL_NAMES)
+    # about 0.6 of the 0.7 * 0.7 of flights without a jam or an engine fault
+    assert n_dihedral / 300 == pytest.approx(0.6 * 0.7 * 0.7, abs=0.08)
+    assert min(scales) < 0.0 < max(scales)  # reversed and weakened both drawn
+
+
+def test_a_mix_without_dihedral_faults_draws_as_before():
+    a = DomainRandomizer(mix=AirframeMix(design=0.1, sparse=0.5, jam=0.5, engine=0.3, jam_aileron=0.3))
+    b = DomainRandomizer(mix=AirframeMix(design=0.1, sparse=0.5, jam=0.5, engine=0.3, jam_aileron=0.3,
+                                         dihedral=0.0, dihedral_min_scale=-0.5))
+    for seed in range(30):
+        ra, rb = np.random.default_rng(seed), np.random.default_rng(seed)
+        assert a.reset(ra) == b.reset(rb) and a.jam == b.jam and a.engine_fault == b.engine_fault
+        assert ra.random() == rb.random() and b.dihedral_fault == {}
+
+
 @pytest.mark.parametrize("kw", [{"design": -0.1}, {"sparse": 1.5}, {"design": 0.6, "sparse": 0.6},
                                 {"sparse_rows": 0}, {"sparse_rows": 18}, {"design": float("nan")},
                                 {"jam": 1.5}, {"jam_max_norm": 0.05}, {"jam_max_norm": float("nan")},
                                 {"jam_aileron": 1.2}, {"jam_aileron": float("nan")}, {"jam_aileron_max_norm": 0.0},
                                 {"jam_aileron_max_norm": 1.5},
-                                {"engine": -0.5}, {"engine": float("inf")}, {"engine_max_scale": 1.0}])
+                                {"engine": -0.5}, {"engine": float("inf")}, {"engine_max_scale": 1.0},
+                                {"dihedral": 1.1}, {"dihedral": float("nan")}, {"dihedral_min_scale": 0.5},
+                                {"dihedral_min_scale": -4.0}])
 def test_bad_mix_is_refused_with_its_key(kw):
     with pytest.raises(InvalidValueError, match=next(iter(kw)) if "design" not in kw or len(kw) == 1 else "design"):
         AirframeMix(**kw)

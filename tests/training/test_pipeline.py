@@ -401,6 +401,11 @@ def test_dagger_rounds_switch_to_their_own_jam_share():
     assert "airframe_jam_aileron" not in d.airframe_keys()
     assert DatasetStage(out="x", airframe_jam=0.2, airframe_jam_aileron=0.4,
                         airframe_jam_aileron_max_norm=0.25).airframe_keys()["airframe_jam_aileron_max_norm"] == 0.25
+    # dihedral faults: from their own round on; absent from the keys while 0
+    dih = DaggerStage(out="y", rounds=12, airframe_dihedral=0.5, airframe_dihedral_from_round=11)
+    assert "airframe_dihedral" not in _round_airframe_keys(dih, d, 10) and "airframe_dihedral" not in d.airframe_keys()
+    assert _round_airframe_keys(dih, d, 11) == {**d.airframe_keys(), "airframe_dihedral": 0.5,
+                                                "airframe_dihedral_min_scale": -1.5}
     # a recipe without jams keeps its keys (and so its rounds' data) as they were
     plain = DatasetStage(out="x")
     assert _round_airframe_keys(DaggerStage(out="y"), plain, 3) == plain.airframe_keys()
@@ -492,6 +497,22 @@ def test_model_card_brings_the_jammed_aileron_into_training_only_with_aileron_ja
     assert "| jammed_aileron (*aileron jam, in training for this DT*) |" in marked
     assert "in 1 of 1 held-out faults outside its training (jammed_aileron is inside it)" in marked
     assert "crashes where the FCS does not in heavy_aft_cg" in marked
+
+
+def test_model_card_names_the_dihedral_fault_rounds_and_only_when_there_are_some():
+    from training.model_card import _airframes, dihedral_deviation
+
+    plain = {"airframes": {"design": 0.15, "sparse": 0.65, "sparse_rows": 3, "jam": 0.2},
+             "dagger_rounds": [{"round": i, "airframe_jam": 0.5} for i in (1, 2, 3)]}
+    assert dihedral_deviation(plain) == "" and "dihedral" not in _airframes(plain)
+    rounds = {**plain, "dagger_rounds": [{"round": 1, "airframe_jam": 0.5}] + [
+        {"round": i, "airframe_jam": 0.5, "airframe_dihedral": 0.5, "airframe_dihedral_min_scale": -1.5}
+        for i in (2, 3)]}
+    text = dihedral_deviation(rounds)
+    assert "50 % of those in DAgger rounds 2-3" in text and "[-1.5, 0.5]" in text and "damaged_wing" in text
+    data = {**plain, "airframes": {**plain["airframes"], "dihedral": 0.2, "dihedral_min_scale": -1.0}}
+    assert "20 % of the randomized episodes without another fault in the expert data" in dihedral_deviation(data)
+    assert "[-1, 0.5]" in _airframes(data)
 
 
 def test_model_card_names_the_engine_fault_rounds_and_only_when_there_are_some():
@@ -990,6 +1011,8 @@ def test_manifest_paths_stay_relative_when_runs_is_a_link_to_another_disk(tmp_pa
     ("dataset", "airframe_jam_aileron_max_norm", 0.0, "dataset"),
     ("dagger", "airframe_jam_aileron", -0.2, "dagger round 9"),
     ("dagger", "airframe_jam", 2.0, "dagger round 8"),
+    ("dataset", "airframe_dihedral_min_scale", 0.7, "dataset"),
+    ("dagger", "airframe_dihedral", 1.5, "dagger round 9"),
 ])
 def test_a_bad_airframe_share_is_refused_before_anything_runs(tmp_path, capsys, stage, key, value, where):
     """workflows validate names the stage, the first round and the key of an airframe mixture that no

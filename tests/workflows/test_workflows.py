@@ -495,7 +495,8 @@ def test_library_holds_the_shipped_workflows():
 def test_auxiliary_head_arms_change_only_what_their_headers_say():
     """train_dt_aux.yaml is train_dt.yaml with the head (train.aux_weight) in folders of its own;
     train_dt_aux_ail.yaml is train_dt_aux.yaml with rounds 16-18 putting 30 % of the jams on the
-    aileron (its range set in the dataset stage, which leaves the expert data's keys as they are)."""
+    aileron (its range set in the dataset stage, which leaves the expert data's keys as they are);
+    train_dt_aux_dih.yaml is train_dt_aux_ail.yaml with dihedral faults in rounds 16-20."""
     from dataclasses import asdict
 
     from workflows.pipeline import _round_airframe_keys
@@ -516,7 +517,19 @@ def test_auxiliary_head_arms_change_only_what_their_headers_say():
             pl_aux.dagger, pl_aux.dataset, i)
     r16 = _round_airframe_keys(pl_ail.dagger, pl_ail.dataset, 16)
     assert (ail["dagger"]["rounds"], r16["airframe_jam_aileron"], r16["airframe_jam_aileron_max_norm"]) == (18, 0.3, 0.25)
-    for arm in (aux, ail):
+    # train_dt_aux_dih.yaml: train_dt_aux_ail.yaml plus dihedral faults in rounds 16-20
+    dih = asdict(load_workflow("train_dt_aux_dih.yaml")[0])
+    assert dih["train"] == {**ail["train"], "out": "runs/train/dt_dih"} and dih["dataset"] == ail["dataset"]
+    assert {k for k in dih["dagger"] if dih["dagger"][k] != ail["dagger"][k]} == {
+        "out", "rounds", "airframe_dihedral", "airframe_dihedral_from_round"}
+    pl_dih = load_workflow("train_dt_aux_dih.yaml")[0]
+    for i in range(1, 16):
+        assert _round_airframe_keys(pl_dih.dagger, pl_dih.dataset, i) == _round_airframe_keys(
+            pl_aux.dagger, pl_aux.dataset, i)
+    r16 = _round_airframe_keys(pl_dih.dagger, pl_dih.dataset, 16)
+    assert r16 == {**_round_airframe_keys(pl_ail.dagger, pl_ail.dataset, 16), "airframe_dihedral": 0.5,
+                   "airframe_dihedral_min_scale": -1.5} and dih["dagger"]["rounds"] == 20
+    for arm in (aux, ail, dih):
         assert all(not str(v).startswith("artifacts/") for v in arm["export"].values() if isinstance(v, str))
         assert not arm["manifest"].startswith("artifacts/")
 

@@ -310,7 +310,8 @@ def dihedral_deviation(dt: dict) -> str:
     mix = dt.get("airframes") or {}
     share = float(mix.get("dihedral", 0.0))
     rounds = [r for r in dt.get("dagger_rounds") or [] if float(r.get("airframe_dihedral", share)) > 0]
-    where = [f"{100 * share:.0f} % of the randomized episodes without another fault in the expert data"] if share else []
+    where = ([f"{100 * share:.0f} % of the randomized episodes without another fault in the expert data"]
+             if share else [])
     if rounds:
         shares = sorted({float(r.get("airframe_dihedral", share)) for r in rounds})
         where.append(f"{' / '.join(f'{100 * v:.0f} %' for v in shares)} of those in DAgger "

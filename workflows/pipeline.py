@@ -12,6 +12,7 @@ need it.
 from __future__ import annotations
 
 import json
+import math
 import os
 import signal
 import threading
@@ -231,11 +232,34 @@ class DaggerStage:
     """candidates (0: the first training, i: round i) that fly the second stage besides the top ones,
     whatever their first-stage rank: an arm that adds rounds names the round shipped before it, so that
     it ships only what beats that round on the large stage"""
+    validation_averages: list[WeightAverage] = field(default_factory=list)
+    """further candidates of the gate's first stage: weight averages of rounds (``{rounds: [15, 18],
+    weights: [0.7, 0.3]}``), each validated and ranked like a round, and shipped if it is the best
+    (the shipped round's manifest entry then names the average); rounds that fine-tune the same first
+    training stay close in weight space, so an average of a round that flies the matrix well and a
+    later one that learned a new fault kind can keep most of both"""
     validation_from_round: int = 0
     """the first candidate that may ship: 0 is the first training, i the student after round i. An
     arm that adds rounds to trained ones (a new fault kind in its data) ships one of its own rounds"""
     seed: int = 100000
     """episode seeds of round i start at seed + i * 10000 (apart from the expert data's)"""
+
+
+@dataclass(frozen=True)
+class WeightAverage:
+    """A gate candidate that is no round of its own: the weighted mean of rounds' network weights
+    (training.average.average_checkpoints), flown as the last of its rounds is flown."""
+
+    rounds: list[int]
+    """two or more DAgger rounds of this run, in increasing order"""
+    weights: list[float]
+    """one per round, positive, summing to 1"""
+
+    def label(self) -> str:
+        return "average of rounds " + ", ".join(f"{r} ({w:g})" for r, w in zip(self.rounds, self.weights, strict=True))
+
+    def folder_name(self) -> str:
+        return "average-" + "-".join(f"r{r}w{w:g}" for r, w in zip(self.rounds, self.weights, strict=True))
 
 
 @dataclass(frozen=True)
@@ -328,6 +352,22 @@ def check_dagger_stage(pl: Pipeline, path: Path) -> None:
     if dg.validation_final_rounds and dg.validation_final_episodes <= 0:
         raise UsageError(f"{path}: dagger.validation_final_rounds: {dg.validation_final_rounds!r} needs a second "
                          f"stage (validation_final_episodes > 0)")
+    for k, avg in enumerate(dg.validation_averages):
+        where = f"{path}: dagger.validation_averages[{k}]"
+        if dg.validation_episodes <= 0:
+            raise UsageError(f"{where}: needs a validation stage (validation_episodes > 0)")
+        if len(avg.rounds) < 2 or len(avg.weights) != len(avg.rounds):
+            raise UsageError(f"{where}: rounds {avg.rounds!r} and weights {avg.weights!r}: two or more rounds, "
+                             "one weight each")
+        if sorted(set(avg.rounds)) != list(avg.rounds) or not all(
+                max(1, dg.validation_from_round) <= r <= dg.rounds for r in avg.rounds):
+            raise UsageError(f"{where}: rounds {avg.rounds!r} must be distinct and increasing, in "
+                             f"{max(1, dg.validation_from_round)}..{dg.rounds} (rounds that may ship)")
+        if not all(math.isfinite(w) and w > 0 for w in avg.weights) or abs(sum(avg.weights) - 1.0) > 1e-6:
+            raise UsageError(f"{where}: weights {avg.weights!r} must be positive and sum to 1")
+        if dg.integral_action is not None and len({r >= dg.integral_action_from_round for r in avg.rounds}) > 1:
+            raise UsageError(f"{where}: rounds {avg.rounds!r} fly with and without the integral action (from round "
+                             f"{dg.integral_action_from_round}); only rounds flown alike can be averaged")
     if dg.jammed_label is not None and dg.jammed_label not in JAMMED_LABELS:
         raise UsageError(f"{path}: dagger.jammed_label: {dg.jammed_label!r} is not one of {', '.join(JAMMED_LABELS)}")
     if dg.fine_errors is not None:
@@ -640,7 +680,8 @@ def _select_round(dg: DaggerStage, learner: _Learner, run_dir: Path, last: Path,
         tmp = last / ".student_out.onnx.tmp"
         learner.export(last, tmp, controller_id="dagger-final-student")
         tmp.replace(final)
-    # (round, checkpoint folder, student file, export keywords, as flown by the next round with its change)
+    # (round, checkpoint folder, student file, export keywords, as flown by the next round with its change,
+    # the weight average it is or None)
     candidates = []
     for i in range(0, dg.rounds):  # 0: the first training, which flies without a round's change
         folder, flown = (run_dir / f"round-{i}" if i else run_dir), run_dir / f"round-{i + 1}" / "student.onnx"
@@ -654,11 +695,13 @@ def _select_round(dg: DaggerStage, learner: _Learner, run_dir: Path, last: Path,
                 learner.export(folder, tmp,
                                controller_id=f"dagger-round-{i}-student" if i else "first-training-student")
                 tmp.replace(own)
-            candidates.append((i, folder, own, {}, False))
-            candidates.append((i, folder, flown, change, True))
+            candidates.append((i, folder, own, {}, False, None))
+            candidates.append((i, folder, flown, change, True, None))
         else:
-            candidates.append((i, folder, flown, {}, False))
-    candidates.append((dg.rounds, last, final, {}, False))
+            candidates.append((i, folder, flown, {}, False, None))
+    candidates.append((dg.rounds, last, final, {}, False, None))
+    for avg in dg.validation_averages:
+        candidates.append(_average_candidate(learner, run_dir, avg))
     cache_path = run_dir / "validation.json"
     cache = json.loads(cache_path.read_text()) if cache_path.is_file() else {}
 
@@ -667,16 +710,24 @@ def _select_round(dg: DaggerStage, learner: _Learner, run_dir: Path, last: Path,
     def stage(indices: list[int], episodes: int, field: str, title: str) -> list[tuple]:
         rows = []
         for k in indices:
-            i, folder, onnx_file, _, as_flown = candidates[k]
+            i, folder, onnx_file, _, as_flown, avg = candidates[k]
+            if avg is not None:
+                with clock(f"{title} of the {avg.label()}"):
+                    v = _validation(cache, cache_path, onnx_file, episodes, dg.validation_steps)
+                rows.append((v["crash_rate"], -v["return_mean"], k))
+                log(f"  {title} of the {avg.label()}: crash {100 * v['crash_rate']:.1f} %, "
+                    f"return {v['return_mean']:.1f} over {v['episodes']} cases" + _lost(v))
+                entry = _average_entry(parts[i - 1], avg)
+                entry[field] = v
+                continue
             with clock(f"{title} of round {i}" + (" as flown" if as_flown else "")):
                 v = _validation(cache, cache_path, onnx_file, episodes, dg.validation_steps)
             rows.append((v["crash_rate"], -v["return_mean"], k))
-            lost = ", ".join(f"{s} {c['crashes']}" for s, c in (v.get("by_scenario") or {}).items() if c["crashes"])
             name = "first training" if i == 0 else f"after DAgger round {i}"
             name += f", as round {i + 1} flew it" if as_flown else ""
             log(f"  {title} of round {i} ({name}): "
                 f"crash {100 * v['crash_rate']:.1f} %, return {v['return_mean']:.1f} over {v['episodes']} cases"
-                + (f" (lost: {lost})" if lost else ""))
+                + _lost(v))
             if i > 0:
                 parts[i - 1][field + ("_as_flown" if as_flown else "")] = v
             elif as_flown:  # the first training as round 1 flew it
@@ -690,17 +741,54 @@ def _select_round(dg: DaggerStage, learner: _Learner, run_dir: Path, last: Path,
     best = min(rows)
     if dg.validation_final_episodes > 0:
         finalists = [r[2] for r in sorted(rows)[:max(1, dg.validation_final_top)]]
-        finalists += [k for k in eligible if candidates[k][0] in dg.validation_final_rounds and k not in finalists]
+        finalists += [k for k in eligible if candidates[k][0] in dg.validation_final_rounds and candidates[k][5] is None
+                      and k not in finalists]
         best = min(stage(finalists, dg.validation_final_episodes, "validation_final", "final validation"))
-    i, folder, _, kwargs, as_flown = candidates[best[2]]
-    log(f"  shipping round {i} ({folder})" + (f", with round {i + 1}'s change" if as_flown else ""))
+    i, folder, _, kwargs, as_flown, shipped_avg = candidates[best[2]]
+    log("  shipping " + (f"the {shipped_avg.label()}" if shipped_avg is not None else f"round {i}") + f" ({folder})"
+        + (f", with round {i + 1}'s change" if as_flown else ""))
     for p in parts:
         p["shipped"] = p["round"] == i
         if p["shipped"] and as_flown:
             p["shipped_as_flown"] = True
+        if p["shipped"] and shipped_avg is not None:
+            p["shipped_average"] = {"rounds": list(shipped_avg.rounds), "weights": list(shipped_avg.weights)}
     if i == 0 and as_flown:
         first["shipped_as_flown"] = True
     return folder, i, first, kwargs
+
+
+def _lost(v: dict) -> str:
+    lost = ", ".join(f"{s} {c['crashes']}" for s, c in (v.get("by_scenario") or {}).items() if c["crashes"])
+    return f" (lost: {lost})" if lost else ""
+
+
+def _average_candidate(learner: _Learner, run_dir: Path, avg: WeightAverage) -> tuple:
+    """The gate's candidate of a weight average: its checkpoint (written once, in ``run_dir``) and its
+    student, exported as the last of its rounds is on its own (its next round's change not added), keyed
+    to that round."""
+    from training.average import average_checkpoints
+
+    folder = run_dir / avg.folder_name()
+    ckpt = folder / "checkpoint.pt"
+    if not ckpt.exists():
+        average_checkpoints([run_dir / f"round-{r}" / "checkpoint.pt" for r in avg.rounds], list(avg.weights), ckpt)
+    student = folder / "student_out.onnx"
+    if not student.exists():  # the checkpoint carries its rounds' integral action, as a round's own does
+        tmp = folder / ".student_out.onnx.tmp"
+        learner.export(folder, tmp, controller_id=f"dagger-{avg.folder_name()}-student".replace(".", "_"))
+        tmp.replace(student)
+    return (avg.rounds[-1], folder, student, {}, False, avg)
+
+
+def _average_entry(part: dict, avg: WeightAverage) -> dict:
+    """The manifest entry of a weight average in its last round's ``parts`` entry (``averages``)."""
+    entries = part.setdefault("averages", [])
+    for e in entries:
+        if e["rounds"] == list(avg.rounds) and e["weights"] == list(avg.weights):
+            return e
+    entries.append({"rounds": list(avg.rounds), "weights": list(avg.weights)})
+    return entries[-1]
 
 
 def _validation(cache: dict, cache_path: Path, onnx_file: Path, episodes: int, steps: int) -> dict:

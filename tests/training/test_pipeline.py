@@ -1032,3 +1032,88 @@ def test_a_bad_airframe_share_is_refused_before_anything_runs(tmp_path, capsys, 
     assert main(["validate", str(path)]) == 2
     err = capsys.readouterr().err
     assert f"{where}: airframe mix: {key.removeprefix('airframe_')} = {value!r}" in err and str(path) in err
+
+
+def test_a_weight_average_of_rounds_is_a_gate_candidate_and_ships_where_it_flies_best(tmp_path, monkeypatch):
+    """dagger.validation_averages: the mean of rounds 2 and 3's weights is validated beside the rounds;
+    where it flies best it ships, from its own folder, and the last round's manifest entry names it."""
+    import torch
+
+    from workflows import pipeline
+    from workflows.pipeline import DaggerStage, WeightAverage, _select_round
+
+    for i in range(1, 4):
+        (tmp_path / f"round-{i}").mkdir()
+        (tmp_path / f"round-{i}" / "student.onnx").write_bytes(f"student before round {i}".encode())
+        torch.save({"model": {"w": torch.full((2,), float(i)), "steps": torch.tensor(i)}, "obs_mean": [0.0, 1.0]},
+                   tmp_path / f"round-{i}" / "checkpoint.pt")
+    (tmp_path / "round-3" / "student_out.onnx").write_bytes(b"student after round 3")
+    exported = []
+
+    def export(folder, path, controller_id, **kw):
+        exported.append((folder.name, kw))
+        path.write_bytes(f"own export of {folder.name}".encode())
+
+    scores = {"student before round 2": -150.0, "student before round 3": -140.0, "student after round 3": -145.0,
+              "own export of average-r2w0.25-r3w0.75": -130.0}
+    monkeypatch.setattr(pipeline, "_validation", lambda cache, path, onnx_file, episodes, steps: {
+        "crash_rate": 0.0, "return_mean": scores[onnx_file.read_text()], "episodes": 8 * episodes})
+    learner = pipeline._Learner(None, export, lambda i: i)
+    avg = WeightAverage(rounds=[2, 3], weights=[0.25, 0.75])
+    dg = DaggerStage(out="x", rounds=3, validation_episodes=1, validation_from_round=1, validation_averages=[avg])
+    parts = [{"round": i} for i in range(1, 4)]
+    folder, shipped, _, kwargs = _select_round(dg, learner, tmp_path, tmp_path / "round-3", parts, log=lambda m: None)
+    assert (folder, shipped, kwargs) == (tmp_path / "average-r2w0.25-r3w0.75", 3, {})
+    ck = torch.load(folder / "checkpoint.pt", weights_only=False)
+    assert torch.allclose(ck["model"]["w"], torch.full((2,), 0.25 * 2 + 0.75 * 3))
+    assert int(ck["model"]["steps"]) == 3  # integer entries are the last round's
+    assert [e["weight"] for e in ck["averaged_from"]] == [0.25, 0.75]
+    assert parts[2]["shipped"] and parts[2]["shipped_average"] == {"rounds": [2, 3], "weights": [0.25, 0.75]}
+    assert parts[2]["averages"][0]["validation"]["return_mean"] == -130.0
+    assert parts[2]["validation"]["return_mean"] == -145.0  # the round's own result stays its own
+    # where the average flies worse, the best round ships and nothing names the average as shipped
+    scores["own export of average-r2w0.25-r3w0.75"] = -160.0
+    parts = [{"round": i} for i in range(1, 4)]
+    folder, shipped, _, _ = _select_round(dg, learner, tmp_path, tmp_path / "round-3", parts, log=lambda m: None)
+    assert (folder, shipped) == (tmp_path / "round-2", 2) and not any("shipped_average" in p for p in parts)
+    assert exported.count(("average-r2w0.25-r3w0.75", {})) == 1  # exported once, then kept
+
+
+def test_average_checkpoints_refuses_what_cannot_be_averaged(tmp_path):
+    import torch
+
+    from training.average import average_checkpoints
+
+    a, b, c = tmp_path / "a.pt", tmp_path / "b.pt", tmp_path / "c.pt"
+    torch.save({"model": {"w": torch.zeros(2)}, "obs_mean": [0.0]}, a)
+    torch.save({"model": {"w": torch.ones(2)}, "obs_mean": [0.0]}, b)
+    torch.save({"model": {"w": torch.ones(2)}, "obs_mean": [5.0]}, c)
+    with pytest.raises(ValueError, match="obs_mean"):
+        average_checkpoints([a, c], [0.5, 0.5], tmp_path / "out.pt")
+    with pytest.raises(ValueError, match="sum to 1"):
+        average_checkpoints([a, b], [0.5, 0.6], tmp_path / "out.pt")
+    with pytest.raises(ValueError, match="2 or more"):
+        average_checkpoints([a], [1.0], tmp_path / "out.pt")
+    torch.save({"model": {"w": torch.ones(3)}, "obs_mean": [0.0]}, c)
+    with pytest.raises(ValueError, match="another shape"):
+        average_checkpoints([a, c], [0.5, 0.5], tmp_path / "out.pt")
+    assert not (tmp_path / "out.pt").exists()
+
+
+@pytest.mark.parametrize("avg, message", [
+    ("{rounds: [14], weights: [1.0]}", "two or more rounds"),
+    ("{rounds: [13, 14], weights: [0.5, 0.6]}", "must be positive and sum to 1"),
+    ("{rounds: [14, 13], weights: [0.5, 0.5]}", "distinct and increasing"),
+    ("{rounds: [14, 15], weights: [0.5, 0.5]}", "with and without the integral action"),
+    ("{rounds: [13, 99], weights: [0.5, 0.5]}", "must be distinct and increasing, in 13..15"),
+    ("{rounds: [12, 14], weights: [0.5, 0.5]}", "must be distinct and increasing, in 13..15"),
+])
+def test_a_bad_weight_average_is_refused_before_anything_runs(tmp_path, capsys, avg, message):
+    from pathlib import Path
+
+    text = (Path(__file__).parents[2] / "workflows/library/train_dt.yaml").read_text()
+    path = tmp_path / "bad.yaml"
+    path.write_text(text.replace("\ndagger:\n", f"\ndagger:\n  validation_averages: [{avg}]\n"))
+    assert main(["validate", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert "dagger.validation_averages[0]" in err and message in err and str(path) in err

@@ -327,6 +327,26 @@ def dihedral_deviation(dt: dict) -> str:
             "among its changes, so for this student it is not a fault unlike its training.")
 
 
+def _average_name(a: dict) -> str:
+    return "average of rounds " + ", ".join(f"{r} ({w:g})" for r, w in zip(a["rounds"], a["weights"], strict=True))
+
+
+def _shipped_average_entry(r: dict) -> dict:
+    sa = r["shipped_average"]
+    return next((a for a in r.get("averages") or [] if a["rounds"] == sa["rounds"] and a["weights"] == sa["weights"]),
+                {})
+
+
+def average_deviation(dt: dict) -> str:
+    """The deviation bullet of a DT whose shipped network is a weight average of rounds, or ""."""
+    shipped = [r for r in dt.get("dagger_rounds") or [] if r.get("shipped_average")]
+    if not shipped:
+        return ""
+    return (f"Weight average of rounds: the shipped network is the {_average_name(shipped[0]['shipped_average'])}, "
+            "their weights averaged tensor by tensor (training/average.py), a candidate of the validation gate "
+            "beside the rounds themselves; the paper ships one trained network.")
+
+
 def _round_span(ids: list[int]) -> str:
     return f"round {ids[0]}" if len(ids) == 1 else f"rounds {ids[0]}-{ids[-1]}"
 
@@ -433,6 +453,9 @@ def validation_lines(dt: dict) -> list[str]:
         return []
     tail = "_as_flown" if shipped[0].get("shipped_as_flown") else ""
     v = shipped[0].get("validation_final" + tail) or shipped[0].get("validation" + tail) or {}
+    if shipped[0].get("shipped_average"):
+        a = _shipped_average_entry(shipped[0])
+        v = a.get("validation_final") or a.get("validation") or {}
     lost = {s: int(c["crashes"]) for s, c in (v.get("by_scenario") or {}).items() if c.get("crashes")}
     if not lost:
         return []
@@ -530,9 +553,12 @@ def render(manifest: dict, summary: dict, summary_path: str, ablation: dict | No
         flown = lambda r: (f"; as round {r['round'] + 1} flew it (with its change): {val(r['validation_as_flown'])}"  # noqa: E731
                            if r.get("validation_as_flown") else "")
         ship = lambda r: (f"yes, with round {r['round'] + 1}'s change" if r.get("shipped_as_flown")  # noqa: E731
+                          else f"its {_average_name(r['shipped_average'])}" if r.get("shipped_average")
                           else "yes" if r.get("shipped") else "")
+        avgs = lambda r: "".join(f"; {_average_name(a)}: {val(a.get('validation'))}"  # noqa: E731
+                                 for a in r.get("averages") or [])
         lines += [f"| {r['round']} | {100 * r['teacher_fraction']:.1f} % | {r['episodes']} | {r['crashed_episodes']} | "
-                  f"{r['steps']:,} | `{r['dataset_sha256'][:16]}…` | {val(r.get('validation'))}{flown(r)} | "
+                  f"{r['steps']:,} | `{r['dataset_sha256'][:16]}…` | {val(r.get('validation'))}{flown(r)}{avgs(r)} | "
                   f"{ship(r)} |" for r in rounds]
         if first:
             n = first["episodes"]
@@ -570,7 +596,7 @@ def render(manifest: dict, summary: dict, summary_path: str, ablation: dict | No
         lines += [""] + ablation_lines(ablation, ablation_path)
     deviations = DEVIATIONS + ((jam_deviation(dt),) if (dt.get("airframes") or {}).get("jam") else ())
     deviations += tuple(d for d in (engine_deviation(dt), dihedral_deviation(dt)) if d) + round_deviations(dt)
-    deviations += tuple(d for d in (aux_deviation(dt), envelope_deviation(dt)) if d)
+    deviations += tuple(d for d in (aux_deviation(dt), envelope_deviation(dt), average_deviation(dt)) if d)
     lines += ["", "## Deviations from the paper", ""] + [f"- {d}" for d in deviations]
     lines += [
         "",

@@ -1117,3 +1117,19 @@ def test_a_bad_weight_average_is_refused_before_anything_runs(tmp_path, capsys, 
     assert main(["validate", str(path)]) == 2
     err = capsys.readouterr().err
     assert "dagger.validation_averages[0]" in err and message in err and str(path) in err
+
+
+def test_model_card_names_a_shipped_weight_average_and_its_validation():
+    from training.model_card import average_deviation, validation_lines
+
+    rounds = [{"round": 15, "shipped": False, "validation": {"crash_rate": 0.0, "return_mean": -144.8, "episodes": 80}},
+              {"round": 18, "shipped": True, "shipped_average": {"rounds": [15, 18], "weights": [0.7, 0.3]},
+               "validation_final": {"crash_rate": 0.0, "return_mean": -150.0, "episodes": 800},
+               "averages": [{"rounds": [15, 18], "weights": [0.7, 0.3], "validation_final": {
+                   "crash_rate": 0.00125, "return_mean": -140.0, "episodes": 800,
+                   "by_scenario": {"jammed_rudder": {"crashes": 1, "episodes": 100, "return_mean": -200.0}}}}]}]
+    dt = {"dagger_rounds": rounds}
+    assert "average of rounds 15 (0.7), 18 (0.3)" in average_deviation(dt)
+    assert average_deviation({"dagger_rounds": rounds[:1]}) == ""
+    text = "\n".join(validation_lines(dt))
+    assert "800 cases" in text and "jammed_rudder 1 of 100" in text  # the average's own result, not round 18's

@@ -529,7 +529,13 @@ def test_auxiliary_head_arms_change_only_what_their_headers_say():
     r16 = _round_airframe_keys(pl_dih.dagger, pl_dih.dataset, 16)
     assert r16 == {**_round_airframe_keys(pl_ail.dagger, pl_ail.dataset, 16), "airframe_dihedral": 0.5,
                    "airframe_dihedral_min_scale": -1.5} and dih["dagger"]["rounds"] == 20
-    for arm in (aux, ail, dih):
+    # train_dt_aux_avg.yaml: train_dt_aux_dih.yaml's run (the same folders) with two weight averages in its gate
+    avg = asdict(load_workflow("train_dt_aux_avg.yaml")[0])
+    assert avg["train"] == dih["train"] and avg["dataset"] == dih["dataset"]
+    assert {k for k in avg["dagger"] if avg["dagger"][k] != dih["dagger"][k]} == {"validation_averages"}
+    assert avg["dagger"]["validation_averages"] == [{"rounds": [15, 18], "weights": [0.7, 0.3]},
+                                                    {"rounds": [15, 18], "weights": [0.5, 0.5]}]
+    for arm in (aux, ail, dih, avg):
         assert all(not str(v).startswith("artifacts/") for v in arm["export"].values() if isinstance(v, str))
         assert not arm["manifest"].startswith("artifacts/")
 

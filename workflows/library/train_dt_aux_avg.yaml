@@ -2,6 +2,13 @@
 # gate (dagger.validation_averages): the weight averages of round 15, the auxiliary head's best round on
 # the matrix, and round 18, after three rounds with aileron jams and dihedral faults, at 0.7 / 0.3 and
 # 0.5 / 0.5. The gate validates them beside the rounds and ships whichever flies its cases best.
+# Run once (2026-12-23, 2-core machine, rounds resumed): on the 80 cases the averages validated at
+# -143.3 and -143.8, above every round (round 15 -144.8); on the 800 cases the 0.7 / 0.3 average kept
+# every flight at -138.4 (round 14 -161.1, as round 15 flew it -155.4), so it ships to runs/avg/. On
+# integral_ablation.yaml's 20 scenarios (seeds 0-9) it flies the jammed rudder at -187.6 (the shipped
+# DT -234.0), the semi-wing damage at -136.6 (-150.6), nominal at -120.3 (-120.0), within 10 % of
+# the anchored teacher in 6 of the 8 matrix scenarios (5), above the FCS in all six held-out faults,
+# with 3 of 10 jammed-aileron flights lost (2); the hour -1,274.6 (-1,290.1). The README gives the table.
 workflow: train_dt_aux_avg
 kind: pipeline
 description: "train_dt_aux_dih.yaml's run with two more candidates for its gate: weight averages of round 15 (the head's best matrix round) and round 18 (after three rounds with aileron jams and dihedral faults), 0.7 / 0.3 and 0.5 / 0.5; exports under runs/avg/ (a candidate)."

@@ -34,6 +34,15 @@ def _same(a, b) -> bool:
         return a == b
 
 
+def check_average(n: int, weights: list[float]) -> None:
+    """ValueError unless ``weights`` are one per each of ``n`` >= 2 checkpoints, positive and summing to 1."""
+    if n < 2 or n != len(weights):
+        raise ValueError(f"average of {n} checkpoints with {len(weights)} weights: needs 2 or more, one weight each")
+    if not all(isinstance(w, int | float) and math.isfinite(w) and w > 0 for w in weights) \
+            or abs(sum(weights) - 1.0) > 1e-6:
+        raise ValueError(f"average weights {list(weights)!r} must be positive and sum to 1")
+
+
 def average_checkpoints(paths: list[Path], weights: list[float], out: Path) -> Path:
     """Write to ``out`` the last checkpoint of ``paths`` with its networks' floating-point weights
     (``model``, and the Lyapunov networks' where there are some) replaced by the ``weights``-weighted mean
@@ -41,12 +50,7 @@ def average_checkpoints(paths: list[Path], weights: list[float], out: Path) -> P
     (different shapes or normalization, weights not positive or not summing to 1)."""
     import torch
 
-    if len(paths) < 2 or len(paths) != len(weights):
-        raise ValueError(f"average of {len(paths)} checkpoints with {len(weights)} weights: needs 2 or more, one "
-                         "weight each")
-    if not all(isinstance(w, int | float) and math.isfinite(w) and w > 0 for w in weights) \
-            or abs(sum(weights) - 1.0) > 1e-6:
-        raise ValueError(f"average weights {list(weights)!r} must be positive and sum to 1")
+    check_average(len(paths), weights)
     ckpts = [torch.load(p, map_location="cpu", weights_only=False) for p in paths]
     last = ckpts[-1]
     for p, c in zip(paths, ckpts, strict=True):

@@ -12,7 +12,6 @@ need it.
 from __future__ import annotations
 
 import json
-import math
 import os
 import signal
 import threading
@@ -21,6 +20,7 @@ from contextlib import contextmanager
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
+from training.average import check_average
 from training.configs import (
     JAMMED_LABELS,
     DTConfig,
@@ -363,8 +363,10 @@ def check_dagger_stage(pl: Pipeline, path: Path) -> None:
                 max(1, dg.validation_from_round) <= r <= dg.rounds for r in avg.rounds):
             raise UsageError(f"{where}: rounds {avg.rounds!r} must be distinct and increasing, in "
                              f"{max(1, dg.validation_from_round)}..{dg.rounds} (rounds that may ship)")
-        if not all(math.isfinite(w) and w > 0 for w in avg.weights) or abs(sum(avg.weights) - 1.0) > 1e-6:
-            raise UsageError(f"{where}: weights {avg.weights!r} must be positive and sum to 1")
+        try:
+            check_average(len(avg.rounds), avg.weights)
+        except ValueError as e:
+            raise UsageError(f"{where}: {e}") from None
         if dg.integral_action is not None and len({r >= dg.integral_action_from_round for r in avg.rounds}) > 1:
             raise UsageError(f"{where}: rounds {avg.rounds!r} fly with and without the integral action (from round "
                              f"{dg.integral_action_from_round}); only rounds flown alike can be averaged")

@@ -1021,7 +1021,7 @@ def test_a_bad_airframe_share_is_refused_before_anything_runs(tmp_path, capsys, 
 
     import yaml
 
-    doc = yaml.safe_load((Path(__file__).parents[2] / "workflows/library/train_dt.yaml").read_text())
+    doc = yaml.safe_load((Path(__file__).parents[2] / "workflows/library/train_dt_fe.yaml").read_text())
     if stage == "dagger":
         doc["dagger"][key] = value
         doc["dagger"].setdefault(f"{key}_from_round", 9)
@@ -1111,7 +1111,7 @@ def test_average_checkpoints_refuses_what_cannot_be_averaged(tmp_path):
 def test_a_bad_weight_average_is_refused_before_anything_runs(tmp_path, capsys, avg, message):
     from pathlib import Path
 
-    text = (Path(__file__).parents[2] / "workflows/library/train_dt.yaml").read_text()
+    text = (Path(__file__).parents[2] / "workflows/library/train_dt_fe.yaml").read_text()
     path = tmp_path / "bad.yaml"
     path.write_text(text.replace("\ndagger:\n", f"\ndagger:\n  validation_averages: [{avg}]\n"))
     assert main(["validate", str(path)]) == 2

@@ -132,7 +132,7 @@ def test_the_labeller_is_read_from_the_fmus_step_model_and_a_broken_one_is_refus
     from pathlib import Path
 
     shipped = trained_labeller(str(Path(__file__).parents[2] / "artifacts" / "dt_controller.fmu"))
-    assert shipped.as_dict() == {"integral_action": True, "jammed_label": "center"}  # as train_dt.yaml's round 15
+    assert shipped.as_dict() == {"integral_action": True, "jammed_label": "center"}  # as train_dt.yaml's rounds 15-20
     assert len(shipped.integral_action["gains"]) == 4
     bad = tmp_path / "broken.fmu"
     bad.write_bytes(b"not a zip")

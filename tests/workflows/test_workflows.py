@@ -493,15 +493,16 @@ def test_library_holds_the_shipped_workflows():
 
 
 def test_auxiliary_head_arms_change_only_what_their_headers_say():
-    """train_dt_aux.yaml is train_dt.yaml with the head (train.aux_weight) in folders of its own;
+    """train_dt_aux.yaml is train_dt_fe.yaml with the head (train.aux_weight) in folders of its own;
     train_dt_aux_ail.yaml is train_dt_aux.yaml with rounds 16-18 putting 30 % of the jams on the
     aileron (its range set in the dataset stage, which leaves the expert data's keys as they are);
-    train_dt_aux_dih.yaml is train_dt_aux_ail.yaml with dihedral faults in rounds 16-20."""
+    train_dt_aux_dih.yaml is train_dt_aux_ail.yaml with dihedral faults in rounds 16-20; train_dt.yaml
+    (ships artifacts/) is its run with two weight averages in the gate, which validates rounds 15-20."""
     from dataclasses import asdict
 
     from workflows.pipeline import _round_airframe_keys
 
-    ship, aux, ail = (asdict(load_workflow(n)[0]) for n in ("train_dt.yaml", "train_dt_aux.yaml",
+    ship, aux, ail = (asdict(load_workflow(n)[0]) for n in ("train_dt_fe.yaml", "train_dt_aux.yaml",
                                                              "train_dt_aux_ail.yaml"))
     assert {k for k in aux["train"] if aux["train"][k] != ship["train"][k]} == {"out", "aux_weight"}
     assert {k for k in aux["dagger"] if aux["dagger"][k] != ship["dagger"][k]} == {"out"}
@@ -529,24 +530,49 @@ def test_auxiliary_head_arms_change_only_what_their_headers_say():
     r16 = _round_airframe_keys(pl_dih.dagger, pl_dih.dataset, 16)
     assert r16 == {**_round_airframe_keys(pl_ail.dagger, pl_ail.dataset, 16), "airframe_dihedral": 0.5,
                    "airframe_dihedral_min_scale": -1.5} and dih["dagger"]["rounds"] == 20
-    # train_dt_aux_avg.yaml: train_dt_aux_dih.yaml's run (the same folders) with two weight averages in its gate
-    avg = asdict(load_workflow("train_dt_aux_avg.yaml")[0])
-    assert avg["train"] == dih["train"] and avg["dataset"] == dih["dataset"]
-    assert {k for k in avg["dagger"] if avg["dagger"][k] != dih["dagger"][k]} == {"validation_averages"}
-    assert avg["dagger"]["validation_averages"] == [{"rounds": [15, 18], "weights": [0.7, 0.3]},
-                                                    {"rounds": [15, 18], "weights": [0.5, 0.5]}]
-    for arm in (aux, ail, dih, avg):
+    # train_dt.yaml: train_dt_aux_dih.yaml's run (the same folders) with two weight averages in its gate
+    ship = asdict(load_workflow("train_dt.yaml")[0])
+    assert ship["train"] == dih["train"] and ship["dataset"] == dih["dataset"]
+    assert {k for k in ship["dagger"] if ship["dagger"][k] != dih["dagger"][k]} == {
+        "validation_averages", "validation_from_round", "validation_final_rounds"}
+    assert ship["dagger"]["validation_averages"] == [{"rounds": [15, 18], "weights": [0.7, 0.3]},
+                                                     {"rounds": [15, 18], "weights": [0.5, 0.5]}]
+    assert (ship["dagger"]["validation_from_round"], ship["dagger"]["validation_final_rounds"],
+            ship["dagger"]["validation_final_top"], ship["dagger"]["validation_final_episodes"]) == (15, [], 1, 100)
+    assert ship["export"]["fmu"] == "artifacts/dt_controller.fmu" and ship["manifest"] == "artifacts/MANIFEST.json"
+    assert ship["export"]["platforms"] == ["linux64", "win64"] and ship["export"]["controller_id"] == "dt"
+    for arm in (aux, ail, dih):
         assert all(not str(v).startswith("artifacts/") for v in arm["export"].values() if isinstance(v, str))
         assert not arm["manifest"].startswith("artifacts/")
 
 
-def test_nointegral_arm_is_the_shipped_recipe_to_round_14_without_the_integral_action():
-    """train_dt.yaml's round 15 flies with the integral action (joint gate, release 5 s) and round 14 flies its
-    large validation stage whatever its rank; train_dt_nointegral.yaml resumes the same folders to
-    round 14, without it, and exports outside artifacts/, into a manifest of its own."""
+def test_baselines_learn_from_the_shipped_dts_data_and_fly_its_last_rounds_faults():
+    """train_{lstm,tcn,mlp}.yaml: the shipped recipe's expert data and its 20 DAgger rounds, then
+    rounds of their own that draw the airframes of the DT's last rounds (the same shares)."""
     from dataclasses import asdict
 
-    ship, arm = (asdict(load_workflow(n)[0]) for n in ("train_dt.yaml", "train_dt_nointegral.yaml"))
+    from workflows.pipeline import _round_airframe_keys
+
+    pl = load_workflow("train_dt.yaml")[0]
+    last = _round_airframe_keys(pl.dagger, pl.dataset, pl.dagger.rounds)
+    assert last["airframe_jam_aileron"] == 0.3 and last["airframe_dihedral"] == 0.5
+    for student in ("lstm", "tcn", "mlp"):
+        st = load_workflow(f"train_{student}.yaml")[0]
+        assert asdict(st.dataset) == asdict(pl.dataset)
+        assert st.train.include == [f"{pl.dagger.out}/round-{i}" for i in range(1, pl.dagger.rounds + 1)]
+        for i in range(1, st.dagger.rounds + 1):
+            assert _round_airframe_keys(st.dagger, st.dataset, i) == last
+        assert st.export.fmu == f"artifacts/{student}_controller.fmu" and st.export.platforms == ["linux64", "win64"]
+
+
+def test_nointegral_arm_is_the_shipped_recipe_to_round_14_without_the_integral_action():
+    """train_dt_fe.yaml's round 15 flies with the integral action (joint gate, release 5 s) and round 14 flies its
+    large validation stage whatever its rank; train_dt_nointegral.yaml resumes the same folders to
+    round 14, without it, and exports outside artifacts/, into a manifest of its own; integral_ablation.yaml
+    flies the two."""
+    from dataclasses import asdict
+
+    ship, arm = (asdict(load_workflow(n)[0]) for n in ("train_dt_fe.yaml", "train_dt_nointegral.yaml"))
     assert ship["dataset"] == arm["dataset"] and ship["train"] == arm["train"]
     changed = {k for k in arm["dagger"] if arm["dagger"][k] != ship["dagger"][k]}
     assert changed == {"rounds", "integral_action", "integral_action_from_round", "validation_final_rounds"}
@@ -662,17 +688,16 @@ def test_engine_arm_is_the_margin_arm_plus_three_engine_fault_rounds():
                     "dt_engine": arm["export"]["fmu"]}
 
 
-def test_shipped_dt_pipeline_is_the_margin_arm_plus_centred_label_and_fine_error_rounds():
-    """train_dt.yaml (ships artifacts/): the margin arm's data and first training, its rounds 1-10 (in
+def test_fe_dt_pipeline_is_the_margin_arm_plus_centred_label_and_fine_error_rounds():
+    """train_dt_fe.yaml (shipped artifacts/ until 2026-12-24, now runs/fe/): the margin arm's data and first training, its rounds 1-10 (in
     folders of its own), then rounds 11-15 with the jammed surface's label centred (12-15 with engine
     faults, 13-15 with the fine error features); only rounds 13-15 may ship, the best of the first
     stage flies 800 cases. train_dt_jamlabel.yaml (whose round 12 shipped before) and
-    train_dt_rounds.yaml are the same recipe without the fine error features, in folders of their own.
-    The baselines learn from exactly the shipped recipe's data."""
+    train_dt_rounds.yaml are the same recipe without the fine error features, in folders of their own."""
     from dataclasses import asdict
 
     margin, ship, r13, rounds = (asdict(load_workflow(n)[0]) for n in (
-        "train_dt_margin.yaml", "train_dt.yaml", "train_dt_jamlabel.yaml", "train_dt_rounds.yaml"))
+        "train_dt_margin.yaml", "train_dt_fe.yaml", "train_dt_jamlabel.yaml", "train_dt_rounds.yaml"))
     assert ship["dataset"] == margin["dataset"]
     assert {k for k in ship["train"] if ship["train"][k] != margin["train"][k]} == {"out"}
     assert {k for k in ship["dagger"] if ship["dagger"][k] != margin["dagger"][k]} == {
@@ -684,7 +709,7 @@ def test_shipped_dt_pipeline_is_the_margin_arm_plus_centred_label_and_fine_error
             dg["fine_errors"], dg["fine_errors_from_round"], dg["validation_from_round"],
             dg["validation_final_episodes"], dg["validation_final_top"]) == (
         15, "center", 11, 12, [20.0, 0.035, 4.0], 13, 13, 100, 1)
-    assert ship["export"]["fmu"] == "artifacts/dt_controller.fmu" and ship["manifest"] == "artifacts/MANIFEST.json"
+    assert ship["export"]["fmu"] == "runs/fe/dt_controller.fmu" and ship["manifest"] == "runs/fe/MANIFEST.json"
     for arm in (r13, rounds):
         assert arm["dataset"] == ship["dataset"] and arm["dagger"]["fine_errors"] is None
     assert {k for k in rounds["dagger"] if rounds["dagger"][k] != ship["dagger"][k]} == {
@@ -693,10 +718,6 @@ def test_shipped_dt_pipeline_is_the_margin_arm_plus_centred_label_and_fine_error
     assert (r13["dagger"]["rounds"], r13["dagger"]["airframe_jam_to_round"]) == (13, 12)
     assert all(r13["export"][k].startswith("runs/jamlabel/") for k in ("onnx", "fmu", "lyapunov_onnx",
                                                                         "attention_onnx"))
-    for student in ("lstm", "tcn", "mlp"):
-        st = load_workflow(f"train_{student}.yaml")[0]
-        assert asdict(st.dataset) == ship["dataset"]
-        assert st.train.include == [f"{dg['out']}/round-{i}" for i in range(1, dg["rounds"] + 1)]
     fmus = {c.id: c.path for c in load_workflow("jam_label_ablation.yaml")[0].controllers if c.kind == "fmu"}
     assert fmus == {"dt_round12": r13["export"]["fmu"], "dt_plain": load_workflow("train_dt_plain.yaml")[0].export.fmu,
                     "dt_margin": "runs/margin10/dt_controller.fmu",

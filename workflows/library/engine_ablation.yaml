@@ -1,5 +1,5 @@
 # What the engine-fault rounds buy, in closed loop: the plain DT (train_dt_plain.yaml, runs/plain/,
-# shipped until train_dt.yaml: round 8 of ten
+# shipped until train_dt_fe.yaml: round 8 of ten
 # DAgger rounds with a plain tanh), round 10 of the command-margin arm (train_dt_margin.yaml, ten
 # rounds under the command margin; the engine arm's starting point, exported from
 # runs/train/dt_margin/round-10 into runs/margin10/, see the README) and the DT of the engine-fault

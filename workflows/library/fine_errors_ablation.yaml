@@ -1,5 +1,5 @@
-# What the fine error features buy, in closed loop: the shipped DT (train_dt.yaml, round 14: the
-# fine error features from round 13) against the DT shipped before (round 12 of the same recipe,
+# What the fine error features buy, in closed loop: train_dt_fe.yaml's DT (in runs/fe/, shipped until
+# 2026-12-24; the fine error features from round 13) against the DT shipped before (round 12 of the same recipe,
 # without them: train_dt_jamlabel.yaml's export in runs/jamlabel/), with the engine-fault arm, the
 # FCS and the anchored teacher, on jam_label_ablation.yaml's seeded cases: the fault matrix's eight
 # scenarios, the six held-out faults of unseen_faults.yaml and the six engine and actuator faults
@@ -7,11 +7,11 @@
 # (train_dt_rounds.yaml: the same rounds without the features) ships round 12 again by its
 # validation, so dt_round12 stands for it too.
 # About 25 min on 2 cores (1,000 flights; a run that reuses jam_label_ablation.yaml's episode files,
-# copied into its folder, with the DT shipped before renamed dt_round12, flies only the shipped
-# DT's 200). Run the arms' pipelines first; a missing FMU is named.
+# copied into its folder, with the DT shipped before renamed dt_round12, flies only
+# train_dt_fe.yaml's DT's 200). Run the arms' pipelines first; a missing FMU is named.
 workflow: fine_errors_ablation
 description: >-
-  The shipped DT (fine error features) against the DT shipped before (round 12, without them), the
+  train_dt_fe.yaml's DT (fine error features) against the DT shipped before (round 12, without them), the
   engine-fault arm's DT, the FCS and the anchored teacher, on the fault matrix, the held-out faults
   and the engine and actuator faults.
 episodes: 10
@@ -26,7 +26,7 @@ scenarios: [nominal, jammed_rudder, broken_aileron, saturated_elevator, landing_
 controllers:
   - id: dt
     kind: fmu
-    path: artifacts/dt_controller.fmu
+    path: runs/fe/dt_controller.fmu
   - id: dt_round12
     kind: fmu
     path: runs/jamlabel/dt_controller.fmu

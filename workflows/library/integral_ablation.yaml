@@ -1,14 +1,14 @@
-# What the integral action buys, in closed loop: the shipped DT (train_dt.yaml, with the integral action,
-# training/integral.py) against the same recipe without it (train_dt_nointegral.yaml: round 14, the DT
+# What the integral action buys, in closed loop: train_dt_fe.yaml's DT (shipped until 2026-12-24, in
+# runs/fe/; with the integral action, training/integral.py) against the same recipe without it (train_dt_nointegral.yaml: round 14, the DT
 # shipped before; exported to runs/nointegral/), the FCS and the anchored teacher,
 # on fine_errors_ablation.yaml's seeded cases: the fault matrix's eight scenarios, the six held-out faults
 # of unseen_faults.yaml and the six engine and actuator faults (thrust_loss and engine_out are training
 # faults of both DTs). About 20 min on 2 cores (800 flights; a run that reuses fine_errors_ablation.yaml's
-# episode files, copied into its folder, flies only the shipped DT's 200). Run the arm's pipeline
-# first (train_dt_nointegral.yaml: it resumes train_dt.yaml's folders, minutes); a missing FMU is named.
+# episode files, copied into its folder, flies only that DT's 200). Run the arms' pipelines
+# first (train_dt_fe.yaml; train_dt_nointegral.yaml: it resumes train_dt_fe.yaml's folders, minutes); a missing FMU is named.
 workflow: integral_ablation
 description: >-
-  The shipped DT (integral action) against the same recipe without it (round 14), the FCS and the
+  train_dt_fe.yaml's DT (integral action) against the same recipe without it (round 14), the FCS and the
   anchored teacher, on the fault matrix, the held-out faults and the engine and actuator faults.
 episodes: 10
 seed: 0
@@ -22,7 +22,7 @@ scenarios: [nominal, jammed_rudder, broken_aileron, saturated_elevator, landing_
 controllers:
   - id: dt
     kind: fmu
-    path: artifacts/dt_controller.fmu
+    path: runs/fe/dt_controller.fmu
   - id: dt_nointegral
     kind: fmu
     path: runs/nointegral/dt_controller.fmu
@@ -32,7 +32,7 @@ controllers:
     kind: teacher_anchored
 requirements:
   - id: REQ-INT-001
-    text: With the integral action the DT's mean return after semi-wing damage is at least the shipped DT's (without it) on the same test cases.
+    text: With the integral action the DT's mean return after semi-wing damage is at least the same recipe's without it (round 14) on the same test cases.
     metric: return_mean
     scenario: damaged_wing
     controller: dt

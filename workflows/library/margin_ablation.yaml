@@ -1,5 +1,5 @@
 # What the command margin buys, in closed loop: the plain DT (train_dt_plain.yaml, runs/plain/,
-# shipped until train_dt.yaml: round 8 of ten DAgger
+# shipped until train_dt_fe.yaml: round 8 of ten DAgger
 # rounds with a plain tanh) against the DT of the margin arm (train_dt_margin.yaml, runs/margin/:
 # the same expert data and first training, eight rounds that fine-tune under the command margin,
 # 1.1 x tanh clipped at the stops), with the baseline FCS and the anchored teacher, from the same

@@ -1,67 +1,52 @@
 # The default training pipeline, which makes the shipped artifacts/dt_controller.fmu on the 2-core
-# CPU machine. The expert data: 600 episodes of the anchored teacher (571k steps, not the paper's
-# 2M) on a mixture of airframes within the paper's randomization ranges (15 % the design airframe,
-# 65 % sparse draws of 1-3 rows of the paper's table, 20 % the paper's all-rows draws; redrawn every
-# 20 s) in which a fifth of the randomized flights jam the rudder (0.1-0.7 of its travel, either
-# sign, from a random time 5-60 s on, for the rest of the flight). The student: the paper-size
-# Decision Transformer whose a-tokens carry the flown command, with the neural Lyapunov loss (500
-# steps). Then 15 DAgger rounds (the student flies, the anchored teacher labels; 100 flights and 300
-# fine-tuning steps each): rounds 1-10 are train_dt_margin.yaml's (the command margin: the output
-# tanh stretched to 1.1 times each command's half range; rounds 8-15 jam the rudder in half of
-# their randomized flights); rounds 11-15 train a jammed surface's own label to its centre
-# (jammed_label: center, on every part of the data); rounds 12-15 lose engine thrust in 30 % of the
-# randomized flights without a jam (thrust scale to a random value in [0, 0.7] from a random
-# time); rounds 13-15 add the fine error features (fine_errors: the s-token also embeds tanh(e / c)
-# of the altitude, heading and airspeed errors, c = 20 ft, 0.035 rad = 2 deg, 4 ft/s; round 13
-# widens round 12's embedding by zero columns, so it starts from the DT shipped before); round 15
-# flies with the integral action (training/integral.py): the step model keeps leaky integrals of the
-# altitude, heading and airspeed errors and of the sideslip (60 s leak; all four integrate only while
-# every error is below its limit, 50 ft, 2.9 deg, 5 ft/s, 2.9 deg, and bleed off with 5 s while one is
-# outside: a stuck rudder's sideslip switches the term off) and adds them to the
-# network's command through half the anchored teacher's own integral gains on the design airframe.
-# Round 15 flies round 14's student with it, so round 14 is two candidates: its own export and its
-# network with the integral action (no retraining). Only rounds 13-15 may ship: closed-loop
-# validation on 80 cases (10 per scenario, seeds from 100,000), then the best of them and both
-# round-14 candidates (the one shipped before the integral action) on 800 (100 per scenario, the
-# paper's scale, recorded in the manifest); fewest crashes, then the best mean return. Then the ONNX
-# step model, with envelope protection (export.envelope, training/envelope.py): an angle-of-attack
-# limiter (nose-down elevator, 3 per rad above 12 deg, 4 deg below the plant's stall break at 16 deg)
-# and low-speed protection (nose-down elevator, 0.01 per ft/s below 200 ft/s, 60 ft/s below the
-# envelope's slowest airspeed and 80 above the speed floor that ends a flight); the validation
-# candidates fly without them; along the DT's flights of 17 of the 20 scenarios of
-# integral_ablation.yaml they do nothing (training.envelope_trial, seeds 0-4), and the native FMU,
-# for linux64 and win64 (export.platforms). Each stage resumes after an interruption.
-# Rounds 1-12 are train_dt_jamlabel.yaml's (which shipped its round 12 before; its folders, copied
-# into these), and round 13's data is train_dt_rounds.yaml's (flown by the same round-12 student).
-# From scratch about 180 min on the 2-core machine (at the 3 h budget), the sum of its stages' times as measured here
-# (collection 12 min, first training 10 min, about 9-11 min a DAgger round, 1.5 min per student in
-# the first validation stage, about 15 min for the 800 cases). The README gives what it measured.
-# Why the fine error features: the features are normalized by the spread of the whole training set
-# (altitude error 304 ft, heading error 32 deg), so a standing error of a few feet or a degree is a
-# few hundredths of a unit; the DT shipped before held the heading about 0.9 deg off its set-point
-# with the aileron near 0 where the teacher's label was +0.06 (most of its aileron label gap).
-# Why the centred label: under a jam the anchored teacher designs without the jammed surface, so its
-# label for it is the jam's position. The margin arm's round 10, trained on half-jammed rounds, lost
-# every yaw-moment-bias flight (unseen_faults.yaml): it read the bias as a rudder stuck where the
-# moment points and commanded the rudder there; the rudder works, so the moment grew and the loop
-# ran away (26 deg of sideslip). Centred, a jam read where there is none centres the surface.
-# Why the engine rounds: no earlier training flight had an engine fault, and the DTs stalled in 6-7
-# of 10 engine-out glides where the FCS lost none (train_dt_engine.yaml, at twice this share, kept
-# every glide but flew the matrix worse). With them thrust_loss and engine_out are training faults.
-# Arms: train_dt_plain.yaml (the plain tanh and ten rounds), train_dt_margin.yaml (its ten rounds
-# under the margin), train_dt_engine.yaml, train_dt_jamlabel.yaml (rounds 1-13 without the fine
-# features; its round 12 shipped before) and train_dt_rounds.yaml (the same recipe to round 15
-# without them); the baselines train_{lstm,tcn,mlp}.yaml learn from this recipe's expert data and
-# rounds.
-# Deviations from the paper: batch 16 at lr 3e-4 for 500 steps instead of 256 at 1e-4. Each window
-# is 239 steps (179 burn-in + 60 scored, so training is exactly the FMU's step model); batch 256
-# would take about 15 s per step on this CPU. On a GPU raise batch_size and steps (device: auto).
-# The airframe mixture, the jams, the engine faults, the command margin, the centred jam label, the
-# fine error features and the DAgger rounds are ours: the paper draws every row at once and distils
-# teacher data only.
+# CPU machine: train_dt_fe.yaml's recipe (the DT shipped until 2026-12-24; its header gives rounds
+# 1-15 and the reasons for each of their changes) with an auxiliary head, five more DAgger rounds
+# that fly two more fault families, and a weight average of two rounds as the gate's candidate.
+# - Expert data: train_dt_fe.yaml's folder (600 episodes of the anchored teacher on the airframe
+#   mixture, rudder jams in a fifth of the randomized flights; the same shards).
+#   dataset.airframe_jam_aileron_max_norm sets the aileron jams' range for the rounds and leaves the
+#   expert data as it is (it draws no aileron jam).
+# - Student: the paper-size Decision Transformer (3 layers, 4 heads, 128 wide, 60-step context,
+#   return-conditioned) whose a-tokens carry the flown command, with the neural Lyapunov loss and an
+#   auxiliary head (train.aux_weight 0.1: it also predicts the whole privileged parameter vector of
+#   the airframe it flies from its history, in the first training and every round; the step model
+#   and the FMU leave the head out).
+# - DAgger rounds 1-15 as train_dt_fe.yaml's (command margin; rudder jams in half the randomized
+#   flights from round 8; the jammed surface's label centred from round 11; engine faults from round
+#   12; the fine error features from round 13; the integral action from round 15).
+# - Rounds 16-20 put 30 % of the jams on the aileron (0.1-0.25 of its travel) and give half of the
+#   randomized flights with neither a jam nor an engine fault a dihedral fault (scale.Clb and
+#   scale.Clr each in [-1.5, 0.5] from a random time 5-60 s on, below the paper's 0.5-3). Why:
+#   without aileron jams the DT flew a stuck aileron at its stop with hardly any rudder; with them
+#   alone (train_dt_aux_ail.yaml) it answered the semi-wing damage's roll with the rudder as for a
+#   stuck aileron, and that damage reverses the dihedral effect, so no training airframe had shown
+#   what the rudder then does. For this recipe the jammed aileron and the matrix's damaged_wing lie
+#   inside its training families (the model card says so).
+# - The gate: rounds 15-20 and the weight averages of rounds 15 and 18 (dagger.validation_averages,
+#   0.7 / 0.3 and 0.5 / 0.5: the network and Lyapunov weights averaged tensor by tensor, both rounds
+#   fine-tuned from the same first training with the same normalization and integral action) fly
+#   the 80 validation cases (10 per scenario, seeds from 100,000); the best flies 800 (100 per
+#   scenario, the paper's scale, in the manifest); fewest crashes, then the best mean return.
+#   Rounds 16-20 alone validated below round 15 (-174.5, -158.2, -150.3, -153.1, -236.0 against
+#   -144.8): the two new families pull the rudder opposite ways; the averages (declared before any
+#   was flown) validated at -143.3 and -143.8, and the 0.7 / 0.3 average keeps all 800 flights at
+#   -138.4 (train_dt_fe.yaml's shipped round 15: -147.2 with 1 lost; rounds 14 and 14 as flown by 15,
+#   flown here too in the first run: -161.1 and -155.4), so it ships.
+# - Then the ONNX step model with the envelope protection (train_dt_fe.yaml's) and the native FMU for
+#   linux64 and win64.
+# From scratch about 179 min on the 2-core machine, the sum of its stages' times as measured in the
+# runs that made it (runs/train/*/timings.json: collection 12 min, first training 14.9 min, rounds
+# 1-15 93.9 min, rounds 16-20 40.6 min, 8 students at about 0.85 min on the 80 cases, 10.5 min for the
+# 800, export and FMUs 0.6 min); the rounds ran in train_dt_aux.yaml's and train_dt_aux_dih.yaml's
+# folders (the same recipe, shard for shard), which this pipeline shares. Each stage resumes.
+# Arms: train_dt_fe.yaml (rounds 1-15 without the head), train_dt_aux.yaml (with it, rounds 1-15),
+# train_dt_aux_ail.yaml (aileron jams in rounds 16-18), train_dt_aux_dih.yaml (the same rounds 1-20
+# without the averages; the same folders). The baselines train_{lstm,tcn,mlp}.yaml learn from this
+# recipe's expert data and 20 rounds. Deviations from the paper: train_dt_fe.yaml's, the head, the
+# two fault families and the weight average; the model card names each with its ablation.
 workflow: train_dt
 kind: pipeline
-description: Teacher dataset on a mixture of design, sparse and all-rows airframes with rudder jams in a fifth of the randomized flights, DT student with command tokens and the Lyapunov loss, 15 DAgger rounds under the command margin (rounds 8-15 jam the rudder in half of their randomized flights, rounds 11-15 train a jammed surface's label to its centre, rounds 12-15 add engine-thrust faults, rounds 13-15 add the fine error features, round 15 flies with the integral action), validation of rounds 13-15 on 80 cases and of the best and round 14 on 800, ONNX step model, FMU for linux64 and win64 (the shipped DT).
+description: Teacher dataset on a mixture of design, sparse and all-rows airframes with rudder jams in a fifth of the randomized flights, DT student with command tokens, the Lyapunov loss and an auxiliary head that predicts the airframe's parameters, 20 DAgger rounds (train_dt_fe.yaml's 15, then 5 with aileron jams and dihedral faults), validation of rounds 15-20 and two weight averages of rounds 15 and 18 on 80 cases and of the best on 800, ONNX step model, FMU for linux64 and win64 (the shipped DT).
 dataset:
   out: runs/data/expert_jam
   episodes: 600
@@ -73,8 +58,10 @@ dataset:
   airframe_sparse_rows: 3
   airframe_jam: 0.2
   airframe_jam_max_norm: 0.7
+  airframe_jam_aileron_max_norm: 0.25
 train:
-  out: runs/train/dt_fe
+  out: runs/train/dt_dih
+  aux_weight: 0.1
   steps: 500
   batch_size: 16
   lr: 0.0003
@@ -87,31 +74,37 @@ train:
   action_tokens: true
   start_windows: long
 dagger:
-  out: runs/data/dagger_fe
-  rounds: 15
+  out: runs/data/dagger_dih
+  rounds: 20
   episodes: 100
   teacher_fraction: 0.5
   teacher_fraction_decay: 0.5
   steps: 300
   nominal_fraction: 0.25
   burn_in_weight: 1.0
+  command_margin: 0.1
   airframe_jam: 0.5
   airframe_jam_from_round: 8
-  airframe_engine: 0.3
-  airframe_engine_from_round: 12
   jammed_label: center
   jammed_label_from_round: 11
-  validation_episodes: 10
-  validation_from_round: 13
-  validation_final_episodes: 100
-  validation_final_top: 1
-  command_margin: 0.1
+  airframe_engine: 0.3
+  airframe_engine_from_round: 12
   fine_errors: [20.0, 0.035, 4.0]
   fine_errors_from_round: 13
   integral_action: {tau_s: 60.0, limits: [50.0, 0.05, 5.0, 0.05], gain_scale: 0.5, max_int_beta: 0.3,
                     gate: all, release_tau_s: 5.0}
   integral_action_from_round: 15
-  validation_final_rounds: [14]
+  airframe_jam_aileron: 0.3
+  airframe_jam_aileron_from_round: 16
+  airframe_dihedral: 0.5
+  airframe_dihedral_from_round: 16
+  validation_episodes: 10
+  validation_from_round: 15
+  validation_final_episodes: 100
+  validation_final_top: 1
+  validation_averages:
+    - {rounds: [15, 18], weights: [0.7, 0.3]}
+    - {rounds: [15, 18], weights: [0.5, 0.5]}
 export:
   controller_id: dt
   onnx: artifacts/dt_controller.onnx

@@ -1,15 +1,15 @@
-# The shipped recipe (train_dt.yaml) with the auxiliary head, end to end: the candidate that the
+# The recipe of train_dt_fe.yaml (shipped until 2026-12-24) with the auxiliary head, end to end: the candidate that the
 # pilot pair (train_dt_pilot.yaml, train_dt_aux_pilot.yaml) points to. One change: train.aux_weight
 # 0.1, so that in the first training and in all 15 DAgger rounds the DT also predicts the whole
 # privileged parameter vector of the airframe it flies from its history (training/train_dt.py; the
-# step model and the FMU leave the head out). The expert data folder is train_dt.yaml's (the same
+# step model and the FMU leave the head out). The expert data folder is train_dt_fe.yaml's (the same
 # 600 episodes); the first training, the rounds and the validation run in folders of their own, and
 # the exports go under runs/aux/ with their own manifest, so the shipped DT and its manifest stay as
 # they are. In the pilot to round 4 (the README gives the table) the head raised round 4's validation
 # return from -275.0 to -213.1 over 240 cases and cut its losses from 12.1 % to 3.8 %, but on the
 # held-out faults it lost 2 of 10 jammed-aileron and 1 of 10 lateral-damping-loss flights where the
 # reference lost none (and was ahead in the other four). About
-# 2 h on the 2-core machine after the expert data (as train_dt.yaml: first training 10 min, about 9-11
+# 2 h on the 2-core machine after the expert data (as train_dt_fe.yaml: first training 10 min, about 9-11
 # min a round, the validation stages). Then the matrix and the held-out campaigns, flying
 # runs/aux/dt_aux_controller.fmu beside the shipped DT (as integral_ablation.yaml flies
 # runs/nointegral/), decide whether it ships. Run once (2026-12-23, 137.3 min by its stages' times):
@@ -25,7 +25,7 @@
 # flights lost and the yaw-moment bias below the FCS. A 16th round (rounds: 16, the folders copied) validated at -169.9 on the 80 cases, worse.
 workflow: train_dt_aux
 kind: pipeline
-description: "train_dt.yaml with the auxiliary head (train.aux_weight 0.1: the DT also predicts the airframe's parameter vector from its history) in the first training and all 15 DAgger rounds, in folders of its own; the same validation gate (exports under runs/aux/; a candidate, not shipped)."
+description: "train_dt_fe.yaml with the auxiliary head (train.aux_weight 0.1: the DT also predicts the airframe's parameter vector from its history) in the first training and all 15 DAgger rounds, in folders of its own; the same validation gate (exports under runs/aux/; a candidate, not shipped)."
 dataset:
   out: runs/data/expert_jam
   episodes: 600

@@ -6,7 +6,7 @@
 # the anchored teacher and 300 fine-tuning steps each (about 16 min a round), and a closed-loop
 # validation of the first training and every round (3 cases per scenario) that keeps the best.
 # About 100 minutes in all, measured on the 2-core machine with the code of the time (collection
-# and training are 2-4x faster now, see train_dt.yaml). train_dt_paper_airframes.yaml (the DT
+# and training are 2-4x faster now, see train_dt_fe.yaml). train_dt_paper_airframes.yaml (the DT
 # shipped before the airframe mixture) is this recipe with four more DAgger rounds, run from scratch
 # in folders of its own:
 # its expert dataset has this one's configuration and seed, and differs from it only at float32

@@ -1,5 +1,5 @@
 # The no-jam recipe (train_dt_nojam.yaml, shipped until 2026-12-16) plus rudder jams in the training
-# data: the first seven DAgger rounds of the shipped train_dt.yaml (same folders). In 20 % of the
+# data: the first seven DAgger rounds of the shipped train_dt_fe.yaml (same folders). In 20 % of the
 # randomized episodes (expert data and every DAgger round) the rudder jams at a random time (5-60 s) at a random
 # deflection (0.1-0.7 of its travel, either sign) and stays jammed for the rest of the flight, across
 # the airframe redraws. The paper's randomization table cannot express a jam (a lost surface and a
@@ -8,7 +8,7 @@
 # airframe, onset 10 s) lies inside this fault family, so it is no longer an unseen fault for this
 # student; aileron jams stay unseen (the held-out jammed_aileron), since the anchored teacher itself
 # loses most aileron-jam flights. Exports under runs/jam/, never artifacts/. Alone it validated at -186.1 (round 7) and flew the
-# matrix worse than the no-jam DT; train_dt.yaml adds three rounds flown half jammed.
+# matrix worse than the no-jam DT; train_dt_fe.yaml adds three rounds flown half jammed.
 workflow: train_dt_jam
 kind: pipeline
 description: The no-jam recipe (train_dt_nojam.yaml) with rudder jams in 20 % of the randomized training episodes (expert data and DAgger rounds); exports under runs/jam/ (not shipped).

@@ -1,13 +1,13 @@
-# train_dt.yaml continued by three more DAgger rounds (11-13) whose fine-tuning draws a quarter of
+# train_dt_fe.yaml continued by three more DAgger rounds (11-13) whose fine-tuning draws a quarter of
 # the mid-flight windows among those that end with the rudder jammed (dagger.jam_window_fraction).
 # Measured on the 80 validation cases: rounds 11-13 -200.1 (6 % crashes), -219.8 (11 %), -209.2
 # (0 %), all worse than round 10 (-158.1, 0 %), so the validation ships round 10 again, the same
-# student as train_dt.yaml. The jam aileron labels along the student's own flights were fitted to
+# student as train_dt_fe.yaml. The jam aileron labels along the student's own flights were fitted to
 # 0.20 (round 11) instead of 0.21 (round 10): drawing the jammed windows more often did not fit
-# them better in 300 steps a round. It shares train_dt.yaml's folders (rounds 1-10 resume).
+# them better in 300 steps a round. It shares train_dt_fe.yaml's folders (rounds 1-10 resume).
 workflow: train_dt_jam_windows
 kind: pipeline
-description: train_dt.yaml continued by three DAgger rounds whose fine-tuning draws a quarter of the mid-flight windows among those that end jammed; exports under runs/jam_windows/ (not shipped).
+description: train_dt_fe.yaml continued by three DAgger rounds whose fine-tuning draws a quarter of the mid-flight windows among those that end jammed; exports under runs/jam_windows/ (not shipped).
 dataset:
   out: runs/data/expert_jam
   episodes: 600

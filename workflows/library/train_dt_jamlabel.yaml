@@ -1,13 +1,13 @@
-# The round-13 arm of the shipped recipe: train_dt.yaml (the same folders, so a run of either
+# The round-13 arm of the shipped recipe: train_dt_fe.yaml (the same folders, so a run of either
 # resumes the other's rounds) plus a round 13 that jams the rudder in a fifth of its randomized
 # flights again, as the expert data, with the centred jam label and the engine faults of round 12
 # (30 % of the randomized flights without a jam; with fewer jams, more engine faults). Rounds 11-13
 # may ship, validated on the matrix's 80 cases; exports under runs/jamlabel/.
 # Measured: round 13 validated at 0 % / -205.0 (rounds 11 and 12: -193.5 and -155.2), so round 12
-# ships here too and train_dt.yaml stops at 12 rounds. About 15 min after train_dt.yaml.
+# ships here too and train_dt_fe.yaml stops at 12 rounds. About 15 min after train_dt_fe.yaml.
 workflow: train_dt_jamlabel
 kind: pipeline
-description: The shipped recipe (train_dt.yaml) plus a round 13 that flies the rudder jam at the dataset's share again (with the centred jam label and the engine faults), validation of rounds 11-13 on 80 cases, ONNX step model, FMU for linux64 and win64 (exports under runs/jamlabel/; not shipped).
+description: The recipe of train_dt_fe.yaml (shipped until 2026-12-24) plus a round 13 that flies the rudder jam at the dataset's share again (with the centred jam label and the engine faults), validation of rounds 11-13 on 80 cases, ONNX step model, FMU for linux64 and win64 (exports under runs/jamlabel/; not shipped).
 dataset:
   out: runs/data/expert_jam
   episodes: 600

@@ -1,15 +1,15 @@
-# The command-margin arm of the shipped recipe (train_dt.yaml), a candidate to replace it; it writes
-# under runs/margin/. The same expert data and first training (a copy of train_dt.yaml's first
+# The command-margin arm of the recipe of train_dt_fe.yaml (shipped until 2026-12-24), a candidate to replace it; it writes
+# under runs/margin/. The same expert data and first training (a copy of train_dt_fe.yaml's first
 # checkpoint, runs/train/dt_jam/checkpoint.pt, resumes here; a run from scratch trains it again, the
 # same to the last digit), then the shipped recipe's ten DAgger rounds (100 flights and 300
 # fine-tuning steps each; rounds 8-10 jam the rudder in half of their randomized flights), which here
 # fine-tune under the command margin (dagger key command_margin: the output tanh stretched to 1.1
 # times each command's half range, the flown command clipped at the stops), closed-loop validation
 # of the first training and every round on 80 cases (10 per scenario, seeds from 100,000), then of
-# the best three on 800 cases. It differs from train_dt.yaml only in the margin and its folders.
+# the best three on 800 cases. It differs from train_dt_fe.yaml only in the margin and its folders.
 # Why the margin: with a plain tanh a label at a stop is an infinite pre-activation whose gradient
 # vanishes on the way. The anchored teacher holds full throttle in 40 % of the steps of nominal and
-# landing-gear flight, and the shipped DT (round 8 of train_dt.yaml) stopped at 0.94 there on average
+# landing-gear flight, and the shipped DT (round 8 of train_dt_fe.yaml) stopped at 0.94 there on average
 # along its own flights; its airspeed error is above the FCS's in every scenario, and after the
 # landing gear deploys the throttle it withholds costs more return than the FCS loses.
 # About 120 min from scratch on the 2-core machine (collection 12 min, first training 10 min at

@@ -1,14 +1,14 @@
-# The integral-action ablation arm of train_dt.yaml: its rounds 1-14 (the same folders, so it resumes
+# The integral-action ablation arm of train_dt_fe.yaml: its rounds 1-14 (the same folders, so it resumes
 # them and flies nothing new) without round 15 and without the integral action (training/integral.py).
 # Only rounds 13-14 may ship (closed-loop validation on 80 cases, the best on 800, cached in the
 # shared folder's validation.json); it ships round 14's own export, which is the DT shipped before
 # the integral action (2026-12-16 to 2026-12-17). Exports under runs/nointegral/ (its own manifest
-# there), for integral_ablation.yaml. Run train_dt.yaml first (or this arm resumes nothing and trains
+# there), for integral_ablation.yaml. Run train_dt_fe.yaml first (or this arm resumes nothing and trains
 # rounds 1-14 itself, about 170 min).
 workflow: train_dt_nointegral
 manifest: runs/nointegral/MANIFEST.json
 kind: pipeline
-description: The arm of train_dt.yaml without the integral action, its rounds 1-14 (the same folders, so it resumes them), validation of rounds 13-14 on 80 cases and of the best on 800; exports under runs/nointegral/, not artifacts/ (the DT shipped before the integral action).
+description: The arm of train_dt_fe.yaml without the integral action, its rounds 1-14 (the same folders, so it resumes them), validation of rounds 13-14 on 80 cases and of the best on 800; exports under runs/nointegral/, not artifacts/ (the DT shipped before the integral action).
 dataset:
   out: runs/data/expert_jam
   episodes: 600
@@ -62,4 +62,4 @@ export:
   lyapunov_onnx: runs/nointegral/lyapunov.onnx
   attention_onnx: runs/nointegral/dt_attention.onnx
   platforms: [linux64, win64]
-  envelope: {alpha_max_deg: 12.0, alpha_gain: 3.0, speed_min_fps: 200.0, speed_gain: 0.01}  # as train_dt.yaml's, so the arms differ by the term alone
+  envelope: {alpha_max_deg: 12.0, alpha_gain: 3.0, speed_min_fps: 200.0, speed_gain: 0.01}  # as train_dt_fe.yaml's, so the arms differ by the term alone

@@ -1,4 +1,4 @@
-# The recipe of the DT shipped until 2026-12-16 (train_dt.yaml now adds rudder jams and three more
+# The recipe of the DT shipped until 2026-12-16 (train_dt_fe.yaml now adds rudder jams and three more
 # DAgger rounds), kept as the ablation's no-jam arm (the baselines learned from its data until
 # 2026-12-16). It made, on the 2-core CPU machine: 600 episodes of the anchored teacher (582k steps, not the paper's 2M) on a mixture of
 # airframes within the paper's randomization ranges (15 % the design airframe, 65 % sparse draws of

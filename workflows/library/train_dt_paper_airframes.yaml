@@ -1,5 +1,5 @@
 # The recipe that made the DT shipped before the airframe mixture (artifacts of 2026-12 stop 10):
-# train_dt.yaml as it was, on the paper's all-rows randomization and with a-tokens that carry no
+# train_dt_fe.yaml as it was, on the paper's all-rows randomization and with a-tokens that carry no
 # command. Kept as the baseline arm of the ablation (workflows run training_ablation.yaml); it
 # exports under runs/paper_airframes/ and never writes artifacts/. 59 min from scratch on the 2-core
 # machine (collection 10 min, first training 5.5 min, DAgger rounds 5.3-9 min each).

@@ -1,5 +1,5 @@
 # A short arm for comparing training changes inside one session: the shipped recipe
-# (train_dt.yaml) with its expert data, first training and DAgger rounds 1-4 exactly as there, then
+# (train_dt_fe.yaml) with its expert data, first training and DAgger rounds 1-4 exactly as there, then
 # every student (the first training's, rounds 1-4) validated on 80 cases and round 4 on 240
 # (30 per scenario). Its partner train_dt_aux_pilot.yaml changes one thing, the auxiliary head; the
 # two share the expert data folder and the validation seeds, so their students are compared case by
@@ -7,7 +7,7 @@
 # validation). Not a candidate for shipping: it stops at round 4.
 workflow: train_dt_pilot
 kind: pipeline
-description: "The shipped recipe (train_dt.yaml) cut to its first training and four DAgger rounds, every student validated on 80 cases and round 4 on 240: the reference arm of train_dt_aux_pilot.yaml (exports under runs/pilot/; not shipped)."
+description: "The recipe of train_dt_fe.yaml (shipped until 2026-12-24) cut to its first training and four DAgger rounds, every student validated on 80 cases and round 4 on 240: the reference arm of train_dt_aux_pilot.yaml (exports under runs/pilot/; not shipped)."
 dataset:
   out: runs/data/expert_jam
   episodes: 600

@@ -1,4 +1,4 @@
-# The plain-tanh recipe, shipped in artifacts/ until train_dt.yaml replaced it (its DT flies as
+# The plain-tanh recipe, shipped in artifacts/ until train_dt_fe.yaml replaced it (its DT flies as
 # dt_plain in the ablation campaigns; it writes under runs/plain/): 600 episodes of the anchored
 # teacher (571k steps, not the paper's 2M) on a mixture of airframes within the paper's
 # randomization ranges (15 % the design airframe, 65 % sparse draws of 1-3 rows of the paper's table, 20 % the paper's all-rows draws; redrawn every 20 s) in which a
@@ -28,7 +28,7 @@
 # jammed ones) validated worse (-200 to -220) and is kept as an arm; train_dt_nojam.yaml,
 # train_dt_jam.yaml and train_dt_paper_airframes.yaml are the ablation's other arms
 # (training_ablation.yaml). train_dt_margin.yaml is this recipe under the command margin, and
-# train_dt.yaml continues that one.
+# train_dt_fe.yaml continues that one.
 # Deviations from the paper: batch 16 at lr 3e-4 for 500 steps instead of 256 at 1e-4. Each window
 # is 239 steps (179 burn-in + 60 scored, so training is exactly the FMU's step model); batch 256
 # would take about 15 s per step on this CPU. On a GPU raise batch_size and steps (device: auto).
@@ -36,7 +36,7 @@
 # and distils teacher data only.
 workflow: train_dt_plain
 kind: pipeline
-description: Teacher dataset on a mixture of design, sparse and all-rows airframes with rudder jams in a fifth of the randomized flights, DT student with command tokens and the Lyapunov loss, ten DAgger rounds (the last three jam the rudder in half of their randomized flights), validation on 80 cases and of the best three on 800, ONNX step model, FMU for linux64 and win64 (the DT shipped until train_dt.yaml's centred-jam-label recipe; exports under runs/plain/).
+description: Teacher dataset on a mixture of design, sparse and all-rows airframes with rudder jams in a fifth of the randomized flights, DT student with command tokens and the Lyapunov loss, ten DAgger rounds (the last three jam the rudder in half of their randomized flights), validation on 80 cases and of the best three on 800, ONNX step model, FMU for linux64 and win64 (the DT shipped until train_dt_fe.yaml's centred-jam-label recipe; exports under runs/plain/).
 dataset:
   out: runs/data/expert_jam
   episodes: 600

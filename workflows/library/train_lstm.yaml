@@ -2,19 +2,20 @@
 # DT's data, then DAgger rounds of its own, then the same closed-loop validation gate. First,
 # behaviour cloning on the shipped DT's data: its expert dataset (train_dt.yaml, 600 episodes of the
 # anchored teacher on the airframe mixture with rudder jams in a fifth of the randomized flights;
-# the shared folder resumes instead of collecting again) and the 15 DAgger rounds of train_dt.yaml
+# the shared folder resumes instead of collecting again) and the 20 DAgger rounds of train_dt.yaml
 # (flown by the DT's students, labelled by the same teacher) (train.include; run train_dt.yaml
 # first), at 1,000 steps at batch 64, about 0.3 s a step (300 before: a loss of 0.045 against the
 # MLP's 0.012). Then 2 DAgger rounds flown by the lstm itself (100 flights each, the teacher flying
 # 25 % and 12 % of the steps; half of the randomized flights jam the rudder and 30 % of the others
-# lose thrust, as in the DT's last rounds; the anchored teacher labels; 300 fine-tuning steps a
+# lose thrust, as in the DT's last rounds, and 30 % of the jams are on the aileron and half the
+# flights with neither a jam nor an engine fault have a dihedral fault, as in its rounds 16-20; the anchored teacher labels; 300 fine-tuning steps a
 # round on everything so far; two rounds, not the MLP's three, because a round of the sequence
 # models costs more), then the first training and the two rounds fly the 80 validation cases (10 per
 # scenario, seeds from 100,000) and the best ships: fewest crashes, then the best mean return.
 # Before, the baselines learnt from the DT's data only: the DT's rounds correct the DT's own drift,
 # not the baseline's, so a baseline met states in flight that no label covered.
 # As the DT's rounds: a jammed surface's own label is trained to its centre (jammed_label: center,
-# in the first training and every round, as the DT's rounds 11-15 train it on all their data), and
+# in the first training and every round, as the DT's rounds 11-20 train it on all their data), and
 # every round flies with the DT's integral action (the same recipe: leaky integrals of the tracking
 # errors and the sideslip, jointly gated, half the anchored teacher's integral gains), so that a
 # round's checkpoint is two candidates, its own export and its export with the term (the next
@@ -33,6 +34,7 @@ dataset:
   airframe_sparse_rows: 3
   airframe_jam: 0.2
   airframe_jam_max_norm: 0.7
+  airframe_jam_aileron_max_norm: 0.25
 train:
   out: runs/train/lstm
   model: lstm
@@ -40,7 +42,7 @@ train:
   batch_size: 64
   lr: 0.0003
   jammed_label: center
-  include: [runs/data/dagger_fe/round-1, runs/data/dagger_fe/round-2, runs/data/dagger_fe/round-3, runs/data/dagger_fe/round-4, runs/data/dagger_fe/round-5, runs/data/dagger_fe/round-6, runs/data/dagger_fe/round-7, runs/data/dagger_fe/round-8, runs/data/dagger_fe/round-9, runs/data/dagger_fe/round-10, runs/data/dagger_fe/round-11, runs/data/dagger_fe/round-12, runs/data/dagger_fe/round-13, runs/data/dagger_fe/round-14, runs/data/dagger_fe/round-15]
+  include: [runs/data/dagger_dih/round-1, runs/data/dagger_dih/round-2, runs/data/dagger_dih/round-3, runs/data/dagger_dih/round-4, runs/data/dagger_dih/round-5, runs/data/dagger_dih/round-6, runs/data/dagger_dih/round-7, runs/data/dagger_dih/round-8, runs/data/dagger_dih/round-9, runs/data/dagger_dih/round-10, runs/data/dagger_dih/round-11, runs/data/dagger_dih/round-12, runs/data/dagger_dih/round-13, runs/data/dagger_dih/round-14, runs/data/dagger_dih/round-15, runs/data/dagger_dih/round-16, runs/data/dagger_dih/round-17, runs/data/dagger_dih/round-18, runs/data/dagger_dih/round-19, runs/data/dagger_dih/round-20]
 dagger:
   out: runs/data/dagger_lstm
   rounds: 2
@@ -51,6 +53,8 @@ dagger:
   nominal_fraction: 0.25
   airframe_jam: 0.5
   airframe_engine: 0.3
+  airframe_jam_aileron: 0.3
+  airframe_dihedral: 0.5
   jammed_label: center
   integral_action: {tau_s: 60.0, limits: [50.0, 0.05, 5.0, 0.05], gain_scale: 0.5, max_int_beta: 0.3,
                     gate: all, release_tau_s: 5.0}

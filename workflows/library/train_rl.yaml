@@ -7,7 +7,7 @@
 # run of this configuration (2 x 128 networks, batch 256, one torch thread) spent 25 ms of CPU per step
 # (measured under load), so 120,000 steps are about 50 min plus the normalization flights and resets.
 # Measured (2026-12-17, the shipped artifacts/rl_controller.fmu): 120,000 steps in 80 min, while two other
-# trainings shared the two cores (RecurrentPPO and train_dt.yaml's rounds). Learning curve in tenths of
+# trainings shared the two cores (RecurrentPPO and train_dt_fe.yaml's rounds). Learning curve in tenths of
 # the run (mean return as the campaigns score it; crash share): -971.5 (100 %), -787.8 (31 %),
 # -834.6 (61 %), -763.6 (47 %), -730.1 (23 %), -712.1 (50 %), -674.4 (38 %), -677.2 (40 %),
 # -707.4 (65 %), -702.9 (50 %): it learns to fly in the first fifth and then hardly improves; half of

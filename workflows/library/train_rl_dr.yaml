@@ -10,7 +10,7 @@
 # most of it in RecurrentPPO's step-by-step LSTM passes over the rollout's sequences, which scale with
 # the epochs; at 4 epochs a step should cost under half that, so 300,000 steps take about an hour.
 # Measured (2026-12-17, the shipped artifacts/rl_dr_controller.fmu): 301,056 steps in 89 min of training,
-# about 91 min with export and FMU, while two other trainings shared the two cores (SAC and train_dt.yaml's
+# about 91 min with export and FMU, while two other trainings shared the two cores (SAC and train_dt_fe.yaml's
 # rounds); alone it has not been timed. Learning curve in tenths of the run (training
 # episodes; mean return as the campaigns score it; crash share): -945.6 (100 %), -940.2 (100 %),
 # -935.5 (100 %), -941.8 (100 %), -936.4 (100 %), -933.4 (98.8 %), -918.7 (100 %), -912.7 (97.2 %),

@@ -1,5 +1,5 @@
 # What each step of the plain recipe buys, in closed loop: the plain DT (train_dt_plain.yaml,
-# runs/plain/, shipped until train_dt.yaml: airframe mixture, command tokens, rudder jams in the
+# runs/plain/, shipped until train_dt_fe.yaml: airframe mixture, command tokens, rudder jams in the
 # data and three DAgger rounds flown half jammed), the
 # DT shipped until 2026-12-16 (train_dt_nojam.yaml, runs/nojam/: the same mixture without jams),
 # the DT of train_dt_jam.yaml (runs/jam/: jams, seven rounds only) and the DT of the

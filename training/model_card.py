@@ -48,12 +48,20 @@ def ablation_lines(ablation: dict, path: str) -> list[str]:
 
 
 TRAINING_ARMS = (
-    ("dt", "shipped: airframe mixture, command tokens, rudder jams in 20 % of the training flights, fifteen "
-           "DAgger rounds under the command margin, of which rounds 8-15 fly half of their randomized flights "
-           "jammed, rounds 11-15 train a jammed surface's label to its centre, rounds 12-15 add engine faults, "
-           "rounds 13-15 the fine error features and round 15 the integral action"),
-    ("dt_nointegral", "the same recipe's round 14 without the integral action (train_dt_nointegral.yaml, shipped "
-                      "before it)"),
+    ("dt", "shipped: airframe mixture, command tokens, rudder jams in 20 % of the training flights, an auxiliary "
+           "head that predicts the airframe's parameters, twenty DAgger rounds (those of dt_fe, then rounds 16-20 "
+           "with 30 % of the jams on the aileron and dihedral faults), the 0.7 / 0.3 weight average of rounds 15 "
+           "and 18"),
+    ("dt_fe", "the same data without the head, fifteen DAgger rounds under the command margin (rudder jams in half "
+              "the randomized flights from round 8, the centred jam label from 11, engine faults from 12, the fine "
+              "error features from 13, the integral action from 15; train_dt_fe.yaml, shipped until 2026-12-24)"),
+    ("dt_aux_round15", "dt_fe's recipe with the auxiliary head, its round 15 (train_dt_aux.yaml)"),
+    ("dt_ail_round18", "the head's recipe with rounds 16-18 jamming the aileron in 30 % of the jams, round 18 "
+                       "(train_dt_aux_ail.yaml)"),
+    ("dt_dih_round18", "the same with dihedral faults in rounds 16-18 too, round 18, the one the shipped average "
+                       "takes (train_dt_aux_dih.yaml)"),
+    ("dt_nointegral", "dt_fe's round 14 without the integral action (train_dt_nointegral.yaml, shipped "
+                      "before dt_fe)"),
     ("dt_round12", "the same recipe's round 12, without the fine error features (train_dt_jamlabel.yaml, "
                    "shipped until 2026-12-16)"),
     ("dt_plain", "the same data, ten DAgger rounds with a plain tanh (train_dt_plain.yaml)"),

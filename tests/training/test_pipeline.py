@@ -428,6 +428,28 @@ def test_dagger_rounds_switch_to_their_own_command_margin():
     assert _round_train_config(DaggerStage(out="y"), cfg, 5).model == cfg.model  # None: the first training's
 
 
+def test_model_card_tabulates_the_aux_ablation_arms_in_the_order_of_the_recipe():
+    """aux_ablation.yaml's arms (the DT shipped before, the head's and the fault rounds' rounds) are named
+    in the card, after the shipped DT and in the order in which the recipe grew."""
+    from training.model_card import render
+
+    entry = {"sha256": "ab" * 32, "workflow": "train_dt.yaml", "workflow_sha256": "cd" * 32, "command": "c",
+             "code_commit": "0123456789abcdef", "dataset_sha256": "ef" * 32, "dataset_steps": 600000,
+             "training_steps": 2000, "controller_id": "dt", "teacher": "anchored"}
+    cell = lambda r, c=0.0: {"return_mean": r, "return_std": 5.0, "crash_rate": c}  # noqa: E731
+    abl = {"episodes_per_cell": 10, "scenarios": {
+        "damaged_wing": {"dt": cell(-136.6), "dt_dih_round18": cell(-159.4), "dt_fe": cell(-150.6),
+                         "dt_aux_round15": cell(-135.9), "fcs": cell(-168.7)},
+        "jammed_aileron": {"dt": cell(-680.4, 0.3), "dt_dih_round18": cell(-559.6, 0.5), "dt_fe": cell(-574.3, 0.2),
+                           "dt_aux_round15": cell(-783.3, 0.8), "fcs": cell(-838.7, 1.0)}}}
+    card = render({"artifacts": {"dt_controller.fmu": entry}}, {"scenarios": {}}, "s", training_ablation=abl,
+                  training_ablation_path="runs/aux_abl/summary.json")
+    assert "| scenario | `dt` | `dt_fe` | `dt_aux_round15` | `dt_dih_round18` | `fcs` |" in card
+    assert "`dt_fe` the same data without the head, fifteen DAgger rounds" in card
+    assert "`dt_fe` has a higher return than the shipped DT in 1 of 2 scenarios and more crashes in 0." in card
+    assert "`dt_aux_round15` has a higher return than the shipped DT in 1 of 2 scenarios and more crashes in 1." in card
+
+
 def test_model_card_tabulates_the_label_gap_by_phase_leaving_a_jammed_surface_out():
     from training.model_card import render
 

@@ -546,6 +546,25 @@ def test_auxiliary_head_arms_change_only_what_their_headers_say():
         assert not arm["manifest"].startswith("artifacts/")
 
 
+def test_aux_ablation_flies_the_shipped_dt_beside_each_step_that_led_to_it():
+    """aux_ablation.yaml: the shipped DT, the DT shipped before it (train_dt_fe.yaml's export) and the
+    rounds the README names, each where `workflows export-round PIPELINE --round I` writes it; every DT
+    arm is one the model card can name."""
+    from training.model_card import TRAINING_ARMS
+
+    fmus = {c.id: c.path for c in load_workflow("aux_ablation.yaml")[0].controllers if c.kind == "fmu"}
+
+    def round_fmu(name: str, i: int) -> str:
+        return f"runs/{Path(name).stem}_round{i}/{load_workflow(name)[0].export.controller_id}_round{i}.fmu"
+
+    assert fmus == {"dt": load_workflow("train_dt.yaml")[0].export.fmu,
+                    "dt_fe": load_workflow("train_dt_fe.yaml")[0].export.fmu,
+                    "dt_aux_round15": round_fmu("train_dt_aux.yaml", 15),
+                    "dt_ail_round18": round_fmu("train_dt_aux_ail.yaml", 18),
+                    "dt_dih_round18": round_fmu("train_dt_aux_dih.yaml", 18)}
+    assert set(fmus) <= {a for a, _ in TRAINING_ARMS}
+
+
 def test_baselines_learn_from_the_shipped_dts_data_and_fly_its_last_rounds_faults():
     """train_{lstm,tcn,mlp}.yaml: the shipped recipe's expert data and its 20 DAgger rounds, then
     rounds of their own that draw the airframes of the DT's last rounds (the same shares)."""

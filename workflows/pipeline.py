@@ -221,6 +221,11 @@ class DaggerStage:
     last round's"""
     validation_steps: int = 1000
     """length of a validation case"""
+    validation_extra_scenarios: list[str] = field(default_factory=list)
+    """scenarios that every validation stage flies beside the fault matrix's eight (plant.faults
+    ALL_SCENARIO_NAMES: e.g. jammed_aileron, thrust_loss, engine_out), so that the gate sees the fault
+    families a recipe trains beyond the matrix; each is flown and kept in the cache on its own, so naming
+    one flies only its cases"""
     validation_final_episodes: int = 0
     """> 0: a second, larger stage. The ``validation_final_top`` best candidates of the first stage fly
     that many cases per scenario (the first stage's seeds and more), and the best of them there ships.
@@ -349,6 +354,17 @@ def check_dagger_stage(pl: Pipeline, path: Path) -> None:
         if not dg.validation_from_round <= i <= dg.rounds:
             raise UsageError(f"{path}: dagger.validation_final_rounds: {i!r} must be a candidate that may ship, in "
                              f"{dg.validation_from_round}..{dg.rounds} (validation_from_round..rounds)")
+    from plant.faults import ALL_SCENARIO_NAMES, SCENARIO_NAMES
+
+    for k, name in enumerate(dg.validation_extra_scenarios):
+        where = f"{path}: dagger.validation_extra_scenarios[{k}]: {name!r}"
+        if dg.validation_episodes <= 0:
+            raise UsageError(f"{where} needs a validation stage (validation_episodes > 0)")
+        if name not in ALL_SCENARIO_NAMES or name in SCENARIO_NAMES:
+            raise UsageError(f"{where} must be a scenario outside the fault matrix's eight, one of "
+                             f"{', '.join(n for n in ALL_SCENARIO_NAMES if n not in SCENARIO_NAMES)}")
+        if name in dg.validation_extra_scenarios[:k]:
+            raise UsageError(f"{where} is named twice")
     if dg.validation_final_rounds and dg.validation_final_episodes <= 0:
         raise UsageError(f"{path}: dagger.validation_final_rounds: {dg.validation_final_rounds!r} needs a second "
                          f"stage (validation_final_episodes > 0)")
@@ -715,7 +731,8 @@ def _select_round(dg: DaggerStage, learner: _Learner, run_dir: Path, last: Path,
             i, folder, onnx_file, _, as_flown, avg = candidates[k]
             if avg is not None:
                 with clock(f"{title} of the {avg.label()}"):
-                    v = _validation(cache, cache_path, onnx_file, episodes, dg.validation_steps)
+                    v = _validation(cache, cache_path, onnx_file, episodes, dg.validation_steps,
+                                    tuple(dg.validation_extra_scenarios))
                 rows.append((v["crash_rate"], -v["return_mean"], k))
                 log(f"  {title} of the {avg.label()}: crash {100 * v['crash_rate']:.1f} %, "
                     f"return {v['return_mean']:.1f} over {v['episodes']} cases" + _lost(v))
@@ -723,7 +740,8 @@ def _select_round(dg: DaggerStage, learner: _Learner, run_dir: Path, last: Path,
                 entry[field] = v
                 continue
             with clock(f"{title} of round {i}" + (" as flown" if as_flown else "")):
-                v = _validation(cache, cache_path, onnx_file, episodes, dg.validation_steps)
+                v = _validation(cache, cache_path, onnx_file, episodes, dg.validation_steps,
+                                tuple(dg.validation_extra_scenarios))
             rows.append((v["crash_rate"], -v["return_mean"], k))
             name = "first training" if i == 0 else f"after DAgger round {i}"
             name += f", as round {i + 1} flew it" if as_flown else ""
@@ -793,15 +811,27 @@ def _average_entry(part: dict, avg: WeightAverage) -> dict:
     return entries[-1]
 
 
-def _validation(cache: dict, cache_path: Path, onnx_file: Path, episodes: int, steps: int) -> dict:
-    """A student's validation over ``episodes`` cases per scenario, flown once and kept in the cache file."""
+def _validation(cache: dict, cache_path: Path, onnx_file: Path, episodes: int, steps: int,
+                extra: tuple[str, ...] = ()) -> dict:
+    """A student's validation over ``episodes`` cases per scenario, the fault matrix's and ``extra``'s,
+    each part flown once and kept in the cache file (the matrix's under the key it always had)."""
     from training.validate import validate_student
 
-    key = f"{sha256_file(onnx_file)}:{episodes}x{steps}"
-    if key not in cache:
-        cache[key] = validate_student(onnx_file, episodes, steps=steps).as_dict()
-        atomic_write_bytes(cache_path, json.dumps(cache, indent=1, sort_keys=True).encode())
-    return cache[key]
+    sha = sha256_file(onnx_file)
+    parts = []
+    for key, scenarios in [(f"{sha}:{episodes}x{steps}", None)] + [(f"{sha}:{episodes}x{steps}:{s}", (s,))
+                                                                    for s in extra]:
+        if key not in cache:
+            v = validate_student(onnx_file, episodes, steps=steps, **({"scenarios": scenarios} if scenarios else {}))
+            cache[key] = v.as_dict()
+            atomic_write_bytes(cache_path, json.dumps(cache, indent=1, sort_keys=True).encode())
+        parts.append(cache[key])
+    if len(parts) == 1:
+        return parts[0]
+    n = sum(v["episodes"] for v in parts)
+    return {"crash_rate": sum(v["crash_rate"] * v["episodes"] for v in parts) / n,
+            "return_mean": sum(v["return_mean"] * v["episodes"] for v in parts) / n, "episodes": n,
+            "by_scenario": {s: r for v in parts for s, r in v.get("by_scenario", {}).items()}}
 
 
 def _write_manifest(pl: Pipeline, files: list[Path], fmu_path: Path, base: Path, wf_path: Path, wf_sha: str,

@@ -1141,6 +1141,55 @@ def test_a_bad_weight_average_is_refused_before_anything_runs(tmp_path, capsys, 
     assert "dagger.validation_averages[0]" in err and message in err and str(path) in err
 
 
+@pytest.mark.parametrize("names, message", [
+    ("[nominal]", "must be a scenario outside the fault matrix's eight"),
+    ("[no_such_fault]", "must be a scenario outside the fault matrix's eight, one of jammed_aileron"),
+    ("[jammed_aileron, engine_out, jammed_aileron]", "named twice"),
+])
+def test_bad_extra_validation_scenarios_are_refused_before_anything_runs(tmp_path, capsys, names, message):
+    text = (Path(__file__).parents[2] / "workflows/library/train_dt.yaml").read_text()
+    path = tmp_path / "bad.yaml"
+    path.write_text(text.replace("\ndagger:\n", f"\ndagger:\n  validation_extra_scenarios: {names}\n"))
+    assert main(["validate", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert "dagger.validation_extra_scenarios[" in err and message in err and str(path) in err
+    path.write_text(text.replace("\ndagger:\n", "\ndagger:\n  validation_extra_scenarios: [jammed_aileron]\n"))
+    assert main(["validate", str(path)]) == 0
+
+
+def test_extra_validation_scenarios_fly_only_their_own_cases_and_merge_with_the_matrixs(tmp_path, monkeypatch):
+    """A gate that also validates a fault family beyond the matrix reuses the matrix's cached cases and
+    flies each extra scenario once; the merged result counts every case."""
+    import training.validate
+    from training.provenance import sha256_file
+    from training.validate import Validation
+    from workflows.pipeline import _validation
+
+    onnx = tmp_path / "student.onnx"
+    onnx.write_bytes(b"weights")
+    sha = sha256_file(onnx)
+    flown = []
+
+    def fly(path, episodes, steps=1000, scenarios=None):
+        flown.append(scenarios)
+        return Validation(crash_rate=0.5, return_mean=-600.0, episodes=episodes * len(scenarios),
+                          by_scenario={s: {"crashes": episodes // 2, "episodes": episodes, "return_mean": -600.0}
+                                       for s in scenarios})
+
+    monkeypatch.setattr(training.validate, "validate_student", fly)
+    cache = {f"{sha}:10x1000": {"crash_rate": 0.0, "return_mean": -140.0, "episodes": 80,
+                                "by_scenario": {"nominal": {"crashes": 0, "episodes": 10, "return_mean": -120.0}}}}
+    cache_path = tmp_path / "validation.json"
+    v = _validation(cache, cache_path, onnx, 10, 1000, ("jammed_aileron",))
+    assert flown == [("jammed_aileron",)]  # the matrix's 80 cases came from the cache
+    assert v["episodes"] == 90 and v["crash_rate"] == pytest.approx(5 / 90)
+    assert v["return_mean"] == pytest.approx((80 * -140.0 + 10 * -600.0) / 90)
+    assert set(v["by_scenario"]) == {"nominal", "jammed_aileron"}
+    assert json.loads(cache_path.read_text())[f"{sha}:10x1000:jammed_aileron"]["episodes"] == 10
+    assert _validation(cache, cache_path, onnx, 10, 1000, ("jammed_aileron",)) == v and len(flown) == 1
+    assert _validation(cache, cache_path, onnx, 10, 1000) == cache[f"{sha}:10x1000"]  # none named: as before
+
+
 def test_model_card_names_a_shipped_weight_average_and_its_validation():
     from training.model_card import average_deviation, validation_lines
 

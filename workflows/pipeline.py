@@ -733,7 +733,7 @@ def _select_round(dg: DaggerStage, learner: _Learner, run_dir: Path, last: Path,
                 with clock(f"{title} of the {avg.label()}"):
                     v = _validation(cache, cache_path, onnx_file, episodes, dg.validation_steps,
                                     tuple(dg.validation_extra_scenarios))
-                rows.append((v["crash_rate"], -v["return_mean"], k))
+                rows.append(_rank(v, k, dg.validation_extra_scenarios))
                 log(f"  {title} of the {avg.label()}: crash {100 * v['crash_rate']:.1f} %, "
                     f"return {v['return_mean']:.1f} over {v['episodes']} cases" + _lost(v))
                 entry = _average_entry(parts[i - 1], avg)
@@ -742,7 +742,7 @@ def _select_round(dg: DaggerStage, learner: _Learner, run_dir: Path, last: Path,
             with clock(f"{title} of round {i}" + (" as flown" if as_flown else "")):
                 v = _validation(cache, cache_path, onnx_file, episodes, dg.validation_steps,
                                 tuple(dg.validation_extra_scenarios))
-            rows.append((v["crash_rate"], -v["return_mean"], k))
+            rows.append(_rank(v, k, dg.validation_extra_scenarios))
             name = "first training" if i == 0 else f"after DAgger round {i}"
             name += f", as round {i + 1} flew it" if as_flown else ""
             log(f"  {title} of round {i} ({name}): "
@@ -760,11 +760,11 @@ def _select_round(dg: DaggerStage, learner: _Learner, run_dir: Path, last: Path,
     rows = stage(eligible, dg.validation_episodes, "validation", "validation")
     best = min(rows)
     if dg.validation_final_episodes > 0:
-        finalists = [r[2] for r in sorted(rows)[:max(1, dg.validation_final_top)]]
+        finalists = [r[-1] for r in sorted(rows)[:max(1, dg.validation_final_top)]]
         finalists += [k for k in eligible if candidates[k][0] in dg.validation_final_rounds and candidates[k][5] is None
                       and k not in finalists]
         best = min(stage(finalists, dg.validation_final_episodes, "validation_final", "final validation"))
-    i, folder, _, kwargs, as_flown, shipped_avg = candidates[best[2]]
+    i, folder, _, kwargs, as_flown, shipped_avg = candidates[best[-1]]
     log("  shipping " + (f"the {shipped_avg.label()}" if shipped_avg is not None else f"round {i}") + f" ({folder})"
         + (f", with round {i + 1}'s change" if as_flown else ""))
     for p in parts:
@@ -776,6 +776,22 @@ def _select_round(dg: DaggerStage, learner: _Learner, run_dir: Path, last: Path,
     if i == 0 and as_flown:
         first["shipped_as_flown"] = True
     return folder, i, first, kwargs
+
+
+def _rank(v: dict, k: int, extra: list[str]) -> tuple:
+    """A candidate's place in the gate, lowest first, ending with its index ``k``: the fewest losses, then
+    the best mean return. With extra scenarios the fault matrix's cases come first: its losses, then the
+    extra scenarios' losses, then its mean return, so that a fault family beyond the matrix can decide
+    between candidates that fly the matrix alike but never buy a matrix loss, and the extra scenarios'
+    returns (a stuck aileron's are several times the matrix's) do not swamp the matrix's."""
+    if not extra:
+        return (v["crash_rate"], -v["return_mean"], k)
+    cells = v["by_scenario"]
+    matrix = [c for s, c in cells.items() if s not in extra]
+    others = [c for s, c in cells.items() if s in extra]
+    n, n_others = sum(c["episodes"] for c in matrix), sum(c["episodes"] for c in others)
+    return (sum(c["crashes"] for c in matrix) / n, sum(c["crashes"] for c in others) / n_others,
+            -sum(c["return_mean"] * c["episodes"] for c in matrix) / n, k)
 
 
 def _lost(v: dict) -> str:

@@ -1190,6 +1190,26 @@ def test_extra_validation_scenarios_fly_only_their_own_cases_and_merge_with_the_
     assert _validation(cache, cache_path, onnx, 10, 1000) == cache[f"{sha}:10x1000"]  # none named: as before
 
 
+def test_with_extra_scenarios_the_gate_ranks_the_matrixs_losses_first_then_the_extras():
+    """A candidate that loses one matrix case ranks below one that loses none, however many more extra-scenario
+    cases the second loses; among matrix equals the extra scenarios' losses decide, then the matrix's return
+    (not the pooled one, which a stuck aileron's returns would swamp). Without extras: losses, then return."""
+    from workflows.pipeline import _rank
+
+    def v(matrix_lost, matrix_ret, jam_lost, jam_ret):
+        return {"crash_rate": (matrix_lost + jam_lost) / 90, "return_mean": (80 * matrix_ret + 10 * jam_ret) / 90,
+                "by_scenario": {"nominal": {"crashes": matrix_lost, "episodes": 80, "return_mean": matrix_ret},
+                                "jammed_aileron": {"crashes": jam_lost, "episodes": 10, "return_mean": jam_ret}}}
+
+    extra = ["jammed_aileron"]
+    lost_one, keeps_matrix, keeps_both, better_return = v(1, -146.0, 1, -490.0), v(0, -139.0, 4, -560.0), \
+        v(0, -150.0, 1, -480.0), v(0, -140.0, 1, -700.0)
+    ranked = sorted([_rank(lost_one, 0, extra), _rank(keeps_matrix, 1, extra), _rank(keeps_both, 2, extra),
+                     _rank(better_return, 3, extra)])
+    assert [r[-1] for r in ranked] == [3, 2, 1, 0]
+    assert min(_rank(lost_one, 0, []), _rank(keeps_matrix, 1, []))[-1] == 0  # pooled: 2 of 90 against 4 of 90
+
+
 def test_model_card_names_a_shipped_weight_average_and_its_validation():
     from training.model_card import average_deviation, validation_lines
 

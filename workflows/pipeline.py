@@ -681,6 +681,24 @@ def _next_round_change(learner: _Learner, i: int) -> dict:
     return change if change != (learner.flight_export(learner.round_config(i)) if i else {}) else {}
 
 
+@dataclass(frozen=True)
+class _Candidate:
+    """One candidate of the validation gate: a checkpoint and the student file that flies for it."""
+
+    round: int
+    """0: the first training, i: round i (a weight average: its last round)"""
+    folder: Path
+    """the checkpoint's folder, shipped from if it wins"""
+    student: Path
+    """the ONNX step model that flies the validation cases"""
+    export_keywords: dict = field(default_factory=dict)
+    """how it ships: the change the next round flew it with (the integral action), {} for its own export"""
+    as_flown: bool = False
+    """flown as the next round flew it, with that round's change"""
+    average: WeightAverage | None = None
+    """the weight average it is, None for a round"""
+
+
 def _select_round(dg: DaggerStage, learner: _Learner, run_dir: Path, last: Path, parts: list[dict],
                   log, clock: StageClock | None = None) -> tuple[Path, int, dict, dict]:
     """The checkpoint folder whose student flies the validation cases best (fewest crashes, then the
@@ -698,9 +716,7 @@ def _select_round(dg: DaggerStage, learner: _Learner, run_dir: Path, last: Path,
         tmp = last / ".student_out.onnx.tmp"
         learner.export(last, tmp, controller_id="dagger-final-student")
         tmp.replace(final)
-    # (round, checkpoint folder, student file, export keywords, as flown by the next round with its change,
-    # the weight average it is or None)
-    candidates = []
+    candidates: list[_Candidate] = []
     for i in range(0, dg.rounds):  # 0: the first training, which flies without a round's change
         folder, flown = (run_dir / f"round-{i}" if i else run_dir), run_dir / f"round-{i + 1}" / "student.onnx"
         change = _next_round_change(learner, i)
@@ -713,11 +729,11 @@ def _select_round(dg: DaggerStage, learner: _Learner, run_dir: Path, last: Path,
                 learner.export(folder, tmp,
                                controller_id=f"dagger-round-{i}-student" if i else "first-training-student")
                 tmp.replace(own)
-            candidates.append((i, folder, own, {}, False, None))
-            candidates.append((i, folder, flown, change, True, None))
+            candidates.append(_Candidate(i, folder, own))
+            candidates.append(_Candidate(i, folder, flown, change, as_flown=True))
         else:
-            candidates.append((i, folder, flown, {}, False, None))
-    candidates.append((dg.rounds, last, final, {}, False, None))
+            candidates.append(_Candidate(i, folder, flown))
+    candidates.append(_Candidate(dg.rounds, last, final))
     for avg in dg.validation_averages:
         candidates.append(_average_candidate(learner, run_dir, avg))
     cache_path = run_dir / "validation.json"
@@ -728,7 +744,8 @@ def _select_round(dg: DaggerStage, learner: _Learner, run_dir: Path, last: Path,
     def stage(indices: list[int], episodes: int, field: str, title: str) -> list[tuple]:
         rows = []
         for k in indices:
-            i, folder, onnx_file, _, as_flown, avg = candidates[k]
+            c = candidates[k]
+            i, onnx_file, as_flown, avg = c.round, c.student, c.as_flown, c.average
             if avg is not None:
                 with clock(f"{title} of the {avg.label()}"):
                     v = _validation(cache, cache_path, onnx_file, episodes, dg.validation_steps,
@@ -756,15 +773,17 @@ def _select_round(dg: DaggerStage, learner: _Learner, run_dir: Path, last: Path,
                 first.update(v)
         return rows
 
-    eligible = [k for k, c in enumerate(candidates) if c[0] >= dg.validation_from_round]
+    eligible = [k for k, c in enumerate(candidates) if c.round >= dg.validation_from_round]
     rows = stage(eligible, dg.validation_episodes, "validation", "validation")
     best = min(rows)
     if dg.validation_final_episodes > 0:
         finalists = [r[-1] for r in sorted(rows)[:max(1, dg.validation_final_top)]]
-        finalists += [k for k in eligible if candidates[k][0] in dg.validation_final_rounds and candidates[k][5] is None
+        finalists += [k for k in eligible if candidates[k].round in dg.validation_final_rounds
+                      and candidates[k].average is None
                       and k not in finalists]
         best = min(stage(finalists, dg.validation_final_episodes, "validation_final", "final validation"))
-    i, folder, _, kwargs, as_flown, shipped_avg = candidates[best[-1]]
+    c = candidates[best[-1]]
+    i, folder, kwargs, as_flown, shipped_avg = c.round, c.folder, c.export_keywords, c.as_flown, c.average
     log("  shipping " + (f"the {shipped_avg.label()}" if shipped_avg is not None else f"round {i}") + f" ({folder})"
         + (f", with round {i + 1}'s change" if as_flown else ""))
     for p in parts:
@@ -799,7 +818,7 @@ def _lost(v: dict) -> str:
     return f" (lost: {lost})" if lost else ""
 
 
-def _average_candidate(learner: _Learner, run_dir: Path, avg: WeightAverage) -> tuple:
+def _average_candidate(learner: _Learner, run_dir: Path, avg: WeightAverage) -> _Candidate:
     """The gate's candidate of a weight average: its checkpoint (written once, in ``run_dir``) and its
     student, exported as the last of its rounds is on its own (its next round's change not added), keyed
     to that round."""
@@ -814,7 +833,7 @@ def _average_candidate(learner: _Learner, run_dir: Path, avg: WeightAverage) -> 
         tmp = folder / ".student_out.onnx.tmp"
         learner.export(folder, tmp, controller_id=f"dagger-{avg.folder_name()}-student".replace(".", "_"))
         tmp.replace(student)
-    return (avg.rounds[-1], folder, student, {}, False, avg)
+    return _Candidate(avg.rounds[-1], folder, student, average=avg)
 
 
 def _average_entry(part: dict, avg: WeightAverage) -> dict:

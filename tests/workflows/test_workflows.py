@@ -708,10 +708,10 @@ def test_engine_arm_is_the_margin_arm_plus_three_engine_fault_rounds():
 
 
 def test_fe_dt_pipeline_is_the_margin_arm_plus_centred_label_and_fine_error_rounds():
-    """train_dt_fe.yaml (shipped artifacts/ until 2026-12-24, now runs/fe/): the margin arm's data and first training, its rounds 1-10 (in
-    folders of its own), then rounds 11-15 with the jammed surface's label centred (12-15 with engine
-    faults, 13-15 with the fine error features); only rounds 13-15 may ship, the best of the first
-    stage flies 800 cases. train_dt_jamlabel.yaml (whose round 12 shipped before) and
+    """train_dt_fe.yaml (shipped artifacts/ until 2026-12-24, now runs/fe/): the margin arm's data and first
+    training, its rounds 1-10 (in folders of its own), then rounds 11-15 with the jammed surface's label
+    centred (12-15 with engine faults, 13-15 with the fine error features); only rounds 13-15 may ship,
+    the best of the first stage flies 800 cases. train_dt_jamlabel.yaml (whose round 12 shipped before) and
     train_dt_rounds.yaml are the same recipe without the fine error features, in folders of their own."""
     from dataclasses import asdict
 

@@ -738,6 +738,7 @@ def _select_round(dg: DaggerStage, learner: _Learner, run_dir: Path, last: Path,
         candidates.append(_average_candidate(learner, run_dir, avg))
     cache_path = run_dir / "validation.json"
     cache = json.loads(cache_path.read_text()) if cache_path.is_file() else {}
+    extra = tuple(dg.validation_extra_scenarios)
 
     first: dict = {}
 
@@ -748,18 +749,16 @@ def _select_round(dg: DaggerStage, learner: _Learner, run_dir: Path, last: Path,
             i, onnx_file, as_flown, avg = c.round, c.student, c.as_flown, c.average
             if avg is not None:
                 with clock(f"{title} of the {avg.label()}"):
-                    v = _validation(cache, cache_path, onnx_file, episodes, dg.validation_steps,
-                                    tuple(dg.validation_extra_scenarios))
-                rows.append(_rank(v, k, dg.validation_extra_scenarios))
+                    v = _validation(cache, cache_path, onnx_file, episodes, dg.validation_steps, extra)
+                rows.append(_rank(v, k, extra))
                 log(f"  {title} of the {avg.label()}: crash {100 * v['crash_rate']:.1f} %, "
                     f"return {v['return_mean']:.1f} over {v['episodes']} cases" + _lost(v))
                 entry = _average_entry(parts[i - 1], avg)
                 entry[field] = v
                 continue
             with clock(f"{title} of round {i}" + (" as flown" if as_flown else "")):
-                v = _validation(cache, cache_path, onnx_file, episodes, dg.validation_steps,
-                                tuple(dg.validation_extra_scenarios))
-            rows.append(_rank(v, k, dg.validation_extra_scenarios))
+                v = _validation(cache, cache_path, onnx_file, episodes, dg.validation_steps, extra)
+            rows.append(_rank(v, k, extra))
             name = "first training" if i == 0 else f"after DAgger round {i}"
             name += f", as round {i + 1} flew it" if as_flown else ""
             log(f"  {title} of round {i} ({name}): "
@@ -797,7 +796,7 @@ def _select_round(dg: DaggerStage, learner: _Learner, run_dir: Path, last: Path,
     return folder, i, first, kwargs
 
 
-def _rank(v: dict, k: int, extra: list[str]) -> tuple:
+def _rank(v: dict, k: int, extra: tuple[str, ...]) -> tuple:
     """A candidate's place in the gate, lowest first, ending with its index ``k``: the fewest losses, then
     the best mean return. With extra scenarios the fault matrix's cases come first: its losses, then the
     extra scenarios' losses, then its mean return, so that a fault family beyond the matrix can decide
@@ -850,15 +849,15 @@ def _validation(cache: dict, cache_path: Path, onnx_file: Path, episodes: int, s
                 extra: tuple[str, ...] = ()) -> dict:
     """A student's validation over ``episodes`` cases per scenario, the fault matrix's and ``extra``'s,
     each part flown once and kept in the cache file (the matrix's under the key it always had)."""
+    from plant.faults import SCENARIO_NAMES
     from training.validate import validate_student
 
     sha = sha256_file(onnx_file)
     parts = []
-    for key, scenarios in [(f"{sha}:{episodes}x{steps}", None)] + [(f"{sha}:{episodes}x{steps}:{s}", (s,))
-                                                                    for s in extra]:
+    for key, scenarios in [(f"{sha}:{episodes}x{steps}", SCENARIO_NAMES)] + [(f"{sha}:{episodes}x{steps}:{s}", (s,))
+                                                                              for s in extra]:
         if key not in cache:
-            v = validate_student(onnx_file, episodes, steps=steps, **({"scenarios": scenarios} if scenarios else {}))
-            cache[key] = v.as_dict()
+            cache[key] = validate_student(onnx_file, episodes, scenarios=scenarios, steps=steps).as_dict()
             atomic_write_bytes(cache_path, json.dumps(cache, indent=1, sort_keys=True).encode())
         parts.append(cache[key])
     if len(parts) == 1:

@@ -798,18 +798,16 @@ def _select_round(dg: DaggerStage, learner: _Learner, run_dir: Path, last: Path,
 
 def _rank(v: dict, k: int, extra: tuple[str, ...]) -> tuple:
     """A candidate's place in the gate, lowest first, ending with its index ``k``: the fewest losses, then
-    the best mean return. With extra scenarios the fault matrix's cases come first: its losses, then the
-    extra scenarios' losses, then its mean return, so that a fault family beyond the matrix can decide
-    between candidates that fly the matrix alike but never buy a matrix loss, and the extra scenarios'
-    returns (a stuck aileron's are several times the matrix's) do not swamp the matrix's."""
+    the best mean return. With extra scenarios the fault matrix's losses come first (the matrix is the
+    requirement set: a candidate that loses a matrix case ranks below every one that keeps them all),
+    then the mean return over all its validated cases, the matrix's and the extra scenarios' (each
+    scenario has as many cases): a loss beyond the matrix is priced by its return (the reward's crash
+    penalty and the flight up to it), so a candidate that keeps a few more stuck-aileron flights does
+    not outrank one that flies every other scenario better."""
     if not extra:
         return (v["crash_rate"], -v["return_mean"], k)
-    cells = v["by_scenario"]
-    matrix = [c for s, c in cells.items() if s not in extra]
-    others = [c for s, c in cells.items() if s in extra]
-    n, n_others = sum(c["episodes"] for c in matrix), sum(c["episodes"] for c in others)
-    return (sum(c["crashes"] for c in matrix) / n, sum(c["crashes"] for c in others) / n_others,
-            -sum(c["return_mean"] * c["episodes"] for c in matrix) / n, k)
+    matrix = [c for s, c in v["by_scenario"].items() if s not in extra]
+    return (sum(c["crashes"] for c in matrix) / sum(c["episodes"] for c in matrix), -v["return_mean"], k)
 
 
 def _lost(v: dict) -> str:

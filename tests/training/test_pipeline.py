@@ -1148,12 +1148,14 @@ def test_a_bad_weight_average_is_refused_before_anything_runs(tmp_path, capsys, 
 ])
 def test_bad_extra_validation_scenarios_are_refused_before_anything_runs(tmp_path, capsys, names, message):
     text = (Path(__file__).parents[2] / "workflows/library/train_dt.yaml").read_text()
+    shipped = "  validation_extra_scenarios: [jammed_aileron, thrust_loss, engine_out]\n"
+    assert shipped in text
     path = tmp_path / "bad.yaml"
-    path.write_text(text.replace("\ndagger:\n", f"\ndagger:\n  validation_extra_scenarios: {names}\n"))
+    path.write_text(text.replace(shipped, f"  validation_extra_scenarios: {names}\n"))
     assert main(["validate", str(path)]) == 2
     err = capsys.readouterr().err
     assert "dagger.validation_extra_scenarios[" in err and message in err and str(path) in err
-    path.write_text(text.replace("\ndagger:\n", "\ndagger:\n  validation_extra_scenarios: [jammed_aileron]\n"))
+    path.write_text(text.replace(shipped, "  validation_extra_scenarios: [jammed_aileron]\n"))
     assert main(["validate", str(path)]) == 0
 
 
@@ -1190,10 +1192,11 @@ def test_extra_validation_scenarios_fly_only_their_own_cases_and_merge_with_the_
     assert _validation(cache, cache_path, onnx, 10, 1000) == cache[f"{sha}:10x1000"]  # none named: as before
 
 
-def test_with_extra_scenarios_the_gate_ranks_the_matrixs_losses_first_then_the_extras():
-    """A candidate that loses one matrix case ranks below one that loses none, however many more extra-scenario
-    cases the second loses; among matrix equals the extra scenarios' losses decide, then the matrix's return
-    (not the pooled one, which a stuck aileron's returns would swamp). Without extras: losses, then return."""
+def test_with_extra_scenarios_the_gate_ranks_the_matrixs_losses_first_then_the_pooled_return():
+    """A candidate that loses one matrix case ranks below one that loses none, however much better the first
+    flies the rest; among matrix equals the mean return over all their cases decides, so an extra scenario's
+    losses count through their returns (more stuck-aileron losses, but better flights elsewhere, can rank
+    first). Without extras: losses, then return."""
     from workflows.pipeline import _rank
 
     def v(matrix_lost, matrix_ret, jam_lost, jam_ret):
@@ -1202,12 +1205,12 @@ def test_with_extra_scenarios_the_gate_ranks_the_matrixs_losses_first_then_the_e
                                 "jammed_aileron": {"crashes": jam_lost, "episodes": 10, "return_mean": jam_ret}}}
 
     extra = ["jammed_aileron"]
-    lost_one, keeps_matrix, keeps_both, better_return = v(1, -146.0, 1, -490.0), v(0, -139.0, 4, -560.0), \
+    lost_one, fewer_kept, keeps_both, poor_jam = v(1, -130.0, 0, -300.0), v(0, -139.0, 4, -560.0), \
         v(0, -150.0, 1, -480.0), v(0, -140.0, 1, -700.0)
-    ranked = sorted([_rank(lost_one, 0, extra), _rank(keeps_matrix, 1, extra), _rank(keeps_both, 2, extra),
-                     _rank(better_return, 3, extra)])
-    assert [r[-1] for r in ranked] == [3, 2, 1, 0]
-    assert min(_rank(lost_one, 0, []), _rank(keeps_matrix, 1, []))[-1] == 0  # pooled: 2 of 90 against 4 of 90
+    ranked = sorted([_rank(lost_one, 0, extra), _rank(fewer_kept, 1, extra), _rank(keeps_both, 2, extra),
+                     _rank(poor_jam, 3, extra)])
+    assert [r[-1] for r in ranked] == [1, 2, 3, 0]  # pooled -185.8, -186.7, -202.2; the matrix loss last
+    assert min(_rank(lost_one, 0, []), _rank(fewer_kept, 1, []))[-1] == 0  # pooled losses: 1 of 90 against 4
 
 
 def test_model_card_names_a_shipped_weight_average_and_its_validation():

@@ -497,7 +497,8 @@ def test_auxiliary_head_arms_change_only_what_their_headers_say():
     train_dt_aux_ail.yaml is train_dt_aux.yaml with rounds 16-18 putting 30 % of the jams on the
     aileron (its range set in the dataset stage, which leaves the expert data's keys as they are);
     train_dt_aux_dih.yaml is train_dt_aux_ail.yaml with dihedral faults in rounds 16-20; train_dt.yaml
-    (ships artifacts/) is its run with two weight averages in the gate, which validates rounds 15-20."""
+    (ships artifacts/) is its run with three weight averages in the gate, which validates rounds 15-20 on the
+    matrix and the fault families beyond it that the rounds train."""
     from dataclasses import asdict
 
     from workflows.pipeline import _round_airframe_keys
@@ -530,13 +531,16 @@ def test_auxiliary_head_arms_change_only_what_their_headers_say():
     r16 = _round_airframe_keys(pl_dih.dagger, pl_dih.dataset, 16)
     assert r16 == {**_round_airframe_keys(pl_ail.dagger, pl_ail.dataset, 16), "airframe_dihedral": 0.5,
                    "airframe_dihedral_min_scale": -1.5} and dih["dagger"]["rounds"] == 20
-    # train_dt.yaml: train_dt_aux_dih.yaml's run (the same folders) with two weight averages in its gate
+    # train_dt.yaml: train_dt_aux_dih.yaml's run (the same folders) with weight averages and extra scenarios in its gate
     ship = asdict(load_workflow("train_dt.yaml")[0])
     assert ship["train"] == dih["train"] and ship["dataset"] == dih["dataset"]
     assert {k for k in ship["dagger"] if ship["dagger"][k] != dih["dagger"][k]} == {
-        "validation_averages", "validation_from_round", "validation_final_rounds"}
+        "validation_averages", "validation_from_round", "validation_final_rounds", "validation_extra_scenarios"}
     assert ship["dagger"]["validation_averages"] == [{"rounds": [15, 18], "weights": [0.7, 0.3]},
-                                                     {"rounds": [15, 18], "weights": [0.5, 0.5]}]
+                                                     {"rounds": [15, 18], "weights": [0.5, 0.5]},
+                                                     {"rounds": [15, 18], "weights": [0.3, 0.7]}]
+    # the families its rounds train beyond the matrix: aileron jams (16-20), engine faults (12-20)
+    assert ship["dagger"]["validation_extra_scenarios"] == ["jammed_aileron", "thrust_loss", "engine_out"]
     assert (ship["dagger"]["validation_from_round"], ship["dagger"]["validation_final_rounds"],
             ship["dagger"]["validation_final_top"], ship["dagger"]["validation_final_episodes"]) == (15, [], 1, 100)
     assert ship["export"]["fmu"] == "artifacts/dt_controller.fmu" and ship["manifest"] == "artifacts/MANIFEST.json"

@@ -23,21 +23,27 @@
 #   what the rudder then does. For this recipe the jammed aileron and the matrix's damaged_wing lie
 #   inside its training families (the model card says so).
 # - The gate: rounds 15-20 and the weight averages of rounds 15 and 18 (dagger.validation_averages,
-#   0.7 / 0.3 and 0.5 / 0.5: the network and Lyapunov weights averaged tensor by tensor, both rounds
-#   fine-tuned from the same first training with the same normalization and integral action) fly
-#   the 80 validation cases (10 per scenario, seeds from 100,000); the best flies 800 (100 per
-#   scenario, the paper's scale, in the manifest); fewest crashes, then the best mean return.
-#   Rounds 16-20 alone validated below round 15 (-174.5, -158.2, -150.3, -153.1, -236.0 against
-#   -144.8): the two new families pull the rudder opposite ways; the averages (declared before any
-#   was flown) validated at -143.3 and -143.8, and the 0.7 / 0.3 average keeps all 800 flights at
-#   -138.4 (train_dt_fe.yaml's shipped round 15: -147.2 with 1 lost; rounds 14 and 14 as flown by 15,
-#   flown here too in the first run: -161.1 and -155.4), so it ships.
+#   0.7 / 0.3, 0.5 / 0.5 and 0.3 / 0.7: the network and Lyapunov weights averaged tensor by tensor,
+#   both rounds fine-tuned from the same first training with the same normalization and integral
+#   action) fly the 80 validation cases (10 per scenario, seeds from 100,000) and 10 cases each of
+#   the three fault families the rounds train beyond the matrix (dagger.validation_extra_scenarios:
+#   jammed_aileron, thrust_loss, engine_out); the best flies 100 per scenario (1,100 cases, the
+#   paper's scale, in the manifest). Rank: the matrix's losses first, then the mean return over all
+#   the validated cases (a loss beyond the matrix priced by its return). Rounds 16-20 alone
+#   validated below round 15 on the matrix (-174.5, -158.2, -150.3, -153.1, -236.0 against -144.8):
+#   the two new families pull the rudder opposite ways, and the averages keep much of both. The
+#   gate ships the 0.3 / 0.7 average: 1,100 cases, none of the matrix's 800 lost (-140.5), 24 of 100
+#   jammed-aileron flights lost. Before, the gate flew the matrix alone and shipped the 0.7
+#   / 0.3 average (800 cases: -138.4, none lost), which loses 87 of those 100 (0.5 / 0.5: 42; round
+#   18: 10, but 1 of the matrix's 800). The 0.3 / 0.7 average and this rank were chosen after those
+#   candidates had flown (README, "Shipped DT").
 # - Then the ONNX step model with the envelope protection (train_dt_fe.yaml's) and the native FMU for
 #   linux64 and win64.
-# From scratch about 179 min on the 2-core machine, the sum of its stages' times as measured in the
-# runs that made it (runs/train/*/timings.json: collection 12 min, first training 14.9 min, rounds
-# 1-15 93.9 min, rounds 16-20 40.6 min, 8 students at about 0.85 min on the 80 cases, 10.5 min for the
-# 800, export and FMUs 0.6 min); the rounds ran in train_dt_aux.yaml's and train_dt_aux_dih.yaml's
+# From scratch about 178 min on the 2-core machine, the sum of its stages' times as measured in the
+# runs that made it (runs/train/*/timings.json: collection 12 min, first training 7.2 min (a
+# from-scratch start on the idle machine; 14.9 recorded beside other jobs), rounds 1-15 93.9 min,
+# rounds 16-20 40.6 min, 9 students at about 1.3 min on the 110 cases, 12.3 min for the 1,100,
+# export and FMUs 0.6 min); the rounds ran in train_dt_aux.yaml's and train_dt_aux_dih.yaml's
 # folders (the same recipe, shard for shard), which this pipeline shares. Each stage resumes.
 # Arms: train_dt_fe.yaml (rounds 1-15 without the head), train_dt_aux.yaml (with it, rounds 1-15),
 # train_dt_aux_ail.yaml (aileron jams in rounds 16-18), train_dt_aux_dih.yaml (the same rounds 1-20
@@ -46,7 +52,7 @@
 # two fault families and the weight average; the model card names each with its ablation.
 workflow: train_dt
 kind: pipeline
-description: Teacher dataset on a mixture of design, sparse and all-rows airframes with rudder jams in a fifth of the randomized flights, DT student with command tokens, the Lyapunov loss and an auxiliary head that predicts the airframe's parameters, 20 DAgger rounds (train_dt_fe.yaml's 15, then 5 with aileron jams and dihedral faults), validation of rounds 15-20 and two weight averages of rounds 15 and 18 on 80 cases and of the best on 800, ONNX step model, FMU for linux64 and win64 (the shipped DT).
+description: Teacher dataset on a mixture of design, sparse and all-rows airframes with rudder jams in a fifth of the randomized flights, DT student with command tokens, the Lyapunov loss and an auxiliary head that predicts the airframe's parameters, 20 DAgger rounds (train_dt_fe.yaml's 15, then 5 with aileron jams and dihedral faults), validation of rounds 15-20 and three weight averages of rounds 15 and 18 on 110 cases (the matrix and three trained fault families beyond it) and of the best on 1,100, ONNX step model, FMU for linux64 and win64 (the shipped DT).
 dataset:
   out: runs/data/expert_jam
   episodes: 600
@@ -102,9 +108,11 @@ dagger:
   validation_from_round: 15
   validation_final_episodes: 100
   validation_final_top: 1
+  validation_extra_scenarios: [jammed_aileron, thrust_loss, engine_out]
   validation_averages:
     - {rounds: [15, 18], weights: [0.7, 0.3]}
     - {rounds: [15, 18], weights: [0.5, 0.5]}
+    - {rounds: [15, 18], weights: [0.3, 0.7]}
 export:
   controller_id: dt
   onnx: artifacts/dt_controller.onnx

@@ -50,8 +50,11 @@ def ablation_lines(ablation: dict, path: str) -> list[str]:
 TRAINING_ARMS = (
     ("dt", "shipped: airframe mixture, command tokens, rudder jams in 20 % of the training flights, an auxiliary "
            "head that predicts the airframe's parameters, twenty DAgger rounds (those of dt_fe, then rounds 16-20 "
-           "with 30 % of the jams on the aileron and dihedral faults), the 0.7 / 0.3 weight average of rounds 15 "
-           "and 18"),
+           "with 30 % of the jams on the aileron and dihedral faults), the 0.3 / 0.7 weight average of rounds 15 "
+           "and 18, chosen by a gate that also flies the trained fault families beyond the matrix"),
+    ("dt_avg73", "the same rounds' 0.7 / 0.3 weight average, the pick of the gate that flew the matrix alone "
+                 "(shipped until that gate flew the trained families too, 2026-12-24; `workflows export-round "
+                 "train_dt.yaml --average 15:0.7,18:0.3`)"),
     ("dt_fe", "the same data without the head, fifteen DAgger rounds under the command margin (rudder jams in half "
               "the randomized flights from round 8, the centred jam label from 11, engine faults from 12, the fine "
               "error features from 13, the integral action from 15; train_dt_fe.yaml, shipped until 2026-12-24)"),

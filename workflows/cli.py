@@ -170,15 +170,21 @@ def cmd_reproduce_check(args: argparse.Namespace) -> int:
 
 
 def cmd_export_round(args: argparse.Namespace) -> int:
-    from workflows.pipeline import export_round
+    from workflows.pipeline import export_round, parse_average
     from workflows.schema import Workflow, load_workflow
 
     wf, path, sha = load_workflow(args.file)
     if isinstance(wf, Workflow) or wf.rl is not None:
         raise UsageError(f"{path}: not a student's training pipeline (kind: pipeline with dataset: and train:)")
     platforms = tuple(p.strip() for p in args.platforms.split(",")) if args.platforms else None
-    out = Path(args.out) if args.out else Path("runs") / f"{path.stem}_round{args.round}"
-    r = export_round(wf, path, sha, args.round, out, as_flown=args.as_flown, platforms=platforms)
+    average = None
+    if args.average is not None:
+        if args.as_flown:
+            raise UsageError(f"{path}: --as-flown is for a round; an average flies as its last round does")
+        average = parse_average(wf, path, args.average)
+    name = f"round{args.round}" if average is None else average.folder_name().replace("-", "_").replace(".", "_")
+    out = Path(args.out) if args.out else Path("runs") / f"{path.stem}_{name}"
+    r = export_round(wf, path, sha, args.round, out, as_flown=args.as_flown, platforms=platforms, average=average)
     print(json.dumps(r) if args.json else f"{r['fmu']} ({r['controller_id']}; manifest {r['manifest']})")
     return 0
 
@@ -311,12 +317,15 @@ def build_parser() -> argparse.ArgumentParser:
     xr = sub.add_parser("export-round", help="export one round of a training pipeline's run (any candidate, not "
                                              "only the one its gate shipped) as an ONNX step model and FMU")
     xr.add_argument("file", help="the pipeline, e.g. train_dt.yaml (its run's checkpoints must be there)")
-    xr.add_argument("--round", type=int, required=True, help="0: the first training; i: after DAgger round i")
+    which = xr.add_mutually_exclusive_group(required=True)
+    which.add_argument("--round", type=int, help="0: the first training; i: after DAgger round i")
+    which.add_argument("--average", default=None, metavar="ROUND:WEIGHT,...",
+                       help="one of the pipeline's dagger.validation_averages, e.g. 15:0.7,18:0.3")
     xr.add_argument("--as-flown", action="store_true",
                     help="with the change the next round flew it with (the integral action), as the gate's "
                          "candidate of that name")
     xr.add_argument("--out", default=None, help="folder for the ONNX, the FMU and their manifest (default "
-                                                "runs/<pipeline>_round<i>)")
+                                                "runs/<pipeline>_round<i>, runs/<pipeline>_average_r<i>w<w>_...)")
     xr.add_argument("--platforms", default=None, help="comma-separated FMI platforms (default: the pipeline's)")
     xr.add_argument("--json", action="store_true")
     xr.set_defaults(func=cmd_export_round)

@@ -1043,8 +1043,28 @@ def _run_student_pipeline(pl: Pipeline, wf_path: Path, wf_sha: str, base: Path, 
     return summary
 
 
-def export_round(pl: Pipeline, wf_path: Path, wf_sha: str, round_: int, out_dir: Path, *, as_flown: bool = False,
-                 platforms: tuple[str, ...] | None = None, base: Path | None = None) -> dict:
+def parse_average(pl: Pipeline, wf_path: Path, text: str) -> WeightAverage:
+    """``export-round --average 15:0.3,18:0.7``: one of the pipeline's ``dagger.validation_averages`` (rounds and
+    weights as declared there, which the pipeline's checks have passed); UsageError names the value and the
+    declared ones."""
+    declared = pl.dagger.validation_averages if pl.dagger is not None else []
+    names = ", ".join(",".join(f"{r}:{w:g}" for r, w in zip(a.rounds, a.weights, strict=True)) for a in declared)
+    try:
+        pairs = [item.split(":") for item in text.split(",")]
+        rounds, weights = [int(r) for r, _ in pairs], [float(w) for _, w in pairs]
+    except ValueError:
+        raise UsageError(f"{wf_path}: --average {text!r}: expected ROUND:WEIGHT,ROUND:WEIGHT,... "
+                         f"(declared: {names or 'none'})") from None
+    for a in declared:
+        if list(a.rounds) == rounds and all(abs(x - y) < 1e-9 for x, y in zip(a.weights, weights, strict=True)):
+            return a
+    raise UsageError(f"{wf_path}: --average {text!r} is not one of its dagger.validation_averages "
+                     f"({names or 'it declares none'})")
+
+
+def export_round(pl: Pipeline, wf_path: Path, wf_sha: str, round_: int | None, out_dir: Path, *,
+                 as_flown: bool = False, platforms: tuple[str, ...] | None = None, base: Path | None = None,
+                 average: WeightAverage | None = None) -> dict:
     """Export one candidate of a pipeline's run, whatever its gate picked: the first training's checkpoint
     (``round_`` 0) or DAgger round ``round_``'s, with the pipeline's ``export.envelope``, and with
     ``as_flown`` the change the next round flew it with (the integral action), as the gate's candidates
@@ -1052,10 +1072,11 @@ def export_round(pl: Pipeline, wf_path: Path, wf_sha: str, round_: int, out_dir:
     the checkpoint's folder, the round, the command). For comparing candidates in closed loop; the
     pipeline's own artifacts and manifest are left as they are. UsageError names a round the run does
     not have."""
-    from training.provenance import code_state
 
     base = Path.cwd() if base is None else base
     t, e, dg = pl.train, pl.export, pl.dagger
+    if average is not None:
+        return _export_average(pl, wf_path, wf_sha, average, out_dir, platforms, base)
     rounds = dg.rounds if dg is not None else 0
     if not 0 <= round_ <= rounds:
         raise UsageError(f"{wf_path}: --round {round_}: the pipeline has rounds 0 (the first training) to {rounds}")
@@ -1083,14 +1104,51 @@ def export_round(pl: Pipeline, wf_path: Path, wf_sha: str, round_: int, out_dir:
         from training import train_student
 
         train_student.export(folder, onnx_path, controller_id=cid, envelope=e.envelope, **flight)
-    _build_fmu(replace(e, platforms=tuple(platforms or e.platforms)), onnx_path, fmu_path)
     command = f"workflows export-round {wf_path.name} --round {round_}" + (" --as-flown" if as_flown else "")
+    entry = {"round": round_, "as_flown": as_flown, **({"flight": flight} if flight else {})}
+    return _finish_export(pl, wf_path, wf_sha, folder, onnx_path, fmu_path, out_dir, platforms, base, command,
+                          entry, cid)
+
+
+def _export_average(pl: Pipeline, wf_path: Path, wf_sha: str, avg: WeightAverage, out_dir: Path,
+                    platforms: tuple[str, ...] | None, base: Path) -> dict:
+    """export_round's ``--average``: the gate's candidate of a declared weight average (its checkpoint in the
+    training folder, averaged there first if the gate has not yet), exported as the gate exports it."""
+    from training.average import average_checkpoints
+
+    run_dir = _resolve(base, pl.train.out)
+    sources = [run_dir / f"round-{r}" / "checkpoint.pt" for r in avg.rounds]
+    for r, f in zip(avg.rounds, sources, strict=True):
+        if not f.is_file():
+            raise UsageError(f"{wf_path}: --average: round {r} has no checkpoint at {_relative(f, base)} "
+                             f"(run `workflows run {wf_path.name}` first)")
+    folder = run_dir / avg.folder_name()
+    if not (folder / "checkpoint.pt").is_file():
+        average_checkpoints(sources, list(avg.weights), folder / "checkpoint.pt")
+    spec = ",".join(f"{r}:{w:g}" for r, w in zip(avg.rounds, avg.weights, strict=True))
+    cid = f"{pl.export.controller_id}_{avg.folder_name()}".replace("-", "_").replace(".", "_")
+    out_dir.mkdir(parents=True, exist_ok=True)
+    onnx_path, fmu_path = out_dir / f"{cid}.onnx", out_dir / f"{cid}.fmu"
+    learner, _ = _learner(pl)
+    learner.export(folder, onnx_path, controller_id=cid, envelope=pl.export.envelope)
+    entry = {"average": {"rounds": list(avg.rounds), "weights": list(avg.weights)}}
+    return _finish_export(pl, wf_path, wf_sha, folder, onnx_path, fmu_path, out_dir, platforms, base,
+                          f"workflows export-round {wf_path.name} --average {spec}", entry, cid)
+
+
+def _finish_export(pl: Pipeline, wf_path: Path, wf_sha: str, folder: Path, onnx_path: Path, fmu_path: Path,
+                   out_dir: Path, platforms: tuple[str, ...] | None, base: Path, command: str, entry: dict,
+                   cid: str) -> dict:
+    """export_round's FMU and manifest (sha256, the checkpoint it came from, the command, the code commit)."""
+    from training.provenance import code_state
+
+    e = pl.export
+    _build_fmu(replace(e, platforms=tuple(platforms or e.platforms)), onnx_path, fmu_path)
     code = code_state()
-    entry = {"workflow": wf_path.name, "workflow_sha256": wf_sha, "command": command, "round": round_,
-             "as_flown": as_flown, "checkpoint": _relative(folder / "checkpoint.pt", base),
+    entry = {"workflow": wf_path.name, "workflow_sha256": wf_sha, "command": command, **entry,
+             "checkpoint": _relative(folder / "checkpoint.pt", base),
              "checkpoint_sha256": sha256_file(folder / "checkpoint.pt"), "code_commit": code["commit"],
-             "code_dirty": code["dirty"], **({"flight": flight} if flight else {}),
-             **({"envelope": e.envelope} if e.envelope is not None else {})}
+             "code_dirty": code["dirty"], **({"envelope": e.envelope} if e.envelope is not None else {})}
     mpath = out_dir / "MANIFEST.json"
     entries = json.loads(mpath.read_text()) if mpath.is_file() else {"artifacts": {}}
     for f in (onnx_path, fmu_path):
@@ -1098,4 +1156,4 @@ def export_round(pl: Pipeline, wf_path: Path, wf_sha: str, round_: int, out_dir:
                                         **({"platforms": list(platforms or e.platforms)} if f == fmu_path else {})}
     atomic_write_bytes(mpath, (json.dumps(entries, indent=1, sort_keys=True) + "\n").encode())
     return {"onnx": str(onnx_path), "fmu": str(fmu_path), "manifest": str(mpath), "controller_id": cid,
-            "round": round_, "as_flown": as_flown}
+            **{k: entry[k] for k in ("round", "as_flown", "average") if k in entry}}

@@ -1101,6 +1101,55 @@ def test_a_weight_average_of_rounds_is_a_gate_candidate_and_ships_where_it_flies
     assert exported.count(("average-r2w0.25-r3w0.75", {})) == 1  # exported once, then kept
 
 
+def test_export_round_exports_a_declared_weight_average_as_the_gate_flies_it(tmp_path, monkeypatch, capsys):
+    """export-round --average 15:0.3,18:0.7: the average of train_dt.yaml's gate, its checkpoint averaged in
+    the training folder (as the gate averages it), exported with the pipeline's envelope into an FMU with a
+    manifest that names the average and the command; an undeclared or malformed average, --as-flown with
+    one, or a round without its checkpoint is refused by name."""
+    import torch
+
+    from workflows import pipeline
+    from workflows.pipeline import export_round, parse_average
+    from workflows.schema import load_workflow
+
+    monkeypatch.chdir(tmp_path)
+    assert main(["export-round", "train_dt.yaml", "--average", "15:0.6,18:0.4"]) == 2
+    assert "--average '15:0.6,18:0.4' is not one of its dagger.validation_averages (15:0.7,18:0.3, " \
+           "15:0.5,18:0.5, 15:0.3,18:0.7)" in capsys.readouterr().err
+    assert main(["export-round", "train_dt.yaml", "--average", "15-0.3"]) == 2
+    assert "expected ROUND:WEIGHT,ROUND:WEIGHT" in capsys.readouterr().err
+    assert main(["export-round", "train_dt.yaml", "--average", "15:0.3,18:0.7", "--as-flown"]) == 2
+    assert "--as-flown is for a round" in capsys.readouterr().err
+    assert main(["export-round", "train_dt.yaml", "--average", "15:0.3,18:0.7"]) == 2
+    err = capsys.readouterr().err
+    assert "--average: round 15 has no checkpoint at runs/train/dt_dih/round-15/checkpoint.pt" in err
+    run_dir = tmp_path / "runs/train/dt_dih"
+    for r in (15, 18):
+        (run_dir / f"round-{r}").mkdir(parents=True)
+        torch.save({"model": {"w": torch.full((2,), float(r))}, "obs_mean": [0.0]},
+                   run_dir / f"round-{r}/checkpoint.pt")
+    exported = []
+
+    def export(folder, path, controller_id, **kw):
+        exported.append((folder.name, controller_id, kw))
+        path.write_bytes(b"step model")
+
+    monkeypatch.setattr(pipeline, "_learner", lambda pl: (pipeline._Learner(None, export, lambda i: i), None))
+    monkeypatch.setattr(pipeline, "_build_fmu", lambda e, onnx_path, fmu_path: fmu_path.write_bytes(b"fmu"))
+    pl, path, sha = load_workflow("train_dt.yaml")
+    r = export_round(pl, path, sha, None, tmp_path / "out", average=parse_average(pl, path, "15:0.3,18:0.7"),
+                     platforms=("linux64",), base=tmp_path)
+    cid = "dt_average_r15w0_3_r18w0_7"
+    assert r["controller_id"] == cid and r["average"] == {"rounds": [15, 18], "weights": [0.3, 0.7]}
+    assert exported == [("average-r15w0.3-r18w0.7", cid, {"envelope": pl.export.envelope})]
+    ck = torch.load(run_dir / "average-r15w0.3-r18w0.7/checkpoint.pt", weights_only=False)
+    assert torch.allclose(ck["model"]["w"], torch.full((2,), 0.3 * 15 + 0.7 * 18))
+    m = json.loads((tmp_path / "out/MANIFEST.json").read_text())["artifacts"][f"{cid}.fmu"]
+    assert m["command"] == "workflows export-round train_dt.yaml --average 15:0.3,18:0.7"
+    assert m["average"] == r["average"] and m["platforms"] == ["linux64"] and "round" not in m
+    assert m["checkpoint"] == "runs/train/dt_dih/average-r15w0.3-r18w0.7/checkpoint.pt"
+
+
 def test_average_checkpoints_refuses_what_cannot_be_averaged(tmp_path):
     import torch
 

@@ -552,7 +552,8 @@ def test_auxiliary_head_arms_change_only_what_their_headers_say():
 
 def test_aux_ablation_flies_the_shipped_dt_beside_each_step_that_led_to_it():
     """aux_ablation.yaml: the shipped DT, the DT shipped before it (train_dt_fe.yaml's export) and the
-    rounds the README names, each where `workflows export-round PIPELINE --round I` writes it; every DT
+    rounds the README names, each where `workflows export-round PIPELINE --round I` (or `--average`, for the
+    weighting the matrix-only gate shipped) writes it; every DT
     arm is one the model card can name."""
     from training.model_card import TRAINING_ARMS
 
@@ -562,6 +563,7 @@ def test_aux_ablation_flies_the_shipped_dt_beside_each_step_that_led_to_it():
         return f"runs/{Path(name).stem}_round{i}/{load_workflow(name)[0].export.controller_id}_round{i}.fmu"
 
     assert fmus == {"dt": load_workflow("train_dt.yaml")[0].export.fmu,
+                    "dt_avg73": "runs/train_dt_average_r15w0_7_r18w0_3/dt_average_r15w0_7_r18w0_3.fmu",
                     "dt_fe": load_workflow("train_dt_fe.yaml")[0].export.fmu,
                     "dt_aux_round15": round_fmu("train_dt_aux.yaml", 15),
                     "dt_ail_round18": round_fmu("train_dt_aux_ail.yaml", 18),

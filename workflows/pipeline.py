@@ -233,6 +233,10 @@ class DaggerStage:
     rarely shows in ten cases a scenario; the second stage is sized to see it"""
     validation_final_top: int = 3
     """how many first-stage candidates fly the second stage"""
+    validation_envelope: bool = False
+    """the candidates fly the validation cases with the pipeline's ``export.envelope``, as the shipped step
+    model flies (each exported once more with it, ``student_env.onnx`` in its folder); False: without it,
+    as the rounds' own students flew"""
     validation_final_rounds: list[int] = field(default_factory=list)
     """candidates (0: the first training, i: round i) that fly the second stage besides the top ones,
     whatever their first-stage rank: an arm that adds rounds names the round shipped before it, so that
@@ -365,6 +369,9 @@ def check_dagger_stage(pl: Pipeline, path: Path) -> None:
                              f"{', '.join(n for n in ALL_SCENARIO_NAMES if n not in SCENARIO_NAMES)}")
         if name in dg.validation_extra_scenarios[:k]:
             raise UsageError(f"{where} is named twice")
+    if dg.validation_envelope and (pl.export is None or pl.export.envelope is None or dg.validation_episodes <= 0):
+        raise UsageError(f"{path}: dagger.validation_envelope: true needs export.envelope and a validation stage "
+                         "(validation_episodes > 0)")
     if dg.validation_final_rounds and dg.validation_final_episodes <= 0:
         raise UsageError(f"{path}: dagger.validation_final_rounds: {dg.validation_final_rounds!r} needs a second "
                          f"stage (validation_final_episodes > 0)")
@@ -614,8 +621,8 @@ def _sigterm_as_interrupt():
         signal.signal(signal.SIGTERM, previous)
 
 def _dagger_rounds(dg: DaggerStage, learner: _Learner, d: DatasetStage, folders: list[Path], run_dir: Path,
-                   base: Path, wf_path: Path, log, clock: StageClock | None = None
-                   ) -> tuple[Path, dict, list[dict], int]:
+                   base: Path, wf_path: Path, log, clock: StageClock | None = None,
+                   envelope: dict | None = None) -> tuple[Path, dict, list[dict], int]:
     """Round i: export the latest student, fly it with the teacher labelling, fine-tune on all data
     (``folders``, the first training's, then the rounds').
 
@@ -670,7 +677,7 @@ def _dagger_rounds(dg: DaggerStage, learner: _Learner, d: DatasetStage, folders:
         prev = rdir
     shipped, first, kwargs = dg.rounds, None, {}
     if dg.validation_episodes > 0:
-        prev, shipped, first, kwargs = _select_round(dg, learner, run_dir, prev, parts, log, clock)
+        prev, shipped, first, kwargs = _select_round(dg, learner, run_dir, prev, parts, log, clock, envelope)
     return prev, res, parts, shipped, first, kwargs
 
 
@@ -700,7 +707,7 @@ class _Candidate:
 
 
 def _select_round(dg: DaggerStage, learner: _Learner, run_dir: Path, last: Path, parts: list[dict],
-                  log, clock: StageClock | None = None) -> tuple[Path, int, dict, dict]:
+                  log, clock: StageClock | None = None, envelope: dict | None = None) -> tuple[Path, int, dict, dict]:
     """The checkpoint folder whose student flies the validation cases best (fewest crashes, then the
     highest mean return), its round, the first training's validation and the ``export`` keywords it
     ships with. With ``validation_final_episodes``, the first stage's best ``validation_final_top``
@@ -709,7 +716,8 @@ def _select_round(dg: DaggerStage, learner: _Learner, run_dir: Path, last: Path,
     its own export, and its checkpoint as the next round flew it (that round's change added, no
     retraining). Each student's result is kept in ``run_dir/validation.json`` by sha256 and stage size;
     each round's goes into its ``parts`` entry (``validation``, ``validation_final`` for the finalists;
-    ``..._as_flown`` for the second variant)."""
+    ``..._as_flown`` for the second variant). With ``envelope`` every candidate flies exported with it, as
+    it would ship (dagger.validation_envelope)."""
     clock = clock or StageClock(None)
     final = last / "student_out.onnx"  # the last round's own student (the others were flown in the next round)
     if not final.exists():
@@ -736,6 +744,9 @@ def _select_round(dg: DaggerStage, learner: _Learner, run_dir: Path, last: Path,
     candidates.append(_Candidate(dg.rounds, last, final))
     for avg in dg.validation_averages:
         candidates.append(_average_candidate(learner, run_dir, avg))
+    if envelope is not None:
+        candidates = [c if c.round < dg.validation_from_round else _with_envelope(learner, c, envelope)
+                      for c in candidates]
     cache_path = run_dir / "validation.json"
     cache = json.loads(cache_path.read_text()) if cache_path.is_file() else {}
     extra = tuple(dg.validation_extra_scenarios)
@@ -794,6 +805,18 @@ def _select_round(dg: DaggerStage, learner: _Learner, run_dir: Path, last: Path,
     if i == 0 and as_flown:
         first["shipped_as_flown"] = True
     return folder, i, first, kwargs
+
+
+def _with_envelope(learner: _Learner, c: _Candidate, envelope: dict) -> _Candidate:
+    """The candidate flown as it would ship: its checkpoint exported with the envelope and the change it
+    ships with (written once, ``student_env.onnx`` or ``student_env_as_flown.onnx`` in its folder)."""
+    path = c.folder / ("student_env_as_flown.onnx" if c.as_flown else "student_env.onnx")
+    if not path.exists():
+        tmp = path.with_name(f".{path.name}.tmp")
+        learner.export(c.folder, tmp, controller_id=f"validation-{c.folder.name}-student".replace(".", "_"),
+                       envelope=envelope, **c.export_keywords)
+        tmp.replace(path)
+    return replace(c, student=path)
 
 
 def _rank(v: dict, k: int, extra: tuple[str, ...]) -> tuple:
@@ -1009,7 +1032,8 @@ def _run_student_pipeline(pl: Pipeline, wf_path: Path, wf_sha: str, base: Path, 
     total_steps = t.steps
     if pl.dagger is not None:
         run_dir, res, dagger_parts, shipped, first_validation, ship_kwargs = _dagger_rounds(
-            pl.dagger, learner, d, folders, run_dir, base, wf_path, log, clock)
+            pl.dagger, learner, d, folders, run_dir, base, wf_path, log, clock,
+            e.envelope if pl.dagger.validation_envelope else None)
         total_steps = t.steps + shipped * pl.dagger.steps
     log(f"[3/4] export -> {onnx_path}")
     with clock("export"):

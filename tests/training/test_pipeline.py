@@ -674,6 +674,52 @@ def test_tiny_pipeline_ships_a_checkpoint_with_the_next_rounds_integral_action(t
     assert json.loads(capsys.readouterr().out)["steps"] >= 1
 
 
+def test_with_validation_envelope_the_candidates_fly_as_they_would_ship(tmp_path, monkeypatch, capsys):
+    """dagger.validation_envelope: each candidate from validation_from_round on is exported once more with the
+    export envelope (and the change it ships with) and flies that file; the pick follows those flights, not
+    the rounds' own students'. Without an export.envelope the key is refused by name."""
+    from workflows import pipeline
+    from workflows.pipeline import DaggerStage, _select_round
+
+    for i in range(1, 4):
+        (tmp_path / f"round-{i}").mkdir()
+        (tmp_path / f"round-{i}" / "student.onnx").write_bytes(f"student before round {i}".encode())
+    (tmp_path / "round-3" / "student_out.onnx").write_bytes(b"student after round 3")
+    exported = []
+
+    def export(folder, path, controller_id, **kw):
+        exported.append((folder.name, kw))
+        path.write_bytes(f"{folder.name} with the envelope".encode())
+
+    # without the envelope round 3 flies best; with it round 2 does
+    scores = {"student before round 3": -150.0, "student after round 3": -140.0,
+              "round-2 with the envelope": -145.0, "round-3 with the envelope": -160.0}
+    flown = []
+
+    def validation(cache, path, onnx_file, episodes, steps, extra=()):
+        flown.append(onnx_file.name)
+        return {"crash_rate": 0.0, "return_mean": scores[onnx_file.read_text()], "episodes": 8 * episodes}
+
+    monkeypatch.setattr(pipeline, "_validation", validation)
+    learner = pipeline._Learner(None, export, lambda i: None)
+    dg = DaggerStage(out="x", rounds=3, validation_episodes=1, validation_from_round=2, validation_envelope=True)
+    parts = [{"round": i} for i in range(1, 4)]
+    envelope = {"alpha_max_deg": 12.0, "alpha_gain": 3.0}
+    folder, shipped, _, kwargs = _select_round(dg, learner, tmp_path, tmp_path / "round-3", parts,
+                                               log=lambda m: None, envelope=envelope)
+    assert (folder, shipped, kwargs) == (tmp_path / "round-2", 2, {})
+    assert exported == [("round-2", {"envelope": envelope}), ("round-3", {"envelope": envelope})]
+    assert flown == ["student_env.onnx", "student_env.onnx"]
+    assert parts[1]["validation"]["return_mean"] == -145.0
+    folder, shipped, _, _ = _select_round(dg, learner, tmp_path, tmp_path / "round-3", parts, log=lambda m: None)
+    assert (folder, shipped) == (tmp_path / "round-3", 3)  # no envelope given: the rounds' own students fly
+    text = (Path(__file__).parents[2] / "workflows/library/train_dt.yaml").read_text()
+    path = tmp_path / "bad.yaml"
+    path.write_text(text.replace("  envelope: {alpha_max_deg", "  # envelope: {alpha_max_deg"))
+    assert main(["validate", str(path)]) == 2
+    assert "dagger.validation_envelope: true needs export.envelope" in capsys.readouterr().err
+
+
 def test_validation_from_round_ships_only_the_later_rounds(tmp_path, monkeypatch):
     from workflows import pipeline
     from workflows.pipeline import DaggerStage, _select_round

@@ -109,6 +109,7 @@ dagger:
   validation_final_episodes: 100
   validation_final_top: 1
   validation_extra_scenarios: [jammed_aileron, thrust_loss, engine_out]
+  validation_envelope: true
   validation_averages:
     - {rounds: [15, 18], weights: [0.7, 0.3]}
     - {rounds: [15, 18], weights: [0.5, 0.5]}

@@ -25,26 +25,29 @@
 # - The gate: rounds 15-20 and the weight averages of rounds 15 and 18 (dagger.validation_averages,
 #   0.7 / 0.3, 0.5 / 0.5 and 0.3 / 0.7: the network and Lyapunov weights averaged tensor by tensor,
 #   both rounds fine-tuned from the same first training with the same normalization and integral
-#   action) fly the 80 validation cases (10 per scenario, seeds from 100,000) and 10 cases each of
-#   the three fault families the rounds train beyond the matrix (dagger.validation_extra_scenarios:
-#   jammed_aileron, thrust_loss, engine_out); the best flies 100 per scenario (1,100 cases, the
-#   paper's scale, in the manifest). Rank: the matrix's losses first, then the mean return over all
-#   the validated cases (a loss beyond the matrix priced by its return). Rounds 16-20 alone
-#   validated below round 15 on the matrix (-174.5, -158.2, -150.3, -153.1, -236.0 against -144.8):
-#   the two new families pull the rudder opposite ways, and the averages keep much of both. The
-#   gate ships the 0.3 / 0.7 average: 1,100 cases, none of the matrix's 800 lost (-140.5), 24 of 100
-#   jammed-aileron flights lost. Before, the gate flew the matrix alone and shipped the 0.7
-#   / 0.3 average (800 cases: -138.4, none lost), which loses 87 of those 100 (0.5 / 0.5: 42; round
-#   18: 10, but 1 of the matrix's 800). The 0.3 / 0.7 average and this rank were chosen after those
+#   action), each exported with the envelope as it would ship (dagger.validation_envelope), fly the
+#   80 validation cases (10 per scenario, seeds from 100,000) and 10 cases each of the three fault
+#   families the rounds train beyond the matrix (dagger.validation_extra_scenarios: jammed_aileron,
+#   thrust_loss, engine_out); the best flies 100 per scenario (1,100 cases, the paper's scale, in
+#   the manifest). Rank: the matrix's losses first, then the mean return over all the validated
+#   cases (a loss beyond the matrix priced by its return). Rounds 16-20 alone validated below round
+#   15 on the matrix (-174.5, -158.2, -150.3, -153.1, -231.7 against -144.8): the two new families
+#   pull the rudder opposite ways, and the averages keep much of both. The gate ships the 0.3 / 0.7
+#   average: first on the 110 cases (-209.4; round 18 -210.5, 0.5 / 0.5 -211.5), then 1,100 cases,
+#   none of the matrix's 800 lost (-140.5), 34 of 100 jammed-aileron flights lost. Before, the gate
+#   flew the matrix alone without the envelope and shipped the 0.7 / 0.3 average (800 cases:
+#   -138.4, none lost), which loses 87 of those 100 jammed-aileron flights without the envelope.
+#   The 0.3 / 0.7 average, this rank and the envelope in the gate were chosen after those
 #   candidates had flown (README, "Shipped DT").
 # - Then the ONNX step model with the envelope protection (train_dt_fe.yaml's) and the native FMU for
 #   linux64 and win64.
-# From scratch about 178 min on the 2-core machine, the sum of its stages' times as measured in the
+# From scratch about 179 min on the 2-core machine, the sum of its stages' times as measured in the
 # runs that made it (runs/train/*/timings.json: collection 12 min, first training 7.2 min (a
-# from-scratch start on the idle machine; 14.9 recorded beside other jobs), rounds 1-15 93.9 min,
-# rounds 16-20 40.6 min, 9 students at about 1.3 min on the 110 cases, 12.3 min for the 1,100,
-# export and FMUs 0.6 min); the rounds ran in train_dt_aux.yaml's and train_dt_aux_dih.yaml's
-# folders (the same recipe, shard for shard), which this pipeline shares. Each stage resumes.
+# from-scratch start on the idle machine; 14.9 recorded beside other jobs, which would make it about
+# 186), rounds 1-15 93.9 min, rounds 16-20 40.6 min, 9 students at about 1.2 min on the 110 cases,
+# 12.8 min for the 1,100, the envelope exports, export and FMUs about 1.4 min); the rounds ran in
+# train_dt_aux.yaml's and train_dt_aux_dih.yaml's folders (the same recipe, shard for shard), which
+# this pipeline shares. Each stage resumes.
 # Arms: train_dt_fe.yaml (rounds 1-15 without the head), train_dt_aux.yaml (with it, rounds 1-15),
 # train_dt_aux_ail.yaml (aileron jams in rounds 16-18), train_dt_aux_dih.yaml (the same rounds 1-20
 # without the averages; the same folders). The baselines train_{lstm,tcn,mlp}.yaml learn from this

@@ -65,6 +65,8 @@ dagger:
   integral_action_from_round: 1
   validation_episodes: 10
   validation_from_round: 0
+  validation_extra_scenarios: [jammed_aileron, thrust_loss, engine_out]  # as the DT's gate
+  validation_envelope: true
   seed: 500000
 export:
   controller_id: lstm

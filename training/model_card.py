@@ -358,6 +358,23 @@ def average_deviation(dt: dict) -> str:
             "beside the rounds themselves; the paper ships one trained network.")
 
 
+def gate_deviation(dt: dict) -> str:
+    """The deviation bullet of a gate that flies beyond the matrix or with the envelope (the manifest's
+    ``validation_gate``), or ""."""
+    gate = dt.get("validation_gate") or {}
+    extra, envelope = gate.get("extra_scenarios") or [], gate.get("envelope", False)
+    if not extra and not envelope:
+        return ""
+    parts = []
+    if extra:
+        parts.append(f"flies {', '.join(extra)} beside the fault matrix's eight scenarios (fault families the "
+                     "training flies beyond the matrix) and ranks the matrix's losses first, then the mean return "
+                     "over all its cases")
+    if envelope:
+        parts.append("flies each candidate exported with the envelope protection, as it ships")
+    return "Validation gate: it " + "; it ".join(parts) + "; the paper selects no checkpoint in closed loop."
+
+
 def _round_span(ids: list[int]) -> str:
     return f"round {ids[0]}" if len(ids) == 1 else f"rounds {ids[0]}-{ids[-1]}"
 
@@ -607,7 +624,8 @@ def render(manifest: dict, summary: dict, summary_path: str, ablation: dict | No
         lines += [""] + ablation_lines(ablation, ablation_path)
     deviations = DEVIATIONS + ((jam_deviation(dt),) if (dt.get("airframes") or {}).get("jam") else ())
     deviations += tuple(d for d in (engine_deviation(dt), dihedral_deviation(dt)) if d) + round_deviations(dt)
-    deviations += tuple(d for d in (aux_deviation(dt), envelope_deviation(dt), average_deviation(dt)) if d)
+    deviations += tuple(d for d in (aux_deviation(dt), envelope_deviation(dt), average_deviation(dt),
+                                    gate_deviation(dt)) if d)
     lines += ["", "## Deviations from the paper", ""] + [f"- {d}" for d in deviations]
     lines += [
         "",

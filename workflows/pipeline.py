@@ -1060,6 +1060,10 @@ def _run_student_pipeline(pl: Pipeline, wf_path: Path, wf_sha: str, base: Path, 
         "stage_timings": {**timing, "file": _relative(clock.path, base)},
         **({"envelope": e.envelope} if e.envelope is not None else {}),
         **({"aux_weight": t.aux_weight} if t.aux_weight else {}),
+        **({"validation_gate": {"extra_scenarios": list(pl.dagger.validation_extra_scenarios),
+                                "envelope": pl.dagger.validation_envelope}}
+           if pl.dagger is not None and (pl.dagger.validation_extra_scenarios or pl.dagger.validation_envelope)
+           else {}),
     })
     summary = {"workflow": pl.workflow, "dataset_sha256": manifest["dataset_sha256"],
                "dataset_steps": manifest["n_steps"], "dagger_rounds": dagger_parts,

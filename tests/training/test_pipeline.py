@@ -1308,6 +1308,24 @@ def test_with_extra_scenarios_the_gate_ranks_the_matrixs_losses_first_then_the_p
     assert min(_rank(lost_one, 0, []), _rank(fewer_kept, 1, []))[-1] == 0  # pooled losses: 1 of 90 against 4
 
 
+def test_model_card_names_a_gate_beyond_the_matrix_and_the_manifest_records_it():
+    """The manifest's validation_gate (extra scenarios, envelope) becomes a deviation bullet; a gate on the
+    matrix alone without the envelope has none."""
+    from dataclasses import asdict
+
+    from training.model_card import gate_deviation
+    from workflows.schema import load_workflow
+
+    dg = asdict(load_workflow("train_dt.yaml")[0].dagger)
+    gate = {"extra_scenarios": dg["validation_extra_scenarios"], "envelope": dg["validation_envelope"]}
+    text = gate_deviation({"validation_gate": gate})
+    assert "flies jammed_aileron, thrust_loss, engine_out beside the fault matrix's eight" in text
+    assert "exported with the envelope protection" in text
+    assert "envelope" not in gate_deviation({"validation_gate": {"extra_scenarios": ["engine_out"],
+                                                                 "envelope": False}})
+    assert gate_deviation({}) == "" and gate_deviation({"validation_gate": {"extra_scenarios": []}}) == ""
+
+
 def test_model_card_names_a_shipped_weight_average_and_its_validation():
     from training.model_card import average_deviation, validation_lines
 

@@ -11,8 +11,10 @@
 # the others lose thrust, as in the DT's last rounds, and 30 % of the jams are on the aileron and
 # half the flights with neither a jam nor an engine fault have a dihedral fault, as in its rounds
 # 16-20; the anchored teacher labels; 4000 fine-tuning steps a round on everything so far), then the
-# first training and the three rounds fly the 80 validation cases (10 per scenario, seeds from
-# 100,000) and the best ships: fewest crashes, then the best mean return. Before, the baselines
+# first training and the three rounds fly the DT's gate: 110 validation cases (10 per scenario of
+# the matrix and of the jammed aileron, thrust loss and engine out, seeds from 100,000), each
+# candidate exported with the envelope, and the best ships: the matrix's fewest losses, then the
+# best mean return over all 110. Before, the baselines
 # learnt from the DT's data only: the DT's rounds correct the DT's own drift, not the baseline's, so
 # a baseline met states in flight that no label covered.
 # As the DT's rounds: a jammed surface's own label is trained to its centre (jammed_label: center,
@@ -21,9 +23,12 @@
 # errors and the sideslip, jointly gated, half the anchored teacher's integral gains), so that a
 # round's checkpoint is two candidates, its own export and its export with the term (the next
 # round's change), and the first training's too; the validation gate picks among them.
-# Run 2026-12-23/24 (26.8 min by its stages' times): validation -299.0 (the first training), -288.1
-# (with the term), -334.1, -300.1 (round 2, 9 of 80 lost, all semi-wing damage: ships, the fewest)
-# and -380.7; on train_dt_fe.yaml's data the same protocol shipped -254.5 with 1 lost.
+# Run 2026-12-23/24 (26.8 min by its stages' times); its gate re-flown 2026-12-24 with the DT's
+# (about 4 min): over the 110 cases -328.5 (the first training; 4 matrix cases lost, 9 jammed
+# aileron), -317.1 (with the term; 4 and 8: ships), -316.6 (round 1; 7 matrix), -303.6 (round 2; 6
+# matrix, all semi-wing damage) and -377.5 (round 3; 15). The matrix-only gate without the envelope
+# had shipped round 2 (-300.1 on the 80, 9 lost); on train_dt_fe.yaml's data the same protocol
+# shipped -254.5 with 1 lost.
 workflow: train_mlp
 kind: pipeline
 description: The paper's mlp baseline under the DT's protocol (its data, 3 DAgger rounds of its own, the validation gate), exported as an FMU.

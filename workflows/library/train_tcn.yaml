@@ -10,8 +10,10 @@
 # the jams are on the aileron and half the flights with neither a jam nor an engine fault have a
 # dihedral fault, as in its rounds 16-20; the anchored teacher labels; 300 fine-tuning steps a round
 # on everything so far; two rounds, not the MLP's three, because a round of the sequence models
-# costs more), then the first training and the two rounds fly the 80 validation cases (10 per
-# scenario, seeds from 100,000) and the best ships: fewest crashes, then the best mean return.
+# costs more), then the first training and the two rounds fly the DT's gate: 110 validation cases (10
+# per scenario of the matrix and of the jammed aileron, thrust loss and engine out, seeds from
+# 100,000), each candidate exported with the envelope, and the best ships: the matrix's fewest
+# losses, then the best mean return over all 110.
 # Before, the baselines learnt from the DT's data only: the DT's rounds correct the DT's own drift,
 # not the baseline's, so a baseline met states in flight that no label covered.
 # As the DT's rounds: a jammed surface's own label is trained to its centre (jammed_label: center,
@@ -20,9 +22,10 @@
 # errors and the sideslip, jointly gated, half the anchored teacher's integral gains), so that a
 # round's checkpoint is two candidates, its own export and its export with the term (the next
 # round's change), and the first training's too; the validation gate picks among them.
-# Run 2026-12-23/24 (28.7 min by its stages' times): validation -273.6 (the first training, none
-# lost: ships), -278.7 (with the term), -321.4 (round 1) and -292.3 (round 2), which lose 9 and 10
-# semi-wing-damage cases; on train_dt_fe.yaml's data the same protocol shipped -175.2.
+# Run 2026-12-23/24 (28.7 min by its stages' times); its gate re-flown 2026-12-24 with the DT's:
+# over the 110 cases -298.5 (the first training, none lost: ships; the matrix -273.6), -301.2 (with
+# the term), -324.9 (round 1) and -294.8 (round 2), which lose 9 and 10 semi-wing-damage cases; the
+# same pick as the matrix-only gate; on train_dt_fe.yaml's data the same protocol shipped -175.2.
 workflow: train_tcn
 kind: pipeline
 description: The paper's tcn baseline under the DT's protocol (its data, 2 DAgger rounds of its own, the validation gate), exported as an FMU.

@@ -16,6 +16,7 @@ set-point speed becomes impossible, so the student must trade height for airspee
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -188,6 +189,42 @@ def sample(rng: np.random.Generator, table: tuple[RandomizationRange, ...] = PAP
     return _draw_rows(rng, table)
 
 
+def _draw_jam(mix: AirframeMix, rng: np.random.Generator) -> dict[str, float]:
+    if mix.jam_aileron > 0.0 and float(rng.random()) < mix.jam_aileron:
+        surface, most = "aileron", mix.jam_aileron_max_norm
+    else:
+        surface, most = JAM_SURFACES[int(rng.integers(len(JAM_SURFACES)))], mix.jam_max_norm
+    sign = 1.0 if rng.random() < 0.5 else -1.0
+    return {f"{surface}.jam": 1.0, f"{surface}.jam_norm": sign * float(rng.uniform(JAM_MIN_NORM, most))}
+
+
+@dataclass(frozen=True)
+class FaultFamily:
+    """A fault kind of the training flights: from a random onset time to the episode's end, across
+    redraws of the airframe. An episode draws at most one; each family takes its share of the episodes
+    that the families before it in FAULT_FAMILIES left (a share of 0 draws no random number, so a mix
+    without it draws what it drew before)."""
+
+    kind: str
+    share: Callable[[AirframeMix], float]
+    draw: Callable[[AirframeMix, np.random.Generator], dict[str, float]]
+    """the parameter overrides of one episode's fault"""
+    onset_s: tuple[float, float]
+    """range of the onset time within the episode (uniform)"""
+
+
+FAULT_FAMILIES = (
+    FaultFamily("jam", lambda m: m.jam, _draw_jam, JAM_ONSET_S),
+    FaultFamily("engine", lambda m: m.engine,
+                lambda m, rng: {"engine.thrust_scale": float(rng.uniform(0.0, m.engine_max_scale))}, ENGINE_ONSET_S),
+    FaultFamily("dihedral", lambda m: m.dihedral,
+                lambda m, rng: {n: float(rng.uniform(m.dihedral_min_scale, DIHEDRAL_MAX_SCALE))
+                                for n in DIHEDRAL_NAMES},
+                DIHEDRAL_ONSET_S),
+)
+"""the training fault families, in the order an episode draws them (AirframeMix: jam, engine, dihedral)"""
+
+
 class DomainRandomizer:
     """Draws a randomized airframe at reset and redraws it every ``resample_period_s``.
 
@@ -211,22 +248,12 @@ class DomainRandomizer:
         self.current = sample(rng, self.table, self.mix) if self.enabled else {}
         self._next_t = self.resample_period_s if self.enabled and self.resample_period_s > 0 else float("inf")
         self._fault, self._fault_kind, self._fault_t, self._fault_on = {}, "", float("inf"), False
-        if self.enabled and self.mix.jam > 0.0 and float(rng.random()) < self.mix.jam:
-            if self.mix.jam_aileron > 0.0 and float(rng.random()) < self.mix.jam_aileron:
-                surface, most = "aileron", self.mix.jam_aileron_max_norm
-            else:
-                surface, most = JAM_SURFACES[int(rng.integers(len(JAM_SURFACES)))], self.mix.jam_max_norm
-            sign = 1.0 if rng.random() < 0.5 else -1.0
-            self._fault = {f"{surface}.jam": 1.0,
-                           f"{surface}.jam_norm": sign * float(rng.uniform(JAM_MIN_NORM, most))}
-            self._fault_kind, self._fault_t = "jam", float(rng.uniform(*JAM_ONSET_S))
-        elif self.enabled and self.mix.engine > 0.0 and float(rng.random()) < self.mix.engine:
-            self._fault = {"engine.thrust_scale": float(rng.uniform(0.0, self.mix.engine_max_scale))}
-            self._fault_kind, self._fault_t = "engine", float(rng.uniform(*ENGINE_ONSET_S))
-        elif self.enabled and self.mix.dihedral > 0.0 and float(rng.random()) < self.mix.dihedral:
-            self._fault = {n: float(rng.uniform(self.mix.dihedral_min_scale, DIHEDRAL_MAX_SCALE))
-                           for n in DIHEDRAL_NAMES}
-            self._fault_kind, self._fault_t = "dihedral", float(rng.uniform(*DIHEDRAL_ONSET_S))
+        for family in FAULT_FAMILIES if self.enabled else ():
+            share = family.share(self.mix)
+            if share > 0.0 and float(rng.random()) < share:
+                self._fault = family.draw(self.mix, rng)
+                self._fault_kind, self._fault_t = family.kind, float(rng.uniform(*family.onset_s))
+                break
         return dict(self.current)
 
     @property

@@ -11,7 +11,7 @@ import pytest
 from plant import parameters
 from plant import properties as P
 from plant.errors import InvalidValueError, SimulationError, UnknownParameterError
-from plant.randomization import PAPER_MIX, PAPER_TABLE, AirframeMix, DomainRandomizer, sample
+from plant.randomization import FAULT_FAMILIES, PAPER_MIX, PAPER_TABLE, AirframeMix, DomainRandomizer, sample
 from plant.sim import Controls, InitialState, Simulator
 
 # The paper's Table "Domain Randomization Ranges", transcribed independently of plant/randomization.py.
@@ -419,3 +419,20 @@ def test_non_finite_wind_and_initial_state_are_refused(flying):
 def test_simulator_refuses_use_before_initialize():
     with Simulator() as s, pytest.raises(SimulationError, match="initialize"):
         s.advance()
+
+
+def test_fault_families_take_their_shares_in_order_one_per_episode():
+    """FAULT_FAMILIES: jam, then engine, then dihedral, each taking its share of the episodes the ones before
+    left (jam 0.5; engine 0.3 of the other half; dihedral 0.5 of the rest), at most one fault an episode."""
+    assert [f.kind for f in FAULT_FAMILIES] == ["jam", "engine", "dihedral"]
+    r = DomainRandomizer(mix=AirframeMix(design=1.0, jam=0.5, engine=0.3, dihedral=0.5))
+    kinds = []
+    for i in range(4000):
+        r.reset(np.random.default_rng([i, 3]))
+        found = [k for k, f in (("jam", r.jam), ("engine", r.engine_fault), ("dihedral", r.dihedral_fault)) if f]
+        assert len(found) <= 1
+        kinds.append(found[0] if found else "")
+    share = {k: kinds.count(k) / len(kinds) for k in ("jam", "engine", "dihedral", "")}
+    expected = {"jam": 0.5, "engine": 0.5 * 0.3, "dihedral": 0.5 * 0.7 * 0.5, "": 0.5 * 0.7 * 0.5}
+    for k, v in expected.items():
+        assert abs(share[k] - v) < 0.025, (k, share[k], v)

@@ -535,12 +535,14 @@ def test_auxiliary_head_arms_change_only_what_their_headers_say():
     ship = asdict(load_workflow("train_dt.yaml")[0])
     assert ship["train"] == dih["train"] and ship["dataset"] == dih["dataset"]
     assert {k for k in ship["dagger"] if ship["dagger"][k] != dih["dagger"][k]} == {
-        "validation_averages", "validation_from_round", "validation_final_rounds", "validation_extra_scenarios"}
+        "validation_averages", "validation_from_round", "validation_final_rounds", "validation_extra_scenarios",
+        "validation_envelope"}
     assert ship["dagger"]["validation_averages"] == [{"rounds": [15, 18], "weights": [0.7, 0.3]},
                                                      {"rounds": [15, 18], "weights": [0.5, 0.5]},
                                                      {"rounds": [15, 18], "weights": [0.3, 0.7]}]
     # the families its rounds train beyond the matrix: aileron jams (16-20), engine faults (12-20)
     assert ship["dagger"]["validation_extra_scenarios"] == ["jammed_aileron", "thrust_loss", "engine_out"]
+    assert ship["dagger"]["validation_envelope"] is True  # the candidates fly as they ship
     assert (ship["dagger"]["validation_from_round"], ship["dagger"]["validation_final_rounds"],
             ship["dagger"]["validation_final_top"], ship["dagger"]["validation_final_episodes"]) == (15, [], 1, 100)
     assert ship["export"]["fmu"] == "artifacts/dt_controller.fmu" and ship["manifest"] == "artifacts/MANIFEST.json"

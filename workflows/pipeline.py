@@ -1098,9 +1098,8 @@ def export_round(pl: Pipeline, wf_path: Path, wf_sha: str, round_: int | None, o
     ``as_flown`` the change the next round flew it with (the integral action), as the gate's candidates
     are; then its FMU for ``platforms`` (default the pipeline's) and a manifest in ``out_dir`` (sha256,
     the checkpoint's folder, the round, the command). For comparing candidates in closed loop; the
-    pipeline's own artifacts and manifest are left as they are. UsageError names a round the run does
-    not have."""
-
+    pipeline's own artifacts and manifest are left as they are. ``average`` (parse_average): that weight
+    average of the gate instead of a round. UsageError names a round the run does not have."""
     base = Path.cwd() if base is None else base
     t, e, dg = pl.train, pl.export, pl.dagger
     if average is not None:

@@ -674,6 +674,15 @@ def test_tiny_pipeline_ships_a_checkpoint_with_the_next_rounds_integral_action(t
     assert json.loads(capsys.readouterr().out)["steps"] >= 1
 
 
+def _three_rounds(tmp_path: Path) -> None:
+    """A run folder of three DAgger rounds for the gate's tests: round i's folder with the student it flew
+    (the one before it, ``student before round i``) and round 3's own export (``student after round 3``)."""
+    for i in range(1, 4):
+        (tmp_path / f"round-{i}").mkdir()
+        (tmp_path / f"round-{i}" / "student.onnx").write_bytes(f"student before round {i}".encode())
+    (tmp_path / "round-3" / "student_out.onnx").write_bytes(b"student after round 3")
+
+
 def test_with_validation_envelope_the_candidates_fly_as_they_would_ship(tmp_path, monkeypatch, capsys):
     """dagger.validation_envelope: each candidate from validation_from_round on is exported once more with the
     export envelope (and the change it ships with) and flies that file; the pick follows those flights, not
@@ -681,10 +690,7 @@ def test_with_validation_envelope_the_candidates_fly_as_they_would_ship(tmp_path
     from workflows import pipeline
     from workflows.pipeline import DaggerStage, _select_round
 
-    for i in range(1, 4):
-        (tmp_path / f"round-{i}").mkdir()
-        (tmp_path / f"round-{i}" / "student.onnx").write_bytes(f"student before round {i}".encode())
-    (tmp_path / "round-3" / "student_out.onnx").write_bytes(b"student after round 3")
+    _three_rounds(tmp_path)
     exported = []
 
     def export(folder, path, controller_id, **kw):
@@ -724,10 +730,7 @@ def test_validation_from_round_ships_only_the_later_rounds(tmp_path, monkeypatch
     from workflows import pipeline
     from workflows.pipeline import DaggerStage, _select_round
 
-    for i in range(1, 4):
-        (tmp_path / f"round-{i}").mkdir()
-        (tmp_path / f"round-{i}" / "student.onnx").write_bytes(f"student before round {i}".encode())
-    (tmp_path / "round-3" / "student_out.onnx").write_bytes(b"student after round 3")
+    _three_rounds(tmp_path)
     # the first training flies best, then round 1; round 3 is the best from round 2 on
     scores = {"student before round 1": -100.0, "student before round 2": -120.0,
               "student before round 3": -300.0, "student after round 3": -200.0}
@@ -752,10 +755,7 @@ def test_a_named_round_flies_the_final_stage_whatever_its_first_stage_rank(tmp_p
     from workflows import pipeline
     from workflows.pipeline import DaggerStage, _select_round
 
-    for i in range(1, 4):
-        (tmp_path / f"round-{i}").mkdir()
-        (tmp_path / f"round-{i}" / "student.onnx").write_bytes(f"student before round {i}".encode())
-    (tmp_path / "round-3" / "student_out.onnx").write_bytes(b"student after round 3")
+    _three_rounds(tmp_path)
     small = {"student before round 2": -150.0, "student before round 3": -200.0, "student after round 3": -100.0}
     large = {"student before round 2": (0.0, -160.0), "student after round 3": (0.02, -140.0)}  # round 3 crashes
     flown = []
@@ -788,10 +788,7 @@ def test_a_round_flown_with_the_next_rounds_change_is_two_candidates(tmp_path, m
     from workflows import pipeline
     from workflows.pipeline import DaggerStage, _select_round
 
-    for i in range(1, 4):
-        (tmp_path / f"round-{i}").mkdir()
-        (tmp_path / f"round-{i}" / "student.onnx").write_bytes(f"student before round {i}".encode())
-    (tmp_path / "round-3" / "student_out.onnx").write_bytes(b"student after round 3")
+    _three_rounds(tmp_path)
     exported = []
 
     def export(folder, path, controller_id, **kw):
@@ -1110,12 +1107,10 @@ def test_a_weight_average_of_rounds_is_a_gate_candidate_and_ships_where_it_flies
     from workflows import pipeline
     from workflows.pipeline import DaggerStage, WeightAverage, _select_round
 
+    _three_rounds(tmp_path)
     for i in range(1, 4):
-        (tmp_path / f"round-{i}").mkdir()
-        (tmp_path / f"round-{i}" / "student.onnx").write_bytes(f"student before round {i}".encode())
         torch.save({"model": {"w": torch.full((2,), float(i)), "steps": torch.tensor(i)}, "obs_mean": [0.0, 1.0]},
                    tmp_path / f"round-{i}" / "checkpoint.pt")
-    (tmp_path / "round-3" / "student_out.onnx").write_bytes(b"student after round 3")
     exported = []
 
     def export(folder, path, controller_id, **kw):

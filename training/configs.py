@@ -17,6 +17,9 @@ from training.integral import IntegralAction
 
 JAMMED_LABELS = ("teacher", "center")
 """what a jammed surface's own command is trained to (TrainDTConfig.jammed_label)"""
+LYAPUNOV_REFERENCES = ("none", "label")
+"""what the Lyapunov decrease hinge compares the predicted command's next V with
+(TrainDTConfig.lyapunov_reference)"""
 
 
 @dataclass(frozen=True)
@@ -140,6 +143,16 @@ class TrainDTConfig:
     lyapunov_gamma: float = 0.1
     """gamma of L_total = L_DT + gamma L_Lyapunov; 0 trains the dt_no_lyapunov ablation"""
     lyapunov_margin: float = 1e-3
+    lyapunov_reference: str = "none"
+    """the decrease hinge's reference (LYAPUNOV_REFERENCES; training.train_dt.decrease_hinge). none: the
+    paper's, relu(V(g(s, a)) - V(s) + margin) for the predicted command a. Near the equilibrium no
+    command decreases V by the margin, so the hinge stays active there and its gradient, a direction
+    of the learned V and g, pulls the command off the label: on round 20's data of train_dt.yaml its
+    mean gradient at the labels is -0.17 on the elevator and -0.06 on the aileron where the errors are
+    small (a push of the elevator command up). label: the requirement is relaxed to what the teacher's
+    label achieves, relu(V(g(s, a)) - max(V(s) - margin, V(g(s, label)))): where the label decreases V
+    by the margin the hinge is the paper's; elsewhere it only asks the command to do no worse than the
+    label, so it is zero, and pulls nothing, at the label"""
     model: DTConfig = field(default_factory=DTConfig)
     lyapunov: LyapunovConfig = field(default_factory=LyapunovConfig)
     burn_in_steps: int | None = None

@@ -31,7 +31,7 @@ import torch
 
 from plant.observation import features
 from training.checkpoint import load_for_resume, save_checkpoint
-from training.configs import JAMMED_LABELS, TrainDTConfig
+from training.configs import JAMMED_LABELS, LYAPUNOV_REFERENCES, TrainDTConfig
 from training.dataset import Dataset, load_datasets, training_labels
 from training.dt import DecisionTransformer, DTConfig
 from training.loop import WeightAverage, optimize
@@ -116,6 +116,9 @@ def prepare(ds: Dataset, cfg: TrainDTConfig, normalization: tuple[np.ndarray, np
         first_rows, first_len = ds.starts[:-1][keep], np.full(int(keep.sum()), n)
     else:
         raise ValueError(f"start_windows {cfg.start_windows!r} is not all or long")
+    if cfg.lyapunov_reference not in LYAPUNOV_REFERENCES:
+        raise ValueError(f"lyapunov_reference {cfg.lyapunov_reference!r} is not one of "
+                         f"{', '.join(LYAPUNOV_REFERENCES)}")
     if cfg.jammed_label not in JAMMED_LABELS:
         raise ValueError(f"jammed_label {cfg.jammed_label!r} is not one of {', '.join(JAMMED_LABELS)}")
     labels = training_labels(ds, cfg.jammed_label) if cfg.jammed_label == "center" else None
@@ -157,6 +160,20 @@ def prepare(ds: Dataset, cfg: TrainDTConfig, normalization: tuple[np.ndarray, np
     return Prepared(((f - mean) / std).astype(np.float32), mean.astype(np.float32), std.astype(np.float32), rtg,
                     target, window_starts, burn, first_rows, first_len, w.astype(np.float32), window_p, jam_starts,
                     label_weights, labels, aux, aux_mean, aux_std)
+
+
+def decrease_hinge(V, g, s0: torch.Tensor, action: torch.Tensor, label: torch.Tensor, margin: float,
+                   reference: str = "none") -> torch.Tensor:
+    """The Lyapunov decrease hinge per row (TrainDTConfig.lyapunov_reference): with ``none`` the paper's
+    relu(V(g(s0, action)) - V(s0) + margin); with ``label`` the requirement is the larger of V(s0) - margin
+    and what the label reaches, V(g(s0, label)) (no gradient through it), so the hinge is zero at the label
+    where the label cannot decrease V by the margin."""
+    s1 = g(s0, action)
+    if reference == "label":
+        with torch.no_grad():
+            required = torch.maximum(V(s0) - margin, V(g(s0, label)))
+        return torch.relu(V(s1) - required)
+    return torch.relu(V(s1) - V(s0) + margin)  # term for term as the recipes before the reference trained it
 
 
 def burn_in_steps(cfg: TrainDTConfig) -> int:
@@ -290,9 +307,8 @@ def train(dataset_dir: str | Path | list, out_dir: str | Path, cfg: TrainDTConfi
             extra["loss_aux"] = loss_aux.detach()
         loss_lyap = torch.zeros(())
         if V is not None and cfg.lyapunov_gamma > 0:
-            s0 = lyap.reshape(-1, 7)
-            s1 = g(s0, pred.reshape(-1, 4))
-            hinge = torch.relu(V(s1) - V(s0) + cfg.lyapunov_margin)
+            hinge = decrease_hinge(V, g, lyap.reshape(-1, 7), pred.reshape(-1, 4), label.reshape(-1, 4),
+                                   cfg.lyapunov_margin, cfg.lyapunov_reference)
             loss_lyap = torch.sum(w.reshape(-1) * hinge)
             loss = loss + cfg.lyapunov_gamma * loss_lyap
         return loss, {"loss_dt": loss_dt.detach(), "loss_lyapunov": loss_lyap.detach(), **extra}

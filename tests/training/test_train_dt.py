@@ -100,3 +100,45 @@ def test_lyapunov_ablation_trains_without_the_term(tiny):
     assert any(not torch.equal(a["model"][k], b["model"][k]) for k in a["model"])
     export(root / "abl_without", root / "dt_nolyap.onnx")  # exports without V
     assert (root / "dt_nolyap.onnx").stat().st_size > 0
+
+
+def test_decrease_hinge_with_the_label_reference_pulls_nothing_at_the_label():
+    """lyapunov_reference: none is the paper's hinge, which stays active where no command decreases V
+    (its gradient pulls the command off the label); label asks no more than the label reaches: zero, with
+    zero gradient, at the label there, and the paper's hinge where the label decreases V by the margin."""
+    from training.train_dt import decrease_hinge
+
+    def V(s):  # a quadratic V and a one-step model in which the first command shrinks the state
+        return (s * s).sum(-1)
+
+    def g(s, a):
+        return s * (1.0 - a[..., :1])
+
+    torch.manual_seed(0)
+    s0 = torch.randn(64, 7)
+    label = torch.rand(64, 4) * 0.2 - 0.1
+    label[::2, 0] = 0.5  # every other row the label halves the state: it decreases V by far more than the margin
+    margin = 1e-3
+    action = label.clone().requires_grad_(True)
+    paper = decrease_hinge(V, g, s0, action, label, margin)
+    np.testing.assert_allclose(paper.detach().numpy(), torch.relu(V(g(s0, label)) - V(s0) + margin).detach().numpy())
+    ours = decrease_hinge(V, g, s0, action, label, margin, "label")
+    cannot = (V(g(s0, label)) > V(s0) - margin).detach()  # rows where the label itself does not decrease V
+    assert cannot.any() and (~cannot).any()
+    assert torch.all(ours[cannot] == 0.0) and torch.all(paper[cannot] > 0.0)
+    off = label.clone()
+    off[:, 0] = 0.0  # a command that leaves the state where it is: V does not decrease
+    paper_off, ours_off = (decrease_hinge(V, g, s0, off, label, margin, r) for r in ("none", "label"))
+    assert torch.all(paper_off[~cannot] > 0.0)  # where the label decreases V, both ask for the decrease
+    torch.testing.assert_close(ours_off[~cannot], paper_off[~cannot])
+    ours.sum().backward()
+    assert torch.all(action.grad[cannot] == 0.0)
+
+
+def test_an_unknown_lyapunov_reference_is_refused_by_name(tiny):
+    from training.dataset import load_dataset
+    from training.train_dt import prepare
+
+    root, cfg = tiny
+    with pytest.raises(ValueError, match="lyapunov_reference 'target' is not one of none, label"):
+        prepare(load_dataset(root / "ds"), TrainDTConfig(**{**cfg.__dict__, "lyapunov_reference": "target"}))

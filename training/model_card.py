@@ -51,10 +51,13 @@ TRAINING_ARMS = (
     ("dt", "shipped: airframe mixture, command tokens, rudder jams in 20 % of the training flights, an auxiliary "
            "head that predicts the airframe's parameters, twenty DAgger rounds (those of dt_fe, then rounds 16-20 "
            "with 30 % of the jams on the aileron and dihedral faults), the 0.3 / 0.7 weight average of rounds 15 "
-           "and 18, chosen by a gate that also flies the trained fault families beyond the matrix"),
+           "and 18, chosen by a gate that also flies the trained fault families beyond the matrix, then polished "
+           "(300 steps at a tenth of the rounds' learning rate on all the data, the Lyapunov hinge referenced to "
+           "the label)"),
+    ("dt_avg37", "the same average unpolished (shipped until the polish, 2026-12-24; `workflows export-round "
+                 "train_dt.yaml --average 15:0.3,18:0.7`)"),
     ("dt_avg73", "the same rounds' 0.7 / 0.3 weight average, the pick of the gate that flew the matrix alone "
-                 "(shipped until that gate flew the trained families too, 2026-12-24; `workflows export-round "
-                 "train_dt.yaml --average 15:0.7,18:0.3`)"),
+                 "(shipped until that gate flew the trained families too, 2026-12-24)"),
     ("dt_fe", "the same data without the head, fifteen DAgger rounds under the command margin (rudder jams in half "
               "the randomized flights from round 8, the centred jam label from 11, engine faults from 12, the fine "
               "error features from 13, the integral action from 15; train_dt_fe.yaml, shipped until 2026-12-24)"),
@@ -358,6 +361,42 @@ def average_deviation(dt: dict) -> str:
             "beside the rounds themselves; the paper ships one trained network.")
 
 
+def _shipped_polish_entry(record: dict) -> dict:
+    """The ``polishes`` entry of the polish a round record (or the first training's) shipped, or {}."""
+    sp = record.get("shipped_polish") or {}
+    return next((e for e in record.get("polishes") or []
+                 if sp and all(e.get(k) == v for k, v in sp.items()) and set(sp) <= set(e)), {})
+
+
+def _polish_name(e: dict) -> str:
+    return (f"{e['steps']} steps at {e['lr']:g}"
+            + (f", Lyapunov reference {e['lyapunov_reference']}" if e.get("lyapunov_reference") else ""))
+
+
+def polish_deviation(dt: dict) -> str:
+    """The deviation bullet of a DT whose shipped network is the gate's polish of its first stage's best
+    (dagger.polish), with every polish the gate flew and the return of what it polished, or ""."""
+    records = [dt.get("first_training_validation") or {}] + list(dt.get("dagger_rounds") or [])
+    shipped = next((r for r in records if r.get("shipped_polish")), None)
+    if shipped is None:
+        return ""
+    e = _shipped_polish_entry(shipped)
+    if shipped.get("shipped_average"):
+        parent = _shipped_average_entry(shipped).get("validation") or {}
+    else:
+        parent = shipped.get("validation_as_flown" if shipped.get("shipped_as_flown") else "validation") or {}
+    flown = "; ".join(f"{_polish_name(p)}: return {p['validation']['return_mean']:.1f}"
+                      for p in shipped.get("polishes") or [] if p.get("validation"))
+    ref = ("" if e.get("lyapunov_reference") != "label" else
+           " With the Lyapunov reference at the label the decrease hinge asks a command to do no worse than "
+           "the teacher's label where the label cannot decrease V by the margin (near the equilibrium), where "
+           "the paper's hinge stays active and pulls the command off the label (training.train_dt.decrease_hinge).")
+    return (f"Polish: the shipped network is the {e.get('of', 'gate candidate')} fine-tuned {_polish_name(e)} "
+            "more on all the run's data, without new flights, after the validation gate's first stage picked it "
+            f"(its return there {parent.get('return_mean', float('nan')):.1f} over {parent.get('episodes', 0)} "
+            f"cases; polishes flown: {flown}).{ref} The paper trains once, with the paper's hinge.")
+
+
 def gate_deviation(dt: dict) -> str:
     """The deviation bullet of a gate that flies beyond the matrix or with the envelope (the manifest's
     ``validation_gate``), or ""."""
@@ -484,6 +523,9 @@ def validation_lines(dt: dict) -> list[str]:
     if shipped[0].get("shipped_average"):
         a = _shipped_average_entry(shipped[0])
         v = a.get("validation_final") or a.get("validation") or {}
+    if shipped[0].get("shipped_polish"):
+        e = _shipped_polish_entry(shipped[0])
+        v = e.get("validation_final") or e.get("validation") or {}
     lost = {s: int(c["crashes"]) for s, c in (v.get("by_scenario") or {}).items() if c.get("crashes")}
     if not lost:
         return []
@@ -580,11 +622,14 @@ def render(manifest: dict, summary: dict, summary_path: str, ablation: dict | No
             lines.append(f"| 0 (first training) | - | - | - | - | - | {val(first)} | {'yes' if shipped else ''} |")
         flown = lambda r: (f"; as round {r['round'] + 1} flew it (with its change): {val(r['validation_as_flown'])}"  # noqa: E731
                            if r.get("validation_as_flown") else "")
-        ship = lambda r: (f"yes, with round {r['round'] + 1}'s change" if r.get("shipped_as_flown")  # noqa: E731
-                          else f"its {_average_name(r['shipped_average'])}" if r.get("shipped_average")
-                          else "yes" if r.get("shipped") else "")
-        avgs = lambda r: "".join(f"; {_average_name(a)}: {val(a.get('validation'))}"  # noqa: E731
-                                 for a in r.get("averages") or [])
+        ship = lambda r: ((f"yes, with round {r['round'] + 1}'s change" if r.get("shipped_as_flown")  # noqa: E731
+                           else f"its {_average_name(r['shipped_average'])}" if r.get("shipped_average")
+                           else "yes" if r.get("shipped") else "")
+                          + (f", polished ({_polish_name(r['shipped_polish'])})" if r.get("shipped_polish") else ""))
+        avgs = lambda r: ("".join(f"; {_average_name(a)}: {val(a.get('validation'))}"  # noqa: E731
+                                  for a in r.get("averages") or [])
+                          + "".join(f"; polish of the {e['of']} ({_polish_name(e)}): {val(e.get('validation'))}"
+                                    for e in r.get("polishes") or []))
         lines += [f"| {r['round']} | {100 * r['teacher_fraction']:.1f} % | {r['episodes']} | {r['crashed_episodes']} | "
                   f"{r['steps']:,} | `{r['dataset_sha256'][:16]}…` | {val(r.get('validation'))}{flown(r)}{avgs(r)} | "
                   f"{ship(r)} |" for r in rounds]
@@ -625,7 +670,7 @@ def render(manifest: dict, summary: dict, summary_path: str, ablation: dict | No
     deviations = DEVIATIONS + ((jam_deviation(dt),) if (dt.get("airframes") or {}).get("jam") else ())
     deviations += tuple(d for d in (engine_deviation(dt), dihedral_deviation(dt)) if d) + round_deviations(dt)
     deviations += tuple(d for d in (aux_deviation(dt), envelope_deviation(dt), average_deviation(dt),
-                                    gate_deviation(dt)) if d)
+                                    polish_deviation(dt), gate_deviation(dt)) if d)
     lines += ["", "## Deviations from the paper", ""] + [f"- {d}" for d in deviations]
     lines += [
         "",

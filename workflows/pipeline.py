@@ -23,6 +23,7 @@ from pathlib import Path
 from training.average import check_average
 from training.configs import (
     JAMMED_LABELS,
+    LYAPUNOV_REFERENCES,
     DTConfig,
     LyapunovConfig,
     TrainDTConfig,
@@ -215,6 +216,11 @@ class DaggerStage:
     integral gains. The first such round flies the previous round's student with it. The DT's and the
     baselines' alike (training/integral.py; the baselines' step models take the same term)"""
     integral_action_from_round: int = 1
+    lyapunov_reference: str | None = None
+    """the Lyapunov hinge's reference in the rounds from ``lyapunov_reference_from_round`` on
+    (training.train_dt.TrainDTConfig.lyapunov_reference: none, the paper's, or label: no worse than the
+    teacher's label where it cannot decrease V; None: the first training's in every round)"""
+    lyapunov_reference_from_round: int = 1
     validation_episodes: int = 0
     """> 0: fly the first training's student and every round's on that many validation cases per
     scenario (training/validate.py; seeds apart from any campaign's) and ship the best; 0: ship the
@@ -247,11 +253,41 @@ class DaggerStage:
     (the shipped round's manifest entry then names the average); rounds that fine-tune the same first
     training stay close in weight space, so an average of a round that flies the matrix well and a
     later one that learned a new fault kind can keep most of both"""
+    polish: list[Polish] = field(default_factory=list)
+    """after the gate's first stage, fine-tune its best candidate once more on all the run's data, without
+    new flights, at a low learning rate, once per entry (Polish: steps, lr, lyapunov_reference); each
+    polished student flies the first stage's cases and ranks beside the others (and, among the best,
+    flies the second stage). []: no polish"""
     validation_from_round: int = 0
     """the first candidate that may ship: 0 is the first training, i the student after round i. An
     arm that adds rounds to trained ones (a new fault kind in its data) ships one of its own rounds"""
     seed: int = 100000
     """episode seeds of round i start at seed + i * 10000 (apart from the expert data's)"""
+
+
+@dataclass(frozen=True)
+class Polish:
+    """The gate's polish (DaggerStage.polish): ``steps`` of fine-tuning at ``lr`` from the first stage's
+    best candidate (a round, a round as flown, or a weight average), on the first training's data and
+    every round's. A DAgger round's fine-tuning (0.0003, batch 16) moves the weights far enough that
+    consecutive rounds' validations differ by 20 or more; a tenth of that rate keeps what the rounds
+    learned and fits their labels closer. DT only: ``lyapunov_reference`` for it
+    (training.train_dt.TrainDTConfig.lyapunov_reference; None: the candidate's round's)."""
+
+    steps: int = 300
+    lr: float = 3e-5
+    lyapunov_reference: str | None = None
+
+    def label(self) -> str:
+        return (f"polish ({self.steps} steps at {self.lr:g}"
+                + (f", Lyapunov reference {self.lyapunov_reference}" if self.lyapunov_reference else "") + ")")
+
+    def as_dict(self) -> dict:
+        return {"steps": self.steps, "lr": self.lr,
+                **({"lyapunov_reference": self.lyapunov_reference} if self.lyapunov_reference else {})}
+
+    def folder_tag(self) -> str:
+        return f"s{self.steps}-lr{self.lr:g}" + (f"-{self.lyapunov_reference}" if self.lyapunov_reference else "")
 
 
 @dataclass(frozen=True)
@@ -319,7 +355,8 @@ def check_rl_pipeline(pl: Pipeline, path: Path) -> None:
         raise UsageError(f"{path}: rl.{e}") from None
 
 
-DT_ONLY_DAGGER_KEYS: tuple[str, ...] = ("burn_in_weight", "jam_window_fraction", "command_margin", "fine_errors")
+DT_ONLY_DAGGER_KEYS: tuple[str, ...] = ("burn_in_weight", "jam_window_fraction", "command_margin", "fine_errors",
+                                         "lyapunov_reference")
 """``dagger:`` keys of the DT's model or loss (with their ``*_from_round``), not of a baseline's"""
 
 
@@ -395,6 +432,26 @@ def check_dagger_stage(pl: Pipeline, path: Path) -> None:
                              f"{dg.integral_action_from_round}); only rounds flown alike can be averaged")
     if dg.jammed_label is not None and dg.jammed_label not in JAMMED_LABELS:
         raise UsageError(f"{path}: dagger.jammed_label: {dg.jammed_label!r} is not one of {', '.join(JAMMED_LABELS)}")
+    for k, po in enumerate(dg.polish):
+        where = f"{path}: dagger.polish[{k}]"
+        if dg.validation_episodes <= 0:
+            raise UsageError(f"{where}: polishes the gate's best candidate; it needs a validation stage "
+                             "(validation_episodes > 0)")
+        if not (isinstance(po.steps, int) and po.steps > 0):
+            raise UsageError(f"{where}.steps: {po.steps!r} must be a positive number of steps")
+        if not 0.0 < float(po.lr) < 1.0:
+            raise UsageError(f"{where}.lr: {po.lr!r} must be in (0, 1)")
+        if po in dg.polish[:k]:
+            raise UsageError(f"{where}: {po.as_dict()!r} is named twice")
+        ref = po.lyapunov_reference
+        if ref is not None and ref not in LYAPUNOV_REFERENCES:
+            raise UsageError(f"{where}.lyapunov_reference: {ref!r} is not one of {', '.join(LYAPUNOV_REFERENCES)}")
+        if ref is not None and pl.train is not None and pl.train.model != "dt":
+            raise UsageError(f"{where}.lyapunov_reference: {ref!r} is for the DT only (train.model: "
+                             f"{pl.train.model})")
+    if dg.lyapunov_reference is not None and dg.lyapunov_reference not in LYAPUNOV_REFERENCES:
+        raise UsageError(f"{path}: dagger.lyapunov_reference: {dg.lyapunov_reference!r} is not one of "
+                         f"{', '.join(LYAPUNOV_REFERENCES)}")
     if dg.fine_errors is not None:
         try:
             DTConfig(fine_errors=tuple(dg.fine_errors))
@@ -478,7 +535,9 @@ def _round_train_config(dg: DaggerStage, cfg, i: int):
                    burn_in_weight=dg.burn_in_weight,
                    jam_window_fraction=dg.jam_window_fraction if i >= dg.jam_window_from_round else 0.0,
                    jammed_label=(dg.jammed_label if dg.jammed_label is not None and i >= dg.jammed_label_from_round
-                                 else cfg.jammed_label))
+                                 else cfg.jammed_label),
+                   lyapunov_reference=(dg.lyapunov_reference if dg.lyapunov_reference is not None
+                                       and i >= dg.lyapunov_reference_from_round else cfg.lyapunov_reference))
 
 
 @dataclass(frozen=True)
@@ -495,6 +554,9 @@ class _Learner:
     flight_export: object = lambda cfg: {}
     """round i's config -> the keyword arguments of ``export`` for the student that flies round i
     (the previous round's), where the round changes how it flies"""
+    polish_config: object = lambda cfg, polish: replace(cfg, steps=polish.steps, lr=polish.lr,
+                                                        warmup_steps=min(cfg.warmup_steps, 20))
+    """(a round's config, Polish) -> the polish's fine-tuning configuration"""
 
 
 def _dt_round_notes(cfg) -> dict:
@@ -502,7 +564,8 @@ def _dt_round_notes(cfg) -> dict:
     return {**({"command_margin": cfg.model.command_margin} if cfg.model.command_margin else {}),
             **({"fine_errors": list(cfg.model.fine_errors)} if cfg.model.fine_errors else {}),
             **({"integral_action": cfg.model.integral_action} if cfg.model.integral_action else {}),
-            **({"jammed_label": cfg.jammed_label} if cfg.jammed_label != "teacher" else {})}
+            **({"jammed_label": cfg.jammed_label} if cfg.jammed_label != "teacher" else {}),
+            **({"lyapunov_reference": cfg.lyapunov_reference} if cfg.lyapunov_reference != "none" else {})}
 
 
 def _dt_learner(dg: DaggerStage | None, cfg) -> _Learner:
@@ -511,7 +574,13 @@ def _dt_learner(dg: DaggerStage | None, cfg) -> _Learner:
     def flight_export(round_cfg) -> dict:  # a round that adds the integral action flies with it
         return {"integral_action": round_cfg.model.integral_action} if round_cfg.model.integral_action else {}
 
-    return _Learner(train, export, lambda i: _round_train_config(dg, cfg, i), _dt_round_notes, flight_export)
+    def polish_config(round_cfg, polish):
+        ref = polish.lyapunov_reference or round_cfg.lyapunov_reference
+        return replace(round_cfg, steps=polish.steps, lr=polish.lr, warmup_steps=min(round_cfg.warmup_steps, 20),
+                       lyapunov_reference=ref)
+
+    return _Learner(train, export, lambda i: _round_train_config(dg, cfg, i), _dt_round_notes, flight_export,
+                    polish_config)
 
 
 def _learner(pl: Pipeline) -> tuple[_Learner, object]:
@@ -677,7 +746,7 @@ def _dagger_rounds(dg: DaggerStage, learner: _Learner, d: DatasetStage, folders:
         prev = rdir
     shipped, first, kwargs = dg.rounds, None, {}
     if dg.validation_episodes > 0:
-        prev, shipped, first, kwargs = _select_round(dg, learner, run_dir, prev, parts, log, clock, envelope)
+        prev, shipped, first, kwargs = _select_round(dg, learner, run_dir, prev, parts, log, clock, envelope, folders)
     return prev, res, parts, shipped, first, kwargs
 
 
@@ -704,21 +773,17 @@ class _Candidate:
     """flown as the next round flew it, with that round's change"""
     average: WeightAverage | None = None
     """the weight average it is, None for a round"""
+    polish: Polish | None = None
+    """the polish it is of the candidate in ``folder``'s parent record, None otherwise"""
+    parent: str = ""
+    """a polish: the candidate it fine-tuned (``round 18``, ``average of rounds ...``)"""
 
 
-def _select_round(dg: DaggerStage, learner: _Learner, run_dir: Path, last: Path, parts: list[dict],
-                  log, clock: StageClock | None = None, envelope: dict | None = None) -> tuple[Path, int, dict, dict]:
-    """The checkpoint folder whose student flies the validation cases best (fewest crashes, then the
-    highest mean return), its round, the first training's validation and the ``export`` keywords it
-    ships with. With ``validation_final_episodes``, the first stage's best ``validation_final_top``
-    (and every variant of the ``validation_final_rounds``) fly a second, larger stage and the best there
-    ships. A round whose next round changes how a student flies (the integral action) is two candidates:
-    its own export, and its checkpoint as the next round flew it (that round's change added, no
-    retraining). Each student's result is kept in ``run_dir/validation.json`` by sha256 and stage size;
-    each round's goes into its ``parts`` entry (``validation``, ``validation_final`` for the finalists;
-    ``..._as_flown`` for the second variant). With ``envelope`` every candidate flies exported with it, as
-    it would ship (dagger.validation_envelope)."""
-    clock = clock or StageClock(None)
+def _gate_candidates(dg: DaggerStage, learner: _Learner, run_dir: Path, last: Path,
+                     envelope: dict | None) -> list[_Candidate]:
+    """The gate's candidates in order (the first training, each round, a round as its next round flew
+    it, the last round, the weight averages), each student exported once (with ``envelope`` for those
+    that may ship)."""
     final = last / "student_out.onnx"  # the last round's own student (the others were flown in the next round)
     if not final.exists():
         tmp = last / ".student_out.onnx.tmp"
@@ -747,6 +812,27 @@ def _select_round(dg: DaggerStage, learner: _Learner, run_dir: Path, last: Path,
     if envelope is not None:
         candidates = [c if c.round < dg.validation_from_round else _with_envelope(learner, c, envelope)
                       for c in candidates]
+    return candidates
+
+
+def _select_round(dg: DaggerStage, learner: _Learner, run_dir: Path, last: Path, parts: list[dict],
+                  log, clock: StageClock | None = None, envelope: dict | None = None,
+                  folders: list[Path] | tuple = ()) -> tuple[Path, int, dict, dict]:
+    """The checkpoint folder whose student flies the validation cases best (fewest crashes, then the
+    highest mean return), its round, the first training's validation and the ``export`` keywords it
+    ships with. With ``validation_final_episodes``, the first stage's best ``validation_final_top``
+    (and every variant of the ``validation_final_rounds``) fly a second, larger stage and the best there
+    ships. A round whose next round changes how a student flies (the integral action) is two candidates:
+    its own export, and its checkpoint as the next round flew it (that round's change added, no
+    retraining). Each student's result is kept in ``run_dir/validation.json`` by sha256 and stage size;
+    each round's goes into its ``parts`` entry (``validation``, ``validation_final`` for the finalists;
+    ``..._as_flown`` for the second variant). With ``envelope`` every candidate flies exported with it, as
+    it would ship (dagger.validation_envelope). With ``dg.polish`` the first stage's best is fine-tuned
+    once more on ``folders`` (the run's data) and ranks beside the others (``polish`` in the parent's
+    record)."""
+    clock = clock or StageClock(None)
+    with clock("validation exports"):  # the candidates' students, written once (a resumed run: none)
+        candidates = _gate_candidates(dg, learner, run_dir, last, envelope)
     cache_path = run_dir / "validation.json"
     cache = json.loads(cache_path.read_text()) if cache_path.is_file() else {}
     extra = tuple(dg.validation_extra_scenarios)
@@ -758,6 +844,14 @@ def _select_round(dg: DaggerStage, learner: _Learner, run_dir: Path, last: Path,
         for k in indices:
             c = candidates[k]
             i, onnx_file, as_flown, avg = c.round, c.student, c.as_flown, c.average
+            if c.polish is not None:
+                with clock(f"{title} of the {c.polish.label()} of {c.parent}"):
+                    v = _validation(cache, cache_path, onnx_file, episodes, dg.validation_steps, extra)
+                rows.append(_rank(v, k, extra))
+                log(f"  {title} of the polish of {c.parent}: crash {100 * v['crash_rate']:.1f} %, "
+                    f"return {v['return_mean']:.1f} over {v['episodes']} cases" + _lost(v))
+                _polish_entry(parts, first, c)[field] = v
+                continue
             if avg is not None:
                 with clock(f"{title} of the {avg.label()}"):
                     v = _validation(cache, cache_path, onnx_file, episodes, dg.validation_steps, extra)
@@ -785,6 +879,13 @@ def _select_round(dg: DaggerStage, learner: _Learner, run_dir: Path, last: Path,
 
     eligible = [k for k, c in enumerate(candidates) if c.round >= dg.validation_from_round]
     rows = stage(eligible, dg.validation_episodes, "validation", "validation")
+    parent = candidates[min(rows)[-1]]
+    for polish in dg.polish:  # each polishes the first stage's best among the rounds and averages
+        with clock(f"{polish.label()} of the {_candidate_name(parent)}"):
+            candidates.append(_polished(learner, run_dir, parent, polish, list(folders), envelope, log))
+        _polish_entry(parts, first, candidates[-1])
+        rows += stage([len(candidates) - 1], dg.validation_episodes, "validation", "validation")
+        eligible.append(len(candidates) - 1)
     best = min(rows)
     if dg.validation_final_episodes > 0:
         finalists = [r[-1] for r in sorted(rows)[:max(1, dg.validation_final_top)]]
@@ -794,17 +895,63 @@ def _select_round(dg: DaggerStage, learner: _Learner, run_dir: Path, last: Path,
         best = min(stage(finalists, dg.validation_final_episodes, "validation_final", "final validation"))
     c = candidates[best[-1]]
     i, folder, kwargs, as_flown, shipped_avg = c.round, c.folder, c.export_keywords, c.as_flown, c.average
-    log("  shipping " + (f"the {shipped_avg.label()}" if shipped_avg is not None else f"round {i}") + f" ({folder})"
-        + (f", with round {i + 1}'s change" if as_flown else ""))
+    log("  shipping " + (f"the polish of {c.parent}" if c.polish is not None else f"the {_candidate_name(c)}")
+        + f" ({folder})" + (f", with round {i + 1}'s change" if as_flown else ""))
     for p in parts:
         p["shipped"] = p["round"] == i
         if p["shipped"] and as_flown:
             p["shipped_as_flown"] = True
         if p["shipped"] and shipped_avg is not None:
             p["shipped_average"] = {"rounds": list(shipped_avg.rounds), "weights": list(shipped_avg.weights)}
+        if p["shipped"] and c.polish is not None:
+            p["shipped_polish"] = c.polish.as_dict()
     if i == 0 and as_flown:
         first["shipped_as_flown"] = True
+    if i == 0 and c.polish is not None:
+        first["shipped_polish"] = c.polish.as_dict()
     return folder, i, first, kwargs
+
+
+def _candidate_name(c: _Candidate) -> str:
+    """``round 18``, ``round 14 as round 15 flew it``, ``average of rounds 15 (0.3), 18 (0.7)``"""
+    if c.average is not None:
+        return c.average.label()
+    return ("first training" if c.round == 0 else f"round {c.round}") + (
+        f" as round {c.round + 1} flew it" if c.as_flown else "")
+
+
+def _polished(learner: _Learner, run_dir: Path, parent: _Candidate, polish: Polish, folders: list[Path],
+              envelope: dict | None, log) -> _Candidate:
+    """The polish of ``parent``: its checkpoint fine-tuned by ``polish`` on ``folders`` (in
+    ``run_dir/polish-<parent's folder>``, resumed like a round), and its student exported as the parent
+    ships (its change, the envelope)."""
+    folder = run_dir / (f"polish-{parent.folder.name}{'-as-flown' if parent.as_flown else ''}-{polish.folder_tag()}")
+    # the parent's training configuration: its round's, or, flown with the next round's change, that round's
+    cfg = learner.polish_config(learner.round_config(parent.round + 1 if parent.as_flown else parent.round), polish)
+    learner.train(folders, folder, cfg, log=lambda msg: log(f"  {msg}"),
+                  init_checkpoint=parent.folder / "checkpoint.pt")
+    name = "student_env.onnx" if envelope is not None else "student_out.onnx"
+    path = folder / name
+    if not path.exists():
+        tmp = folder / f".{name}.tmp"
+        learner.export(folder, tmp, controller_id=f"polish-{parent.folder.name}-student".replace(".", "_"),
+                       **({"envelope": envelope} if envelope is not None else {}), **parent.export_keywords)
+        tmp.replace(path)
+    return _Candidate(parent.round, folder, path, parent.export_keywords, parent.as_flown, parent.average,
+                      polish, _candidate_name(parent))
+
+
+def _polish_entry(parts: list[dict], first: dict, c: _Candidate) -> dict:
+    """The manifest record of a polish, in its parent's round entry (``polishes``; the first training's: in
+    ``first``), one per Polish."""
+    record = first if c.round == 0 else parts[c.round - 1]
+    entries = record.setdefault("polishes", [])
+    key = {"of": c.parent, **c.polish.as_dict()}
+    for e in entries:
+        if {k: v for k, v in e.items() if k not in ("validation", "validation_final")} == key:
+            return e
+    entries.append(key)
+    return entries[-1]
 
 
 def _with_envelope(learner: _Learner, c: _Candidate, envelope: dict) -> _Candidate:
@@ -1035,6 +1182,9 @@ def _run_student_pipeline(pl: Pipeline, wf_path: Path, wf_sha: str, base: Path, 
             pl.dagger, learner, d, folders, run_dir, base, wf_path, log, clock,
             e.envelope if pl.dagger.validation_envelope else None)
         total_steps = t.steps + shipped * pl.dagger.steps
+        polish = next((po for po in pl.dagger.polish if run_dir.name.endswith(po.folder_tag())), None)
+        if run_dir.name.startswith("polish-") and polish is not None:  # the polish, on top of its rounds
+            total_steps += polish.steps
     log(f"[3/4] export -> {onnx_path}")
     with clock("export"):
         ship(run_dir, **ship_kwargs)

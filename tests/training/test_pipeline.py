@@ -32,6 +32,8 @@ def test_tiny_pipeline_end_to_end(tmp_path, monkeypatch, capsys):
     assert stages[:4] == ["dataset", "first training", "dagger round 1: export and collect",
                           "dagger round 1: fine-tune"]
     assert stages[-2:] == ["export", "FMU build"] and any(s.startswith("final validation of round") for s in stages)
+    # the gate's candidate exports are timed too, ahead of the flights they serve
+    assert stages.index("validation exports") < min(k for k, s in enumerate(stages) if s.startswith("validation of"))
     assert entry["stage_timings"] == {**{k: timings[k] for k in ("total_seconds", "stages_timed",
                                                                  "stages_interrupted", "stages_killed_untimed")},
                                       "file": "runs/tiny/train/timings.json"}
@@ -943,6 +945,41 @@ def test_dagger_rounds_take_the_integral_action_from_their_round_on(tmp_path, ca
     assert "dagger.integral_action.tau: unknown key" in err
 
 
+def test_tiny_gate_with_the_envelope_an_extra_scenario_and_a_polish(tmp_path, monkeypatch, capsys):
+    """train_dt_tiny.yaml with the shipped DT's gate keys (validation_envelope, validation_extra_scenarios)
+    and a polish: the candidates fly with the envelope, the manifest records the gate, the first stage's
+    best is polished, flown on both stages and recorded, and every stage of it is timed."""
+    from workflows.schema import LIBRARY
+
+    monkeypatch.chdir(tmp_path)
+    keys = ("  validation_extra_scenarios: [engine_out]\n  validation_envelope: true\n"
+            "  polish: [{steps: 2, lr: 0.00003, lyapunov_reference: label}]\n")
+    wf = tmp_path / "tiny_gate.yaml"
+    wf.write_text((LIBRARY / "train_dt_tiny.yaml").read_text().replace("\ndagger:\n", f"\ndagger:\n{keys}"))
+    assert main(["run", str(wf)]) == 0
+    capsys.readouterr()
+    entry = json.loads((tmp_path / "runs/tiny/MANIFEST.json").read_text())["artifacts"]["dt_tiny.fmu"]
+    assert entry["validation_gate"] == {"extra_scenarios": ["engine_out"], "envelope": True}
+    assert all((tmp_path / "runs/tiny/train" / f / "student_env.onnx").is_file() for f in ("", "round-1"))
+    first, (rnd,) = entry["first_training_validation"], entry["dagger_rounds"]
+    assert rnd["validation"]["episodes"] == 9 and rnd["validation"]["by_scenario"]["engine_out"]["episodes"] == 1
+    # the polish is of the first stage's best: the first training's record holds it, or round 1's
+    record = first if "polishes" in first else rnd
+    (polish,) = record["polishes"]
+    assert "polishes" not in (rnd if record is first else first)
+    assert {k: polish[k] for k in ("of", "steps", "lr", "lyapunov_reference")} == {
+        "of": "first training" if record is first else "round 1", "steps": 2, "lr": 3e-05,
+        "lyapunov_reference": "label"}
+    assert polish["validation"]["episodes"] == 9 and polish["validation_final"]["episodes"] == 18
+    shipped_polish = record.get("shipped_polish")
+    assert shipped_polish in (None, {"steps": 2, "lr": 3e-05, "lyapunov_reference": "label"})
+    base = 4 + (2 if rnd.get("shipped") else 0)
+    assert entry["training_steps"] == base + (2 if shipped_polish else 0)
+    stages = [t["stage"] for t in json.loads((tmp_path / "runs/tiny/train/timings.json").read_text())["stages"]]
+    assert any(s.startswith("polish (2 steps at 3e-05, Lyapunov reference label) of the ") for s in stages)
+    assert any(s.startswith("final validation of the polish (2 steps") for s in stages)
+
+
 def _tiny_dagger_refused(tmp_path, capsys, line: str, command: str) -> str:
     """``workflows COMMAND`` on train_dt_tiny.yaml with ``line`` added to its dagger: stage must exit 2;
     returns its stderr."""
@@ -1155,8 +1192,8 @@ def test_export_round_exports_a_declared_weight_average_as_the_gate_flies_it(tmp
 
     monkeypatch.chdir(tmp_path)
     assert main(["export-round", "train_dt.yaml", "--average", "15:0.6,18:0.4"]) == 2
-    assert "--average '15:0.6,18:0.4' is not one of its dagger.validation_averages (15:0.7,18:0.3, " \
-           "15:0.5,18:0.5, 15:0.3,18:0.7)" in capsys.readouterr().err
+    assert "--average '15:0.6,18:0.4' is not one of its dagger.validation_averages (15:0.3,18:0.7)" \
+        in capsys.readouterr().err
     assert main(["export-round", "train_dt.yaml", "--average", "15-0.3"]) == 2
     assert "expected ROUND:WEIGHT,ROUND:WEIGHT" in capsys.readouterr().err
     assert main(["export-round", "train_dt.yaml", "--average", "15:0.3,18:0.7", "--as-flown"]) == 2
@@ -1335,3 +1372,57 @@ def test_model_card_names_a_shipped_weight_average_and_its_validation():
     assert average_deviation({"dagger_rounds": rounds[:1]}) == ""
     text = "\n".join(validation_lines(dt))
     assert "800 cases" in text and "jammed_rudder 1 of 100" in text  # the average's own result, not round 18's
+
+
+def test_model_card_names_a_shipped_polish_with_every_polish_flown_and_its_parent():
+    from training.model_card import polish_deviation, validation_lines
+
+    val = lambda r, n=110, by=None: {"crash_rate": 0.0, "return_mean": r, "episodes": n, "by_scenario": by or {}}  # noqa: E731
+    avg = {"rounds": [15, 18], "weights": [0.3, 0.7], "validation": val(-209.4)}
+    label = {"of": "average of rounds 15 (0.3), 18 (0.7)", "steps": 300, "lr": 3e-05, "lyapunov_reference": "label",
+             "validation": val(-183.6),
+             "validation_final": val(-130.0, 1100, {"jammed_aileron": {"crashes": 3, "episodes": 100}})}
+    plain = {"of": label["of"], "steps": 300, "lr": 3e-05, "validation": val(-185.3)}
+    rnd = {"round": 18, "shipped": True, "shipped_average": {"rounds": [15, 18], "weights": [0.3, 0.7]},
+           "shipped_polish": {"steps": 300, "lr": 3e-05, "lyapunov_reference": "label"},
+           "validation": val(-210.5), "averages": [avg], "polishes": [plain, label]}
+    text = polish_deviation({"dagger_rounds": [rnd]})
+    assert "average of rounds 15 (0.3), 18 (0.7) fine-tuned 300 steps at 3e-05, Lyapunov reference label" in text
+    assert "return there -209.4 over 110 cases" in text  # the average's, not round 18's own -210.5
+    assert "300 steps at 3e-05: return -185.3" in text and "Lyapunov reference label: return -183.6" in text
+    assert "no worse than the teacher's label" in text
+    lines = "\n".join(validation_lines({"dagger_rounds": [rnd]}))
+    assert "1100 cases" in lines and "jammed_aileron 3 of 100" in lines  # the polish's own large stage
+    del rnd["shipped_polish"]
+    assert polish_deviation({"dagger_rounds": [rnd]}) == ""
+
+
+@pytest.mark.parametrize("line, message", [
+    ("polish: [{steps: 0}]", "dagger.polish[0].steps: 0 must be a positive number of steps"),
+    ("polish: [{steps: 2, lr: 2.0}]", "dagger.polish[0].lr: 2.0 must be in (0, 1)"),
+    ("polish: [{steps: 2, lyapunov_reference: target}]",
+     "dagger.polish[0].lyapunov_reference: 'target' is not one of none, label"),
+    ("polish: [{steps: 2}, {steps: 2}]", "dagger.polish[1]: {'steps': 2, 'lr': 3e-05} is named twice"),
+    ("lyapunov_reference: target", "dagger.lyapunov_reference: 'target' is not one of none, label"),
+])
+def test_bad_polish_and_lyapunov_reference_keys_are_refused_by_name(tmp_path, monkeypatch, capsys, line, message):
+    monkeypatch.chdir(tmp_path)
+    assert message in _tiny_dagger_refused(tmp_path, capsys, line, "validate")
+
+
+def test_a_polish_needs_the_gate_and_its_lyapunov_reference_is_the_dts(tmp_path, monkeypatch, capsys):
+    from workflows.schema import LIBRARY
+
+    monkeypatch.chdir(tmp_path)
+    bad = tmp_path / "bad.yaml"
+    text = (LIBRARY / "train_dt_tiny.yaml").read_text()
+    bad.write_text(text.replace("  validation_episodes: 1\n", "  polish: [{steps: 2}]\n"))
+    assert main(["validate", str(bad)]) == 2
+    assert "dagger.polish[0]: polishes the gate's best candidate; it needs a validation stage" \
+        in capsys.readouterr().err
+    lstm = (LIBRARY / "train_lstm.yaml").read_text()
+    bad.write_text(lstm.replace("  polish: [{steps: 300, lr: 0.00003}]",
+                                "  polish: [{steps: 300, lr: 0.00003, lyapunov_reference: label}]"))
+    assert main(["validate", str(bad)]) == 2
+    assert "dagger.polish[0].lyapunov_reference: 'label' is for the DT only (train.model: lstm)" \
+        in capsys.readouterr().err

@@ -497,8 +497,8 @@ def test_auxiliary_head_arms_change_only_what_their_headers_say():
     train_dt_aux_ail.yaml is train_dt_aux.yaml with rounds 16-18 putting 30 % of the jams on the
     aileron (its range set in the dataset stage, which leaves the expert data's keys as they are);
     train_dt_aux_dih.yaml is train_dt_aux_ail.yaml with dihedral faults in rounds 16-20; train_dt.yaml
-    (ships artifacts/) is its run with three weight averages in the gate, which validates rounds 15-20 on the
-    matrix and the fault families beyond it that the rounds train."""
+    (ships artifacts/) is its run with a weight average and a polish in the gate, which validates rounds 15-20
+    on the matrix and the fault families beyond it that the rounds train."""
     from dataclasses import asdict
 
     from workflows.pipeline import _round_airframe_keys
@@ -536,15 +536,16 @@ def test_auxiliary_head_arms_change_only_what_their_headers_say():
     assert ship["train"] == dih["train"] and ship["dataset"] == dih["dataset"]
     assert {k for k in ship["dagger"] if ship["dagger"][k] != dih["dagger"][k]} == {
         "validation_averages", "validation_from_round", "validation_final_rounds", "validation_extra_scenarios",
-        "validation_envelope"}
-    assert ship["dagger"]["validation_averages"] == [{"rounds": [15, 18], "weights": [0.7, 0.3]},
-                                                     {"rounds": [15, 18], "weights": [0.5, 0.5]},
-                                                     {"rounds": [15, 18], "weights": [0.3, 0.7]}]
+        "validation_envelope", "validation_final_episodes", "polish"}
+    assert ship["dagger"]["validation_averages"] == [{"rounds": [15, 18], "weights": [0.3, 0.7]}]
+    # the gate's best polished: a tenth of the rounds' rate, as many steps as a round, the hinge at the label
+    assert ship["dagger"]["polish"] == [{"steps": 300, "lr": 3e-05, "lyapunov_reference": "label"}]
+    assert (ship["dagger"]["steps"], ship["train"]["lr"]) == (300, 3e-04)
     # the families its rounds train beyond the matrix: aileron jams (16-20), engine faults (12-20)
     assert ship["dagger"]["validation_extra_scenarios"] == ["jammed_aileron", "thrust_loss", "engine_out"]
     assert ship["dagger"]["validation_envelope"] is True  # the candidates fly as they ship
     assert (ship["dagger"]["validation_from_round"], ship["dagger"]["validation_final_rounds"],
-            ship["dagger"]["validation_final_top"], ship["dagger"]["validation_final_episodes"]) == (15, [], 1, 100)
+            ship["dagger"]["validation_final_top"], ship["dagger"]["validation_final_episodes"]) == (15, [], 1, 50)
     assert ship["export"]["fmu"] == "artifacts/dt_controller.fmu" and ship["manifest"] == "artifacts/MANIFEST.json"
     assert ship["export"]["platforms"] == ["linux64", "win64"] and ship["export"]["controller_id"] == "dt"
     for arm in (aux, ail, dih):
@@ -565,7 +566,7 @@ def test_aux_ablation_flies_the_shipped_dt_beside_each_step_that_led_to_it():
         return f"runs/{Path(name).stem}_round{i}/{load_workflow(name)[0].export.controller_id}_round{i}.fmu"
 
     assert fmus == {"dt": load_workflow("train_dt.yaml")[0].export.fmu,
-                    "dt_avg73": "runs/train_dt_average_r15w0_7_r18w0_3/dt_average_r15w0_7_r18w0_3.fmu",
+                    "dt_avg37": "runs/train_dt_average_r15w0_3_r18w0_7/dt_average_r15w0_3_r18w0_7.fmu",
                     "dt_fe": load_workflow("train_dt_fe.yaml")[0].export.fmu,
                     "dt_aux_round15": round_fmu("train_dt_aux.yaml", 15),
                     "dt_ail_round18": round_fmu("train_dt_aux_ail.yaml", 18),

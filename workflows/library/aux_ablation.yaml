@@ -1,7 +1,7 @@
-# What the shipped recipe's last changes buy, in closed loop: the shipped DT (train_dt.yaml: the 0.3 /
-# 0.7 weight average of rounds 15 and 18) against each step that led to it, all with the shipped
-# envelope: the 0.7 / 0.3 average that the gate shipped while it flew the matrix alone (`workflows
-# export-round train_dt.yaml --average 15:0.7,18:0.3 --platforms linux64`), train_dt_fe.yaml's DT
+# What the shipped recipe's last changes buy, in closed loop: the shipped DT (train_dt.yaml: the gate's
+# polish of the 0.3 / 0.7 weight average of rounds 15 and 18) against each step that led to it, all
+# with the shipped envelope: that average unpolished, the DT shipped before the polish (`workflows
+# export-round train_dt.yaml --average 15:0.3,18:0.7 --platforms linux64`), train_dt_fe.yaml's DT
 # (no auxiliary head, 15 rounds; shipped until 2026-12-24; runs/fe/),
 # the head's round 15 (`workflows export-round train_dt_aux.yaml --round 15 --platforms linux64`),
 # round 18 after three rounds with aileron jams (`workflows export-round train_dt_aux_ail.yaml --round
@@ -14,8 +14,8 @@
 # (1,600 flights). Run the pipelines and exports first; a missing FMU is named.
 workflow: aux_ablation
 description: >-
-  The shipped DT (a weight average of rounds 15 and 18 of the auxiliary-head recipe) against the other
-  weighting that the matrix-only gate shipped, the DT shipped before it, the head's round 15, the aileron-jam rounds' round 18 and the dihedral rounds'
+  The shipped DT (the polish of a weight average of rounds 15 and 18 of the auxiliary-head recipe) against
+  that average unpolished, the DT shipped before the head, the head's round 15, the aileron-jam rounds' round 18 and the dihedral rounds'
   round 18, the FCS and the anchored teacher, on the fault matrix, the held-out faults and the engine
   and actuator faults.
 episodes: 10
@@ -31,9 +31,9 @@ controllers:
   - id: dt
     kind: fmu
     path: artifacts/dt_controller.fmu
-  - id: dt_avg73
+  - id: dt_avg37
     kind: fmu
-    path: runs/train_dt_average_r15w0_7_r18w0_3/dt_average_r15w0_7_r18w0_3.fmu
+    path: runs/train_dt_average_r15w0_3_r18w0_7/dt_average_r15w0_3_r18w0_7.fmu
   - id: dt_fe
     kind: fmu
     path: runs/fe/dt_controller.fmu

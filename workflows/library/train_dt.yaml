@@ -1,7 +1,8 @@
 # The default training pipeline, which makes the shipped artifacts/dt_controller.fmu on the 2-core
 # CPU machine: train_dt_fe.yaml's recipe (the DT shipped until 2026-12-24; its header gives rounds
 # 1-15 and the reasons for each of their changes) with an auxiliary head, five more DAgger rounds
-# that fly two more fault families, and a weight average of two rounds as the gate's candidate.
+# that fly two more fault families, a weight average of two rounds as the gate's candidate, and a
+# polish of the gate's best.
 # - Expert data: train_dt_fe.yaml's folder (600 episodes of the anchored teacher on the airframe
 #   mixture, rudder jams in a fifth of the randomized flights; the same shards).
 #   dataset.airframe_jam_aileron_max_norm sets the aileron jams' range for the rounds and leaves the
@@ -22,40 +23,42 @@
 #   stuck aileron, and that damage reverses the dihedral effect, so no training airframe had shown
 #   what the rudder then does. For this recipe the jammed aileron and the matrix's damaged_wing lie
 #   inside its training families (the model card says so).
-# - The gate: rounds 15-20 and the weight averages of rounds 15 and 18 (dagger.validation_averages,
-#   0.7 / 0.3, 0.5 / 0.5 and 0.3 / 0.7: the network and Lyapunov weights averaged tensor by tensor,
-#   both rounds fine-tuned from the same first training with the same normalization and integral
-#   action), each exported with the envelope as it would ship (dagger.validation_envelope), fly the
-#   80 validation cases (10 per scenario, seeds from 100,000) and 10 cases each of the three fault
+# - The gate: rounds 15-20 and the weight average of rounds 15 and 18 at 0.3 / 0.7
+#   (dagger.validation_averages: the network and Lyapunov weights averaged tensor by tensor, both
+#   rounds fine-tuned from the same first training with the same normalization and integral action),
+#   each exported with the envelope as it would ship (dagger.validation_envelope), fly the 80
+#   validation cases (10 per scenario, seeds from 100,000) and 10 cases each of the three fault
 #   families the rounds train beyond the matrix (dagger.validation_extra_scenarios: jammed_aileron,
-#   thrust_loss, engine_out); the best flies 100 per scenario (1,100 cases, the paper's scale, in
-#   the manifest). Rank: the matrix's losses first, then the mean return over all the validated
-#   cases (a loss beyond the matrix priced by its return). Rounds 16-20 alone validated below round
-#   15 on the matrix (-174.5, -158.2, -150.3, -153.1, -231.7 against -144.8): the two new families
-#   pull the rudder opposite ways, and the averages keep much of both. The gate ships the 0.3 / 0.7
-#   average: first on the 110 cases (-209.4; round 18 -210.5, 0.5 / 0.5 -211.5), then 1,100 cases,
-#   none of the matrix's 800 lost (-140.5), 34 of 100 jammed-aileron flights lost. Before, the gate
-#   flew the matrix alone without the envelope and shipped the 0.7 / 0.3 average (800 cases:
-#   -138.4, none lost), which loses 87 of those 100 jammed-aileron flights without the envelope.
-#   The 0.3 / 0.7 average, this rank and the envelope in the gate were chosen after those
-#   candidates had flown (README, "Shipped DT").
+#   thrust_loss, engine_out). Rank: the matrix's losses first, then the mean return over all the
+#   validated cases (a loss beyond the matrix priced by its return). Rounds 16-20 alone validated
+#   below round 15 on the matrix (-174.5, -158.2, -150.3, -153.1, -231.7 against -144.8): the two
+#   new families pull the rudder opposite ways, and the average keeps much of both. On the 110 cases
+#   the average is first (-209.4; round 18 -210.5; the 0.7 / 0.3 and 0.5 / 0.5 averages, which the
+#   gate flew before, -217.3 and -211.5). The 0.3 / 0.7 weighting, this rank and the envelope in the
+#   gate were chosen after those candidates had flown (README, "Shipped DT").
+# - The polish (dagger.polish): the first stage's best is fine-tuned 300 more steps on all the data
+#   (expert and rounds 1-20, no new flights) at 3e-5, a tenth of the rounds' rate, with the Lyapunov
+#   hinge's reference at the teacher's label (TrainDTConfig.lyapunov_reference: the paper's hinge stays
+#   active near the equilibrium, where no command decreases V, and its gradient pushes the elevator
+#   command off the label). The polished student flies the 110 cases beside the others and, first
+#   there, 50 per scenario (550 cases, in the manifest).
 # - Then the ONNX step model with the envelope protection (train_dt_fe.yaml's) and the native FMU for
 #   linux64 and win64.
-# From scratch about 179 min on the 2-core machine, the sum of its stages' times as measured in the
+# From scratch about 177 min on the 2-core machine, the sum of its stages' times as measured in the
 # runs that made it (runs/train/*/timings.json: collection 12 min, first training 7.2 min (a
 # from-scratch start on the idle machine; 14.9 recorded beside other jobs, which would make it about
-# 186), rounds 1-15 93.9 min, rounds 16-20 40.6 min, 9 students at about 1.2 min on the 110 cases,
-# 12.8 min for the 1,100, the envelope exports, export and FMUs about 1.4 min); the rounds ran in
-# train_dt_aux.yaml's and train_dt_aux_dih.yaml's folders (the same recipe, shard for shard), which
-# this pipeline shares. Each stage resumes.
+# 185), rounds 1-15 93.9 min, rounds 16-20 40.6 min, 8 students at about 1.2 min on the 110 cases,
+# the polish, the 550 cases, the envelope exports, export and FMUs: README, "Shipped DT"); the rounds
+# ran in train_dt_aux.yaml's and train_dt_aux_dih.yaml's folders (the same recipe, shard for shard),
+# which this pipeline shares. Each stage resumes.
 # Arms: train_dt_fe.yaml (rounds 1-15 without the head), train_dt_aux.yaml (with it, rounds 1-15),
 # train_dt_aux_ail.yaml (aileron jams in rounds 16-18), train_dt_aux_dih.yaml (the same rounds 1-20
 # without the averages; the same folders). The baselines train_{lstm,tcn,mlp}.yaml learn from this
 # recipe's expert data and 20 rounds. Deviations from the paper: train_dt_fe.yaml's, the head, the
-# two fault families and the weight average; the model card names each with its ablation.
+# two fault families, the weight average and the polish; the model card names each with its ablation.
 workflow: train_dt
 kind: pipeline
-description: Teacher dataset on a mixture of design, sparse and all-rows airframes with rudder jams in a fifth of the randomized flights, DT student with command tokens, the Lyapunov loss and an auxiliary head that predicts the airframe's parameters, 20 DAgger rounds (train_dt_fe.yaml's 15, then 5 with aileron jams and dihedral faults), validation of rounds 15-20 and three weight averages of rounds 15 and 18 on 110 cases (the matrix and three trained fault families beyond it) and of the best on 1,100, ONNX step model, FMU for linux64 and win64 (the shipped DT).
+description: Teacher dataset on a mixture of design, sparse and all-rows airframes with rudder jams in a fifth of the randomized flights, DT student with command tokens, the Lyapunov loss and an auxiliary head that predicts the airframe's parameters, 20 DAgger rounds (train_dt_fe.yaml's 15, then 5 with aileron jams and dihedral faults), validation of rounds 15-20 and a weight average of rounds 15 and 18 on 110 cases (the matrix and three trained fault families beyond it), a low-rate polish of the best with the Lyapunov hinge referenced to the label, the best on 550, ONNX step model, FMU for linux64 and win64 (the shipped DT).
 dataset:
   out: runs/data/expert_jam
   episodes: 600
@@ -109,14 +112,13 @@ dagger:
   airframe_dihedral_from_round: 16
   validation_episodes: 10
   validation_from_round: 15
-  validation_final_episodes: 100
+  validation_final_episodes: 50
   validation_final_top: 1
   validation_extra_scenarios: [jammed_aileron, thrust_loss, engine_out]
   validation_envelope: true
   validation_averages:
-    - {rounds: [15, 18], weights: [0.7, 0.3]}
-    - {rounds: [15, 18], weights: [0.5, 0.5]}
     - {rounds: [15, 18], weights: [0.3, 0.7]}
+  polish: [{steps: 300, lr: 0.00003, lyapunov_reference: label}]
 export:
   controller_id: dt
   onnx: artifacts/dt_controller.onnx

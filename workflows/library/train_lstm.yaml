@@ -71,6 +71,7 @@ dagger:
   validation_from_round: 0
   validation_extra_scenarios: [jammed_aileron, thrust_loss, engine_out]  # as the DT's gate
   validation_envelope: true
+  polish: [{steps: 300, lr: 0.00003}]  # as the DT's gate: its best, a tenth of the rounds' rate
   seed: 500000
 export:
   controller_id: lstm

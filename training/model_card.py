@@ -391,8 +391,10 @@ def polish_deviation(dt: dict) -> str:
            " With the Lyapunov reference at the label the decrease hinge asks a command to do no worse than "
            "the teacher's label where the label cannot decrease V by the margin (near the equilibrium), where "
            "the paper's hinge stays active and pulls the command off the label (training.train_dt.decrease_hinge).")
-    return (f"Polish: the shipped network is the {e.get('of', 'gate candidate')} fine-tuned {_polish_name(e)} "
-            "more on all the run's data, without new flights, after the validation gate's first stage picked it "
+    how = (f"{e.get('steps')} more steps at a learning rate of {e.get('lr', float('nan')):g}"
+           + (f", the Lyapunov hinge's reference {e['lyapunov_reference']}" if e.get("lyapunov_reference") else ""))
+    return (f"Polish: the shipped network is the {e.get('of', 'gate candidate')}, fine-tuned {how}, "
+            "on all the run's data, without new flights, after the validation gate's first stage picked it "
             f"(its return there {parent.get('return_mean', float('nan')):.1f} over {parent.get('episodes', 0)} "
             f"cases; polishes flown: {flown}).{ref} The paper trains once, with the paper's hinge.")
 

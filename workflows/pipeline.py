@@ -845,10 +845,10 @@ def _select_round(dg: DaggerStage, learner: _Learner, run_dir: Path, last: Path,
             c = candidates[k]
             i, onnx_file, as_flown, avg = c.round, c.student, c.as_flown, c.average
             if c.polish is not None:
-                with clock(f"{title} of the {c.polish.label()} of {c.parent}"):
+                with clock(f"{title} of the {c.polish.label()} of {_the(c.parent)}"):
                     v = _validation(cache, cache_path, onnx_file, episodes, dg.validation_steps, extra)
                 rows.append(_rank(v, k, extra))
-                log(f"  {title} of the polish of {c.parent}: crash {100 * v['crash_rate']:.1f} %, "
+                log(f"  {title} of the polish of {_the(c.parent)}: crash {100 * v['crash_rate']:.1f} %, "
                     f"return {v['return_mean']:.1f} over {v['episodes']} cases" + _lost(v))
                 _polish_entry(parts, first, c)[field] = v
                 continue
@@ -881,7 +881,7 @@ def _select_round(dg: DaggerStage, learner: _Learner, run_dir: Path, last: Path,
     rows = stage(eligible, dg.validation_episodes, "validation", "validation")
     parent = candidates[min(rows)[-1]]
     for polish in dg.polish:  # each polishes the first stage's best among the rounds and averages
-        with clock(f"{polish.label()} of the {_candidate_name(parent)}"):
+        with clock(f"{polish.label()} of {_the(_candidate_name(parent))}"):
             candidates.append(_polished(learner, run_dir, parent, polish, list(folders), envelope, log))
         _polish_entry(parts, first, candidates[-1])
         rows += stage([len(candidates) - 1], dg.validation_episodes, "validation", "validation")
@@ -895,7 +895,7 @@ def _select_round(dg: DaggerStage, learner: _Learner, run_dir: Path, last: Path,
         best = min(stage(finalists, dg.validation_final_episodes, "validation_final", "final validation"))
     c = candidates[best[-1]]
     i, folder, kwargs, as_flown, shipped_avg = c.round, c.folder, c.export_keywords, c.as_flown, c.average
-    log("  shipping " + (f"the polish of {c.parent}" if c.polish is not None else f"the {_candidate_name(c)}")
+    log("  shipping " + (f"the polish of {_the(c.parent)}" if c.polish is not None else _the(_candidate_name(c)))
         + f" ({folder})" + (f", with round {i + 1}'s change" if as_flown else ""))
     for p in parts:
         p["shipped"] = p["round"] == i
@@ -910,6 +910,11 @@ def _select_round(dg: DaggerStage, learner: _Learner, run_dir: Path, last: Path,
     if i == 0 and c.polish is not None:
         first["shipped_polish"] = c.polish.as_dict()
     return folder, i, first, kwargs
+
+
+def _the(name: str) -> str:
+    """A candidate's name in a sentence: ``round 18``, ``the average of rounds ...``, ``the first training``."""
+    return name if name.startswith("round") else f"the {name}"
 
 
 def _candidate_name(c: _Candidate) -> str:

@@ -976,7 +976,7 @@ def test_tiny_gate_with_the_envelope_an_extra_scenario_and_a_polish(tmp_path, mo
     base = 4 + (2 if rnd.get("shipped") else 0)
     assert entry["training_steps"] == base + (2 if shipped_polish else 0)
     stages = [t["stage"] for t in json.loads((tmp_path / "runs/tiny/train/timings.json").read_text())["stages"]]
-    assert any(s.startswith("polish (2 steps at 3e-05, Lyapunov reference label) of the ") for s in stages)
+    assert any(s.startswith("polish (2 steps at 3e-05, Lyapunov reference label) of ") for s in stages)
     assert any(s.startswith("final validation of the polish (2 steps") for s in stages)
 
 
@@ -1387,7 +1387,8 @@ def test_model_card_names_a_shipped_polish_with_every_polish_flown_and_its_paren
            "shipped_polish": {"steps": 300, "lr": 3e-05, "lyapunov_reference": "label"},
            "validation": val(-210.5), "averages": [avg], "polishes": [plain, label]}
     text = polish_deviation({"dagger_rounds": [rnd]})
-    assert "average of rounds 15 (0.3), 18 (0.7) fine-tuned 300 steps at 3e-05, Lyapunov reference label" in text
+    assert ("average of rounds 15 (0.3), 18 (0.7), fine-tuned 300 more steps at a learning rate of 3e-05, the "
+            "Lyapunov hinge's reference label," in text)
     assert "return there -209.4 over 110 cases" in text  # the average's, not round 18's own -210.5
     assert "300 steps at 3e-05: return -185.3" in text and "Lyapunov reference label: return -183.6" in text
     assert "no worse than the teacher's label" in text

@@ -41,7 +41,9 @@
 #   hinge's reference at the teacher's label (TrainDTConfig.lyapunov_reference: the paper's hinge stays
 #   active near the equilibrium, where no command decreases V, and its gradient pushes the elevator
 #   command off the label). The polished student flies the 110 cases beside the others and, first
-#   there, 50 per scenario (550 cases, in the manifest).
+#   there, 50 per scenario (550 cases, in the manifest): -183.6 on the 110 (no loss), -179.5 on the
+#   550 (none of the matrix's 400 lost, 1 of 50 jammed-aileron flights). Chosen after a scratch
+#   fine-tune of the average had flown the same 110 cases (README, "Shipped DT").
 # - Then the ONNX step model with the envelope protection (train_dt_fe.yaml's) and the native FMU for
 #   linux64 and win64.
 # From scratch about 177 min on the 2-core machine, the sum of its stages' times as measured in the

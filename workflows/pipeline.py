@@ -269,9 +269,11 @@ class DaggerStage:
 class Polish:
     """The gate's polish (DaggerStage.polish): ``steps`` of fine-tuning at ``lr`` from the first stage's
     best candidate (a round, a round as flown, or a weight average), on the first training's data and
-    every round's. A DAgger round's fine-tuning (0.0003, batch 16) moves the weights far enough that
-    consecutive rounds' validations differ by 20 or more; a tenth of that rate keeps what the rounds
-    learned and fits their labels closer. DT only: ``lyapunov_reference`` for it
+    every round's, under the configuration of the candidate's round (the next round's for one flown with
+    the next round's change; the first training's keys for the first training). A DAgger round's
+    fine-tuning (train_dt.yaml: 0.0003, batch 16) moves the weights far enough that rounds 15-20
+    validate between -210.5 and -268.4 over the same 110 cases; a tenth of that rate keeps what the
+    rounds learned and fits their labels closer. DT only: ``lyapunov_reference`` for it
     (training.train_dt.TrainDTConfig.lyapunov_reference; None: the candidate's round's)."""
 
     steps: int = 300

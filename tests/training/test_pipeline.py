@@ -862,6 +862,24 @@ def test_dagger_rounds_take_the_jammed_label_from_their_round_on(tmp_path, monke
     assert not (tmp_path / "runs").exists()
 
 
+def test_dagger_rounds_take_the_lyapunov_reference_from_their_round_on():
+    """dagger.lyapunov_reference applies to the rounds from lyapunov_reference_from_round on, and the
+    round's manifest notes name it; a polish takes its own reference, or its round's."""
+    from training.configs import TrainDTConfig
+    from workflows.pipeline import DaggerStage, Polish, _dt_learner, _dt_round_notes, _round_train_config
+
+    dg = DaggerStage(out="x", rounds=3, lyapunov_reference="label", lyapunov_reference_from_round=2)
+    cfgs = [_round_train_config(dg, TrainDTConfig(), i) for i in (1, 2, 3)]
+    assert [c.lyapunov_reference for c in cfgs] == ["none", "label", "label"]
+    assert "lyapunov_reference" not in _dt_round_notes(cfgs[0])
+    assert _dt_round_notes(cfgs[1])["lyapunov_reference"] == "label"
+    learner = _dt_learner(dg, TrainDTConfig())
+    own = learner.polish_config(cfgs[0], Polish(steps=7, lr=1e-5, lyapunov_reference="label"))
+    assert (own.steps, own.lr, own.lyapunov_reference) == (7, 1e-5, "label")
+    assert learner.polish_config(cfgs[1], Polish(steps=7)).lyapunov_reference == "label"  # the round's
+    assert learner.polish_config(cfgs[0], Polish(steps=7)).lyapunov_reference == "none"
+
+
 def test_model_card_names_the_margin_and_centred_label_rounds_and_only_when_there_are_some():
     from training.model_card import round_deviations
 

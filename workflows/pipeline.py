@@ -846,21 +846,16 @@ def _select_round(dg: DaggerStage, learner: _Learner, run_dir: Path, last: Path,
         for k in indices:
             c = candidates[k]
             i, onnx_file, as_flown, avg = c.round, c.student, c.as_flown, c.average
-            if c.polish is not None:
-                with clock(f"{title} of the {c.polish.label()} of {_the(c.parent)}"):
+            if c.polish is not None or avg is not None:  # a candidate of its own, recorded under its round
+                what = (f"the {c.polish.label()} of {_the(c.parent)}" if c.polish is not None
+                        else f"the {avg.label()}")
+                with clock(f"{title} of {what}"):
                     v = _validation(cache, cache_path, onnx_file, episodes, dg.validation_steps, extra)
                 rows.append(_rank(v, k, extra))
-                log(f"  {title} of the polish of {_the(c.parent)}: crash {100 * v['crash_rate']:.1f} %, "
+                log(f"  {title} of {what}: crash {100 * v['crash_rate']:.1f} %, "
                     f"return {v['return_mean']:.1f} over {v['episodes']} cases" + _lost(v))
-                _polish_entry(parts, first, c)[field] = v
-                continue
-            if avg is not None:
-                with clock(f"{title} of the {avg.label()}"):
-                    v = _validation(cache, cache_path, onnx_file, episodes, dg.validation_steps, extra)
-                rows.append(_rank(v, k, extra))
-                log(f"  {title} of the {avg.label()}: crash {100 * v['crash_rate']:.1f} %, "
-                    f"return {v['return_mean']:.1f} over {v['episodes']} cases" + _lost(v))
-                entry = _average_entry(parts[i - 1], avg)
+                entry = (_polish_entry(parts, first, c) if c.polish is not None
+                         else _average_entry(parts[i - 1], avg))
                 entry[field] = v
                 continue
             with clock(f"{title} of round {i}" + (" as flown" if as_flown else "")):
@@ -1189,9 +1184,8 @@ def _run_student_pipeline(pl: Pipeline, wf_path: Path, wf_sha: str, base: Path, 
             pl.dagger, learner, d, folders, run_dir, base, wf_path, log, clock,
             e.envelope if pl.dagger.validation_envelope else None)
         total_steps = t.steps + shipped * pl.dagger.steps
-        polish = next((po for po in pl.dagger.polish if run_dir.name.endswith(po.folder_tag())), None)
-        if run_dir.name.startswith("polish-") and polish is not None:  # the polish, on top of its rounds
-            total_steps += polish.steps
+        polished = [r["shipped_polish"] for r in (first_validation or {}, *dagger_parts) if r.get("shipped_polish")]
+        total_steps += sum(po["steps"] for po in polished)  # a shipped polish, on top of its rounds
     log(f"[3/4] export -> {onnx_path}")
     with clock("export"):
         ship(run_dir, **ship_kwargs)

@@ -489,7 +489,7 @@ SHIPPED = sorted(f.name for f in LIBRARY.glob("*.yaml"))
 def test_library_holds_the_shipped_workflows():
     assert {"fault_matrix.yaml", "student_comparison.yaml", "lyapunov_ablation.yaml", "train_dt.yaml",
             "train_dt_tiny.yaml", "train_dt_cpu1h.yaml", "train_dt_cpu1h_nolyap.yaml", "train_lstm.yaml",
-            "train_tcn.yaml", "train_mlp.yaml", "certification_example.yaml"} <= set(SHIPPED)
+            "train_tcn.yaml", "train_mlp.yaml", "certification_example.yaml", "fault_in_manoeuvre.yaml"} <= set(SHIPPED)
 
 
 def test_auxiliary_head_arms_change_only_what_their_headers_say():
@@ -852,6 +852,28 @@ def test_student_comparison_runs_or_names_the_missing_fmus(tmp_path, capsys):
     rc, err = _err_run(capsys, "student_comparison.yaml", "--out", str(out))
     assert rc == 2 and all(f"FMU {m!r}" in err for m in missing) and "not found" in err, err
     assert not out.exists()
+
+
+def test_fault_in_manoeuvre_flies_the_matrix_faults_inside_the_manoeuvre_on_other_seeds(tmp_path):
+    """fault_in_manoeuvre.yaml: the matrix's scenarios and controllers, the fault after the set-point
+    change and before the manoeuvre ends (workflows.label_gap.SETTLE_S), seeds apart from the
+    matrix's; its flights carry that timing, and every scenario has a crash and a return requirement."""
+    from workflows.label_gap import SETTLE_S
+
+    wf, _, _ = load_workflow("fault_in_manoeuvre.yaml")
+    fm, _, _ = load_workflow("fault_matrix.yaml")
+    assert wf.scenarios == fm.scenarios
+    assert {c.id for c in wf.controllers} == {"dt", "fcs", "teacher_anchored"}
+    assert wf.setpoint_time_s < wf.fault_time_s < wf.setpoint_time_s + SETTLE_S
+    assert fm.fault_time_s < fm.setpoint_time_s  # the matrix's order, reversed here
+    assert not set(range(wf.seed, wf.seed + wf.episodes)) & set(range(fm.seed, fm.seed + fm.episodes))
+    by = {(r.scenario, r.metric) for r in wf.requirements if r.controller == "dt"}
+    assert by == {(s, m) for s in wf.scenarios for m in ("crash_rate", "return_mean")}
+    out = tmp_path / "fim"
+    assert main(["run", "fault_in_manoeuvre.yaml", "--out", str(out), "--episodes", "1", "--steps", "400",
+                 "--workers", "2", "--no-gate"]) == 0
+    ep = json.loads((out / "episodes" / f"broken_aileron__fcs__seed{wf.seed:05d}.json").read_text())
+    assert (ep["spec"]["fault_time_s"], ep["spec"]["setpoint_time_s"], ep["spec"]["seed"]) == (35.0, 20.0, wf.seed)
 
 
 def test_fault_matrix_runs_at_tiny_size(tmp_path):

@@ -213,6 +213,34 @@ def label_gap_lines(gap: dict, path: str) -> list[str]:
                   f"{meets} of {len(rows)} scenarios meet 0.03 on all three surfaces."]
     if all("by_phase" in r for r in rows.values()):
         lines += _label_gap_phase_lines(rows, tables[-1])  # the anchored teacher's label, the goal's measure
+        if all("reference_rms_error" in c for r in rows.values() for c in r["by_phase"].values()):
+            lines += _label_gap_tracking_lines(rows, gap.get("reference") or first.get("reference") or "the reference")
+    return lines
+
+
+def _label_gap_tracking_lines(rows: dict, reference: str) -> list[str]:
+    """The tracking beside the gap: RMS errors of the DT and of the reference controller on the same test
+    cases, in the manoeuvre and in settled flight (workflows.label_gap: a steep label turns a small offset
+    of the flown state into a large gap)."""
+    fmt = lambda e: " / ".join("-" if e.get(k) is None else f"{e[k]:.1f}" for k in ("h_ft", "psi_deg", "vt_fps"))  # noqa: E731
+    lines = ["", "Tracking along the same flights beside the gap: RMS altitude (ft) / heading (deg) / airspeed",
+             f"(ft/s) against the set-points, the DT and, in brackets, {reference} flown on the same test cases.",
+             "", f"| scenario | {PHASE_TITLES['manoeuvre']} | {PHASE_TITLES['settled']} |", "|---|---|---|"]
+    tighter = 0
+    for s, r in rows.items():
+        cells = []
+        for p in ("manoeuvre", "settled"):
+            c = r["by_phase"].get(p) or {}
+            own, ref = c.get("rms_error") or {}, c.get("reference_rms_error") or {}
+            cells.append(f"{fmt(own)} ({fmt(ref)})" if own and ref else "-")
+        settled = r["by_phase"].get("settled") or {}
+        own, ref = settled.get("rms_error") or {}, settled.get("reference_rms_error") or {}
+        if own and ref and all(own.get(k) is not None and ref.get(k) is not None and own[k] <= ref[k]
+                               for k in ("h_ft", "psi_deg")):
+            tighter += 1
+        lines.append(f"| {s} | " + " | ".join(cells) + " |")
+    lines += ["", f"In settled flight the DT holds altitude and heading at least as tightly as {reference} in "
+              f"{tighter} of {len(rows)} scenarios."]
     return lines
 
 

@@ -78,11 +78,15 @@ def cmd_label_gap(args: argparse.Namespace) -> int:
         get_scenario(s)
     if args.episodes < 1:
         raise UsageError(f"--episodes {args.episodes}: must be >= 1")
-    make_controller(args.controller).close()  # a bad controller fails here, before any worker starts
+    reference = None if args.no_reference else args.reference
+    for c in (args.controller, reference):  # a bad controller fails here, before any worker starts
+        if c is not None:
+            make_controller(c).close()
     rows = label_gap(args.controller, scenarios, args.episodes, steps=args.steps, seed=args.seed,
-                     workers=args.workers)
+                     workers=args.workers, reference=reference)
     if args.json:
         _print_json({"controller": args.controller, "teacher": "teacher_anchored", "seed": args.seed,
+                     **({"reference": reference} if reference is not None else {}),
                      "scenarios": {r.scenario: r.as_dict() for r in rows}})
     else:
         print(f"{'scenario':28s} {'aileron':>8s} {'elevator':>8s} {'rudder':>8s} {'throttle':>8s}  crashes"
@@ -108,6 +112,17 @@ def cmd_label_gap(args: argparse.Namespace) -> int:
                           if x is not None and k not in jammed), default=float("nan"))
                      for c in (r.by_phase or {}).values()]
             print(f"{r.scenario:28s} " + " ".join(f"{x:8.3f}" for x in cells))
+        if reference is not None:
+            print(f"tracking, RMS altitude ft / heading deg / airspeed ft/s, the controller (and {reference} on the "
+                  "same cases), in the 40 s after the change and settled:")
+            for r in rows:
+                cells = []
+                for p in ("manoeuvre", "settled"):
+                    c = (r.by_phase or {}).get(p, {})
+                    own, ref = c.get("rms_error"), c.get("reference_rms_error")
+                    fmt = lambda e: " / ".join("-" if x is None else f"{x:.1f}" for x in e)  # noqa: E731
+                    cells.append(f"{fmt(own)} ({fmt(ref)})" if own and ref else "-")
+                print(f"{r.scenario:28s} " + "   ".join(cells))
     return 0
 
 
@@ -293,6 +308,10 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--seed", type=int, default=0)
     g.add_argument("--steps", type=int, default=1000)
     g.add_argument("--workers", type=int, help="worker processes (default: all cores)")
+    g.add_argument("--reference", default="teacher_anchored",
+                   help="controller flown on the same test cases for its tracking errors beside the controller's "
+                        "(default: teacher_anchored)")
+    g.add_argument("--no-reference", action="store_true", help="fly no reference controller")
     g.add_argument("--json", action="store_true")
     g.set_defaults(func=cmd_label_gap)
 

@@ -16,11 +16,20 @@ the jam's position the anchored teacher gives. For such a controller the probe a
 to that labeller (``mean_abs_trained``): the integrals come from the controller's own inputs through
 the same numpy reference the export is checked against, so they are the FMU's to float precision.
 
-    workflows label-gap --controller PATH.fmu [--scenario NAME ...] [--episodes N] [--json]
+Beside the gap the probe records the controller's tracking errors (altitude, heading, airspeed against
+the set-points) and flies a reference controller, by default the anchored teacher, on the same test
+cases: a gap says how far the commands lie from the labels, not whether the flight is worse. Where the
+teacher's gains are steep a small offset of the flown state makes a large gap (after the jammed rudder
+its label moves about 0.05 of aileron per degree of bank), so the RMS errors of both, phase by phase,
+belong beside it.
+
+    workflows label-gap --controller PATH.fmu [--scenario NAME ...] [--episodes N]
+                        [--reference CONTROLLER | --no-reference] [--json]
 """
 
 from __future__ import annotations
 
+import math
 import zipfile
 from dataclasses import dataclass
 from pathlib import Path
@@ -28,19 +37,35 @@ from pathlib import Path
 import numpy as np
 
 from plant.episode import Controller, run_episode, spec_from_seed
+from plant.observation import wrap_pi
 from plant.parameters import PARAMETER_NAMES
-from plant.sim import ACTION_HIGH, ACTION_LOW
+from plant.sim import ACTION_HIGH, ACTION_LOW, S
 from plant.trim import TrimResult
 from workflows.controllers import make_controller
 from workflows.errors import UsageError
 
 CHANNELS = ("aileron", "elevator", "rudder", "throttle")
 """the four commands, in the action's order (plant.signals.ACTION)"""
+TRACKING = ("h_ft", "psi_deg", "vt_fps")
+"""the tracking errors recorded beside the gap: altitude (ft), heading (deg), airspeed (ft/s)"""
+REFERENCE = "teacher_anchored"
+"""the controller flown on the same test cases for its tracking errors, by default"""
 STOP_TOLERANCE = 1e-3
 """a label within this of an actuator stop counts as at the stop"""
 SETTLE_S = 40.0
 """the manoeuvre after the set-point change: the teacher's shaped ramps (3 deg/s, 30 ft/s climb) finish
 a 90 deg, 1,000 ft change in about 33 s; from this long after the change on, the flight counts as settled"""
+
+
+def tracking_errors(state: np.ndarray, setpoints) -> np.ndarray:
+    """set-point minus true state, in TRACKING's order and units (the heading's wrapped to +-180 deg)."""
+    return np.array([setpoints.h_ft - state[S["h_ft"]],
+                     math.degrees(wrap_pi(setpoints.psi_rad - state[S["psi_rad"]])),
+                     setpoints.vt_fps - state[S["vt_fps"]]], dtype=float)
+
+
+def _rms(e: np.ndarray) -> list[float] | list[None]:
+    return [float(x) for x in np.sqrt(np.mean(e ** 2, axis=0))] if len(e) else [None] * len(TRACKING)
 
 
 def phase_bounds(spec) -> tuple[tuple[str, int, int | None], ...]:
@@ -109,6 +134,7 @@ class LabelProbe:
         self.gaps: list[np.ndarray] = []
         self.trained_gaps: list[np.ndarray] = []
         self.at_stop: list[np.ndarray] = []
+        self.errors: list[np.ndarray] = []
 
     def reset(self, trim: TrimResult) -> None:
         from training.integral import N_INTEGRALS
@@ -116,7 +142,7 @@ class LabelProbe:
         self.inner.reset(trim)
         self._trim, self._started = trim, False
         self._integrals = np.zeros(N_INTEGRALS, np.float32)
-        self.gaps, self.trained_gaps, self.at_stop = [], [], []
+        self.gaps, self.trained_gaps, self.at_stop, self.errors = [], [], [], []
 
     def step(self, inputs: np.ndarray, plant_info: dict) -> np.ndarray:
         action = np.asarray(self.inner.step(inputs, plant_info), dtype=float)
@@ -128,6 +154,7 @@ class LabelProbe:
         # what flies is the command clipped to the actuator ranges (the env clips it the same way)
         flown = np.clip(action, ACTION_LOW, ACTION_HIGH)
         self.gaps.append(np.abs(flown - label))
+        self.errors.append(tracking_errors(plant_info["state"], plant_info["setpoints"]))
         if self.labeller.differs:
             trained = np.asarray(label, dtype=float)
             if self.labeller.centre_jammed:
@@ -165,15 +192,25 @@ class LabelGap:
     labeller: dict | None = None
     """TrainedLabeller.as_dict, where it differs"""
     by_phase: dict | None = None
-    """phase (phase_bounds) -> {"steps": n, "mean_abs": per channel[, "mean_abs_trained": per channel]}:
+    """phase (phase_bounds) -> {"steps": n, "mean_abs": per channel[, "mean_abs_trained": per channel],
+    "rms_error": per TRACKING error[, "reference_steps": n, "reference_rms_error": per TRACKING error]}:
     where along the flight the gap lies (a privileged teacher knows a fault's new trim at once; the
-    student has to infer it from the flight)"""
+    student has to infer it from the flight), and how well it tracks there"""
+    rms_error: tuple[float, float, float] | None = None
+    """RMS tracking errors over every step flown (TRACKING)"""
+    reference: str | None = None
+    """the controller flown on the same test cases for comparison (REFERENCE), or None"""
+    reference_rms_error: tuple[float, float, float] | None = None
+    """its RMS tracking errors over every step it flew"""
+    reference_crashes: int | None = None
 
     @classmethod
     def from_flights(cls, scenario: str, flights: list[tuple], labeller: TrainedLabeller | None = None,
-                     phases: tuple | None = None) -> LabelGap:
+                     phases: tuple | None = None, reference_flights: list[tuple] | None = None) -> LabelGap:
         """The scenario's row from its flights: (|gap| per step, crashed, controller name, label at a stop
-        [, |gap| to the trained labeller per step]); ``phases``: phase_bounds of the flights' test cases."""
+        [, |gap| to the trained labeller per step[, tracking errors per step]]); ``phases``: phase_bounds of
+        the flights' test cases; ``reference_flights``: the reference controller's on the same cases."""
+        errors = lambda fs: np.concatenate([f[5] for f in fs]) if all(len(f) > 5 for f in fs) else None  # noqa: E731
         g = np.concatenate([f[0] for f in flights])
         stop = np.concatenate([f[3] for f in flights])
         n_stop = stop.sum(axis=0)
@@ -191,10 +228,21 @@ class LabelGap:
                 n = len(parts["mean_abs"])
                 by_phase[name] = {"steps": n, **{key: [float(x) for x in part.mean(axis=0)] if n else [None] * 4
                                                  for key, part in parts.items()}}
+                if errors(flights) is not None:
+                    by_phase[name]["rms_error"] = _rms(np.concatenate([f[5][a:b] for f in flights]))
+                if reference_flights:
+                    e = np.concatenate([f[5][a:b] for f in reference_flights])
+                    by_phase[name].update(reference_steps=len(e), reference_rms_error=_rms(e))
+        own = errors(flights)
+        ref = errors(reference_flights) if reference_flights else None
         return cls(scenario, flights[0][2], len(flights), len(g), sum(f[1] for f in flights),
                    tuple(float(x) for x in mean(g)), tuple(float(x) for x in mean(stop)),
                    tuple(float(x) for x in stop_gap), trained,
-                   labeller.as_dict() if trained is not None else None, by_phase)
+                   labeller.as_dict() if trained is not None else None, by_phase,
+                   None if own is None else tuple(_rms(own)),
+                   reference_flights[0][2] if reference_flights else None,
+                   None if ref is None else tuple(_rms(ref)),
+                   sum(f[1] for f in reference_flights) if reference_flights else None)
 
     def as_dict(self) -> dict:
         finite = lambda x: None if not np.isfinite(x) else x  # noqa: E731 (JSON has no NaN)
@@ -205,13 +253,22 @@ class LabelGap:
                 "gap_at_stop": {c: finite(v) for c, v in zip(CHANNELS, self.stop_gap, strict=True)},
                 **({"mean_abs_trained": dict(zip(CHANNELS, self.mean_abs_trained, strict=True)),
                     "trained_labeller": self.labeller} if self.mean_abs_trained is not None else {}),
+                **({"rms_error": dict(zip(TRACKING, self.rms_error, strict=True))}
+                   if self.rms_error is not None else {}),
+                **({"reference": self.reference, "reference_crashes": self.reference_crashes,
+                    "reference_rms_error": dict(zip(TRACKING, self.reference_rms_error, strict=True))}
+                   if self.reference is not None else {}),
                 **({"by_phase": {name: {"steps": c["steps"],
                                         **{k: dict(zip(CHANNELS, c[k], strict=True))
-                                           for k in ("mean_abs", "mean_abs_trained") if k in c}}
+                                           for k in ("mean_abs", "mean_abs_trained") if k in c},
+                                        **{k: dict(zip(TRACKING, c[k], strict=True))
+                                           for k in ("rms_error", "reference_rms_error") if k in c},
+                                        **({"reference_steps": c["reference_steps"]} if "reference_steps" in c
+                                           else {})}
                                  for name, c in self.by_phase.items()}} if self.by_phase is not None else {})}
 
 
-def _fly(args: tuple) -> tuple[np.ndarray, bool, str, np.ndarray, np.ndarray]:
+def _fly(args: tuple) -> tuple[np.ndarray, bool, str, np.ndarray, np.ndarray, np.ndarray]:
     spec_str, scenario, seed, steps, teacher, labeller = args
     probe = LabelProbe(make_controller(spec_str), teacher, labeller)
     try:
@@ -219,21 +276,30 @@ def _fly(args: tuple) -> tuple[np.ndarray, bool, str, np.ndarray, np.ndarray]:
     finally:
         probe.close()
     rows = lambda a, dtype=float: np.array(a, dtype=dtype) if a else np.zeros((0, 4), dtype)  # noqa: E731
-    return rows(probe.gaps), res.crashed, res.controller, rows(probe.at_stop, bool), rows(probe.trained_gaps)
+    return (rows(probe.gaps), res.crashed, res.controller, rows(probe.at_stop, bool), rows(probe.trained_gaps),
+            np.array(probe.errors, dtype=float).reshape(-1, len(TRACKING)))
 
 
 def label_gap(controller: str, scenarios: list[str], episodes: int, steps: int = 1000, seed: int = 0,
-              teacher: str = "anchored", workers: int | None = None) -> list[LabelGap]:
+              teacher: str = "anchored", workers: int | None = None,
+              reference: str | None = REFERENCE) -> list[LabelGap]:
     """One LabelGap per scenario over the test cases ``seed .. seed + episodes - 1``, on all cores; for a
-    controller trained against another labeller (trained_labeller), its gap to that one too."""
+    controller trained against another labeller (trained_labeller), its gap to that one too; with a
+    ``reference`` controller, that one's tracking errors on the same test cases beside the controller's."""
     labeller = trained_labeller(controller)
     tasks = [(controller, s, seed + i, steps, teacher, labeller) for s in scenarios for i in range(episodes)]
+    if reference is not None:
+        tasks += [(reference, s, seed + i, steps, teacher, TrainedLabeller()) for s in scenarios
+                  for i in range(episodes)]
     from training.validate import map_on_cores
 
     out = map_on_cores(_fly, tasks, workers)
+    n = len(scenarios) * episodes
     return [LabelGap.from_flights(s, out[j * episodes:(j + 1) * episodes], labeller,
-                                  phase_bounds(spec_from_seed(s, seed, steps=steps)))
+                                  phase_bounds(spec_from_seed(s, seed, steps=steps)),
+                                  out[n + j * episodes:n + (j + 1) * episodes] if reference is not None else None)
             for j, s in enumerate(scenarios)]
 
 
-__all__ = ["LabelGap", "LabelProbe", "TrainedLabeller", "label_gap", "phase_bounds", "trained_labeller"]
+__all__ = ["REFERENCE", "TRACKING", "LabelGap", "LabelProbe", "TrainedLabeller", "label_gap", "phase_bounds",
+           "tracking_errors", "trained_labeller"]

@@ -475,6 +475,17 @@ def test_model_card_tabulates_the_label_gap_by_phase_leaving_a_jammed_surface_ou
     assert "| damaged_wing | 0.020 (elevator) | 0.200 (aileron) | 0.150 (aileron) | 0.025 (elevator) |" in card
     assert "| jammed_rudder | 0.020 (elevator) | 0.050 (aileron) | 0.040 (aileron) | 0.040 (aileron) |" in card
     assert "In settled flight 1 of 2 scenarios meet 0.03 on every working surface." in card
+    assert "Tracking along the same flights" not in card  # no reference flown: no tracking table
+    trk = lambda h, p, v: {"h_ft": h, "psi_deg": p, "vt_fps": v}  # noqa: E731
+    for s, own, ref in (("damaged_wing", trk(12.0, 1.5, 2.0), trk(10.0, 1.0, 2.5)),
+                        ("jammed_rudder", trk(2.6, 0.6, 3.0), trk(5.7, 0.9, 2.0))):
+        for c in gap["scenarios"][s]["by_phase"].values():
+            c.update(rms_error=own, reference_rms_error=ref, reference_steps=100)
+    gap["reference"] = "teacher_anchored"
+    card = render({"artifacts": {"dt_controller.fmu": entry}}, summary, "s", label_gap=gap, label_gap_path="g.json")
+    assert "| jammed_rudder | 2.6 / 0.6 / 3.0 (5.7 / 0.9 / 2.0) | 2.6 / 0.6 / 3.0 (5.7 / 0.9 / 2.0) |" in card
+    assert ("In settled flight the DT holds altitude and heading at least as tightly as teacher_anchored in 1 of 2 "
+            "scenarios.") in card
     del gap["scenarios"]["damaged_wing"]["by_phase"]  # a label-gap file from before the phases: no such table
     assert "By phase of the flight" not in render({"artifacts": {"dt_controller.fmu": entry}}, summary, "s",
                                                   label_gap=gap, label_gap_path="g.json")

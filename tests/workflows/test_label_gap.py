@@ -31,7 +31,8 @@ def test_cli_prints_one_json_object_per_scenario(capsys):
 
 @pytest.mark.parametrize(("args", "needle"), [(["--scenario", "wing_off"], "wing_off"),
                                               (["--episodes", "0"], "--episodes"),
-                                              (["--controller", "nope.txt"], "nope.txt")])
+                                              (["--controller", "nope.txt"], "nope.txt"),
+                                              (["--reference", "nope.fmu"], "nope.fmu")])
 def test_cli_refuses_bad_input_naming_it(capsys, args, needle):
     base = {"--controller": "fcs", "--episodes": "1"}
     for k, v in zip(args[::2], args[1::2], strict=True):
@@ -180,3 +181,42 @@ def test_the_phase_line_leaves_out_the_surface_the_scenario_jams(capsys):
     assert line[0] == "jammed_rudder"
     for cell, c in zip(line[1:3], list(fcs.by_phase.values())[:2], strict=True):
         assert float(cell) == pytest.approx(max(c["mean_abs"][:2]), abs=6e-4)
+
+
+def test_tracking_errors_are_set_point_minus_state_with_the_heading_wrapped():
+    from plant.env import Setpoints
+    from plant.sim import S
+    from workflows.label_gap import tracking_errors
+
+    state = np.zeros(len(S))
+    state[S["h_ft"]], state[S["psi_rad"]], state[S["vt_fps"]] = 5000.0, np.radians(179.0), 300.0
+    e = tracking_errors(state, Setpoints(5100.0, np.radians(-179.0), 290.0))
+    assert e == pytest.approx([100.0, 2.0, -10.0])  # -179 - 179 = -358 deg is 2 deg the short way
+
+
+def test_the_reference_flies_the_same_cases_and_its_tracking_stands_beside_the_controllers(capsys):
+    """The anchored teacher flown as controller and as reference: the same flights, so the same RMS
+    errors in every phase, to the bit. The FCS against it after the jammed rudder: it has a large label
+    gap and loses the heading once settled, where the teacher holds it; the JSON and the text say both."""
+    own, = label_gap("teacher_anchored", ["jammed_rudder"], episodes=1, steps=700, workers=2)
+    assert own.reference == "teacher_anchored" and own.reference_crashes == 0
+    assert own.rms_error == own.reference_rms_error and min(own.rms_error) > 0.0
+    for c in own.by_phase.values():
+        assert c["rms_error"] == c["reference_rms_error"] and c["reference_steps"] == c["steps"]
+    assert main(["label-gap", "--controller", "fcs", "--scenario", "jammed_rudder", "--episodes", "1",
+                 "--steps", "700", "--workers", "2", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["reference"] == "teacher_anchored"
+    cell = out["scenarios"]["jammed_rudder"]
+    settled = cell["by_phase"]["settled"]
+    assert set(settled["rms_error"]) == {"h_ft", "psi_deg", "vt_fps"} and settled["reference_steps"] == 100
+    assert settled["rms_error"]["psi_deg"] > 10.0 * settled["reference_rms_error"]["psi_deg"]
+    assert cell["reference_rms_error"] == pytest.approx(dict(zip(("h_ft", "psi_deg", "vt_fps"), own.rms_error)))
+    assert main(["label-gap", "--controller", "fcs", "--scenario", "jammed_rudder", "--episodes", "1",
+                 "--steps", "700", "--workers", "2"]) == 0
+    assert "tracking, RMS altitude" in capsys.readouterr().out
+    assert main(["label-gap", "--controller", "fcs", "--scenario", "nominal", "--episodes", "1", "--steps", "40",
+                 "--workers", "1", "--no-reference", "--json"]) == 0
+    cell = json.loads(capsys.readouterr().out)["scenarios"]["nominal"]
+    assert "reference" not in cell and "reference_rms_error" not in cell["by_phase"]["before_fault"]
+    assert "rms_error" in cell

@@ -226,7 +226,7 @@ def _label_gap_tracking_lines(rows: dict, reference: str) -> list[str]:
     lines = ["", "Tracking along the same flights beside the gap: RMS altitude (ft) / heading (deg) / airspeed",
              f"(ft/s) against the set-points, the DT and, in brackets, {reference} flown on the same test cases.",
              "", f"| scenario | {PHASE_TITLES['manoeuvre']} | {PHASE_TITLES['settled']} |", "|---|---|---|"]
-    tighter = 0
+    tighter = {k: 0 for k in ("h_ft", "psi_deg", "vt_fps")}
     for s, r in rows.items():
         cells = []
         for p in ("manoeuvre", "settled"):
@@ -235,12 +235,11 @@ def _label_gap_tracking_lines(rows: dict, reference: str) -> list[str]:
             cells.append(f"{fmt(own)} ({fmt(ref)})" if own and ref else "-")
         settled = r["by_phase"].get("settled") or {}
         own, ref = settled.get("rms_error") or {}, settled.get("reference_rms_error") or {}
-        if own and ref and all(own.get(k) is not None and ref.get(k) is not None and own[k] <= ref[k]
-                               for k in ("h_ft", "psi_deg")):
-            tighter += 1
+        for k in tighter:
+            tighter[k] += own.get(k) is not None and ref.get(k) is not None and own[k] <= ref[k]
         lines.append(f"| {s} | " + " | ".join(cells) + " |")
-    lines += ["", f"In settled flight the DT holds altitude and heading at least as tightly as {reference} in "
-              f"{tighter} of {len(rows)} scenarios."]
+    lines += ["", f"In settled flight the DT's RMS error is at most {reference}'s in {tighter['h_ft']} of {len(rows)} "
+              f"scenarios in altitude, {tighter['psi_deg']} in heading and {tighter['vt_fps']} in airspeed."]
     return lines
 
 

@@ -484,8 +484,8 @@ def test_model_card_tabulates_the_label_gap_by_phase_leaving_a_jammed_surface_ou
     gap["reference"] = "teacher_anchored"
     card = render({"artifacts": {"dt_controller.fmu": entry}}, summary, "s", label_gap=gap, label_gap_path="g.json")
     assert "| jammed_rudder | 2.6 / 0.6 / 3.0 (5.7 / 0.9 / 2.0) | 2.6 / 0.6 / 3.0 (5.7 / 0.9 / 2.0) |" in card
-    assert ("In settled flight the DT holds altitude and heading at least as tightly as teacher_anchored in 1 of 2 "
-            "scenarios.") in card
+    assert ("In settled flight the DT's RMS error is at most teacher_anchored's in 1 of 2 scenarios in altitude, "
+            "1 in heading and 1 in airspeed.") in card
     del gap["scenarios"]["damaged_wing"]["by_phase"]  # a label-gap file from before the phases: no such table
     assert "By phase of the flight" not in render({"artifacts": {"dt_controller.fmu": entry}}, summary, "s",
                                                   label_gap=gap, label_gap_path="g.json")

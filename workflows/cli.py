@@ -115,12 +115,12 @@ def cmd_label_gap(args: argparse.Namespace) -> int:
         if reference is not None:
             print(f"tracking, RMS altitude ft / heading deg / airspeed ft/s, the controller (and {reference} on the "
                   "same cases), in the 40 s after the change and settled:")
+            fmt = lambda e: " / ".join("-" if x is None else f"{x:.1f}" for x in e)  # noqa: E731
             for r in rows:
                 cells = []
                 for p in ("manoeuvre", "settled"):
                     c = (r.by_phase or {}).get(p, {})
                     own, ref = c.get("rms_error"), c.get("reference_rms_error")
-                    fmt = lambda e: " / ".join("-" if x is None else f"{x:.1f}" for x in e)  # noqa: E731
                     cells.append(f"{fmt(own)} ({fmt(ref)})" if own and ref else "-")
                 print(f"{r.scenario:28s} " + "   ".join(cells))
     return 0

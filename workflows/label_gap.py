@@ -203,6 +203,7 @@ class LabelGap:
     reference_rms_error: tuple[float, float, float] | None = None
     """its RMS tracking errors over every step it flew"""
     reference_crashes: int | None = None
+    """how many of the reference's flights on these test cases lost control"""
 
     @classmethod
     def from_flights(cls, scenario: str, flights: list[tuple], labeller: TrainedLabeller | None = None,
@@ -219,6 +220,7 @@ class LabelGap:
         trained = None
         if labeller is not None and labeller.differs:
             trained = tuple(float(x) for x in mean(np.concatenate([f[4] for f in flights])))
+        own = errors(flights)
         by_phase = None
         if phases is not None:
             keys = [("mean_abs", 0)] + ([("mean_abs_trained", 4)] if trained is not None else [])
@@ -228,12 +230,11 @@ class LabelGap:
                 n = len(parts["mean_abs"])
                 by_phase[name] = {"steps": n, **{key: [float(x) for x in part.mean(axis=0)] if n else [None] * 4
                                                  for key, part in parts.items()}}
-                if errors(flights) is not None:
+                if own is not None:
                     by_phase[name]["rms_error"] = _rms(np.concatenate([f[5][a:b] for f in flights]))
                 if reference_flights:
                     e = np.concatenate([f[5][a:b] for f in reference_flights])
                     by_phase[name].update(reference_steps=len(e), reference_rms_error=_rms(e))
-        own = errors(flights)
         ref = errors(reference_flights) if reference_flights else None
         return cls(scenario, flights[0][2], len(flights), len(g), sum(f[1] for f in flights),
                    tuple(float(x) for x in mean(g)), tuple(float(x) for x in mean(stop)),

@@ -29,17 +29,15 @@ belong beside it.
 
 from __future__ import annotations
 
-import math
 import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from plant.episode import Controller, run_episode, spec_from_seed
-from plant.observation import wrap_pi
+from plant.episode import Controller, run_episode, spec_from_seed, tracking_error
 from plant.parameters import PARAMETER_NAMES
-from plant.sim import ACTION_HIGH, ACTION_LOW, S
+from plant.sim import ACTION_HIGH, ACTION_LOW
 from plant.trim import TrimResult
 from workflows.controllers import make_controller
 from workflows.errors import UsageError
@@ -47,7 +45,8 @@ from workflows.errors import UsageError
 CHANNELS = ("aileron", "elevator", "rudder", "throttle")
 """the four commands, in the action's order (plant.signals.ACTION)"""
 TRACKING = ("h_ft", "psi_deg", "vt_fps")
-"""the tracking errors recorded beside the gap: altitude (ft), heading (deg), airspeed (ft/s)"""
+"""the tracking errors recorded beside the gap: altitude (ft), heading (deg), airspeed (ft/s), set-point
+minus state as plant.episode.tracking_error gives them along the flight's trajectory"""
 REFERENCE = "teacher_anchored"
 """the controller flown on the same test cases for its tracking errors, by default"""
 STOP_TOLERANCE = 1e-3
@@ -55,13 +54,6 @@ STOP_TOLERANCE = 1e-3
 SETTLE_S = 40.0
 """the manoeuvre after the set-point change: the teacher's shaped ramps (3 deg/s, 30 ft/s climb) finish
 a 90 deg, 1,000 ft change in about 33 s; from this long after the change on, the flight counts as settled"""
-
-
-def tracking_errors(state: np.ndarray, setpoints) -> np.ndarray:
-    """set-point minus true state, in TRACKING's order and units (the heading's wrapped to +-180 deg)."""
-    return np.array([setpoints.h_ft - state[S["h_ft"]],
-                     math.degrees(wrap_pi(setpoints.psi_rad - state[S["psi_rad"]])),
-                     setpoints.vt_fps - state[S["vt_fps"]]], dtype=float)
 
 
 def _rms(e: np.ndarray) -> list[float] | list[None]:
@@ -134,7 +126,6 @@ class LabelProbe:
         self.gaps: list[np.ndarray] = []
         self.trained_gaps: list[np.ndarray] = []
         self.at_stop: list[np.ndarray] = []
-        self.errors: list[np.ndarray] = []
 
     def reset(self, trim: TrimResult) -> None:
         from training.integral import N_INTEGRALS
@@ -142,7 +133,7 @@ class LabelProbe:
         self.inner.reset(trim)
         self._trim, self._started = trim, False
         self._integrals = np.zeros(N_INTEGRALS, np.float32)
-        self.gaps, self.trained_gaps, self.at_stop, self.errors = [], [], [], []
+        self.gaps, self.trained_gaps, self.at_stop = [], [], []
 
     def step(self, inputs: np.ndarray, plant_info: dict) -> np.ndarray:
         action = np.asarray(self.inner.step(inputs, plant_info), dtype=float)
@@ -154,7 +145,6 @@ class LabelProbe:
         # what flies is the command clipped to the actuator ranges (the env clips it the same way)
         flown = np.clip(action, ACTION_LOW, ACTION_HIGH)
         self.gaps.append(np.abs(flown - label))
-        self.errors.append(tracking_errors(plant_info["state"], plant_info["setpoints"]))
         if self.labeller.differs:
             trained = np.asarray(label, dtype=float)
             if self.labeller.centre_jammed:
@@ -277,8 +267,10 @@ def _fly(args: tuple) -> tuple[np.ndarray, bool, str, np.ndarray, np.ndarray, np
     finally:
         probe.close()
     rows = lambda a, dtype=float: np.array(a, dtype=dtype) if a else np.zeros((0, 4), dtype)  # noqa: E731
+    # the trajectory's row k is the state the controller's step k saw: its first len(gaps) rows are the probe's
+    errors = np.stack([tracking_error(res.trajectory, a) for a in ("h", "psi", "vt")], axis=1)[:len(probe.gaps)]
     return (rows(probe.gaps), res.crashed, res.controller, rows(probe.at_stop, bool), rows(probe.trained_gaps),
-            np.array(probe.errors, dtype=float).reshape(-1, len(TRACKING)))
+            errors)
 
 
 def label_gap(controller: str, scenarios: list[str], episodes: int, steps: int = 1000, seed: int = 0,
@@ -303,4 +295,4 @@ def label_gap(controller: str, scenarios: list[str], episodes: int, steps: int =
 
 
 __all__ = ["REFERENCE", "TRACKING", "LabelGap", "LabelProbe", "TrainedLabeller", "label_gap", "phase_bounds",
-           "tracking_errors", "trained_labeller"]
+           "trained_labeller"]

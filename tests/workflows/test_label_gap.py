@@ -184,13 +184,11 @@ def test_the_phase_line_leaves_out_the_surface_the_scenario_jams(capsys):
 
 
 def test_tracking_errors_are_set_point_minus_state_with_the_heading_wrapped():
-    from plant.env import Setpoints
-    from plant.sim import S
-    from workflows.label_gap import tracking_errors
+    from plant.episode import tracking_error
 
-    state = np.zeros(len(S))
-    state[S["h_ft"]], state[S["psi_rad"]], state[S["vt_fps"]] = 5000.0, np.radians(179.0), 300.0
-    e = tracking_errors(state, Setpoints(5100.0, np.radians(-179.0), 290.0))
+    traj = {"h_ft": np.array([5000.0]), "psi_rad": np.radians([179.0]), "vt_fps": np.array([300.0]),
+            "h_ref_ft": np.array([5100.0]), "psi_ref_rad": np.radians([-179.0]), "vt_ref_fps": np.array([290.0])}
+    e = [float(tracking_error(traj, a)[0]) for a in ("h", "psi", "vt")]  # what label-gap records per step
     assert e == pytest.approx([100.0, 2.0, -10.0])  # -179 - 179 = -358 deg is 2 deg the short way
 
 
@@ -211,7 +209,8 @@ def test_the_reference_flies_the_same_cases_and_its_tracking_stands_beside_the_c
     settled = cell["by_phase"]["settled"]
     assert set(settled["rms_error"]) == {"h_ft", "psi_deg", "vt_fps"} and settled["reference_steps"] == 100
     assert settled["rms_error"]["psi_deg"] > 10.0 * settled["reference_rms_error"]["psi_deg"]
-    assert cell["reference_rms_error"] == pytest.approx(dict(zip(("h_ft", "psi_deg", "vt_fps"), own.rms_error)))
+    expected = dict(zip(("h_ft", "psi_deg", "vt_fps"), own.rms_error, strict=True))
+    assert cell["reference_rms_error"] == pytest.approx(expected)
     assert main(["label-gap", "--controller", "fcs", "--scenario", "jammed_rudder", "--episodes", "1",
                  "--steps", "700", "--workers", "2"]) == 0
     assert "tracking, RMS altitude" in capsys.readouterr().out

@@ -11,7 +11,9 @@ row of the table can express (a lost surface and a standing moment at once), whi
 learn to identify in context from its commands and the response. A share ``engine`` of the
 episodes loses engine thrust the same way (a random time, a random remaining thrust from none, the
 engine out, to ``engine_max_scale``): the throttle stops working, and holding altitude at the
-set-point speed becomes impossible, so the student must trade height for airspeed.
+set-point speed becomes impossible, so the student must trade height for airspeed. A share ``wing``
+damages one semi-wing at a random time: the paper's semi-wing damage model at a random lift loss and
+side (WING_DAMAGE_LOSS).
 """
 
 from __future__ import annotations
@@ -23,6 +25,7 @@ import numpy as np
 
 from plant import parameters
 from plant.errors import InvalidValueError
+from plant.faults import SCENARIOS
 
 
 @dataclass(frozen=True)
@@ -90,6 +93,16 @@ DIHEDRAL_MAX_SCALE = 0.5
 """largest scale of a dihedral fault: the low end of the table's range of these rows"""
 DIHEDRAL_ONSET_S = JAM_ONSET_S
 """range of the dihedral fault's onset time within the episode (uniform)"""
+WING_DAMAGE_LOSS = 0.3
+"""the lift loss of the damaged semi-wing of the paper's model (plant/faults.py, damaged_wing: 0.7
+CLalpha). A wing fault of lift loss f moves each of that scenario's parameters linearly by f / 0.3 of
+its change (so 0.3 is the matrix's fault itself), on the right or the left semi-wing: a left one
+flips the sign of the rolling and yawing moments it adds (bias.Cl0, bias.Cn0)"""
+WING_DAMAGE = SCENARIOS["damaged_wing"].parameters
+WING_MAX_LOSS = 0.6
+"""largest lift loss a wing fault may be given (at 0.6 CLalpha falls to 0.4 and Clb to -3 times its value)"""
+WING_ONSET_S = JAM_ONSET_S
+"""range of the wing fault's onset time within the episode (uniform)"""
 
 
 @dataclass(frozen=True)
@@ -123,6 +136,14 @@ class AirframeMix:
     airframe: each of DIHEDRAL_NAMES uniform in [dihedral_min_scale, DIHEDRAL_MAX_SCALE], below the
     table's range (a fault family beyond the paper's table; 0, the default, draws nothing more)"""
     dihedral_min_scale: float = -1.5
+    wing: float = 0.0
+    """share of the episodes, drawn before every other fault, in which one semi-wing is damaged at a
+    random time (uniform in WING_ONSET_S) to the episode's end, across redraws of the airframe: a lift
+    loss uniform in [wing_min_loss, wing_max_loss] on either side (WING_DAMAGE_LOSS); 0, the default,
+    draws nothing more. It contains the matrix's damaged_wing (0.3, right), which then stops being a
+    fault the student never trained on"""
+    wing_min_loss: float = 0.06
+    wing_max_loss: float = 0.36
 
     def __post_init__(self) -> None:
         for name in ("design", "sparse"):
@@ -151,6 +172,14 @@ class AirframeMix:
         if not (np.isfinite(self.dihedral_min_scale) and -3.0 <= self.dihedral_min_scale < DIHEDRAL_MAX_SCALE):
             raise InvalidValueError(f"airframe mix: dihedral_min_scale = {self.dihedral_min_scale!r} "
                                     f"must be in [-3, {DIHEDRAL_MAX_SCALE:g})")
+        if not (np.isfinite(self.wing) and 0.0 <= self.wing <= 1.0):
+            raise InvalidValueError(f"airframe mix: wing = {self.wing!r} must be in [0, 1]")
+        if not (np.isfinite(self.wing_min_loss) and 0.0 < self.wing_min_loss <= WING_MAX_LOSS):
+            raise InvalidValueError(f"airframe mix: wing_min_loss = {self.wing_min_loss!r} "
+                                    f"must be in (0, {WING_MAX_LOSS:g}]")
+        if not (np.isfinite(self.wing_max_loss) and self.wing_min_loss <= self.wing_max_loss <= WING_MAX_LOSS):
+            raise InvalidValueError(f"airframe mix: wing_max_loss = {self.wing_max_loss!r} "
+                                    f"must be in [wing_min_loss, {WING_MAX_LOSS:g}]")
         if not 1 <= self.sparse_rows <= len(PAPER_TABLE):
             raise InvalidValueError(
                 f"airframe mix: sparse_rows = {self.sparse_rows!r} must be in 1..{len(PAPER_TABLE)}")
@@ -198,6 +227,18 @@ def _draw_jam(mix: AirframeMix, rng: np.random.Generator) -> dict[str, float]:
     return {f"{surface}.jam": 1.0, f"{surface}.jam_norm": sign * float(rng.uniform(JAM_MIN_NORM, most))}
 
 
+def _draw_wing(mix: AirframeMix, rng: np.random.Generator) -> dict[str, float]:
+    s = float(rng.uniform(mix.wing_min_loss, mix.wing_max_loss)) / WING_DAMAGE_LOSS
+    side = 1.0 if rng.random() < 0.5 else -1.0
+    out: dict[str, float] = {}
+    for name, value in WING_DAMAGE.items():
+        if name in parameters.ADDITIVE:
+            out[name] = side * s * value
+        else:  # every other parameter of the model is a scale
+            out[name] = 1.0 + s * (value - 1.0)
+    return out
+
+
 @dataclass(frozen=True)
 class FaultFamily:
     """A fault kind of the training flights: from a random onset time to the episode's end, across
@@ -214,6 +255,7 @@ class FaultFamily:
 
 
 FAULT_FAMILIES = (
+    FaultFamily("wing", lambda m: m.wing, _draw_wing, WING_ONSET_S),
     FaultFamily("jam", lambda m: m.jam, _draw_jam, JAM_ONSET_S),
     FaultFamily("engine", lambda m: m.engine,
                 lambda m, rng: {"engine.thrust_scale": float(rng.uniform(0.0, m.engine_max_scale))}, ENGINE_ONSET_S),
@@ -222,7 +264,7 @@ FAULT_FAMILIES = (
                                 for n in DIHEDRAL_NAMES},
                 DIHEDRAL_ONSET_S),
 )
-"""the training fault families, in the order an episode draws them (AirframeMix: jam, engine, dihedral)"""
+"""the training fault families, in the order an episode draws them (AirframeMix: wing, jam, engine, dihedral)"""
 
 
 class DomainRandomizer:
@@ -270,6 +312,11 @@ class DomainRandomizer:
     def dihedral_fault(self) -> dict[str, float]:
         """This episode's dihedral fault (empty if none) and its onset time in s."""
         return dict(self._fault, onset_s=self._fault_t) if self._fault_kind == "dihedral" else {}
+
+    @property
+    def wing_fault(self) -> dict[str, float]:
+        """This episode's wing fault (empty if none) and its onset time in s."""
+        return dict(self._fault, onset_s=self._fault_t) if self._fault_kind == "wing" else {}
 
     def update(self, t_s: float) -> dict[str, float] | None:
         """New draw if the period elapsed at time ``t_s`` or the episode's fault sets in, else None."""

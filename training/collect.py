@@ -74,16 +74,21 @@ class CollectConfig:
     airframe_engine_max_scale: float = 0.7
     airframe_dihedral: float = 0.0
     airframe_dihedral_min_scale: float = -1.5
+    airframe_wing: float = 0.0
+    airframe_wing_min_loss: float = 0.06
+    airframe_wing_max_loss: float = 0.36
     """the randomized airframes' joint distribution (plant.randomization.AirframeMix): shares of
     design-airframe and sparse draws, the most rows a sparse draw perturbs; the rest all rows at once;
-    the shares of episodes with a jam (of the jams, the share on the aileron instead of the rudder) and
-    with an engine fault or a weakened or reversed dihedral effect, and their severities"""
+    the shares of episodes with a damaged semi-wing, with a jam (of the jams, the share on the aileron
+    instead of the rudder) and with an engine fault or a weakened or reversed dihedral effect, and
+    their severities"""
 
     LATER_FIELDS: ClassVar[tuple[str, ...]] = ("teacher", "airframe_design", "airframe_sparse",
                                                "airframe_sparse_rows", "airframe_jam", "airframe_jam_max_norm",
                                                "airframe_engine", "airframe_engine_max_scale",
                                                "airframe_jam_aileron", "airframe_jam_aileron_max_norm",
-                                               "airframe_dihedral", "airframe_dihedral_min_scale")
+                                               "airframe_dihedral", "airframe_dihedral_min_scale",
+                                               "airframe_wing", "airframe_wing_min_loss", "airframe_wing_max_loss")
     """fields added after datasets were collected: hashed only when they differ from their default,
     so a dataset collected before a field existed keeps its identity"""
 
@@ -101,7 +106,8 @@ class CollectConfig:
         return AirframeMix(self.airframe_design, self.airframe_sparse, self.airframe_sparse_rows, self.airframe_jam,
                            self.airframe_jam_max_norm, self.airframe_jam_aileron, self.airframe_jam_aileron_max_norm,
                            self.airframe_engine, self.airframe_engine_max_scale, self.airframe_dihedral,
-                           self.airframe_dihedral_min_scale)
+                           self.airframe_dihedral_min_scale, self.airframe_wing, self.airframe_wing_min_loss,
+                           self.airframe_wing_max_loss)
 
     def randomized(self, rng: np.random.Generator) -> bool:
         """Whether this episode's airframe is randomized: every expert episode's is (draws nothing)."""

@@ -170,6 +170,14 @@ class TrainDTConfig:
     balance_parts: bool = True
     """with several datasets (expert data + DAgger rounds) draw mid-flight windows from each part
     equally often, so a fine-tuning round of a few hundred steps sees the newest data"""
+    late_parts: int = 0
+    late_part_weight: float = 1.0
+    """the last ``late_parts`` parts of the data (the newest DAgger rounds) give ``late_part_weight``
+    times as many mid-flight windows each as any other part (with balance_parts; without it, each of
+    their windows weighs that much more). A fault family that only the newest rounds fly is a few
+    percent of the data otherwise: measured on the semi-wing damage, a fine-tune with one round of
+    the wing-damage family at its balanced share moved the student's aileron gap there from 0.078 to
+    0.076, at ten times that share to 0.048 (README, "What the remaining label gap is")"""
     burn_in_weight: float = 0.0
     """loss weight of the burn-in steps of a mid-flight window, whose context is cut short. 0 scores
     only the exact steps; > 0 also teaches flying on a shorter history (as at a flight's start) and

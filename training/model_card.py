@@ -21,7 +21,7 @@ from pathlib import Path
 
 from plant.envelope import H_MAX_FT, H_MIN_FT, VT_MAX_FPS, VT_MIN_FPS
 from plant.faults import get_scenario
-from plant.randomization import DIHEDRAL_MAX_SCALE, AirframeMix
+from plant.randomization import DIHEDRAL_MAX_SCALE, WING_DAMAGE_LOSS, AirframeMix
 from plant.signals import ACTION, CONTROLLER_INPUTS
 
 
@@ -288,6 +288,10 @@ def _airframes(a: dict) -> str:
         if mix.get("jam_aileron"):
             jam += (f", {100 * mix['jam_aileron']:.0f} % of those jams on the aileron instead "
                     f"(0.1-{mix.get('jam_aileron_max_norm', 0.3):g} of its travel)")
+    if mix.get("wing"):
+        jam += (f", and in {100 * mix['wing']:.0f} % of the randomized episodes a damaged semi-wing (lift loss "
+                f"{mix.get('wing_min_loss', 0.06):g}-{mix.get('wing_max_loss', 0.36):g}, either side) "
+                "from a random time")
     if mix.get("dihedral"):
         jam += (f", and in {100 * mix['dihedral']:.0f} % of the episodes without another fault a dihedral fault "
                 f"(scale.Clb, scale.Clr in [{mix.get('dihedral_min_scale', -1.5):g}, 0.5]) from a random time")
@@ -345,18 +349,26 @@ def engine_deviation(dt: dict) -> str:
             "not unseen faults.")
 
 
+def _fault_family_data(dt: dict, kind: str, of_data: str, of_rounds: str) -> tuple[float, list[dict], list[str]]:
+    """A fault family's share in the expert data (its mixture's ``kind``), the DAgger rounds that draw it
+    (``airframe_<kind>`` > 0) and the phrases that say where, or [] where none does."""
+    mix = dt.get("airframes") or {}
+    share = float(mix.get(kind, 0.0))
+    rounds = [r for r in dt.get("dagger_rounds") or [] if float(r.get(f"airframe_{kind}", share)) > 0]
+    where = [f"{100 * share:.0f} % {of_data} in the expert data"] if share else []
+    if rounds:
+        shares = sorted({float(r.get(f"airframe_{kind}", share)) for r in rounds})
+        where.append(f"{' / '.join(f'{100 * v:.0f} %' for v in shares)} {of_rounds} in DAgger "
+                     f"{_round_span([int(r['round']) for r in rounds])}")
+    return share, rounds, where
+
+
 def dihedral_deviation(dt: dict) -> str:
     """The deviation bullet of a DT whose training flights weaken or reverse the dihedral effect
     (DAgger rounds with ``airframe_dihedral``, or expert data whose mixture draws them), or "" if none do."""
     mix = dt.get("airframes") or {}
-    share = float(mix.get("dihedral", 0.0))
-    rounds = [r for r in dt.get("dagger_rounds") or [] if float(r.get("airframe_dihedral", share)) > 0]
-    where = ([f"{100 * share:.0f} % of the randomized episodes without another fault in the expert data"]
-             if share else [])
-    if rounds:
-        shares = sorted({float(r.get("airframe_dihedral", share)) for r in rounds})
-        where.append(f"{' / '.join(f'{100 * v:.0f} %' for v in shares)} of those in DAgger "
-                     f"{_round_span([int(r['round']) for r in rounds])}")
+    share, rounds, where = _fault_family_data(dt, "dihedral", "of the randomized episodes without another fault",
+                                              "of those")
     if not where:
         return ""
     low = float(mix.get("dihedral_min_scale", AirframeMix.dihedral_min_scale))
@@ -366,6 +378,29 @@ def dihedral_deviation(dt: dict) -> str:
             f"[{' / '.join(f'{v:g}' for v in lows)}, {DIHEDRAL_MAX_SCALE:g}], below the paper's range (0.5-3), "
             "negative values reversing the effect. The matrix's damaged_wing (both -1.0) has this signature "
             "among its changes, so for this student it is not a fault unlike its training.")
+
+
+def wing_deviation(dt: dict) -> str:
+    """The deviation bullet of a DT whose training flights damage a semi-wing (DAgger rounds with
+    ``airframe_wing``, or expert data whose mixture draws them), or "" if none do."""
+    mix = dt.get("airframes") or {}
+    share, rounds, where = _fault_family_data(dt, "wing", "of the randomized episodes", "of them")
+    if not where:
+        return ""
+    spans = {(float(r.get("airframe_wing_min_loss", AirframeMix.wing_min_loss)),
+              float(r.get("airframe_wing_max_loss", AirframeMix.wing_max_loss))) for r in rounds}
+    if share:
+        spans.add((float(mix.get("wing_min_loss", AirframeMix.wing_min_loss)),
+                   float(mix.get("wing_max_loss", AirframeMix.wing_max_loss))))
+    return (f"Semi-wing damage in the training data ({', '.join(where)}, drawn before the other faults): from a "
+            "random time one semi-wing loses a random share of its lift ("
+            + " / ".join(f"{lo:g}-{hi:g}" for lo, hi in sorted(spans))
+            + f"), either side, every parameter of the paper's semi-wing damage model moved in proportion "
+            f"(plant/randomization.py WING_DAMAGE_LOSS: the matrix's damaged_wing is a loss of "
+            f"{WING_DAMAGE_LOSS:g} on the right). The matrix's damaged_wing lies inside this family, so for this "
+            "student it is a trained fault kind, not an unseen one."
+            + "".join(f" Round {r['round']} fine-tunes with its {r['late_parts']} newest rounds' data weighed "
+                      f"{r['late_part_weight']:g} times any earlier part's." for r in rounds if r.get("late_parts")))
 
 
 def _average_name(a: dict) -> str:
@@ -697,7 +732,8 @@ def render(manifest: dict, summary: dict, summary_path: str, ablation: dict | No
     if ablation is not None:
         lines += [""] + ablation_lines(ablation, ablation_path)
     deviations = DEVIATIONS + ((jam_deviation(dt),) if (dt.get("airframes") or {}).get("jam") else ())
-    deviations += tuple(d for d in (engine_deviation(dt), dihedral_deviation(dt)) if d) + round_deviations(dt)
+    deviations += tuple(d for d in (engine_deviation(dt), dihedral_deviation(dt), wing_deviation(dt))
+                        if d) + round_deviations(dt)
     deviations += tuple(d for d in (aux_deviation(dt), envelope_deviation(dt), average_deviation(dt),
                                     polish_deviation(dt), gate_deviation(dt)) if d)
     lines += ["", "## Deviations from the paper", ""] + [f"- {d}" for d in deviations]

@@ -109,6 +109,17 @@ def prepare(ds: Dataset, cfg: TrainDTConfig, normalization: tuple[np.ndarray, np
         count = np.bincount(part, minlength=len(ds.part_offsets) - 1).astype(np.float64)
         window_p = 1.0 / count[part]
         window_p /= window_p.sum()
+    if cfg.late_parts < 0 or not (np.isfinite(cfg.late_part_weight) and cfg.late_part_weight > 0.0):
+        raise ValueError(f"late_parts {cfg.late_parts!r} must be >= 0 and late_part_weight "
+                         f"{cfg.late_part_weight!r} > 0")
+    if cfg.late_parts > 0 and cfg.late_part_weight != 1.0:
+        n_parts = len(ds.part_offsets) - 1
+        if cfg.late_parts > n_parts:
+            raise ValueError(f"late_parts {cfg.late_parts} is more than the dataset's {n_parts} parts")
+        part = np.searchsorted(ds.part_offsets, window_starts, side="right") - 1
+        base = np.full(len(window_starts), 1.0 / len(window_starts)) if window_p is None else window_p
+        window_p = base * np.where(part >= n_parts - cfg.late_parts, cfg.late_part_weight, 1.0)
+        window_p /= window_p.sum()
     if cfg.start_windows == "all":
         first_rows, first_len = ds.starts[:-1].copy(), np.diff(ds.starts)
     elif cfg.start_windows == "long":

@@ -12,6 +12,7 @@ need it.
 from __future__ import annotations
 
 import json
+import math
 import os
 import signal
 import threading
@@ -69,6 +70,13 @@ class DatasetStage:
     (scale.Clb, scale.Clr) weakens or reverses at a random time (5-60 s) for the rest of the flight, each
     uniform in [airframe_dihedral_min_scale, 0.5], below the paper's range; 0: none (the paper)"""
     airframe_dihedral_min_scale: float = -1.5
+    airframe_wing: float = 0.0
+    """share of the randomized episodes, drawn before every other fault, in which one semi-wing is
+    damaged at a random time (5-60 s) for the rest of the flight: the paper's semi-wing damage model at a
+    lift loss uniform in [airframe_wing_min_loss, airframe_wing_max_loss] on either side
+    (plant.randomization.WING_DAMAGE_LOSS; the matrix's damaged_wing is 0.3 on the right); 0: none"""
+    airframe_wing_min_loss: float = 0.06
+    airframe_wing_max_loss: float = 0.36
 
     def airframe_keys(self) -> dict:
         """The airframe mixture as the collection configs' keys (training.collect.CollectConfig). The
@@ -87,6 +95,9 @@ class DatasetStage:
         if self.airframe_dihedral > 0.0:
             keys.update(airframe_dihedral=self.airframe_dihedral,
                         airframe_dihedral_min_scale=self.airframe_dihedral_min_scale)
+        if self.airframe_wing > 0.0:
+            keys.update(airframe_wing=self.airframe_wing, airframe_wing_min_loss=self.airframe_wing_min_loss,
+                        airframe_wing_max_loss=self.airframe_wing_max_loss)
         return keys
 
 
@@ -189,6 +200,15 @@ class DaggerStage:
     """share of randomized flights with a dihedral fault (DatasetStage.airframe_dihedral) in the rounds
     from ``airframe_dihedral_from_round`` on (None: the dataset's share in every round)"""
     airframe_dihedral_from_round: int = 1
+    airframe_wing: float | None = None
+    """share of randomized flights with a damaged semi-wing (DatasetStage.airframe_wing) in the rounds
+    from ``airframe_wing_from_round`` on (None: the dataset's share in every round)"""
+    airframe_wing_from_round: int = 1
+    part_weight: float = 1.0
+    """in the fine-tuning of the rounds from ``part_weight_from_round`` on and in the polish: each of
+    those rounds' data gives ``part_weight`` times as many windows as any part before them
+    (training.train_dt.TrainDTConfig.late_parts, late_part_weight); 1: every part alike"""
+    part_weight_from_round: int = 1
     jam_window_fraction: float = 0.0
     """fine-tuning of the rounds from ``jam_window_from_round`` on: share of the mid-flight windows
     that end with a jammed surface (training.train_dt.TrainDTConfig.jam_window_fraction)"""
@@ -358,7 +378,7 @@ def check_rl_pipeline(pl: Pipeline, path: Path) -> None:
 
 
 DT_ONLY_DAGGER_KEYS: tuple[str, ...] = ("burn_in_weight", "jam_window_fraction", "command_margin", "fine_errors",
-                                         "lyapunov_reference")
+                                         "lyapunov_reference", "part_weight")
 """``dagger:`` keys of the DT's model or loss (with their ``*_from_round``), not of a baseline's"""
 
 
@@ -390,6 +410,11 @@ def check_dagger_stage(pl: Pipeline, path: Path) -> None:
             if getattr(dg, key) != getattr(defaults, key):
                 raise UsageError(f"{path}: dagger.{key}: {getattr(dg, key)!r} is for the DT's rounds only "
                                  f"(train.model: {pl.train.model})")
+    if not (math.isfinite(dg.part_weight) and dg.part_weight > 0.0):
+        raise UsageError(f"{path}: dagger.part_weight: {dg.part_weight!r} must be a number > 0")
+    if dg.part_weight != 1.0 and not 1 <= dg.part_weight_from_round <= dg.rounds:
+        raise UsageError(f"{path}: dagger.part_weight_from_round: {dg.part_weight_from_round!r} must be a "
+                         f"round, in 1..{dg.rounds}")
     if not 0 <= dg.validation_from_round <= dg.rounds:
         raise UsageError(f"{path}: dagger.validation_from_round: {dg.validation_from_round!r} must be in "
                          f"0..{dg.rounds} (the first training, or a round)")
@@ -506,7 +531,7 @@ def _resolve(base: Path, p: str) -> Path:
 
 def _round_airframe_keys(dg: DaggerStage, d: DatasetStage, i: int) -> dict:
     """The airframe mixture of DAgger round ``i``: the dataset's, with the round's jam, aileron-jam,
-    engine-fault and dihedral-fault shares."""
+    engine-fault, dihedral-fault and wing-fault shares."""
     return _round_dataset(dg, d, i).airframe_keys()
 
 
@@ -521,7 +546,17 @@ def _round_dataset(dg: DaggerStage, d: DatasetStage, i: int) -> DatasetStage:
         d = replace(d, airframe_engine=dg.airframe_engine)
     if dg.airframe_dihedral is not None and i >= dg.airframe_dihedral_from_round:
         d = replace(d, airframe_dihedral=dg.airframe_dihedral)
+    if dg.airframe_wing is not None and i >= dg.airframe_wing_from_round:
+        d = replace(d, airframe_wing=dg.airframe_wing)
     return d
+
+
+def _late_parts(dg: DaggerStage, i: int) -> dict:
+    """The part weighting (TrainDTConfig.late_parts, late_part_weight) of a fine-tune on the data of
+    rounds 1..``i``: the rounds from ``dg.part_weight_from_round`` on weigh ``dg.part_weight``; {} where
+    none does, so a recipe without it configures what it did before."""
+    n = i - dg.part_weight_from_round + 1
+    return {"late_parts": n, "late_part_weight": dg.part_weight} if dg.part_weight != 1.0 and n > 0 else {}
 
 
 def _round_train_config(dg: DaggerStage, cfg, i: int):
@@ -534,7 +569,7 @@ def _round_train_config(dg: DaggerStage, cfg, i: int):
     if dg.integral_action is not None and i >= dg.integral_action_from_round:
         model = replace(model, integral_action=dg.integral_action.action().as_dict())
     return replace(cfg, model=model, steps=dg.steps, warmup_steps=min(cfg.warmup_steps, 20), start_windows="all",
-                   burn_in_weight=dg.burn_in_weight,
+                   burn_in_weight=dg.burn_in_weight, **_late_parts(dg, i),
                    jam_window_fraction=dg.jam_window_fraction if i >= dg.jam_window_from_round else 0.0,
                    jammed_label=(dg.jammed_label if dg.jammed_label is not None and i >= dg.jammed_label_from_round
                                  else cfg.jammed_label),
@@ -567,7 +602,9 @@ def _dt_round_notes(cfg) -> dict:
             **({"fine_errors": list(cfg.model.fine_errors)} if cfg.model.fine_errors else {}),
             **({"integral_action": cfg.model.integral_action} if cfg.model.integral_action else {}),
             **({"jammed_label": cfg.jammed_label} if cfg.jammed_label != "teacher" else {}),
-            **({"lyapunov_reference": cfg.lyapunov_reference} if cfg.lyapunov_reference != "none" else {})}
+            **({"lyapunov_reference": cfg.lyapunov_reference} if cfg.lyapunov_reference != "none" else {}),
+            **({"late_parts": cfg.late_parts, "late_part_weight": cfg.late_part_weight}
+               if cfg.late_parts and cfg.late_part_weight != 1.0 else {})}
 
 
 def _dt_learner(dg: DaggerStage | None, cfg) -> _Learner:
@@ -579,7 +616,7 @@ def _dt_learner(dg: DaggerStage | None, cfg) -> _Learner:
     def polish_config(round_cfg, polish):
         ref = polish.lyapunov_reference or round_cfg.lyapunov_reference
         return replace(round_cfg, steps=polish.steps, lr=polish.lr, warmup_steps=min(round_cfg.warmup_steps, 20),
-                       lyapunov_reference=ref)
+                       lyapunov_reference=ref, **_late_parts(dg, dg.rounds))  # it trains on every round
 
     return _Learner(train, export, lambda i: _round_train_config(dg, cfg, i), _dt_round_notes, flight_export,
                     polish_config)
@@ -740,6 +777,9 @@ def _dagger_rounds(dg: DaggerStage, learner: _Learner, d: DatasetStage, folders:
                          if "airframe_engine" in airframes else {}),
                       **({k: airframes[k] for k in ("airframe_dihedral", "airframe_dihedral_min_scale")}
                          if "airframe_dihedral" in airframes else {}),
+                      **({k: airframes[k] for k in ("airframe_wing", "airframe_wing_min_loss",
+                                                    "airframe_wing_max_loss")}
+                         if "airframe_wing" in airframes else {}),
                       **learner.round_notes(round_cfg)})
         folders.append(ds_i)
         with clock(f"dagger round {i}: fine-tune"):

@@ -309,6 +309,50 @@ def test_a_mix_without_dihedral_faults_draws_as_before():
         assert ra.random() == rb.random() and b.dihedral_fault == {}
 
 
+def test_wing_faults_are_the_papers_semi_wing_model_at_a_random_loss_and_side():
+    """A wing fault moves every parameter of the matrix's damaged_wing by loss / 0.3 of its change (the
+    matrix's fault at 0.3 on the right), flips the added moments on the left wing, sets in at a random time and
+    stays across redraws; a mix without it draws what it drew before."""
+    from plant.faults import SCENARIOS
+    from plant.randomization import WING_DAMAGE_LOSS
+
+    mix = AirframeMix(design=0.15, sparse=0.65, jam=0.3, wing=0.5, wing_min_loss=0.1, wing_max_loss=0.3)
+    model = SCENARIOS["damaged_wing"].parameters
+    losses, sides, n = [], set(), 0
+    for seed in range(200):
+        dr = DomainRandomizer(resample_period_s=20.0, mix=mix)
+        dr.reset(np.random.default_rng(seed))
+        fault = dr.wing_fault
+        if not fault:
+            continue
+        n += 1
+        assert not dr.jam  # one fault a flight
+        assert set(fault) == {*model, "onset_s"} and 5.0 <= fault["onset_s"] <= 60.0
+        s = (1.0 - fault["scale.CLalpha"]) / (1.0 - model["scale.CLalpha"])  # the loss over the model's 0.3
+        losses.append(s * WING_DAMAGE_LOSS)
+        side = fault["bias.Cl0"] / (s * model["bias.Cl0"])
+        assert side in (pytest.approx(1.0), pytest.approx(-1.0))
+        sides.add(round(side))
+        assert fault["bias.Cn0"] == pytest.approx(side * s * model["bias.Cn0"])
+        for name, v in model.items():
+            if name.startswith("scale."):
+                assert fault[name] == pytest.approx(1.0 + s * (v - 1.0))
+        later = [(t, d) for t in np.arange(0.1, 100.0, 0.1) if (d := dr.update(float(t))) is not None]
+        after = [d for t, d in later if t > fault["onset_s"] + 0.2]
+        assert after and all(d["scale.Clb"] == fault["scale.Clb"] for d in after)
+        before = [d for t, d in later if t < fault["onset_s"] - 0.2]
+        assert all(d.get(k) != fault[k] for d in before for k in ("bias.Cl0", "scale.Clb"))
+    assert n / 200 == pytest.approx(0.5, abs=0.1)
+    assert 0.1 - 1e-9 <= min(losses) and max(losses) <= 0.3 + 1e-9 and max(losses) - min(losses) > 0.1
+    assert sides == {1, -1}
+    a = DomainRandomizer(mix=AirframeMix(design=0.1, sparse=0.5, jam=0.5, engine=0.3))
+    b = DomainRandomizer(mix=AirframeMix(design=0.1, sparse=0.5, jam=0.5, engine=0.3, wing=0.0, wing_max_loss=0.5))
+    for seed in range(30):
+        ra, rb = np.random.default_rng(seed), np.random.default_rng(seed)
+        assert a.reset(ra) == b.reset(rb) and a.jam == b.jam and a.engine_fault == b.engine_fault
+        assert ra.random() == rb.random() and b.wing_fault == {}
+
+
 @pytest.mark.parametrize("kw", [{"design": -0.1}, {"sparse": 1.5}, {"design": 0.6, "sparse": 0.6},
                                 {"sparse_rows": 0}, {"sparse_rows": 18}, {"design": float("nan")},
                                 {"jam": 1.5}, {"jam_max_norm": 0.05}, {"jam_max_norm": float("nan")},
@@ -316,7 +360,8 @@ def test_a_mix_without_dihedral_faults_draws_as_before():
                                 {"jam_aileron_max_norm": 1.5},
                                 {"engine": -0.5}, {"engine": float("inf")}, {"engine_max_scale": 1.0},
                                 {"dihedral": 1.1}, {"dihedral": float("nan")}, {"dihedral_min_scale": 0.5},
-                                {"dihedral_min_scale": -4.0}])
+                                {"dihedral_min_scale": -4.0}, {"wing": 1.5}, {"wing": float("nan")},
+                                {"wing_min_loss": 0.0}, {"wing_max_loss": 0.7}, {"wing_max_loss": 0.05}])
 def test_bad_mix_is_refused_with_its_key(kw):
     with pytest.raises(InvalidValueError, match=next(iter(kw)) if "design" not in kw or len(kw) == 1 else "design"):
         AirframeMix(**kw)
@@ -422,17 +467,21 @@ def test_simulator_refuses_use_before_initialize():
 
 
 def test_fault_families_take_their_shares_in_order_one_per_episode():
-    """FAULT_FAMILIES: jam, then engine, then dihedral, each taking its share of the episodes the ones before
-    left (jam 0.5; engine 0.3 of the other half; dihedral 0.5 of the rest), at most one fault an episode."""
-    assert [f.kind for f in FAULT_FAMILIES] == ["jam", "engine", "dihedral"]
-    r = DomainRandomizer(mix=AirframeMix(design=1.0, jam=0.5, engine=0.3, dihedral=0.5))
+    """FAULT_FAMILIES: wing, jam, engine, then dihedral, each taking its share of the episodes the ones before
+    left (wing 0.2; jam 0.5 of the rest; engine 0.3 of the other half; dihedral 0.5 of the rest), at most one
+    fault an episode."""
+    assert [f.kind for f in FAULT_FAMILIES] == ["wing", "jam", "engine", "dihedral"]
+    r = DomainRandomizer(mix=AirframeMix(design=1.0, wing=0.2, jam=0.5, engine=0.3, dihedral=0.5))
     kinds = []
     for i in range(4000):
         r.reset(np.random.default_rng([i, 3]))
-        found = [k for k, f in (("jam", r.jam), ("engine", r.engine_fault), ("dihedral", r.dihedral_fault)) if f]
+        found = [k for k, f in (("wing", r.wing_fault), ("jam", r.jam), ("engine", r.engine_fault),
+                                ("dihedral", r.dihedral_fault)) if f]
         assert len(found) <= 1
         kinds.append(found[0] if found else "")
-    share = {k: kinds.count(k) / len(kinds) for k in ("jam", "engine", "dihedral", "")}
-    expected = {"jam": 0.5, "engine": 0.5 * 0.3, "dihedral": 0.5 * 0.7 * 0.5, "": 0.5 * 0.7 * 0.5}
+    share = {k: kinds.count(k) / len(kinds) for k in ("wing", "jam", "engine", "dihedral", "")}
+    rest = 0.8
+    expected = {"wing": 0.2, "jam": rest * 0.5, "engine": rest * 0.5 * 0.3, "dihedral": rest * 0.5 * 0.7 * 0.5,
+                "": rest * 0.5 * 0.7 * 0.5}
     for k, v in expected.items():
         assert abs(share[k] - v) < 0.025, (k, share[k], v)

@@ -172,6 +172,31 @@ def test_balanced_parts_draw_each_dataset_equally_often(round0, tmp_path):
     assert prepare(load_dataset(root / "expert"), cfg).window_p is None  # one part: uniform
 
 
+def test_late_parts_weigh_the_newest_rounds_windows(round0, tmp_path):
+    """late_parts / late_part_weight: the last parts' share of the mid-flight windows is their weight's, balanced
+    or not; a weight of 1 changes nothing; bad values and more late parts than the data has are refused."""
+    from training.train_dt import prepare
+
+    root, cfg = round0
+    for name in ("d1", "d2"):
+        collect(_dagger(root, episode_steps=60), tmp_path / name, workers=1, progress=False)
+    ds = load_datasets([root / "expert", tmp_path / "d1", tmp_path / "d2"])
+    part = lambda p: np.searchsorted(ds.part_offsets, p.window_starts, side="right") - 1  # noqa: E731
+    with_cfg = lambda **kw: TrainDTConfig(**{**cfg.__dict__, **kw})  # noqa: E731
+    p = prepare(ds, with_cfg(late_parts=1, late_part_weight=4.0))
+    np.testing.assert_allclose([p.window_p[part(p) == i].sum() for i in range(3)], [1 / 6, 1 / 6, 4 / 6])
+    p = prepare(ds, with_cfg(late_parts=2, late_part_weight=3.0, balance_parts=False))
+    count = np.bincount(part(p), minlength=3).astype(float)
+    np.testing.assert_allclose([p.window_p[part(p) == i].sum() for i in range(3)],
+                               count * [1, 3, 3] / (count * [1, 3, 3]).sum())
+    np.testing.assert_array_equal(prepare(ds, with_cfg(late_parts=2)).window_p, prepare(ds, cfg).window_p)
+    for bad, match in (({"late_parts": 4, "late_part_weight": 2.0}, "3 parts"),
+                       ({"late_parts": 1, "late_part_weight": 0.0}, "late_part_weight"),
+                       ({"late_parts": -1}, "late_parts")):
+        with pytest.raises(ValueError, match=match):
+            prepare(ds, with_cfg(**bad))
+
+
 def test_long_start_windows_skip_flights_shorter_than_a_window(round0):
     from training.train_dt import burn_in_steps, prepare
 

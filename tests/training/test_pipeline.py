@@ -408,6 +408,11 @@ def test_dagger_rounds_switch_to_their_own_jam_share():
     assert "airframe_dihedral" not in _round_airframe_keys(dih, d, 10) and "airframe_dihedral" not in d.airframe_keys()
     assert _round_airframe_keys(dih, d, 11) == {**d.airframe_keys(), "airframe_dihedral": 0.5,
                                                 "airframe_dihedral_min_scale": -1.5}
+    # semi-wing damage: from its own round on, with its loss range; absent from the keys while 0
+    wing = DaggerStage(out="y", rounds=12, airframe_wing=0.45, airframe_wing_from_round=11)
+    assert "airframe_wing" not in _round_airframe_keys(wing, d, 10) and "airframe_wing" not in d.airframe_keys()
+    assert _round_airframe_keys(wing, d, 11) == {**d.airframe_keys(), "airframe_wing": 0.45,
+                                                "airframe_wing_min_loss": 0.06, "airframe_wing_max_loss": 0.36}
     # a recipe without jams keeps its keys (and so its rounds' data) as they were
     plain = DatasetStage(out="x")
     assert _round_airframe_keys(DaggerStage(out="y"), plain, 3) == plain.airframe_keys()
@@ -532,6 +537,61 @@ def test_model_card_brings_the_jammed_aileron_into_training_only_with_aileron_ja
     assert "| jammed_aileron (*aileron jam, in training for this DT*) |" in marked
     assert "in 1 of 1 held-out faults outside its training (jammed_aileron is inside it)" in marked
     assert "crashes where the FCS does not in heavy_aft_cg" in marked
+
+
+def test_part_weight_weighs_its_rounds_in_their_fine_tunes_and_in_the_polish():
+    """dagger.part_weight: round i >= part_weight_from_round fine-tunes with its rounds from that one on as the
+    late parts (TrainDTConfig.late_parts = i - from + 1); the polish, on every round, with all of them; rounds
+    before it, and a recipe without it, configure what they did before (no late parts)."""
+    from training.train_dt import TrainDTConfig
+    from workflows.pipeline import DaggerStage, Polish, _dt_learner, _round_train_config
+
+    cfg = TrainDTConfig(steps=500, batch_size=16, lr=3e-4)
+    dg = DaggerStage(out="y", rounds=22, part_weight=10.0, part_weight_from_round=21)
+    assert _round_train_config(dg, cfg, 20).late_parts == 0
+    assert [(_round_train_config(dg, cfg, i).late_parts, _round_train_config(dg, cfg, i).late_part_weight)
+            for i in (21, 22)] == [(1, 10.0), (2, 10.0)]
+    learner = _dt_learner(dg, cfg)
+    polish = learner.polish_config(learner.round_config(18), Polish(steps=300, lr=3e-5))
+    assert (polish.late_parts, polish.late_part_weight, polish.lr) == (2, 10.0, 3e-5)
+    plain = DaggerStage(out="y", rounds=22)
+    assert _round_train_config(plain, cfg, 22) == _round_train_config(DaggerStage(out="y", rounds=22,
+                                                                                  part_weight_from_round=3), cfg, 22)
+    assert _dt_learner(plain, cfg).polish_config(cfg, Polish(steps=300, lr=3e-5)).late_parts == 0
+    assert learner.round_notes(_round_train_config(dg, cfg, 22))["late_parts"] == 2
+    assert "late_parts" not in learner.round_notes(_round_train_config(dg, cfg, 20))
+
+
+@pytest.mark.parametrize("keys, match", [({"part_weight": 0.0}, "dagger.part_weight: 0.0"),
+                                         ({"part_weight": float("nan")}, "dagger.part_weight: nan"),
+                                         ({"part_weight": 5.0, "part_weight_from_round": 16},
+                                          "dagger.part_weight_from_round: 16")])
+def test_a_bad_part_weight_is_refused_before_anything_runs(tmp_path, capsys, keys, match):
+    import yaml
+
+    doc = yaml.safe_load((Path(__file__).parents[2] / "workflows/library/train_dt_fe.yaml").read_text())
+    doc["dagger"].update(keys)
+    path = tmp_path / "bad.yaml"
+    path.write_text(yaml.safe_dump(doc))
+    assert main(["validate", str(path)]) == 2
+    assert match in capsys.readouterr().err
+
+
+def test_model_card_names_the_wing_damage_rounds_and_only_when_there_are_some():
+    from training.model_card import _airframes, wing_deviation
+
+    plain = {"airframes": {"design": 0.15, "sparse": 0.65, "sparse_rows": 3, "jam": 0.2},
+             "dagger_rounds": [{"round": i, "airframe_jam": 0.5} for i in (1, 2, 3)]}
+    assert wing_deviation(plain) == "" and "semi-wing" not in _airframes(plain)
+    rounds = {**plain, "dagger_rounds": [{"round": 1, "airframe_jam": 0.5}] + [
+        {"round": i, "airframe_jam": 0.5, "airframe_wing": 0.45, "airframe_wing_min_loss": 0.06,
+         "airframe_wing_max_loss": 0.36, "late_parts": i - 1, "late_part_weight": 10.0} for i in (2, 3)]}
+    text = wing_deviation(rounds)
+    assert "45 % of them in DAgger rounds 2-3" in text and "0.06-0.36" in text and "damaged_wing" in text
+    assert "trained fault kind" in text and "Round 3 fine-tunes with its 2 newest rounds' data weighed 10 times" in text
+    data = {**plain, "airframes": {**plain["airframes"], "wing": 0.2, "wing_max_loss": 0.3}}
+    assert "20 % of the randomized episodes in the expert data" in wing_deviation(data)
+    assert "lift loss 0.06-0.3" in _airframes(data)
 
 
 def test_model_card_names_the_dihedral_fault_rounds_and_only_when_there_are_some():
@@ -1144,6 +1204,8 @@ def test_manifest_paths_stay_relative_when_runs_is_a_link_to_another_disk(tmp_pa
     ("dagger", "airframe_jam", 2.0, "dagger round 8"),
     ("dataset", "airframe_dihedral_min_scale", 0.7, "dataset"),
     ("dagger", "airframe_dihedral", 1.5, "dagger round 9"),
+    ("dataset", "airframe_wing_max_loss", 0.9, "dataset"),
+    ("dagger", "airframe_wing", 1.2, "dagger round 9"),
 ])
 def test_a_bad_airframe_share_is_refused_before_anything_runs(tmp_path, capsys, stage, key, value, where):
     """workflows validate names the stage, the first round and the key of an airframe mixture that no

@@ -553,6 +553,38 @@ def test_auxiliary_head_arms_change_only_what_their_headers_say():
         assert not arm["manifest"].startswith("artifacts/")
 
 
+def test_wing_arm_is_the_shipped_recipe_with_two_rounds_of_semi_wing_damage():
+    """train_dt_wing.yaml: train_dt.yaml's keys but for its folder, two more rounds (21-22) that damage a
+    semi-wing in 45 % of the randomized flights and weigh their data ten times; rounds 1-20 draw what the
+    shipped recipe's drew, and it exports outside artifacts/."""
+    from dataclasses import asdict
+
+    from workflows.pipeline import _round_airframe_keys, _round_train_config
+
+    ship, wing = (load_workflow(n)[0] for n in ("train_dt.yaml", "train_dt_wing.yaml"))
+    a, b = asdict(ship), asdict(wing)
+    assert b["dataset"] == a["dataset"] and {k for k in a["train"] if a["train"][k] != b["train"][k]} == {"out"}
+    assert {k for k in a["dagger"] if a["dagger"][k] != b["dagger"][k]} == {
+        "rounds", "airframe_wing", "airframe_wing_from_round", "part_weight", "part_weight_from_round"}
+    assert (b["dagger"]["rounds"], b["dagger"]["airframe_wing"], b["dagger"]["part_weight"]) == (22, 0.45, 10.0)
+    assert b["dagger"]["out"] == a["dagger"]["out"]  # rounds 1-20's data are the shipped recipe's
+    for i in range(1, 21):
+        assert _round_airframe_keys(wing.dagger, wing.dataset, i) == _round_airframe_keys(ship.dagger, ship.dataset, i)
+        assert _round_train_config(wing.dagger, _dt_config(ship), i) == _round_train_config(
+            ship.dagger, _dt_config(ship), i)
+    r21 = _round_airframe_keys(wing.dagger, wing.dataset, 21)
+    assert r21 == {**_round_airframe_keys(ship.dagger, ship.dataset, 20), "airframe_wing": 0.45,
+                   "airframe_wing_min_loss": 0.06, "airframe_wing_max_loss": 0.36}
+    assert all(not str(v).startswith("artifacts/") for v in b["export"].values() if isinstance(v, str))
+    assert not b["manifest"].startswith("artifacts/")
+
+
+def _dt_config(pl):
+    from workflows.pipeline import _learner
+
+    return _learner(pl)[1]
+
+
 def test_aux_ablation_flies_the_shipped_dt_beside_each_step_that_led_to_it():
     """aux_ablation.yaml: the shipped DT, the DT shipped before it (train_dt_fe.yaml's export) and the
     rounds the README names, each where `workflows export-round PIPELINE --round I` (or `--average`, for the

@@ -403,6 +403,17 @@ def wing_deviation(dt: dict) -> str:
                       f"{r['late_part_weight']:g} times any earlier part's." for r in rounds if r.get("late_parts")))
 
 
+def restart_deviation(dt: dict) -> str:
+    """The deviation bullet of a DT whose DAgger rounds restart from a weight average of earlier rounds
+    (dagger.restart_from), or "" if none do."""
+    r = next((r for r in dt.get("dagger_rounds") or [] if r.get("restarted_from")), None)
+    if r is None:
+        return ""
+    return (f"Round {r['round']} is flown by, and fine-tunes from, the {_average_name(r['restarted_from'])} "
+            f"instead of round {int(r['round']) - 1}, and the rounds after it continue from it: its data lie on "
+            "the states that average flies.")
+
+
 def _average_name(a: dict) -> str:
     return "average of rounds " + ", ".join(f"{r} ({w:g})" for r, w in zip(a["rounds"], a["weights"], strict=True))
 
@@ -732,8 +743,8 @@ def render(manifest: dict, summary: dict, summary_path: str, ablation: dict | No
     if ablation is not None:
         lines += [""] + ablation_lines(ablation, ablation_path)
     deviations = DEVIATIONS + ((jam_deviation(dt),) if (dt.get("airframes") or {}).get("jam") else ())
-    deviations += tuple(d for d in (engine_deviation(dt), dihedral_deviation(dt), wing_deviation(dt))
-                        if d) + round_deviations(dt)
+    deviations += tuple(d for d in (engine_deviation(dt), dihedral_deviation(dt), wing_deviation(dt),
+                                    restart_deviation(dt)) if d) + round_deviations(dt)
     deviations += tuple(d for d in (aux_deviation(dt), envelope_deviation(dt), average_deviation(dt),
                                     polish_deviation(dt), gate_deviation(dt)) if d)
     lines += ["", "## Deviations from the paper", ""] + [f"- {d}" for d in deviations]

@@ -204,6 +204,14 @@ class DaggerStage:
     """share of randomized flights with a damaged semi-wing (DatasetStage.airframe_wing) in the rounds
     from ``airframe_wing_from_round`` on (None: the dataset's share in every round)"""
     airframe_wing_from_round: int = 1
+    restart_from: WeightAverage | None = None
+    """a weight average of earlier rounds (``{rounds: [15, 18], weights: [0.3, 0.7]}``, the gate's pick)
+    that flies round ``restart_round`` and starts its fine-tuning, in place of the round before it; the
+    rounds after it continue from it. DAgger labels the states its flyer visits: two rounds of semi-wing
+    damage flown by round 20, which loses every semi-wing case, taught the gate's average a flight it
+    does not fly (its polish: -389.0 on the semi-wing cases against -147.9 from data the average flew;
+    README). None: each round continues the one before"""
+    restart_round: int = 0
     part_weight: float = 1.0
     """in the fine-tuning of the rounds from ``part_weight_from_round`` on and in the polish: each of
     those rounds' data gives ``part_weight`` times as many windows as any part before them
@@ -378,8 +386,23 @@ def check_rl_pipeline(pl: Pipeline, path: Path) -> None:
 
 
 DT_ONLY_DAGGER_KEYS: tuple[str, ...] = ("burn_in_weight", "jam_window_fraction", "command_margin", "fine_errors",
-                                         "lyapunov_reference", "part_weight")
+                                         "lyapunov_reference", "part_weight", "restart_from")
 """``dagger:`` keys of the DT's model or loss (with their ``*_from_round``), not of a baseline's"""
+
+
+def _check_weight_average(avg: WeightAverage, where: str, first: int, last: int, which: str) -> None:
+    """Two or more distinct, increasing rounds in first..last, one positive weight each, summing to 1;
+    UsageError naming ``where`` and the value otherwise."""
+    if len(avg.rounds) < 2 or len(avg.weights) != len(avg.rounds):
+        raise UsageError(f"{where}: rounds {avg.rounds!r} and weights {avg.weights!r}: two or more rounds, "
+                         "one weight each")
+    if sorted(set(avg.rounds)) != list(avg.rounds) or not all(first <= r <= last for r in avg.rounds):
+        raise UsageError(f"{where}: rounds {avg.rounds!r} must be distinct and increasing, in {first}..{last} "
+                         f"({which})")
+    try:
+        check_average(len(avg.rounds), avg.weights)
+    except ValueError as e:
+        raise UsageError(f"{where}: {e}") from None
 
 
 def check_dagger_stage(pl: Pipeline, path: Path) -> None:
@@ -410,6 +433,19 @@ def check_dagger_stage(pl: Pipeline, path: Path) -> None:
             if getattr(dg, key) != getattr(defaults, key):
                 raise UsageError(f"{path}: dagger.{key}: {getattr(dg, key)!r} is for the DT's rounds only "
                                  f"(train.model: {pl.train.model})")
+    if dg.restart_from is not None:
+        where = f"{path}: dagger.restart_from"
+        ra = dg.restart_from
+        if not 2 <= dg.restart_round <= dg.rounds:
+            raise UsageError(f"{path}: dagger.restart_round: {dg.restart_round!r} must be a round after the first, "
+                             f"in 2..{dg.rounds}")
+        _check_weight_average(ra, where, 1, dg.restart_round - 1, "rounds before restart_round")
+        if dg.integral_action is not None and len({r >= dg.integral_action_from_round
+                                                   for r in (*ra.rounds, dg.restart_round)}) > 1:
+            raise UsageError(f"{where}: rounds {ra.rounds!r} and round {dg.restart_round} fly with and without the "
+                             f"integral action (from round {dg.integral_action_from_round})")
+    elif dg.restart_round:
+        raise UsageError(f"{path}: dagger.restart_round: {dg.restart_round!r} needs dagger.restart_from")
     if not (math.isfinite(dg.part_weight) and dg.part_weight > 0.0):
         raise UsageError(f"{path}: dagger.part_weight: {dg.part_weight!r} must be a number > 0")
     if dg.part_weight != 1.0 and not 1 <= dg.part_weight_from_round <= dg.rounds:
@@ -443,17 +479,7 @@ def check_dagger_stage(pl: Pipeline, path: Path) -> None:
         where = f"{path}: dagger.validation_averages[{k}]"
         if dg.validation_episodes <= 0:
             raise UsageError(f"{where}: needs a validation stage (validation_episodes > 0)")
-        if len(avg.rounds) < 2 or len(avg.weights) != len(avg.rounds):
-            raise UsageError(f"{where}: rounds {avg.rounds!r} and weights {avg.weights!r}: two or more rounds, "
-                             "one weight each")
-        if sorted(set(avg.rounds)) != list(avg.rounds) or not all(
-                max(1, dg.validation_from_round) <= r <= dg.rounds for r in avg.rounds):
-            raise UsageError(f"{where}: rounds {avg.rounds!r} must be distinct and increasing, in "
-                             f"{max(1, dg.validation_from_round)}..{dg.rounds} (rounds that may ship)")
-        try:
-            check_average(len(avg.rounds), avg.weights)
-        except ValueError as e:
-            raise UsageError(f"{where}: {e}") from None
+        _check_weight_average(avg, where, max(1, dg.validation_from_round), dg.rounds, "rounds that may ship")
         if dg.integral_action is not None and len({r >= dg.integral_action_from_round for r in avg.rounds}) > 1:
             raise UsageError(f"{where}: rounds {avg.rounds!r} fly with and without the integral action (from round "
                              f"{dg.integral_action_from_round}); only rounds flown alike can be averaged")
@@ -751,6 +777,9 @@ def _dagger_rounds(dg: DaggerStage, learner: _Learner, d: DatasetStage, folders:
         rdir.mkdir(parents=True, exist_ok=True)
         student = rdir / "student.onnx"
         round_cfg = learner.round_config(i)
+        if dg.restart_from is not None and i == dg.restart_round:
+            prev = _average_checkpoint(run_dir, dg.restart_from)
+            log(f"  dagger round {i} flies and continues the {dg.restart_from.label()}")
         beta = dg.teacher_fraction * dg.teacher_fraction_decay ** (i - 1)
         ds_i = _resolve(base, dg.out) / f"round-{i}"
         log(f"  dagger round {i}/{dg.rounds}: {dg.episodes} episodes, teacher flies {beta:.0%} of steps -> {ds_i}")
@@ -780,6 +809,9 @@ def _dagger_rounds(dg: DaggerStage, learner: _Learner, d: DatasetStage, folders:
                       **({k: airframes[k] for k in ("airframe_wing", "airframe_wing_min_loss",
                                                     "airframe_wing_max_loss")}
                          if "airframe_wing" in airframes else {}),
+                      **({"restarted_from": {"rounds": list(dg.restart_from.rounds),
+                                             "weights": list(dg.restart_from.weights)}}
+                         if dg.restart_from is not None and i == dg.restart_round else {}),
                       **learner.round_notes(round_cfg)})
         folders.append(ds_i)
         with clock(f"dagger round {i}: fine-tune"):
@@ -1027,16 +1059,23 @@ def _lost(v: dict) -> str:
     return f" (lost: {lost})" if lost else ""
 
 
-def _average_candidate(learner: _Learner, run_dir: Path, avg: WeightAverage) -> _Candidate:
-    """The gate's candidate of a weight average: its checkpoint (written once, in ``run_dir``) and its
-    student, exported as the last of its rounds is on its own (its next round's change not added), keyed
-    to that round."""
+def _average_checkpoint(run_dir: Path, avg: WeightAverage) -> Path:
+    """The folder of a weight average's checkpoint, written once in ``run_dir`` (the gate's candidate and a
+    restart of the rounds share it)."""
     from training.average import average_checkpoints
 
     folder = run_dir / avg.folder_name()
     ckpt = folder / "checkpoint.pt"
     if not ckpt.exists():
         average_checkpoints([run_dir / f"round-{r}" / "checkpoint.pt" for r in avg.rounds], list(avg.weights), ckpt)
+    return folder
+
+
+def _average_candidate(learner: _Learner, run_dir: Path, avg: WeightAverage) -> _Candidate:
+    """The gate's candidate of a weight average: its checkpoint (written once, in ``run_dir``) and its
+    student, exported as the last of its rounds is on its own (its next round's change not added), keyed
+    to that round."""
+    folder = _average_checkpoint(run_dir, avg)
     student = folder / "student_out.onnx"
     if not student.exists():  # the checkpoint carries its rounds' integral action, as a round's own does
         tmp = folder / ".student_out.onnx.tmp"

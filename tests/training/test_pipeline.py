@@ -1270,6 +1270,68 @@ def test_a_weight_average_of_rounds_is_a_gate_candidate_and_ships_where_it_flies
     assert exported.count(("average-r2w0.25-r3w0.75", {})) == 1  # exported once, then kept
 
 
+def test_a_restart_flies_and_continues_a_weight_average_of_earlier_rounds(tmp_path, monkeypatch):
+    """dagger.restart_from: round 3 is flown by the average of rounds 1 and 2 (its student exported from the
+    average's folder) and fine-tunes from its checkpoint; round 4 continues round 3; the round's manifest
+    entry names the average; without it each round continues the one before."""
+    import torch
+
+    import training.collect
+    from workflows import pipeline
+    from workflows.pipeline import DaggerStage, DatasetStage, WeightAverage
+
+    exported, inits = [], []
+
+    def export(folder, path, controller_id, **kw):
+        exported.append(Path(folder).name)
+        path.write_bytes(f"student of {Path(folder).name}".encode())
+
+    def train(folders, out, cfg, log=None, init_checkpoint=None):
+        inits.append(Path(init_checkpoint).parent.name)
+        torch.save({"model": {"w": torch.full((2,), float(len(folders)))}}, Path(out) / "checkpoint.pt")
+        return {}
+
+    monkeypatch.setattr(training.collect, "collect", lambda cfg, out, command=None: {
+        "n_steps": 10, "n_episodes": 1, "shards": [], "dataset_sha256": "0" * 64})
+    learner = pipeline._Learner(train, export, lambda i: None)
+    torch.save({"model": {"w": torch.zeros(2)}}, tmp_path / "checkpoint.pt")
+    d = DatasetStage(out="data", steps=20)
+    avg = WeightAverage(rounds=[1, 2], weights=[0.5, 0.5])
+    dg = DaggerStage(out="dagger", rounds=4, restart_from=avg, restart_round=3)
+    _, _, parts, _, _, _ = pipeline._dagger_rounds(dg, learner, d, [tmp_path / "data"], tmp_path, tmp_path,
+                                                   tmp_path / "x.yaml", log=lambda m: None)
+    assert exported == [tmp_path.name, "round-1", "average-r1w0.5-r2w0.5", "round-3"]
+    assert inits == [tmp_path.name, "round-1", "average-r1w0.5-r2w0.5", "round-3"]
+    ck = torch.load(tmp_path / "average-r1w0.5-r2w0.5" / "checkpoint.pt", weights_only=False)
+    assert torch.allclose(ck["model"]["w"], torch.full((2,), 0.5 * 2 + 0.5 * 3))  # rounds 1 and 2 trained on 2, 3
+    assert parts[2]["restarted_from"] == {"rounds": [1, 2], "weights": [0.5, 0.5]}
+    assert not any("restarted_from" in p for i, p in enumerate(parts) if i != 2)
+    exported.clear()
+    inits.clear()
+    other = tmp_path / "plain"
+    other.mkdir()
+    torch.save({"model": {"w": torch.zeros(2)}}, other / "checkpoint.pt")
+    pipeline._dagger_rounds(DaggerStage(out="dagger2", rounds=3), learner, d, [other / "data"], other, other,
+                            other / "x.yaml", log=lambda m: None)
+    assert exported == ["plain", "round-1", "round-2"] and inits == exported
+
+
+@pytest.mark.parametrize("keys, message", [
+    ("restart_from: {rounds: [13, 14], weights: [0.5, 0.5]}\n  restart_round: 1", "restart_round: 1"),
+    ("restart_from: {rounds: [13, 14], weights: [0.5, 0.5]}\n  restart_round: 14", "rounds before restart_round"),
+    ("restart_from: {rounds: [13, 14], weights: [0.5, 0.6]}\n  restart_round: 15", "sum to 1"),
+    ("restart_from: {rounds: [13, 14], weights: [0.5, 0.5]}\n  restart_round: 15", "with and without the integral"),
+    ("restart_round: 15", "needs dagger.restart_from"),
+])
+def test_a_bad_restart_is_refused_before_anything_runs(tmp_path, capsys, keys, message):
+    text = (Path(__file__).parents[2] / "workflows/library/train_dt_fe.yaml").read_text()
+    path = tmp_path / "bad.yaml"
+    path.write_text(text.replace("\ndagger:\n", "\ndagger:\n  " + keys + "\n"))
+    assert main(["validate", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert message in err and str(path) in err
+
+
 def test_export_round_exports_a_declared_weight_average_as_the_gate_flies_it(tmp_path, monkeypatch, capsys):
     """export-round --average 15:0.3,18:0.7: the average of train_dt.yaml's gate, its checkpoint averaged in
     the training folder (as the gate averages it), exported with the pipeline's envelope into an FMU with a

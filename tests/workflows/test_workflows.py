@@ -555,8 +555,8 @@ def test_auxiliary_head_arms_change_only_what_their_headers_say():
 
 def test_wing_arm_is_the_shipped_recipe_with_two_rounds_of_semi_wing_damage():
     """train_dt_wing.yaml: train_dt.yaml's keys but for its folder, two more rounds (21-22) that damage a
-    semi-wing in 45 % of the randomized flights and weigh their data ten times; rounds 1-20 draw what the
-    shipped recipe's drew, and it exports outside artifacts/."""
+    semi-wing in 45 % of the randomized flights and weigh their data ten times, the first flown by the shipped
+    recipe's gate average; rounds 1-20 draw what the shipped recipe's drew, and it exports outside artifacts/."""
     from dataclasses import asdict
 
     from workflows.pipeline import _round_airframe_keys, _round_train_config
@@ -565,7 +565,10 @@ def test_wing_arm_is_the_shipped_recipe_with_two_rounds_of_semi_wing_damage():
     a, b = asdict(ship), asdict(wing)
     assert b["dataset"] == a["dataset"] and {k for k in a["train"] if a["train"][k] != b["train"][k]} == {"out"}
     assert {k for k in a["dagger"] if a["dagger"][k] != b["dagger"][k]} == {
-        "rounds", "airframe_wing", "airframe_wing_from_round", "part_weight", "part_weight_from_round"}
+        "rounds", "airframe_wing", "airframe_wing_from_round", "part_weight", "part_weight_from_round",
+        "restart_from", "restart_round"}
+    # round 21 flies and continues the gate's average of the shipped recipe (its data on that network's states)
+    assert (b["dagger"]["restart_from"], b["dagger"]["restart_round"]) == (a["dagger"]["validation_averages"][0], 21)
     assert (b["dagger"]["rounds"], b["dagger"]["airframe_wing"], b["dagger"]["part_weight"]) == (22, 0.45, 10.0)
     assert b["dagger"]["out"] == a["dagger"]["out"]  # rounds 1-20's data are the shipped recipe's
     for i in range(1, 21):

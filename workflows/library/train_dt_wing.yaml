@@ -10,9 +10,16 @@
 # Rounds 1-20 are train_dt.yaml's (runs/train/dt_dih's round folders, copied into
 # runs/train/dt_wing, resume). In this arm the matrix's damaged_wing (a lift loss of 0.3 on the
 # right) lies inside the training family: it is no longer a fault the student never trained on.
+# Round 21 is flown by, and fine-tunes from, the gate's 0.3 / 0.7 average of rounds 15 and 18
+# (dagger.restart_from), so that its data lie on that network's states: the scratch data were flown
+# by it. Without the restart (commit 1db6a42; its outputs kept in runs/wing_offpolicy/) rounds 21 and
+# 22 were flown by rounds 20 and 21, which lose 10 and 9 of the gate's 10 semi-wing cases; 18 of
+# each round's 100 flights crashed, and the gate's polish of the average on that data flew the
+# semi-wing cases at -389.0 (the shipped polish -148.8; the same polish on data the average flew
+# -147.9), its aileron gap there 0.171, 550 cases -189.2 with one lost (the shipped -135.7, none).
 workflow: train_dt_wing
 kind: pipeline
-description: train_dt.yaml's recipe with two more DAgger rounds (21-22) in which 45 % of the randomized flights damage a semi-wing from a random time (a random lift loss 0.06-0.36, either side, drawn before the other faults), their data weighed ten times any earlier part's in their fine-tuning and in the polish; the same gate, polish and envelope, exports under runs/wing/ (a candidate, not the shipped DT).
+description: train_dt.yaml's recipe with two more DAgger rounds (21-22) in which 45 % of the randomized flights damage a semi-wing from a random time (a random lift loss 0.06-0.36, either side, drawn before the other faults), their data weighed ten times any earlier part's in their fine-tuning and in the polish, round 21 flown by and fine-tuned from the gate's average of rounds 15 and 18; the same gate, polish and envelope, exports under runs/wing/ (a candidate, not the shipped DT).
 dataset:
   out: runs/data/expert_jam
   episodes: 600
@@ -68,6 +75,8 @@ dagger:
   airframe_wing_from_round: 21
   part_weight: 10.0
   part_weight_from_round: 21
+  restart_from: {rounds: [15, 18], weights: [0.3, 0.7]}
+  restart_round: 21
   validation_episodes: 10
   validation_from_round: 15
   validation_final_episodes: 50

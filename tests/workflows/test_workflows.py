@@ -566,7 +566,8 @@ def test_wing_arm_is_the_shipped_recipe_with_two_rounds_of_semi_wing_damage():
     assert b["dataset"] == a["dataset"] and {k for k in a["train"] if a["train"][k] != b["train"][k]} == {"out"}
     assert {k for k in a["dagger"] if a["dagger"][k] != b["dagger"][k]} == {
         "rounds", "airframe_wing", "airframe_wing_from_round", "part_weight", "part_weight_from_round",
-        "restart_from", "restart_round"}
+        "restart_from", "restart_round", "lyapunov_reference", "lyapunov_reference_from_round"}
+    assert (b["dagger"]["lyapunov_reference"], b["dagger"]["lyapunov_reference_from_round"]) == ("label", 21)
     # round 21 flies and continues the gate's average of the shipped recipe (its data on that network's states)
     assert (b["dagger"]["restart_from"], b["dagger"]["restart_round"]) == (a["dagger"]["validation_averages"][0], 21)
     assert (b["dagger"]["rounds"], b["dagger"]["airframe_wing"], b["dagger"]["part_weight"]) == (22, 0.45, 10.0)

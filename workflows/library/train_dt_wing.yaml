@@ -77,6 +77,8 @@ dagger:
   part_weight_from_round: 21
   restart_from: {rounds: [15, 18], weights: [0.3, 0.7]}
   restart_round: 21
+  lyapunov_reference: label
+  lyapunov_reference_from_round: 21
   validation_episodes: 10
   validation_from_round: 15
   validation_final_episodes: 50

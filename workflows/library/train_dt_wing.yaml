@@ -17,6 +17,14 @@
 # each round's 100 flights crashed, and the gate's polish of the average on that data flew the
 # semi-wing cases at -389.0 (the shipped polish -148.8; the same polish on data the average flew
 # -147.9), its aileron gap there 0.171, 550 cases -189.2 with one lost (the shipped -135.7, none).
+# With the restart (commit 3521b0d; runs/wing_restart/) rounds 21 and 22 lose all 10 semi-wing
+# cases (-244.7, -239.5 over the 110), the polish -192.9 (semi-wing -352.4, one lost). With the
+# hinge at the label in rounds 21-22 too (this file; runs/wing/, run once 2026-12-24 on the 2-core
+# machine, 28 min on top of the shipped recipe's rounds): rounds 21 and 22 -245.4 and -238.9 (all 10
+# semi-wing lost), the polish -196.6 (semi-wing -387.5, 2 lost), and the 550 cases fly the average
+# (-203.1, 16 jammed-aileron lost), which the run exports. None of them flies the semi-wing damage
+# as the shipped DT does: the rounds draw the family at 45 % beside every other fault; the scratch
+# data that helped had one round of the family alone (60 %) and one at 30 % with the others.
 workflow: train_dt_wing
 kind: pipeline
 description: train_dt.yaml's recipe with two more DAgger rounds (21-22) in which 45 % of the randomized flights damage a semi-wing from a random time (a random lift loss 0.06-0.36, either side, drawn before the other faults), their data weighed ten times any earlier part's in their fine-tuning and in the polish, round 21 flown by and fine-tuned from the gate's average of rounds 15 and 18; the same gate, polish and envelope, exports under runs/wing/ (a candidate, not the shipped DT).

@@ -177,7 +177,8 @@ class TrainDTConfig:
     their windows weighs that much more). A fault family that only the newest rounds fly is a few
     percent of the data otherwise: measured on the semi-wing damage, a fine-tune with one round of
     the wing-damage family at its balanced share moved the student's aileron gap there from 0.078 to
-    0.076, at ten times that share to 0.048 (README, "What the remaining label gap is")"""
+    0.076; two such rounds at ten times their share, with a fine-tune at the rounds' rate before the
+    polish, to 0.047 (README, "What the remaining label gap is")"""
     burn_in_weight: float = 0.0
     """loss weight of the burn-in steps of a mid-flight window, whose context is cut short. 0 scores
     only the exact steps; > 0 also teaches flying on a shorter history (as at a flight's start) and

@@ -207,10 +207,11 @@ class DaggerStage:
     restart_from: WeightAverage | None = None
     """a weight average of earlier rounds (``{rounds: [15, 18], weights: [0.3, 0.7]}``, the gate's pick)
     that flies round ``restart_round`` and starts its fine-tuning, in place of the round before it; the
-    rounds after it continue from it. DAgger labels the states its flyer visits: two rounds of semi-wing
-    damage flown by round 20, which loses every semi-wing case, taught the gate's average a flight it
-    does not fly (its polish: -389.0 on the semi-wing cases against -147.9 from data the average flew;
-    README). None: each round continues the one before"""
+    rounds after it continue from it, and the round's manifest entry names it. DAgger labels the states
+    its flyer visits, so a new fault kind's rounds can be flown by the network the gate picked instead of
+    by the last round (measured on train_dt_wing.yaml: not enough by itself; the semi-wing cases flew at
+    -389.0 off the last round's flights and -352.4 off the average's, README). None: each round
+    continues the one before"""
     restart_round: int = 0
     part_weight: float = 1.0
     """in the fine-tuning of the rounds from ``part_weight_from_round`` on and in the polish: each of

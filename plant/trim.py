@@ -427,6 +427,32 @@ def _problem(full: Mapping[str, float]) -> _Problem:
     return prob
 
 
+_CONFIGURATIONS: dict[tuple[float, ...], Configuration] = {}
+_CONFIGURATIONS_KEPT = 64
+
+
+def _configuration(full: Mapping[str, float], h_ft: float) -> Configuration:
+    """JSBSim's configuration for the airframe ``full`` at altitude ``h_ft``, read from a fresh JSBSim
+    and kept per process (the teacher's retries of a failed trim ask again at the same altitude).
+
+    Its mass properties follow the parameters, its atmosphere and gravity the altitude; none of it
+    depends on the airspeed, heading or attitude of the initial state (tests/plant/test_trim.py)."""
+    key = (float(h_ft), *(full[n] for n in parameters.PARAMETER_NAMES))
+    cfg = _CONFIGURATIONS.get(key)
+    if cfg is None:
+        with Simulator() as sim:
+            sim.initialize(InitialState(h_ft=h_ft, u_fps=CONFIGURATION_U_FPS), Controls(), full)
+            cfg = read_configuration(sim)
+        if len(_CONFIGURATIONS) >= _CONFIGURATIONS_KEPT:
+            _CONFIGURATIONS.pop(next(iter(_CONFIGURATIONS)))
+        _CONFIGURATIONS[key] = cfg
+    return cfg
+
+
+CONFIGURATION_U_FPS = 300.0
+"""Airspeed of the JSBSim state the configuration is read at (any flyable value reads the same)."""
+
+
 def trim(
     h_ft: float,
     vt_fps: float,
@@ -448,11 +474,8 @@ def trim(
     full = parameters.validate(parameters.compose(parameters.validate(params or {}),
                                                   get_scenario(scenario).parameters))
 
-    with Simulator() as sim:
-        state0 = InitialState(h_ft=h_ft, u_fps=vt_fps, psi_rad=psi_rad)
-        sim.initialize(state0, Controls(), full)
-        cfg = read_configuration(sim)
-
+    cfg = _configuration(full, h_ft)
+    with Simulator() as sim:  # every JSBSim check below initializes it afresh
         prob = _problem(full)
         pv = _parameter_vector(full, cfg, h_ft, vt_fps, psi_rad)
         lo, hi = _bounds(full)

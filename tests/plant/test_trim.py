@@ -247,3 +247,36 @@ def test_built_problem_is_shared_by_configurations_and_keeps_no_state():
     np.testing.assert_allclose(after_others.A, fresh.A, atol=1e-9)
     assert (after_others.alpha_rad, after_others.beta_rad) == pytest.approx((fresh.alpha_rad, fresh.beta_rad),
                                                                              abs=1e-12)
+
+
+def test_configuration_is_read_once_per_airframe_and_altitude(monkeypatch):
+    """The trim reads JSBSim's configuration at (airframe, altitude) and keeps it: at that altitude
+    it reads the same bit for bit whatever the airspeed, heading and attitude of the state, and a
+    trim with a kept configuration equals one that reads it afresh (the teacher's retries of a failed
+    trim ask three airspeeds at one altitude)."""
+    import plant.trim as trim_module
+    from plant import parameters
+    from plant.sim import Controls, InitialState
+
+    full = parameters.validate({"weight": 0.8, "cg.x": 1.1, "cg.z": 0.9})
+    for h in (900.0, 14000.0, 23500.0):
+        reads = []
+        for u, psi, theta in ((180.0, -2.5, 0.15), (420.0, 1.0, -0.1), (300.0, 0.0, 0.0)):
+            with Simulator() as sim:
+                sim.initialize(InitialState(h_ft=h, u_fps=u, psi_rad=psi, theta_rad=theta), Controls(), full)
+                reads.append(read_configuration(sim))
+        assert reads[0] == reads[1] == reads[2]
+        assert trim_module._configuration(full, h) == reads[0]
+    assert trim_module._configuration(full, 14000.0) != trim_module._configuration(parameters.validate({}), 14000.0)
+
+    trim_module._CONFIGURATIONS.clear()
+    fresh = trim(9000.0, 290.0, params={"weight": 0.9})
+    news = []
+    monkeypatch.setattr(trim_module, "Simulator", lambda *a, **k: news.append(1) or Simulator(*a, **k))
+    kept = trim(9000.0, 290.0, params={"weight": 0.9})  # read again: the kept configuration
+    assert np.array_equal(kept.A, fresh.A) and np.array_equal(kept.B, fresh.B)
+    assert kept.controls == fresh.controls and kept.residuals == fresh.residuals
+    assert len(news) == 1  # the verification's JSBSim only: the configuration was not read again
+    for i in range(trim_module._CONFIGURATIONS_KEPT + 5):
+        trim_module._configuration(parameters.validate({}), 1000.0 + i)
+    assert len(trim_module._CONFIGURATIONS) == trim_module._CONFIGURATIONS_KEPT

@@ -204,6 +204,9 @@ class DaggerStage:
     """share of randomized flights with a damaged semi-wing (DatasetStage.airframe_wing) in the rounds
     from ``airframe_wing_from_round`` on (None: the dataset's share in every round)"""
     airframe_wing_from_round: int = 1
+    round_airframes: list[RoundAirframes] = field(default_factory=list)
+    """rounds whose fault shares differ from what the keys above give them (RoundAirframes), each
+    round at most once"""
     restart_from: WeightAverage | None = None
     """a weight average of earlier rounds (``{rounds: [15, 18], weights: [0.3, 0.7]}``, the gate's pick)
     that flies round ``restart_round`` and starts its fine-tuning, in place of the round before it; the
@@ -339,6 +342,24 @@ class WeightAverage:
 
 
 @dataclass(frozen=True)
+class RoundAirframes:
+    """One DAgger round's fault shares in place of those the other ``dagger:`` keys give it: a round of
+    one fault family alone (``{round: 21, airframe_jam: 0, airframe_engine: 0, airframe_dihedral: 0,
+    airframe_wing: 0.6}``), or a round that leaves a family out. A share not given keeps the round's
+    value; the rounds before and after it are as the other keys say."""
+
+    round: int
+    airframe_jam: float | None = None
+    airframe_jam_aileron: float | None = None
+    airframe_engine: float | None = None
+    airframe_dihedral: float | None = None
+    airframe_wing: float | None = None
+
+    def shares(self) -> dict[str, float]:
+        return {k: v for k, v in vars(self).items() if k != "round" and v is not None}
+
+
+@dataclass(frozen=True)
 class ExportStage:
     controller_id: str
     onnx: str
@@ -425,6 +446,15 @@ def check_dagger_stage(pl: Pipeline, path: Path) -> None:
         _check_airframes(pl.dataset, f"{path}: dataset")
     if dg is None:
         return
+    for k, ra in enumerate(dg.round_airframes):
+        where = f"{path}: dagger.round_airframes[{k}]"
+        if not 1 <= ra.round <= dg.rounds:
+            raise UsageError(f"{where}.round: {ra.round!r} must be a round, in 1..{dg.rounds}")
+        if ra.round in [r.round for r in dg.round_airframes[:k]]:
+            raise UsageError(f"{where}.round: round {ra.round} is given twice")
+        if not ra.shares():
+            raise UsageError(f"{where}: gives no share (airframe_jam, airframe_jam_aileron, airframe_engine, "
+                             "airframe_dihedral, airframe_wing)")
     if pl.dataset is not None:
         for i in range(1, dg.rounds + 1):
             _check_airframes(_round_dataset(dg, pl.dataset, i), f"{path}: dagger round {i}")
@@ -575,6 +605,9 @@ def _round_dataset(dg: DaggerStage, d: DatasetStage, i: int) -> DatasetStage:
         d = replace(d, airframe_dihedral=dg.airframe_dihedral)
     if dg.airframe_wing is not None and i >= dg.airframe_wing_from_round:
         d = replace(d, airframe_wing=dg.airframe_wing)
+    for ra in dg.round_airframes:
+        if ra.round == i:
+            d = replace(d, **ra.shares())
     return d
 
 

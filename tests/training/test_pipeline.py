@@ -1580,3 +1580,43 @@ def test_a_polish_needs_the_gate_and_its_lyapunov_reference_is_the_dts(tmp_path,
     assert main(["validate", str(bad)]) == 2
     assert "dagger.polish[0].lyapunov_reference: 'label' is for the DT only (train.model: lstm)" \
         in capsys.readouterr().err
+
+
+def test_a_round_of_its_own_fault_shares():
+    """dagger.round_airframes: a round flies the shares it names in place of the other keys', the rounds
+    around it as those keys say (train_dt.yaml's round-20 mix, then a round of the wing family alone,
+    then the mix again)."""
+    from workflows.pipeline import DaggerStage, DatasetStage, RoundAirframes, _round_airframe_keys
+
+    d = DatasetStage(out="x", airframe_design=0.15, airframe_sparse=0.65, airframe_jam=0.2,
+                     airframe_jam_aileron_max_norm=0.25)
+    mix = dict(airframe_jam=0.5, airframe_jam_from_round=8, airframe_jam_aileron=0.3, airframe_jam_aileron_from_round=16,
+               airframe_engine=0.3, airframe_engine_from_round=12, airframe_dihedral=0.5, airframe_dihedral_from_round=16)
+    alone = RoundAirframes(round=21, airframe_jam=0.0, airframe_engine=0.0, airframe_dihedral=0.0, airframe_wing=0.6)
+    dg = DaggerStage(out="y", rounds=22, round_airframes=[alone], **mix)
+    r20, r21, r22 = (_round_airframe_keys(dg, d, i) for i in (20, 21, 22))
+    assert r20 == r22 == _round_airframe_keys(DaggerStage(out="y", rounds=22, **mix), d, 20)
+    assert {"airframe_jam", "airframe_jam_aileron", "airframe_engine", "airframe_dihedral"} <= set(r20)
+    assert r21 == {"airframe_design": 0.15, "airframe_sparse": 0.65, "airframe_sparse_rows": 3,
+                   "airframe_wing": 0.6, "airframe_wing_min_loss": 0.06, "airframe_wing_max_loss": 0.36}
+    # a share not named keeps the round's value
+    half = DaggerStage(out="y", rounds=22, round_airframes=[RoundAirframes(round=20, airframe_dihedral=0.0)], **mix)
+    assert _round_airframe_keys(half, d, 20) == {k: v for k, v in r20.items() if "dihedral" not in k}
+
+
+@pytest.mark.parametrize("keys, message", [
+    ("round_airframes: [{round: 0, airframe_wing: 0.5}]", "round_airframes[0].round: 0 must be a round, in 1..15"),
+    ("round_airframes: [{round: 16, airframe_wing: 0.5}]", "round_airframes[0].round: 16 must be a round"),
+    ("round_airframes: [{round: 3, airframe_wing: 0.5}, {round: 3, airframe_jam: 0}]",
+     "round_airframes[1].round: round 3 is given twice"),
+    ("round_airframes: [{round: 3}]", "round_airframes[0]: gives no share"),
+    ("round_airframes: [{round: 3, airframe_wing: 1.5}]", "dagger round 3: airframe mix: wing = 1.5"),
+    ("round_airframes: [{round: 3, airframe_wings: 0.5}]", "round_airframes[0].airframe_wings: unknown key"),
+])
+def test_a_bad_round_of_its_own_is_refused_before_anything_runs(tmp_path, capsys, keys, message):
+    text = (Path(__file__).parents[2] / "workflows/library/train_dt_fe.yaml").read_text()
+    path = tmp_path / "bad.yaml"
+    path.write_text(text.replace("\ndagger:\n", "\ndagger:\n  " + keys + "\n"))
+    assert main(["validate", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert message in err and str(path) in err

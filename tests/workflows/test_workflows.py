@@ -583,6 +583,34 @@ def test_wing_arm_is_the_shipped_recipe_with_two_rounds_of_semi_wing_damage():
     assert not b["manifest"].startswith("artifacts/")
 
 
+def test_wing_alone_arm_flies_the_family_in_a_round_of_its_own():
+    """train_dt_wing_alone.yaml: train_dt_wing.yaml but for its folders and rounds 21-22's mixes: round 21
+    damages a semi-wing in 60 % of the randomized flights and draws no other fault, round 22 flies round
+    20's mix again; rounds 1-20 draw what the shipped recipe's drew, and it exports outside artifacts/."""
+    from dataclasses import asdict
+
+    from workflows.pipeline import _round_airframe_keys, _round_train_config
+
+    ship, wing, alone = (load_workflow(n)[0] for n in ("train_dt.yaml", "train_dt_wing.yaml",
+                                                        "train_dt_wing_alone.yaml"))
+    b, c = asdict(wing), asdict(alone)
+    assert c["dataset"] == b["dataset"] and {k for k in b["train"] if b["train"][k] != c["train"][k]} == {"out"}
+    assert {k for k in b["dagger"] if b["dagger"][k] != c["dagger"][k]} == {
+        "out", "airframe_wing", "airframe_wing_from_round", "round_airframes"}
+    for i in range(1, 23):
+        assert _round_train_config(alone.dagger, _dt_config(ship), i) == _round_train_config(
+            wing.dagger, _dt_config(ship), i)
+    for i in range(1, 21):
+        assert _round_airframe_keys(alone.dagger, alone.dataset, i) == _round_airframe_keys(ship.dagger, ship.dataset, i)
+    r20 = _round_airframe_keys(ship.dagger, ship.dataset, 20)
+    assert _round_airframe_keys(alone.dagger, alone.dataset, 21) == {
+        **{k: r20[k] for k in ("airframe_design", "airframe_sparse", "airframe_sparse_rows")},
+        "airframe_wing": 0.6, "airframe_wing_min_loss": 0.06, "airframe_wing_max_loss": 0.36}
+    assert _round_airframe_keys(alone.dagger, alone.dataset, 22) == r20
+    assert all(not str(v).startswith("artifacts/") for v in c["export"].values() if isinstance(v, str))
+    assert not c["manifest"].startswith("artifacts/") and c["dagger"]["out"] != b["dagger"]["out"]
+
+
 def _dt_config(pl):
     from workflows.pipeline import _learner
 

@@ -10,6 +10,10 @@
 # Rounds 1-20 are train_dt.yaml's: start from a copy of its training folder (runs/train/dt_dih into
 # runs/train/dt_wing_alone) and of its rounds' data (runs/data/dagger_dih/round-1..20 into
 # runs/data/dagger_wing_alone), which the pipeline then finds done.
+# Measured 2026-12-24 on that day's from-scratch train_dt.yaml rounds: round 21 -176.5 on the 110 cases,
+# none lost (semi-wing -137.7), the gate's pick; its polish lost 5 of 10 semi-wing cases (-219.1); on
+# the 550 cases round 21 -181.3 with 5 of 50 semi-wing flights lost; round 22 lost 3 of 10 semi-wing
+# cases (-208.8). Not shipped (README, "What the remaining label gap is").
 workflow: train_dt_wing_alone
 kind: pipeline
 description: train_dt.yaml's recipe with two more DAgger rounds, flown by and fine-tuned from the gate's average of rounds 15 and 18 - round 21 with the semi-wing damage family alone (60 % of the randomized flights, a random lift loss 0.06-0.36, either side; no jam, engine or dihedral fault), round 22 with round 20's mix again - their data weighed ten times any earlier part's in their fine-tuning and in the polish; the same gate, polish and envelope, exports under runs/wing_alone/ (a candidate, not the shipped DT).

@@ -1316,6 +1316,17 @@ def test_a_restart_flies_and_continues_a_weight_average_of_earlier_rounds(tmp_pa
     assert exported == ["plain", "round-1", "round-2"] and inits == exported
 
 
+def _assert_refused_by_validate(tmp_path, capsys, keys, message):
+    """train_dt_fe.yaml with ``keys`` added to its dagger: stage: `workflows validate` refuses it, naming
+    the file and ``message``."""
+    text = (Path(__file__).parents[2] / "workflows/library/train_dt_fe.yaml").read_text()
+    path = tmp_path / "bad.yaml"
+    path.write_text(text.replace("\ndagger:\n", "\ndagger:\n  " + keys + "\n"))
+    assert main(["validate", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert message in err and str(path) in err
+
+
 @pytest.mark.parametrize("keys, message", [
     ("restart_from: {rounds: [13, 14], weights: [0.5, 0.5]}\n  restart_round: 1", "restart_round: 1"),
     ("restart_from: {rounds: [13, 14], weights: [0.5, 0.5]}\n  restart_round: 14", "rounds before restart_round"),
@@ -1324,12 +1335,7 @@ def test_a_restart_flies_and_continues_a_weight_average_of_earlier_rounds(tmp_pa
     ("restart_round: 15", "needs dagger.restart_from"),
 ])
 def test_a_bad_restart_is_refused_before_anything_runs(tmp_path, capsys, keys, message):
-    text = (Path(__file__).parents[2] / "workflows/library/train_dt_fe.yaml").read_text()
-    path = tmp_path / "bad.yaml"
-    path.write_text(text.replace("\ndagger:\n", "\ndagger:\n  " + keys + "\n"))
-    assert main(["validate", str(path)]) == 2
-    err = capsys.readouterr().err
-    assert message in err and str(path) in err
+    _assert_refused_by_validate(tmp_path, capsys, keys, message)
 
 
 def test_export_round_exports_a_declared_weight_average_as_the_gate_flies_it(tmp_path, monkeypatch, capsys):
@@ -1614,9 +1620,4 @@ def test_a_round_of_its_own_fault_shares():
     ("round_airframes: [{round: 3, airframe_wings: 0.5}]", "round_airframes[0].airframe_wings: unknown key"),
 ])
 def test_a_bad_round_of_its_own_is_refused_before_anything_runs(tmp_path, capsys, keys, message):
-    text = (Path(__file__).parents[2] / "workflows/library/train_dt_fe.yaml").read_text()
-    path = tmp_path / "bad.yaml"
-    path.write_text(text.replace("\ndagger:\n", "\ndagger:\n  " + keys + "\n"))
-    assert main(["validate", str(path)]) == 2
-    err = capsys.readouterr().err
-    assert message in err and str(path) in err
+    _assert_refused_by_validate(tmp_path, capsys, keys, message)

@@ -39,10 +39,11 @@ from training.dataset import (
     PRIV_COLS,
     DatasetError,
     arrow_schema,
+    dataset_content_hash,
     dataset_hash,
     write_shard,
 )
-from training.provenance import git_commit, sha256_file
+from training.provenance import git_commit, machine, sha256_file
 from training.teacher import LqrTeacher, teacher_preset
 
 _LYAP_TRUE = ("h_ft", "psi_rad", "vt_fps", "phi_rad", "p_rad_s", "q_rad_s", "r_rad_s")
@@ -274,6 +275,11 @@ def _write_manifest(folder: Path, manifest: dict) -> None:
     manifest["n_steps"] = int(sum(s["rows"] for s in manifest["shards"]))
     manifest["n_episodes"] = int(sum(s["episodes"] for s in manifest["shards"]))
     manifest["dataset_sha256"] = dataset_hash(manifest)
+    content = dataset_content_hash(manifest)
+    if content is not None:
+        manifest["dataset_content_sha256"] = content
+    else:
+        manifest.pop("dataset_content_sha256", None)
     tmp = folder / ".manifest.json.tmp"
     tmp.write_text(json.dumps(manifest, indent=1, sort_keys=True))
     tmp.replace(folder / "manifest.json")
@@ -293,6 +299,7 @@ def collect(cfg: CollectConfig, folder: str | Path, workers: int | None = None, 
         manifest = {"format": FORMAT_VERSION, "config": asdict(cfg), "config_sha256": cfg.config_sha256(),
                     "seed": cfg.seed, "teacher": "training.teacher.LqrTeacher",
                     "teacher_config": asdict(teacher_preset(cfg.teacher)), "code_commit": git_commit(),
+                    "machine": machine(),
                     "command": command or " ".join(sys.argv), "schema": [f.name for f in arrow_schema()],
                     "shards": []}
     done = {s["file"] for s in manifest["shards"]}

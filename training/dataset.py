@@ -1,8 +1,9 @@
 """The expert dataset: format, schema, manifest, and a loader that refuses corrupt data.
 
 Layout of a dataset folder:
-  manifest.json         format version, schema, collection config, seed, command, code commit,
-                        and per shard: file name, rows, episodes, sha256
+  manifest.json         format version, schema, collection config, seed, command, code commit, the
+                        machine, and per shard: file name, rows, episodes, sha256 (of the file) and
+                        content_sha256 (of its columns' values, whichever parquet writer stored them)
   shard-00000.parquet   one row per control step (0.1 s), episodes never split across shards
 
 Columns (units in plant/signals.py):
@@ -87,7 +88,32 @@ def write_shard(path: Path, columns: dict[str, np.ndarray]) -> dict:
     pq.write_table(table, tmp, compression="zstd")
     tmp.replace(path)
     return {"file": path.name, "rows": table.num_rows,
-            "episodes": int(len(np.unique(columns["episode"]))), "sha256": sha256_file(path)}
+            "episodes": int(len(np.unique(columns["episode"]))), "sha256": sha256_file(path),
+            "content_sha256": table_content_sha256(table)}
+
+
+def table_content_sha256(table: pa.Table) -> str:
+    """Identity of a shard's content: each column's name, type and values, in the table's order. The
+    file's own sha256 also covers how it was stored (the parquet writer names its version in the footer,
+    and compression or page layout may change with it), so two machines that collect the same steps
+    can write files of different hashes; this hash is the same wherever the values are."""
+    h = hashlib.sha256()
+    for f in table.schema:
+        col = table.column(f.name)
+        if col.null_count:
+            raise DatasetError(f"column {f.name!r} has {col.null_count} missing values")
+        values = col.to_numpy()
+        h.update(f"{f.name}:{f.type}:{len(values)}\n".encode())
+        h.update(np.ascontiguousarray(values, dtype=values.dtype.newbyteorder("<")).tobytes())
+    return h.hexdigest()
+
+
+def shard_content_sha256(path: Path) -> str:
+    """``table_content_sha256`` of a shard file (for shards written before the manifest recorded it)."""
+    try:
+        return table_content_sha256(pq.read_table(path))
+    except (pa.ArrowInvalid, OSError) as e:
+        raise DatasetError(f"{path}: unreadable shard: {e}") from None
 
 
 def dataset_hash(manifest: dict) -> str:
@@ -95,6 +121,18 @@ def dataset_hash(manifest: dict) -> str:
     h = hashlib.sha256()
     for s in sorted(manifest["shards"], key=lambda s: s["file"]):
         h.update(f"{s['file']}:{s['sha256']}\n".encode())
+    return h.hexdigest()
+
+
+def dataset_content_hash(manifest: dict) -> str | None:
+    """Identity of a dataset's content, as ``dataset_hash`` but from its shards' ``content_sha256``;
+    None where a shard has none (written before they were recorded)."""
+    shards = sorted(manifest["shards"], key=lambda s: s["file"])
+    if not shards or any("content_sha256" not in s for s in shards):
+        return None
+    h = hashlib.sha256()
+    for s in shards:
+        h.update(f"{s['file']}:{s['content_sha256']}\n".encode())
     return h.hexdigest()
 
 

@@ -1,5 +1,5 @@
 """Provenance helpers shared by every writer of a manifest or a result: file hashes, the code's
-git state and atomic file writes.
+git state, the machine and atomic file writes.
 
 No torch, no plant: training, workflows and the artifacts' manifests all hash, record code and
 write files the same way, from here.
@@ -9,11 +9,66 @@ from __future__ import annotations
 
 import hashlib
 import os
+import platform
 import subprocess
+import sys
 import tempfile
+from importlib import metadata
 from pathlib import Path
 
 PROJECT_ROOT = Path(__file__).resolve().parents[1]
+
+
+MACHINE_PACKAGES = ("numpy", "pyarrow", "onnx", "onnxruntime", "torch", "jsbsim", "casadi", "scipy")
+"""the packages whose versions can change what a pipeline computes or writes"""
+
+
+CPU_FEATURES = ("sse4_2", "avx", "avx2", "fma", "f16c", "avx512f", "avx512bw", "avx512vl", "avx512_vnni",
+                "avx512_bf16", "avx512_fp16", "amx_bf16", "amx_tile", "asimd", "sve")
+"""instruction-set extensions by which math kernels choose their code paths (and so their rounding)"""
+
+
+def cpu_features() -> list[str]:
+    """Which of CPU_FEATURES the CPU has (its flags in /proc/cpuinfo); [] where they cannot be read."""
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.lower().startswith(("flags", "features")):
+                have = set(line.split(":", 1)[1].split())
+                return [f for f in CPU_FEATURES if f in have]
+    except OSError:
+        pass
+    return []
+
+
+def cpu_model() -> str:
+    """The CPU's model name (/proc/cpuinfo on Linux), else what the platform reports."""
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.lower().startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or platform.machine()
+
+
+def machine() -> dict:
+    """What a result may depend on beyond the code and its inputs: the CPU (floating-point kernels,
+    torch's and onnxruntime's among them, pick their instructions by it), the operating system, the
+    Python and the versions of MACHINE_PACKAGES (None: not installed). Where torch is loaded, also the
+    instruction set its CPU kernels use and its thread count. Imports nothing new."""
+    versions = {}
+    for name in MACHINE_PACKAGES:
+        try:
+            versions[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            versions[name] = None
+    record = {"cpu": cpu_model(), "cpu_features": cpu_features(), "logical_cpus": os.cpu_count(),
+              "platform": platform.platform(), "python": platform.python_version(), "packages": versions}
+    torch = sys.modules.get("torch")
+    if torch is not None:
+        record["torch_cpu_capability"] = torch.backends.cpu.get_cpu_capability()
+        record["torch_threads"] = torch.get_num_threads()
+    return record
 
 
 def sha256_bytes(data: bytes) -> str:

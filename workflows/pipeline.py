@@ -831,7 +831,10 @@ def _dagger_rounds(dg: DaggerStage, learner: _Learner, d: DatasetStage, folders:
                         ds_i, command=f"workflows run {wf_path}")
         crashes = sum(s.get("crashes", 0) for s in m["shards"])
         log(f"  dagger round {i}: {m['n_steps']} steps, {crashes} of {m['n_episodes']} episodes crashed")
-        parts.append({"round": i, "dataset_sha256": m["dataset_sha256"], "steps": m["n_steps"],
+        parts.append({"round": i, "dataset_sha256": m["dataset_sha256"],
+                      **({"dataset_content_sha256": m["dataset_content_sha256"]}
+                         if "dataset_content_sha256" in m else {}),
+                      "student_sha256": m["config"]["student_sha256"], "steps": m["n_steps"],
                       "episodes": m["n_episodes"], "crashed_episodes": crashes, "teacher_fraction": beta,
                       "airframe_jam": airframes.get("airframe_jam", 0.0),
                       **({k: airframes[k] for k in ("airframe_jam_aileron", "airframe_jam_aileron_max_norm")}
@@ -1154,8 +1157,9 @@ def _validation(cache: dict, cache_path: Path, onnx_file: Path, episodes: int, s
 def _write_manifest(pl: Pipeline, files: list[Path], fmu_path: Path, base: Path, wf_path: Path, wf_sha: str,
                     provenance: dict) -> None:
     """One manifest entry per artifact (sha256, path, the workflow and the command that made it, the code
-    commit, then ``provenance``), added to the pipeline's manifest."""
-    from training.provenance import code_state
+    commit, the machine (training.provenance.machine), then ``provenance``), added to the pipeline's
+    manifest."""
+    from training.provenance import code_state, machine
 
     mpath = _resolve(base, pl.manifest)
     entries = json.loads(mpath.read_text()) if mpath.is_file() else {"artifacts": {}}
@@ -1165,7 +1169,7 @@ def _write_manifest(pl: Pipeline, files: list[Path], fmu_path: Path, base: Path,
             "sha256": sha256_file(f), "path": _relative(f, base), "workflow": str(wf_path.name),
             "workflow_sha256": wf_sha,
             "command": f"workflows run {wf_path.name}", "code_commit": code["commit"], "code_dirty": code["dirty"],
-            **provenance,
+            "machine": machine(), **provenance,
         }
         if f == fmu_path:
             entries["artifacts"][f.name]["platforms"] = list(pl.export.platforms)
@@ -1316,6 +1320,8 @@ def _run_student_pipeline(pl: Pipeline, wf_path: Path, wf_sha: str, base: Path, 
     _write_manifest(pl, files, fmu_path, base, wf_path, wf_sha, {
         "dataset_code_commit": manifest.get("code_commit"),
         "dataset_sha256": manifest["dataset_sha256"], "dataset_steps": manifest["n_steps"],
+        **({"dataset_content_sha256": manifest["dataset_content_sha256"]} if "dataset_content_sha256" in manifest
+           else {}),
         "training_steps": total_steps, "controller_id": e.controller_id,
         "dagger_rounds": dagger_parts, "first_training_validation": first_validation, "teacher": d.teacher,
         "airframes": {k.removeprefix("airframe_"): v for k, v in d.airframe_keys().items()},
@@ -1430,8 +1436,9 @@ def _export_average(pl: Pipeline, wf_path: Path, wf_sha: str, avg: WeightAverage
 def _finish_export(pl: Pipeline, wf_path: Path, wf_sha: str, folder: Path, onnx_path: Path, fmu_path: Path,
                    out_dir: Path, platforms: tuple[str, ...] | None, base: Path, command: str, entry: dict,
                    cid: str) -> dict:
-    """export_round's FMU and manifest (sha256, the checkpoint it came from, the command, the code commit)."""
-    from training.provenance import code_state
+    """export_round's FMU and manifest (sha256, the checkpoint it came from, the command, the code commit,
+    the machine)."""
+    from training.provenance import code_state, machine
 
     e = pl.export
     _build_fmu(replace(e, platforms=tuple(platforms or e.platforms)), onnx_path, fmu_path)
@@ -1439,7 +1446,8 @@ def _finish_export(pl: Pipeline, wf_path: Path, wf_sha: str, folder: Path, onnx_
     entry = {"workflow": wf_path.name, "workflow_sha256": wf_sha, "command": command, **entry,
              "checkpoint": _relative(folder / "checkpoint.pt", base),
              "checkpoint_sha256": sha256_file(folder / "checkpoint.pt"), "code_commit": code["commit"],
-             "code_dirty": code["dirty"], **({"envelope": e.envelope} if e.envelope is not None else {})}
+             "code_dirty": code["dirty"], "machine": machine(),
+             **({"envelope": e.envelope} if e.envelope is not None else {})}
     mpath = out_dir / "MANIFEST.json"
     entries = json.loads(mpath.read_text()) if mpath.is_file() else {"artifacts": {}}
     for f in (onnx_path, fmu_path):

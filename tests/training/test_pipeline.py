@@ -25,6 +25,14 @@ def test_tiny_pipeline_end_to_end(tmp_path, monkeypatch, capsys):
     assert entry["dataset_sha256"] == summary["dataset_sha256"] and entry["workflow"] == "train_dt_tiny.yaml"
     (rnd,) = entry["dagger_rounds"]  # one DAgger round: the student flew, the teacher labelled
     assert rnd["round"] == 1 and 1 <= rnd["episodes"] <= 2 and rnd["steps"] >= 2 and rnd["teacher_fraction"] == 0.5
+    # the round records the student that flew it and its data's content; the entry the machine it was made on
+    from training.provenance import sha256_file
+
+    assert rnd["student_sha256"] == sha256_file(tmp_path / "runs/tiny/train/round-1/student.onnx")
+    round_manifest = json.loads((tmp_path / "runs/tiny/dagger/round-1/manifest.json").read_text())
+    assert rnd["dataset_content_sha256"] == round_manifest["dataset_content_sha256"]
+    assert entry["dataset_content_sha256"] != rnd["dataset_content_sha256"]
+    assert entry["machine"]["torch_cpu_capability"] and entry["machine"]["packages"]["torch"].startswith("2.13")
     assert (tmp_path / "runs/tiny/train/round-1/checkpoint.pt").is_file()
     # every stage was timed (the record in the training folder, its summary in the manifest)
     timings = json.loads((tmp_path / "runs/tiny/train/timings.json").read_text())

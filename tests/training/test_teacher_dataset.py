@@ -142,6 +142,36 @@ def test_collection_is_reproducible_and_resumes(tiny_dataset, tmp_path):
                 progress=False)
 
 
+def test_content_hash_names_the_values_not_the_parquet_writer(tiny_dataset, tmp_path):
+    """A shard's content_sha256 is its columns' values: the same for the file written again by another
+    writer setting (whose bytes, and so its sha256, differ), different when one value changes; the
+    manifest's dataset_content_sha256 combines the shards' and is recorded beside the machine."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    from training.dataset import dataset_content_hash, shard_content_sha256, table_content_sha256
+    from training.provenance import sha256_file
+
+    folder, _ = tiny_dataset
+    m = json.loads((folder / "manifest.json").read_text())
+    assert m["dataset_content_sha256"] == dataset_content_hash(m) and len(m["dataset_content_sha256"]) == 64
+    assert m["machine"]["cpu"] and m["machine"]["packages"]["pyarrow"] == pa.__version__
+    first = folder / m["shards"][0]["file"]
+    assert shard_content_sha256(first) == m["shards"][0]["content_sha256"]
+    table = pq.read_table(first)
+    other = tmp_path / "snappy.parquet"
+    pq.write_table(table, other, compression="snappy", row_group_size=7)
+    assert sha256_file(other) != sha256_file(first)
+    assert shard_content_sha256(other) == m["shards"][0]["content_sha256"]
+    reward = table.column("reward").to_numpy().copy()
+    reward[3] = np.nextafter(reward[3], np.float32(0.0))
+    changed = table.set_column(table.schema.get_field_index("reward"), "reward", pa.array(reward, type=pa.float32()))
+    assert table_content_sha256(changed) != m["shards"][0]["content_sha256"]
+    # a shard without a content hash (written before they were recorded): the dataset has none
+    m["shards"][1].pop("content_sha256")
+    assert dataset_content_hash(m) is None
+
+
 def test_corrupt_shard_and_manifest_are_refused(tiny_dataset, tmp_path):
     folder, _ = tiny_dataset
     bad = tmp_path / "bad"

@@ -264,6 +264,12 @@ class DaggerStage:
     ALL_SCENARIO_NAMES: e.g. jammed_aileron, thrust_loss, engine_out), so that the gate sees the fault
     families a recipe trains beyond the matrix; each is flown and kept in the cache on its own, so naming
     one flies only its cases"""
+    validation_scenario_episodes: dict[str, int] = field(default_factory=dict)
+    """scenario (the matrix's or an extra one) -> cases per candidate in every stage that would fly fewer:
+    a failure that strikes a few flights in a hundred, such as a departure after semi-wing damage, can
+    decide which candidate is robust, and ten cases rarely show it. The scenario's cases are the stage's
+    seeds and more, flown and kept in the cache on their own (or read from a larger stage already flown);
+    the rest of a candidate's stage is the one it always had. {}: every scenario flies the stage's count"""
     validation_final_episodes: int = 0
     """> 0: a second, larger stage. The ``validation_final_top`` best candidates of the first stage fly
     that many cases per scenario (the first stage's seeds and more), and the best of them there ships.
@@ -500,6 +506,18 @@ def check_dagger_stage(pl: Pipeline, path: Path) -> None:
                              f"{', '.join(n for n in ALL_SCENARIO_NAMES if n not in SCENARIO_NAMES)}")
         if name in dg.validation_extra_scenarios[:k]:
             raise UsageError(f"{where} is named twice")
+    for name, n in dg.validation_scenario_episodes.items():
+        where = f"{path}: dagger.validation_scenario_episodes.{name}"
+        if dg.validation_episodes <= 0:
+            raise UsageError(f"{where} needs a validation stage (validation_episodes > 0)")
+        if name not in SCENARIO_NAMES and name not in dg.validation_extra_scenarios:
+            raise UsageError(f"{where}: not a scenario the gate flies (the fault matrix's "
+                             f"{', '.join(SCENARIO_NAMES)} or validation_extra_scenarios)")
+        final = dg.validation_final_episodes
+        if not (n > dg.validation_episodes and (final <= 0 or n <= final)):
+            raise UsageError(f"{where}: {n!r} cases must be more than validation_episodes "
+                             f"({dg.validation_episodes})" + (f" and at most validation_final_episodes "
+                                                              f"({final})" if final > 0 else ""))
     if dg.validation_envelope and (pl.export is None or pl.export.envelope is None or dg.validation_episodes <= 0):
         raise UsageError(f"{path}: dagger.validation_envelope: true needs export.envelope and a validation stage "
                          "(validation_episodes > 0)")
@@ -947,6 +965,7 @@ def _select_round(dg: DaggerStage, learner: _Learner, run_dir: Path, last: Path,
     cache_path = run_dir / "validation.json"
     cache = json.loads(cache_path.read_text()) if cache_path.is_file() else {}
     extra = tuple(dg.validation_extra_scenarios)
+    more = dg.validation_scenario_episodes
 
     first: dict = {}
 
@@ -959,7 +978,7 @@ def _select_round(dg: DaggerStage, learner: _Learner, run_dir: Path, last: Path,
                 what = (f"the {c.polish.label()} of {_the(c.parent)}" if c.polish is not None
                         else f"the {avg.label()}")
                 with clock(f"{title} of {what}"):
-                    v = _validation(cache, cache_path, onnx_file, episodes, dg.validation_steps, extra)
+                    v = _validation(cache, cache_path, onnx_file, episodes, dg.validation_steps, extra, more)
                 rows.append(_rank(v, k, extra))
                 log(f"  {title} of {what}: crash {100 * v['crash_rate']:.1f} %, "
                     f"return {v['return_mean']:.1f} over {v['episodes']} cases" + _lost(v))
@@ -968,7 +987,7 @@ def _select_round(dg: DaggerStage, learner: _Learner, run_dir: Path, last: Path,
                 entry[field] = v
                 continue
             with clock(f"{title} of round {i}" + (" as flown" if as_flown else "")):
-                v = _validation(cache, cache_path, onnx_file, episodes, dg.validation_steps, extra)
+                v = _validation(cache, cache_path, onnx_file, episodes, dg.validation_steps, extra, more)
             rows.append(_rank(v, k, extra))
             name = "first training" if i == 0 else f"after DAgger round {i}"
             name += f", as round {i + 1} flew it" if as_flown else ""
@@ -1082,7 +1101,8 @@ def _rank(v: dict, k: int, extra: tuple[str, ...]) -> tuple:
     the best mean return. With extra scenarios the fault matrix's losses come first (the matrix is the
     requirement set: a candidate that loses a matrix case ranks below every one that keeps them all),
     then the mean return over all its validated cases, the matrix's and the extra scenarios' (each
-    scenario has as many cases): a loss beyond the matrix is priced by its return (the reward's crash
+    scenario has as many cases, but those of DaggerStage.validation_scenario_episodes, whose losses and
+    returns weigh by their cases): a loss beyond the matrix is priced by its return (the reward's crash
     penalty and the flight up to it), so a candidate that keeps a few more stuck-aileron flights does
     not outrank one that flies every other scenario better."""
     if not extra:
@@ -1132,26 +1152,41 @@ def _average_entry(part: dict, avg: WeightAverage) -> dict:
 
 
 def _validation(cache: dict, cache_path: Path, onnx_file: Path, episodes: int, steps: int,
-                extra: tuple[str, ...] = ()) -> dict:
+                extra: tuple[str, ...] = (), more: dict[str, int] | None = None) -> dict:
     """A student's validation over ``episodes`` cases per scenario, the fault matrix's and ``extra``'s,
-    each part flown once and kept in the cache file (the matrix's under the key it always had)."""
+    each part flown once and kept in the cache file (the matrix's under the key it always had); a
+    scenario of ``more`` (DaggerStage.validation_scenario_episodes) that asks for more cases flies them
+    as a part of its own, unless a larger stage of the matrix already flew them."""
     from plant.faults import SCENARIO_NAMES
     from training.validate import validate_student
 
     sha = sha256_file(onnx_file)
-    parts = []
-    for key, scenarios in [(f"{sha}:{episodes}x{steps}", SCENARIO_NAMES)] + [(f"{sha}:{episodes}x{steps}:{s}", (s,))
-                                                                              for s in extra]:
+
+    def part(key: str, scenarios: tuple[str, ...], n: int) -> dict:
         if key not in cache:
-            cache[key] = validate_student(onnx_file, episodes, scenarios=scenarios, steps=steps).as_dict()
+            cache[key] = validate_student(onnx_file, n, scenarios=scenarios, steps=steps).as_dict()
             atomic_write_bytes(cache_path, json.dumps(cache, indent=1, sort_keys=True).encode())
-        parts.append(cache[key])
-    if len(parts) == 1:
+        return cache[key]
+
+    parts = [part(f"{sha}:{episodes}x{steps}", SCENARIO_NAMES, episodes)]
+    parts += [part(f"{sha}:{episodes}x{steps}:{s}", (s,), episodes) for s in extra]
+    larger = {s: n for s, n in (more or {}).items() if n > episodes}
+    if len(parts) == 1 and not larger:
         return parts[0]
-    n = sum(v["episodes"] for v in parts)
-    return {"crash_rate": sum(v["crash_rate"] * v["episodes"] for v in parts) / n,
-            "return_mean": sum(v["return_mean"] * v["episodes"] for v in parts) / n, "episodes": n,
-            "by_scenario": {s: r for v in parts for s, r in v.get("by_scenario", {}).items()}}
+    if not larger:
+        n = sum(v["episodes"] for v in parts)
+        return {"crash_rate": sum(v["crash_rate"] * v["episodes"] for v in parts) / n,
+                "return_mean": sum(v["return_mean"] * v["episodes"] for v in parts) / n, "episodes": n,
+                "by_scenario": {s: r for v in parts for s, r in v.get("by_scenario", {}).items()}}
+    by_scenario = {s: r for v in parts for s, r in v["by_scenario"].items()}
+    for s, n in larger.items():
+        whole = cache.get(f"{sha}:{n}x{steps}") if s in SCENARIO_NAMES else None
+        by_scenario[s] = (whole["by_scenario"][s] if whole is not None
+                          else part(f"{sha}:{n}x{steps}:{s}", (s,), n)["by_scenario"][s])
+    n = sum(r["episodes"] for r in by_scenario.values())
+    return {"crash_rate": sum(r["crashes"] for r in by_scenario.values()) / n,
+            "return_mean": sum(r["return_mean"] * r["episodes"] for r in by_scenario.values()) / n,
+            "episodes": n, "by_scenario": by_scenario}
 
 
 def _write_manifest(pl: Pipeline, files: list[Path], fmu_path: Path, base: Path, wf_path: Path, wf_sha: str,
@@ -1331,8 +1366,11 @@ def _run_student_pipeline(pl: Pipeline, wf_path: Path, wf_sha: str, base: Path, 
         **({"envelope": e.envelope} if e.envelope is not None else {}),
         **({"aux_weight": t.aux_weight} if t.aux_weight else {}),
         **({"validation_gate": {"extra_scenarios": list(pl.dagger.validation_extra_scenarios),
-                                "envelope": pl.dagger.validation_envelope}}
-           if pl.dagger is not None and (pl.dagger.validation_extra_scenarios or pl.dagger.validation_envelope)
+                                "envelope": pl.dagger.validation_envelope,
+                                **({"scenario_episodes": dict(pl.dagger.validation_scenario_episodes)}
+                                   if pl.dagger.validation_scenario_episodes else {})}}
+           if pl.dagger is not None and (pl.dagger.validation_extra_scenarios or pl.dagger.validation_envelope
+                                         or pl.dagger.validation_scenario_episodes)
            else {}),
     })
     summary = {"workflow": pl.workflow, "dataset_sha256": manifest["dataset_sha256"],

@@ -1486,6 +1486,69 @@ def test_extra_validation_scenarios_fly_only_their_own_cases_and_merge_with_the_
     assert _validation(cache, cache_path, onnx, 10, 1000) == cache[f"{sha}:10x1000"]  # none named: as before
 
 
+def test_a_scenario_given_more_cases_flies_them_on_its_own_or_reads_them_from_a_larger_stage(tmp_path, monkeypatch):
+    """dagger.validation_scenario_episodes: the semi-wing damage at 50 cases in a 10-case stage replaces its
+    10 cases by 50 flown as a part of their own (the stage's seeds and more), the rest of the stage kept;
+    the merged result counts every case, its losses and returns weighed by their cases; cached, it flies
+    nothing again; a candidate whose 50-case stage of the matrix was already flown reads them from it; a
+    stage of 50 cases flies nothing more."""
+    import training.validate
+    from training.provenance import sha256_file
+    from training.validate import Validation
+    from workflows.pipeline import _validation
+
+    flown = []
+
+    def fly(path, episodes, steps=1000, scenarios=None):
+        flown.append((scenarios, episodes))
+        return Validation(crash_rate=0.1, return_mean=-300.0, episodes=episodes * len(scenarios),
+                          by_scenario={s: {"crashes": episodes // 10, "episodes": episodes, "return_mean": -300.0}
+                                       for s in scenarios})
+
+    monkeypatch.setattr(training.validate, "validate_student", fly)
+    onnx = tmp_path / "student.onnx"
+    onnx.write_bytes(b"weights")
+    sha = sha256_file(onnx)
+    ten = {"nominal": {"crashes": 0, "episodes": 10, "return_mean": -120.0},
+           "damaged_wing": {"crashes": 0, "episodes": 10, "return_mean": -140.0}}
+    cache = {f"{sha}:10x1000": {"crash_rate": 0.0, "return_mean": -130.0, "episodes": 20, "by_scenario": ten}}
+    cache_path = tmp_path / "validation.json"
+    more = {"damaged_wing": 50}
+    v = _validation(cache, cache_path, onnx, 10, 1000, (), more)
+    assert flown == [(("damaged_wing",), 50)]
+    assert v["episodes"] == 60 and v["crash_rate"] == pytest.approx(5 / 60)
+    assert v["return_mean"] == pytest.approx((10 * -120.0 + 50 * -300.0) / 60)
+    assert v["by_scenario"]["damaged_wing"] == {"crashes": 5, "episodes": 50, "return_mean": -300.0}
+    assert v["by_scenario"]["nominal"] == ten["nominal"]
+    assert json.loads(cache_path.read_text())[f"{sha}:50x1000:damaged_wing"]["episodes"] == 50
+    assert _validation(cache, cache_path, onnx, 10, 1000, (), more) == v and len(flown) == 1
+    assert _validation(cache, cache_path, onnx, 10, 1000) == cache[f"{sha}:10x1000"]  # none asked: as before
+    # another candidate, its 50-case stage already flown (a final stage): read from there, nothing flown
+    other = tmp_path / "other.onnx"
+    other.write_bytes(b"other weights")
+    osha = sha256_file(other)
+    cache[f"{osha}:10x1000"] = cache[f"{sha}:10x1000"]
+    cache[f"{osha}:50x1000"] = {"crash_rate": 0.01, "return_mean": -150.0, "episodes": 100, "by_scenario": {
+        "nominal": {"crashes": 0, "episodes": 50, "return_mean": -118.0},
+        "damaged_wing": {"crashes": 1, "episodes": 50, "return_mean": -182.0}}}
+    w = _validation(cache, cache_path, other, 10, 1000, (), more)
+    assert len(flown) == 1 and w["by_scenario"]["damaged_wing"]["crashes"] == 1 and w["episodes"] == 60
+    assert _validation(cache, cache_path, other, 50, 1000, (), more) == cache[f"{osha}:50x1000"]
+
+
+@pytest.mark.parametrize("keys, message", [
+    ("validation_scenario_episodes: {damaged_wing: 10}", "damaged_wing: 10 cases must be more than "
+                                                         "validation_episodes (10) and at most "
+                                                         "validation_final_episodes (100)"),
+    ("validation_scenario_episodes: {damaged_wing: 200}", "at most validation_final_episodes (100)"),
+    ("validation_scenario_episodes: {engine_out: 50}", "validation_scenario_episodes.engine_out: not a "
+                                                       "scenario the gate flies"),
+    ("validation_scenario_episodes: {damaged_wing: 5.5}", "expected int"),
+])
+def test_a_bad_scenario_case_count_is_refused_before_anything_runs(tmp_path, capsys, keys, message):
+    _assert_refused_by_validate(tmp_path, capsys, keys, message)
+
+
 def test_with_extra_scenarios_the_gate_ranks_the_matrixs_losses_first_then_the_pooled_return():
     """A candidate that loses one matrix case ranks below one that loses none, however much better the first
     flies the rest; among matrix equals the mean return over all their cases decides, so an extra scenario's

@@ -611,6 +611,36 @@ def test_wing_alone_arm_flies_the_family_in_a_round_of_its_own():
     assert not c["manifest"].startswith("artifacts/") and c["dagger"]["out"] != b["dagger"]["out"]
 
 
+def test_wing_keep_arm_keeps_the_family_in_round_22_and_widens_the_gate():
+    """train_dt_wing_keep.yaml: train_dt_wing_alone.yaml but for its folders, round 22 (round 20's mix with
+    30 % semi-wing damage drawn first), two more averages with round 21, the gate's three best flying the
+    second stage and 50 semi-wing cases in every stage; rounds 1-21 are the wing-alone arm's."""
+    from dataclasses import asdict
+
+    from workflows.pipeline import _round_airframe_keys, _round_train_config
+
+    ship, alone, keep = (load_workflow(n)[0] for n in ("train_dt.yaml", "train_dt_wing_alone.yaml",
+                                                        "train_dt_wing_keep.yaml"))
+    c, d = asdict(alone), asdict(keep)
+    assert d["dataset"] == c["dataset"] and {k for k in c["train"] if c["train"][k] != d["train"][k]} == {"out"}
+    assert {k for k in c["dagger"] if c["dagger"][k] != d["dagger"][k]} == {
+        "out", "round_airframes", "validation_averages", "validation_final_top", "validation_scenario_episodes"}
+    assert d["dagger"]["validation_scenario_episodes"] == {"damaged_wing": 50}
+    assert d["dagger"]["validation_final_top"] == 3
+    assert d["dagger"]["validation_averages"][0] == c["dagger"]["validation_averages"][0]
+    assert [a["rounds"] for a in d["dagger"]["validation_averages"][1:]] == [[15, 18, 21], [18, 21]]
+    for i in range(1, 23):
+        assert _round_train_config(keep.dagger, _dt_config(ship), i) == _round_train_config(
+            alone.dagger, _dt_config(ship), i)
+    for i in range(1, 22):
+        assert _round_airframe_keys(keep.dagger, keep.dataset, i) == _round_airframe_keys(alone.dagger, alone.dataset, i)
+    assert _round_airframe_keys(keep.dagger, keep.dataset, 22) == {
+        **_round_airframe_keys(ship.dagger, ship.dataset, 20), "airframe_wing": 0.3, "airframe_wing_min_loss": 0.06,
+        "airframe_wing_max_loss": 0.36}
+    assert all(not str(v).startswith("artifacts/") for v in d["export"].values() if isinstance(v, str))
+    assert not d["manifest"].startswith("artifacts/") and d["dagger"]["out"] != c["dagger"]["out"]
+
+
 def _dt_config(pl):
     from workflows.pipeline import _learner
 

@@ -10,6 +10,18 @@
 # (runs/train/dt_wing_alone into runs/train/dt_wing_keep, without round-22 and the polishes) and of
 # its rounds' data (runs/data/dagger_wing_alone/round-1..21 into runs/data/dagger_wing_keep), which the
 # pipeline then finds done.
+# Measured 2026-12-24 on the wing-alone arm's rounds (the day's from-scratch train_dt.yaml rounds 1-20),
+# the gate grown in three runs (every finished stage resumed): (1) round 22 with the family kept and
+# three finalists: round 22 -208.3 on the 110 cases (1 semi-wing lost; without the family 3); on the
+# 550 round 21 -181.3 (5 of 50 semi-wing lost), round 18 -190.0 (1), the 0.3 / 0.7 average -190.9
+# (none of 550), which ships. (2) the two averages with round 21: -174.0 and -175.6 on the 110 cases,
+# none lost, the best first-stage candidates of the day, but 4 of 50 semi-wing lost each on the 550
+# (-180.3, -177.3), and they push the robust average out of the three finalists: the 18 / 21 average
+# ships. (3) 50 semi-wing cases in every stage: semi-wing losses of 50 for rounds 15-22 0, 3, 11, 1,
+# 2, 29, 5, 12, the averages 0, 4, 4; round 15 ranks first (its losses are jammed-aileron ones, off
+# the matrix), its polish flies the 150 cases with none lost (-192.8) and ships: -186.4 on the 550,
+# 3 of 50 jammed-aileron lost (the 0.3 / 0.7 average -190.9, none lost; the shipped DT -179.5, 1
+# jammed-aileron lost). Not shipped (README, "What the remaining label gap is").
 workflow: train_dt_wing_keep
 kind: pipeline
 description: train_dt.yaml's recipe with two more DAgger rounds, flown by and fine-tuned from the gate's average of rounds 15 and 18 - round 21 with the semi-wing damage family alone (60 % of the randomized flights, a random lift loss 0.06-0.36, either side; no jam, engine or dihedral fault), round 22 with round 20's mix again beside the family (30 % of the randomized flights semi-wing damage, drawn first) - their data weighed ten times any earlier part's in their fine-tuning and in the polish; the same gate but with its three best of the first stage flying the 550 cases (not one), the same polish and envelope, exports under runs/wing_keep/ (a candidate, not the shipped DT).

@@ -641,6 +641,32 @@ def test_wing_keep_arm_keeps_the_family_in_round_22_and_widens_the_gate():
     assert not d["manifest"].startswith("artifacts/") and d["dagger"]["out"] != c["dagger"]["out"]
 
 
+def test_nodih_arm_is_the_shipped_recipe_without_dihedral_rounds():
+    """train_dt_nodih.yaml: train_dt.yaml but for its folders, no dihedral faults in rounds 16-20 and a gate
+    with 50 semi-wing cases and three finalists; rounds 1-15 are the shipped recipe's, and rounds 16-20
+    draw its jams and engine faults; it exports outside artifacts/."""
+    from dataclasses import asdict
+
+    from workflows.pipeline import _round_airframe_keys, _round_train_config
+
+    ship, nodih = (load_workflow(n)[0] for n in ("train_dt.yaml", "train_dt_nodih.yaml"))
+    a, b = asdict(ship), asdict(nodih)
+    assert b["dataset"] == a["dataset"] and {k for k in a["train"] if a["train"][k] != b["train"][k]} == {"out"}
+    assert {k for k in a["dagger"] if a["dagger"][k] != b["dagger"][k]} == {
+        "out", "airframe_dihedral", "airframe_dihedral_from_round", "validation_final_top",
+        "validation_scenario_episodes"}
+    assert b["dagger"]["airframe_dihedral"] is None and b["dagger"]["validation_scenario_episodes"] == {
+        "damaged_wing": 50}
+    for i in range(1, 21):
+        assert _round_train_config(nodih.dagger, _dt_config(ship), i) == _round_train_config(
+            ship.dagger, _dt_config(ship), i)
+        keys = _round_airframe_keys(ship.dagger, ship.dataset, i)
+        keys = {k: v for k, v in keys.items() if not k.startswith("airframe_dihedral")}
+        assert _round_airframe_keys(nodih.dagger, nodih.dataset, i) == keys
+    assert all(not str(v).startswith("artifacts/") for v in b["export"].values() if isinstance(v, str))
+    assert not b["manifest"].startswith("artifacts/")
+
+
 def _dt_config(pl):
     from workflows.pipeline import _learner
 

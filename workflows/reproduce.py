@@ -28,7 +28,7 @@ def _folder_sha(folder: Path, content_wanted: bool) -> dict | None:
     ``content_wanted`` is false; computed from its shards where it is true and the dataset is
     complete), steps, complete, the student that flew it; None before it is begun. The collection
     rewrites its manifest after every shard, so a dataset is complete when it lists them all."""
-    from training.dataset import DatasetError, shard_content_sha256
+    from training.dataset import DatasetError, dataset_content_hash, shard_content_sha256
 
     m = folder / "manifest.json"
     if not m.is_file():
@@ -39,20 +39,15 @@ def _folder_sha(folder: Path, content_wanted: bool) -> dict | None:
         complete = len(d["shards"]) >= -(-int(cfg["episodes"]) // int(cfg["episodes_per_shard"]))
         found = {"sha256": d["dataset_sha256"], "content_sha256": d.get("dataset_content_sha256"),
                  "steps": d.get("n_steps"), "complete": complete, "student_sha256": cfg.get("student_sha256")}
-        shards = sorted(d["shards"], key=lambda s: s["file"])
-        names = [s["file"] for s in shards]
+        names = [s["file"] for s in d["shards"]]
     except (json.JSONDecodeError, KeyError, TypeError, ValueError, AttributeError) as e:
         raise UsageError(f"{m}: not a dataset manifest ({e})") from None
     if found["content_sha256"] is None and content_wanted and complete:
-        import hashlib
-
-        h = hashlib.sha256()
-        for name in names:
-            try:
-                h.update(f"{name}:{shard_content_sha256(folder / name)}\n".encode())
-            except DatasetError as e:
-                raise UsageError(str(e)) from None
-        found["content_sha256"] = h.hexdigest()
+        try:
+            found["content_sha256"] = dataset_content_hash(
+                {"shards": [{"file": n, "content_sha256": shard_content_sha256(folder / n)} for n in names]})
+        except DatasetError as e:
+            raise UsageError(str(e)) from None
     return found
 
 

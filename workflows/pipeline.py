@@ -841,9 +841,10 @@ def _dagger_rounds(dg: DaggerStage, learner: _Learner, d: DatasetStage, folders:
                 tmp = rdir / ".student.onnx.tmp"
                 learner.export(prev, tmp, controller_id=f"dagger-round-{i}-student", **learner.flight_export(round_cfg))
                 tmp.replace(student)
+            student_sha = sha256_file(student)
             m = collect(DaggerConfig(episodes=dg.episodes, episode_steps=d.steps, seed=dg.seed + 10000 * i,
                                      episodes_per_shard=d.episodes_per_shard, student_onnx=str(student),
-                                     student_sha256=sha256_file(student), teacher_fraction=beta,
+                                     student_sha256=student_sha, teacher_fraction=beta,
                                      nominal_fraction=dg.nominal_fraction, teacher=d.teacher,
                                      **airframes),
                         ds_i, command=f"workflows run {wf_path}")
@@ -852,7 +853,7 @@ def _dagger_rounds(dg: DaggerStage, learner: _Learner, d: DatasetStage, folders:
         parts.append({"round": i, "dataset_sha256": m["dataset_sha256"],
                       **({"dataset_content_sha256": m["dataset_content_sha256"]}
                          if "dataset_content_sha256" in m else {}),
-                      "student_sha256": m["config"]["student_sha256"], "steps": m["n_steps"],
+                      "student_sha256": student_sha, "steps": m["n_steps"],
                       "episodes": m["n_episodes"], "crashed_episodes": crashes, "teacher_fraction": beta,
                       "airframe_jam": airframes.get("airframe_jam", 0.0),
                       **({k: airframes[k] for k in ("airframe_jam_aileron", "airframe_jam_aileron_max_norm")}

@@ -665,7 +665,7 @@ def test_a_pipeline_with_the_auxiliary_head_records_it_and_the_card_names_it(tmp
     monkeypatch.chdir(tmp_path)
     wf = tmp_path / "tiny_aux.yaml"
     wf.write_text((LIBRARY / "train_dt_tiny.yaml").read_text().replace("\ntrain:\n", "\ntrain:\n  aux_weight: 0.05\n"))
-    monkeypatch.setattr(pipeline, "_validation", lambda cache, path, onnx_file, episodes, steps, extra=(): {
+    monkeypatch.setattr(pipeline, "_validation", lambda cache, path, onnx_file, episodes, steps, extra=(), more=None: {
         "crash_rate": 0.0, "return_mean": -100.0, "episodes": 8 * episodes})
     assert main(["run", str(wf)]) == 0
     capsys.readouterr()
@@ -728,7 +728,7 @@ def test_tiny_pipeline_ships_a_checkpoint_with_the_next_rounds_integral_action(t
     wf.write_text(text)
     flown = []
 
-    def validation(cache, path, onnx_file, episodes, steps, extra=()):  # the checkpoints with the action fly best
+    def validation(cache, path, onnx_file, episodes, steps, extra=(), more=None):  # the checkpoints with the action fly best
         with_action = any(t.name.startswith("integral_leak") for t in onnx.load(onnx_file).graph.initializer)
         flown.append((onnx_file.parent.name, onnx_file.name, with_action, episodes))
         ret = -100.0 if onnx_file.parent.name == "round-2" and onnx_file.name == "student.onnx" else (
@@ -783,7 +783,7 @@ def test_with_validation_envelope_the_candidates_fly_as_they_would_ship(tmp_path
               "round-2 with the envelope": -145.0, "round-3 with the envelope": -160.0}
     flown = []
 
-    def validation(cache, path, onnx_file, episodes, steps, extra=()):
+    def validation(cache, path, onnx_file, episodes, steps, extra=(), more=None):
         flown.append(onnx_file.name)
         return {"crash_rate": 0.0, "return_mean": scores[onnx_file.read_text()], "episodes": 8 * episodes}
 
@@ -815,7 +815,7 @@ def test_validation_from_round_ships_only_the_later_rounds(tmp_path, monkeypatch
     # the first training flies best, then round 1; round 3 is the best from round 2 on
     scores = {"student before round 1": -100.0, "student before round 2": -120.0,
               "student before round 3": -300.0, "student after round 3": -200.0}
-    monkeypatch.setattr(pipeline, "_validation", lambda cache, path, onnx_file, episodes, steps, extra=(): {
+    monkeypatch.setattr(pipeline, "_validation", lambda cache, path, onnx_file, episodes, steps, extra=(), more=None: {
         "crash_rate": 0.0, "return_mean": scores[onnx_file.read_text()], "episodes": 8 * episodes})
     learner = pipeline._Learner(None, None, lambda i: None)  # every student file exists: nothing is exported
     parts = [{"round": i} for i in range(1, 4)]
@@ -841,7 +841,7 @@ def test_a_named_round_flies_the_final_stage_whatever_its_first_stage_rank(tmp_p
     large = {"student before round 2": (0.0, -160.0), "student after round 3": (0.02, -140.0)}  # round 3 crashes
     flown = []
 
-    def validation(cache, path, onnx_file, episodes, steps, extra=()):
+    def validation(cache, path, onnx_file, episodes, steps, extra=(), more=None):
         flown.append((onnx_file.read_text(), episodes))
         crash, ret = (0.0, small[onnx_file.read_text()]) if episodes == 1 else large[onnx_file.read_text()]
         return {"crash_rate": crash, "return_mean": ret, "episodes": 8 * episodes}
@@ -878,7 +878,7 @@ def test_a_round_flown_with_the_next_rounds_change_is_two_candidates(tmp_path, m
 
     scores = {"student before round 2": -200.0, "student before round 3": -100.0,  # round 2 + round 3's action
               "own export of round-2": -150.0, "student after round 3": -190.0}
-    monkeypatch.setattr(pipeline, "_validation", lambda cache, path, onnx_file, episodes, steps, extra=(): {
+    monkeypatch.setattr(pipeline, "_validation", lambda cache, path, onnx_file, episodes, steps, extra=(), more=None: {
         "crash_rate": 0.0, "return_mean": scores[onnx_file.read_text()], "episodes": 8 * episodes})
     learner = pipeline._Learner(None, export, lambda i: i, flight_export=lambda i: {"integral_action": 1} if i >= 3 else {})
     parts = [{"round": i} for i in range(1, 4)]
@@ -1255,7 +1255,7 @@ def test_a_weight_average_of_rounds_is_a_gate_candidate_and_ships_where_it_flies
 
     scores = {"student before round 2": -150.0, "student before round 3": -140.0, "student after round 3": -145.0,
               "own export of average-r2w0.25-r3w0.75": -130.0}
-    monkeypatch.setattr(pipeline, "_validation", lambda cache, path, onnx_file, episodes, steps, extra=(): {
+    monkeypatch.setattr(pipeline, "_validation", lambda cache, path, onnx_file, episodes, steps, extra=(), more=None: {
         "crash_rate": 0.0, "return_mean": scores[onnx_file.read_text()], "episodes": 8 * episodes})
     learner = pipeline._Learner(None, export, lambda i: i)
     avg = WeightAverage(rounds=[2, 3], weights=[0.25, 0.75])

@@ -116,24 +116,25 @@ def shard_content_sha256(path: Path) -> str:
         raise DatasetError(f"{path}: unreadable shard: {e}") from None
 
 
+def _shards_hash(shards: list[dict], key: str) -> str:
+    h = hashlib.sha256()
+    for s in sorted(shards, key=lambda s: s["file"]):
+        h.update(f"{s['file']}:{s[key]}\n".encode())
+    return h.hexdigest()
+
+
 def dataset_hash(manifest: dict) -> str:
     """Identity of a dataset: hash of its shards' hashes (order-independent of file times)."""
-    h = hashlib.sha256()
-    for s in sorted(manifest["shards"], key=lambda s: s["file"]):
-        h.update(f"{s['file']}:{s['sha256']}\n".encode())
-    return h.hexdigest()
+    return _shards_hash(manifest["shards"], "sha256")
 
 
 def dataset_content_hash(manifest: dict) -> str | None:
     """Identity of a dataset's content, as ``dataset_hash`` but from its shards' ``content_sha256``;
     None where a shard has none (written before they were recorded)."""
-    shards = sorted(manifest["shards"], key=lambda s: s["file"])
+    shards = manifest["shards"]
     if not shards or any("content_sha256" not in s for s in shards):
         return None
-    h = hashlib.sha256()
-    for s in shards:
-        h.update(f"{s['file']}:{s['content_sha256']}\n".encode())
-    return h.hexdigest()
+    return _shards_hash(shards, "content_sha256")
 
 
 @dataclass

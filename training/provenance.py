@@ -28,27 +28,27 @@ CPU_FEATURES = ("sse4_2", "avx", "avx2", "fma", "f16c", "avx512f", "avx512bw", "
 """instruction-set extensions by which math kernels choose their code paths (and so their rounding)"""
 
 
-def cpu_features() -> list[str]:
-    """Which of CPU_FEATURES the CPU has (its flags in /proc/cpuinfo); [] where they cannot be read."""
+def _cpuinfo(*names: str) -> str | None:
+    """The value of the first /proc/cpuinfo line whose key starts with one of ``names``; None where
+    there is none or the file cannot be read (not Linux)."""
     try:
         for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.lower().startswith(("flags", "features")):
-                have = set(line.split(":", 1)[1].split())
-                return [f for f in CPU_FEATURES if f in have]
+            if line.lower().startswith(names):
+                return line.split(":", 1)[1].strip()
     except OSError:
         pass
-    return []
+    return None
+
+
+def cpu_features() -> list[str]:
+    """Which of CPU_FEATURES the CPU has (its flags in /proc/cpuinfo); [] where they cannot be read."""
+    have = set((_cpuinfo("flags", "features") or "").split())
+    return [f for f in CPU_FEATURES if f in have]
 
 
 def cpu_model() -> str:
     """The CPU's model name (/proc/cpuinfo on Linux), else what the platform reports."""
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.lower().startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or platform.machine()
+    return _cpuinfo("model name") or platform.processor() or platform.machine()
 
 
 def machine() -> dict:

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from plant.parameters import PARAMETER_NAMES
 from plant.signals import N_ACTION, N_OBS
 from training.dt_layout import FINE_ERROR_FEATURES, DTDims
 from training.integral import IntegralAction
@@ -216,6 +217,12 @@ class TrainDTConfig:
     weight on the mean squared error beside the command loss. The teacher's label depends on the
     airframe, which the student must identify in context; the auxiliary target asks the s-token's
     representation to carry that identification. 0: no auxiliary head (the recipes before it)"""
+    aux_parameter_weights: dict[str, float] = field(default_factory=dict)
+    """parameter name (plant.parameters.PARAMETER_NAMES) -> weight of its term in the auxiliary loss, the
+    others 1 (the loss stays the mean over the parameters, so a weight w makes that parameter count w
+    times as much as one left out). With 70 parameters alike, the flag of an aileron jam is 1/70 of the
+    head's loss, though it is what tells a jam from a semi-wing's lift loss, which the student
+    otherwise confuses (README, "What the remaining label gap is"). {}: every parameter alike"""
     checkpoint_every: int = 200
     seed: int = 0
     device: str = "auto"
@@ -223,6 +230,14 @@ class TrainDTConfig:
     def __post_init__(self) -> None:
         if not 0.0 <= self.aux_weight < float("inf"):
             raise ValueError(f"aux_weight {self.aux_weight!r} must be >= 0 and finite")
+        if self.aux_parameter_weights and self.aux_weight == 0:
+            raise ValueError("aux_parameter_weights weigh the auxiliary head's loss; they need aux_weight > 0")
+        for name, w in self.aux_parameter_weights.items():
+            if name not in PARAMETER_NAMES:
+                raise ValueError(f"aux_parameter_weights: {name!r} is not a parameter of the plant "
+                                 "(plant.parameters.PARAMETER_NAMES)")
+            if not (isinstance(w, (int, float)) and 0.0 <= w < float("inf")):
+                raise ValueError(f"aux_parameter_weights: {name}: {w!r} must be >= 0 and finite")
 
 
 RL_AGENTS = ("rl", "rl_dr", "fcs_rl")

@@ -30,6 +30,7 @@ import numpy as np
 import torch
 
 from plant.observation import features
+from plant.parameters import PARAMETER_NAMES
 from training.checkpoint import load_for_resume, save_checkpoint
 from training.configs import JAMMED_LABELS, LYAPUNOV_REFERENCES, TrainDTConfig
 from training.dataset import Dataset, load_datasets, training_labels
@@ -80,6 +81,7 @@ class Prepared:
     aux_targets: np.ndarray | None = None  # (N, P) standardized parameter vectors (TrainDTConfig.aux_weight)
     aux_mean: np.ndarray | None = None  # (P,) their normalization, kept by every fine-tuning round
     aux_std: np.ndarray | None = None
+    aux_weights: np.ndarray | None = None  # (P,) per-parameter weights of the auxiliary loss (None: all 1)
 
 
 def prepare(ds: Dataset, cfg: TrainDTConfig, normalization: tuple[np.ndarray, np.ndarray, float] | None = None,
@@ -168,9 +170,12 @@ def prepare(ds: Dataset, cfg: TrainDTConfig, normalization: tuple[np.ndarray, np
                              f"{ds.privileged.shape[1]}")
         aux = ((ds.privileged - aux_mean) / aux_std).astype(np.float32)
         aux_mean, aux_std = aux_mean.astype(np.float32), aux_std.astype(np.float32)
+    aux_w = None
+    if cfg.aux_parameter_weights and aux is not None:  # PRIV_COLS is PARAMETER_NAMES in order
+        aux_w = np.array([cfg.aux_parameter_weights.get(n, 1.0) for n in PARAMETER_NAMES], dtype=np.float32)
     return Prepared(((f - mean) / std).astype(np.float32), mean.astype(np.float32), std.astype(np.float32), rtg,
                     target, window_starts, burn, first_rows, first_len, w.astype(np.float32), window_p, jam_starts,
-                    label_weights, labels, aux, aux_mean, aux_std)
+                    label_weights, labels, aux, aux_mean, aux_std, aux_w)
 
 
 def decrease_hinge(V, g, s0: torch.Tensor, action: torch.Tensor, label: torch.Tensor, margin: float,
@@ -299,6 +304,9 @@ def train(dataset_dir: str | Path | list, out_dir: str | Path, cfg: TrainDTConfi
     k = cfg.model.context_steps
     aw = torch.from_numpy(p.action_weights).to(device)
     log(f"action loss weights {p.action_weights.round(3).tolist()}")
+    auxw = None if p.aux_weights is None else torch.from_numpy(p.aux_weights).to(device)
+    if p.aux_weights is not None:
+        log("auxiliary loss weights " + ", ".join(f"{n} {w:g}" for n, w in cfg.aux_parameter_weights.items()))
 
     def loss_fn() -> tuple[torch.Tensor, dict]:
         rtg, obs, act, label, lyap, scored, label_w, *aux_t = _batch(
@@ -313,7 +321,8 @@ def train(dataset_dir: str | Path | list, out_dir: str | Path, cfg: TrainDTConfi
         loss = loss_dt
         extra = {}
         if aux_t:
-            loss_aux = torch.sum(w * torch.mean((aux_pred[0] - aux_t[0]) ** 2, dim=-1))
+            sq_aux = (aux_pred[0] - aux_t[0]) ** 2
+            loss_aux = torch.sum(w * torch.mean(sq_aux if auxw is None else auxw * sq_aux, dim=-1))
             loss = loss + cfg.aux_weight * loss_aux
             extra["loss_aux"] = loss_aux.detach()
         loss_lyap = torch.zeros(())

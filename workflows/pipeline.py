@@ -253,6 +253,11 @@ class DaggerStage:
     (training.train_dt.TrainDTConfig.lyapunov_reference: none, the paper's, or label: no worse than the
     teacher's label where it cannot decrease V; None: the first training's in every round)"""
     lyapunov_reference_from_round: int = 1
+    aux_parameter_weights: dict[str, float] = field(default_factory=dict)
+    """the auxiliary head's per-parameter loss weights in the rounds from ``aux_parameter_weights_from_round``
+    on (training.train_dt.TrainDTConfig.aux_parameter_weights: parameter name -> weight, the others 1;
+    needs train.aux_weight > 0). {}: every parameter alike in every round"""
+    aux_parameter_weights_from_round: int = 1
     validation_episodes: int = 0
     """> 0: fly the first training's student and every round's on that many validation cases per
     scenario (training/validate.py; seeds apart from any campaign's) and ship the best; 0: ship the
@@ -414,7 +419,8 @@ def check_rl_pipeline(pl: Pipeline, path: Path) -> None:
 
 
 DT_ONLY_DAGGER_KEYS: tuple[str, ...] = ("burn_in_weight", "jam_window_fraction", "command_margin", "fine_errors",
-                                         "lyapunov_reference", "part_weight", "restart_from")
+                                         "lyapunov_reference", "part_weight", "restart_from",
+                                         "aux_parameter_weights")
 """``dagger:`` keys of the DT's model or loss (with their ``*_from_round``), not of a baseline's"""
 
 
@@ -534,6 +540,17 @@ def check_dagger_stage(pl: Pipeline, path: Path) -> None:
                              f"{dg.integral_action_from_round}); only rounds flown alike can be averaged")
     if dg.jammed_label is not None and dg.jammed_label not in JAMMED_LABELS:
         raise UsageError(f"{path}: dagger.jammed_label: {dg.jammed_label!r} is not one of {', '.join(JAMMED_LABELS)}")
+    if dg.aux_parameter_weights:
+        if pl.train is not None and pl.train.model == "dt" and not pl.train.aux_weight > 0:
+            raise UsageError(f"{path}: dagger.aux_parameter_weights: weigh the auxiliary head's loss, and "
+                             f"train.aux_weight is {pl.train.aux_weight!r} (no head); give it > 0")
+        try:
+            TrainDTConfig(aux_weight=1.0, aux_parameter_weights=dict(dg.aux_parameter_weights))
+        except ValueError as e:
+            raise UsageError(f"{path}: dagger.{e}") from None
+        if not 1 <= dg.aux_parameter_weights_from_round <= dg.rounds:
+            raise UsageError(f"{path}: dagger.aux_parameter_weights_from_round: "
+                             f"{dg.aux_parameter_weights_from_round!r} must be a round, in 1..{dg.rounds}")
     for k, po in enumerate(dg.polish):
         where = f"{path}: dagger.polish[{k}]"
         if dg.validation_episodes <= 0:
@@ -652,7 +669,9 @@ def _round_train_config(dg: DaggerStage, cfg, i: int):
                    jammed_label=(dg.jammed_label if dg.jammed_label is not None and i >= dg.jammed_label_from_round
                                  else cfg.jammed_label),
                    lyapunov_reference=(dg.lyapunov_reference if dg.lyapunov_reference is not None
-                                       and i >= dg.lyapunov_reference_from_round else cfg.lyapunov_reference))
+                                       and i >= dg.lyapunov_reference_from_round else cfg.lyapunov_reference),
+                   aux_parameter_weights=(dict(dg.aux_parameter_weights) if i >= dg.aux_parameter_weights_from_round
+                                          else cfg.aux_parameter_weights))
 
 
 @dataclass(frozen=True)
@@ -681,6 +700,7 @@ def _dt_round_notes(cfg) -> dict:
             **({"integral_action": cfg.model.integral_action} if cfg.model.integral_action else {}),
             **({"jammed_label": cfg.jammed_label} if cfg.jammed_label != "teacher" else {}),
             **({"lyapunov_reference": cfg.lyapunov_reference} if cfg.lyapunov_reference != "none" else {}),
+            **({"aux_parameter_weights": dict(cfg.aux_parameter_weights)} if cfg.aux_parameter_weights else {}),
             **({"late_parts": cfg.late_parts, "late_part_weight": cfg.late_part_weight}
                if cfg.late_parts and cfg.late_part_weight != 1.0 else {})}
 

@@ -123,3 +123,30 @@ def test_fine_tuning_adds_or_drops_the_head(expert, tmp_path):
     assert without["model_args"]["aux_outputs"] == 0
     with pytest.raises(ValueError, match="no auxiliary head"):
         DecisionTransformer(TINY)(torch.zeros(1, 2, 1), torch.zeros(1, 2, 17), torch.zeros(1, 2, 4), aux=True)
+
+
+def test_per_parameter_weights_reach_the_auxiliary_loss(expert, tmp_path):
+    ds = load_dataset(expert / "expert", privileged=True)
+    p = prepare(ds, _cfg(aux_weight=0.1, aux_parameter_weights={"aileron.jam": 20.0, "scale.Clda": 0.0}))
+    assert p.aux_weights.shape == (len(PARAMETER_NAMES),)
+    assert p.aux_weights[PARAMETER_NAMES.index("aileron.jam")] == 20.0
+    assert p.aux_weights[PARAMETER_NAMES.index("scale.Clda")] == 0.0
+    assert np.sum(p.aux_weights == 1.0) == len(PARAMETER_NAMES) - 2
+    assert prepare(ds, _cfg(aux_weight=0.1)).aux_weights is None
+    # every weight 0: nothing of the head's error is left in its loss; the same run unweighted has some
+    zero = {n: 0.0 for n in PARAMETER_NAMES}
+    res = train(expert / "expert", tmp_path / "zero", _cfg(aux_weight=0.5, steps=1, aux_parameter_weights=zero),
+                log=lambda *_: None)
+    assert res["loss_aux"] == 0.0
+    plain = train(expert / "expert", tmp_path / "plain", _cfg(aux_weight=0.5, steps=1), log=lambda *_: None)
+    assert plain["loss_aux"] > 0
+
+
+@pytest.mark.parametrize("weights, match", [({"aileron.jammed": 2.0}, "'aileron.jammed' is not a parameter"),
+                                            ({"aileron.jam": -1.0}, "aileron.jam: -1.0 must be >= 0"),
+                                            ({"aileron.jam": float("nan")}, "must be >= 0 and finite")])
+def test_per_parameter_weights_refuse_an_unknown_name_or_a_bad_weight(weights, match):
+    with pytest.raises(ValueError, match=match):
+        TrainDTConfig(aux_weight=0.1, aux_parameter_weights=weights)
+    with pytest.raises(ValueError, match="need aux_weight > 0"):
+        TrainDTConfig(aux_parameter_weights={"aileron.jam": 2.0})

@@ -1692,3 +1692,40 @@ def test_a_round_of_its_own_fault_shares():
 ])
 def test_a_bad_round_of_its_own_is_refused_before_anything_runs(tmp_path, capsys, keys, message):
     _assert_refused_by_validate(tmp_path, capsys, keys, message)
+
+
+def test_aux_parameter_weights_configure_their_rounds_and_are_recorded():
+    """dagger.aux_parameter_weights: the rounds from aux_parameter_weights_from_round on fine-tune with them
+    (and record them); the rounds before, and a recipe without them, with every parameter alike."""
+    from training.train_dt import TrainDTConfig
+    from workflows.pipeline import DaggerStage, _dt_learner, _round_train_config
+
+    cfg = TrainDTConfig(steps=500, batch_size=16, lr=3e-4, aux_weight=0.1)
+    w = {"aileron.jam": 20.0, "scale.Clda": 20.0}
+    dg = DaggerStage(out="y", rounds=20, aux_parameter_weights=w, aux_parameter_weights_from_round=16)
+    assert _round_train_config(dg, cfg, 15).aux_parameter_weights == {}
+    assert _round_train_config(dg, cfg, 16).aux_parameter_weights == w
+    learner = _dt_learner(dg, cfg)
+    assert learner.round_notes(_round_train_config(dg, cfg, 20))["aux_parameter_weights"] == w
+    assert "aux_parameter_weights" not in learner.round_notes(_round_train_config(dg, cfg, 15))
+    assert _round_train_config(DaggerStage(out="y", rounds=20), cfg, 20) == _round_train_config(
+        DaggerStage(out="y", rounds=20, aux_parameter_weights_from_round=3), cfg, 20)
+
+
+@pytest.mark.parametrize("keys, train, match", [
+    ({"aux_parameter_weights": {"aileron.jammed": 5.0}}, {}, "dagger.aux_parameter_weights: 'aileron.jammed'"),
+    ({"aux_parameter_weights": {"aileron.jam": -5.0}}, {}, "aileron.jam: -5.0 must be >= 0"),
+    ({"aux_parameter_weights": {"aileron.jam": 5.0}, "aux_parameter_weights_from_round": 21}, {},
+     "dagger.aux_parameter_weights_from_round: 21"),
+    ({"aux_parameter_weights": {"aileron.jam": 5.0}}, {"aux_weight": 0.0}, "train.aux_weight is 0.0"),
+])
+def test_bad_aux_parameter_weights_are_refused_before_anything_runs(tmp_path, capsys, keys, train, match):
+    import yaml
+
+    doc = yaml.safe_load((Path(__file__).parents[2] / "workflows/library/train_dt.yaml").read_text())
+    doc["dagger"].update(keys)
+    doc["train"].update(train)
+    path = tmp_path / "bad.yaml"
+    path.write_text(yaml.safe_dump(doc))
+    assert main(["validate", str(path)]) == 2
+    assert match in capsys.readouterr().err

@@ -667,6 +667,57 @@ def test_nodih_arm_is_the_shipped_recipe_without_dihedral_rounds():
     assert not b["manifest"].startswith("artifacts/")
 
 
+
+def test_noail_arm_is_the_shipped_recipe_without_aileron_jam_rounds():
+    """train_dt_noail.yaml: train_dt.yaml but for its folders, no aileron jams in rounds 16-20 (their jams are
+    rudder jams) and train_dt_nodih.yaml's gate; rounds 1-15 are the shipped recipe's, and rounds 16-20
+    draw its dihedral and engine faults; it exports outside artifacts/."""
+    from dataclasses import asdict
+
+    from workflows.pipeline import _round_airframe_keys, _round_train_config
+
+    ship, noail, nodih = (load_workflow(n)[0] for n in ("train_dt.yaml", "train_dt_noail.yaml", "train_dt_nodih.yaml"))
+    a, b = asdict(ship), asdict(noail)
+    assert b["dataset"] == a["dataset"] and {k for k in a["train"] if a["train"][k] != b["train"][k]} == {"out"}
+    assert {k for k in a["dagger"] if a["dagger"][k] != b["dagger"][k]} == {
+        "out", "airframe_jam_aileron", "airframe_jam_aileron_from_round", "validation_final_top",
+        "validation_scenario_episodes"}
+    assert b["dagger"]["airframe_jam_aileron"] is None
+    gate = ("validation_scenario_episodes", "validation_final_top", "validation_final_episodes", "polish")
+    assert all(b["dagger"][k] == asdict(nodih)["dagger"][k] for k in gate)
+    for i in range(1, 21):
+        assert _round_train_config(noail.dagger, _dt_config(ship), i) == _round_train_config(
+            ship.dagger, _dt_config(ship), i)
+        keys = _round_airframe_keys(ship.dagger, ship.dataset, i)
+        assert _round_airframe_keys(noail.dagger, noail.dataset, i) == (
+            keys if i < 16 else {k: v for k, v in keys.items() if not k.startswith("airframe_jam_aileron")})
+    assert all(not str(v).startswith("artifacts/") for v in b["export"].values() if isinstance(v, str))
+    assert not b["manifest"].startswith("artifacts/")
+
+
+def test_auxid_arm_is_the_shipped_recipe_with_weighed_parameters_from_round_16():
+    """train_dt_auxid.yaml: train_dt.yaml but for its folders, the auxiliary head's per-parameter weights in
+    rounds 16-20 and train_dt_nodih.yaml's gate; rounds 1-15 are the shipped recipe's."""
+    from dataclasses import asdict, replace
+
+    from workflows.pipeline import _round_airframe_keys, _round_train_config
+
+    ship, auxid = (load_workflow(n)[0] for n in ("train_dt.yaml", "train_dt_auxid.yaml"))
+    a, b = asdict(ship), asdict(auxid)
+    assert b["dataset"] == a["dataset"] and {k for k in a["train"] if a["train"][k] != b["train"][k]} == {"out"}
+    assert {k for k in a["dagger"] if a["dagger"][k] != b["dagger"][k]} == {
+        "out", "aux_parameter_weights", "aux_parameter_weights_from_round", "validation_final_top",
+        "validation_scenario_episodes"}
+    weights = {"aileron.jam": 20.0, "scale.Clda": 10.0, "scale.Clb": 10.0}
+    for i in range(1, 21):
+        mine, theirs = (_round_train_config(pl.dagger, _dt_config(ship), i) for pl in (auxid, ship))
+        assert mine.aux_parameter_weights == (weights if i >= 16 else {})
+        assert replace(mine, aux_parameter_weights={}) == theirs
+        assert (_round_airframe_keys(auxid.dagger, auxid.dataset, i)
+                == _round_airframe_keys(ship.dagger, ship.dataset, i))
+    assert all(not str(v).startswith("artifacts/") for v in b["export"].values() if isinstance(v, str))
+    assert not b["manifest"].startswith("artifacts/")
+
 def _dt_config(pl):
     from workflows.pipeline import _learner
 

@@ -718,6 +718,24 @@ def test_auxid_arm_is_the_shipped_recipe_with_weighed_parameters_from_round_16()
     assert all(not str(v).startswith("artifacts/") for v in b["export"].values() if isinstance(v, str))
     assert not b["manifest"].startswith("artifacts/")
 
+
+def test_longpolish_arm_is_the_shipped_recipe_with_two_polishes_under_the_semi_wing_gate():
+    """train_dt_longpolish.yaml: train_dt.yaml's rounds (the same train and dagger keys) with
+    train_dt_nodih.yaml's gate and polishes of 300 and 1500 steps at 3e-5."""
+    from dataclasses import asdict
+
+    ship, lp, nodih = (load_workflow(n)[0] for n in ("train_dt.yaml", "train_dt_longpolish.yaml",
+                                                     "train_dt_nodih.yaml"))
+    a, b = asdict(ship), asdict(lp)
+    assert b["dataset"] == a["dataset"] and {k for k in a["train"] if a["train"][k] != b["train"][k]} == {"out"}
+    assert {k for k in a["dagger"] if a["dagger"][k] != b["dagger"][k]} == {
+        "out", "validation_final_top", "validation_scenario_episodes", "polish"}
+    assert [(p["steps"], p["lr"]) for p in b["dagger"]["polish"]] == [(300, 3e-5), (1500, 3e-5)]
+    assert all(b["dagger"][k] == asdict(nodih)["dagger"][k] for k in ("validation_scenario_episodes",
+                                                                      "validation_final_top"))
+    assert all(not str(v).startswith("artifacts/") for v in b["export"].values() if isinstance(v, str))
+    assert not b["manifest"].startswith("artifacts/")
+
 def _dt_config(pl):
     from workflows.pipeline import _learner
 

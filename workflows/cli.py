@@ -70,8 +70,7 @@ def cmd_episode(args: argparse.Namespace) -> int:
 def cmd_label_gap(args: argparse.Namespace) -> int:
     from plant.faults import SCENARIO_NAMES, get_scenario
     from plant.properties import SURFACE_NAMES
-    from workflows.controllers import make_controller
-    from workflows.label_gap import label_gap
+    from workflows.label_gap import gap_controller, label_gap
 
     scenarios = args.scenario or list(SCENARIO_NAMES)
     for s in scenarios:
@@ -81,7 +80,7 @@ def cmd_label_gap(args: argparse.Namespace) -> int:
     reference = None if args.no_reference else args.reference
     for c in (args.controller, reference):  # a bad controller fails here, before any worker starts
         if c is not None:
-            make_controller(c).close()
+            gap_controller(c).close()
     rows = label_gap(args.controller, scenarios, args.episodes, steps=args.steps, seed=args.seed,
                      workers=args.workers, reference=reference)
     if args.json:
@@ -302,7 +301,9 @@ def build_parser() -> argparse.ArgumentParser:
     e.set_defaults(func=cmd_episode)
 
     g = sub.add_parser("label-gap", help="mean |command - anchored teacher's label| along a controller's own flights")
-    g.add_argument("--controller", required=True, help="fcs, teacher, teacher_anchored or PATH.fmu")
+    g.add_argument("--controller", required=True,
+                   help="fcs, teacher, teacher_anchored, PATH.fmu, or a student's step model PATH.onnx (a gate "
+                        "candidate's student_env.onnx)")
     g.add_argument("--scenario", action="append", help="scenario (repeatable; default: the eight of the matrix)")
     g.add_argument("--episodes", type=int, default=10, help="test cases per scenario (seeds from --seed)")
     g.add_argument("--seed", type=int, default=0)

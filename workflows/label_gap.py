@@ -89,9 +89,41 @@ class TrainedLabeller:
                 "jammed_label": "center" if self.centre_jammed else "teacher"}
 
 
+def _step_model_provenance(path: str) -> dict:
+    """The ``ftdt.provenance`` of a student's ONNX step model file (a pipeline's student_env.onnx, or
+    the shipped dt_controller.onnx); UsageError naming the file where it has none that reads."""
+    import onnx
+    from google.protobuf.message import DecodeError
+
+    from fmu_controller.contract import read_contract
+    from fmu_controller.errors import ContractError
+
+    try:
+        return read_contract(onnx.load(path)).provenance
+    except (OSError, ContractError, DecodeError, ValueError) as err:
+        raise UsageError(f"step model {path!r}: not a readable student step model ({err})") from None
+
+
+def gap_controller(spec: str) -> Controller:
+    """A controller the probe can fly: make_controller's (a built-in or a controller FMU) or a student's
+    ONNX step model (PATH.onnx, e.g. a gate candidate's student_env.onnx, flown as the FMU would fly it)."""
+    if Path(spec).suffix != ".onnx":
+        return make_controller(spec)
+    from training.provenance import sha256_file
+    from training.validate import OnnxStudent
+
+    _step_model_provenance(spec)
+    return OnnxStudent(spec, sha256_file(spec), name=Path(spec).stem)
+
+
 def trained_labeller(controller: str) -> TrainedLabeller:
-    """The labeller recorded in a controller FMU's step model (resources/model.onnx, ``ftdt.provenance``);
-    a built-in controller or an FMU without that record: the anchored teacher's label as it is."""
+    """The labeller recorded in a controller FMU's step model (resources/model.onnx, ``ftdt.provenance``)
+    or in a step model file (PATH.onnx); a built-in controller or a model without that record: the
+    anchored teacher's label as it is."""
+    if Path(controller).suffix == ".onnx":
+        prov = _step_model_provenance(controller)
+        config = prov.get("config") if isinstance(prov.get("config"), dict) else {}
+        return TrainedLabeller(prov.get("integral_action"), config.get("jammed_label") == "center")
     if Path(controller).suffix != ".fmu":
         return TrainedLabeller()
     import onnx
@@ -261,7 +293,7 @@ class LabelGap:
 
 def _fly(args: tuple) -> tuple[np.ndarray, bool, str, np.ndarray, np.ndarray, np.ndarray]:
     spec_str, scenario, seed, steps, teacher, labeller = args
-    probe = LabelProbe(make_controller(spec_str), teacher, labeller)
+    probe = LabelProbe(gap_controller(spec_str), teacher, labeller)
     try:
         res = run_episode(spec_from_seed(scenario, seed, steps=steps), probe)
     finally:
@@ -294,5 +326,5 @@ def label_gap(controller: str, scenarios: list[str], episodes: int, steps: int =
             for j, s in enumerate(scenarios)]
 
 
-__all__ = ["REFERENCE", "TRACKING", "LabelGap", "LabelProbe", "TrainedLabeller", "label_gap", "phase_bounds",
-           "trained_labeller"]
+__all__ = ["REFERENCE", "TRACKING", "LabelGap", "LabelProbe", "TrainedLabeller", "gap_controller", "label_gap",
+           "phase_bounds", "trained_labeller"]

@@ -219,3 +219,24 @@ def test_the_reference_flies_the_same_cases_and_its_tracking_stands_beside_the_c
     cell = json.loads(capsys.readouterr().out)["scenarios"]["nominal"]
     assert "reference" not in cell and "reference_rms_error" not in cell["by_phase"]["before_fault"]
     assert "rms_error" in cell
+
+
+def test_a_step_model_flies_as_its_fmu_and_a_broken_one_is_refused(tmp_path, capsys):
+    """--controller PATH.onnx: the shipped step model gives the shipped FMU's gaps (the FMU runs the
+    same graph) and reads the same trained labeller; a file that is no step model is named."""
+    from pathlib import Path
+
+    from workflows.label_gap import trained_labeller
+
+    art = Path(__file__).parents[2] / "artifacts"
+    onnx_path, fmu_path = str(art / "dt_controller.onnx"), str(art / "dt_controller.fmu")
+    assert trained_labeller(onnx_path) == trained_labeller(fmu_path)
+    a, b = (label_gap(c, ["damaged_wing"], 1, steps=300, workers=1, reference=None)[0]
+            for c in (onnx_path, fmu_path))
+    assert a.steps == b.steps == 300 and a.mean_abs_trained is not None
+    np.testing.assert_allclose(a.mean_abs, b.mean_abs, atol=1e-4)
+    np.testing.assert_allclose(a.mean_abs_trained, b.mean_abs_trained, atol=1e-4)
+    bad = tmp_path / "broken.onnx"
+    bad.write_bytes(b"not a model")
+    assert main(["label-gap", "--controller", str(bad), "--episodes", "1"]) == 2
+    assert "broken.onnx" in capsys.readouterr().err

@@ -641,6 +641,16 @@ def test_wing_keep_arm_keeps_the_family_in_round_22_and_widens_the_gate():
     assert not d["manifest"].startswith("artifacts/") and d["dagger"]["out"] != c["dagger"]["out"]
 
 
+def _arm_changes(ship: dict, arm: dict) -> set[str]:
+    """The dagger keys an arm of train_dt.yaml (both as dataclasses.asdict) changes; asserts it keeps the
+    dataset and every train key but its folder, and exports and writes its manifest outside artifacts/."""
+    assert arm["dataset"] == ship["dataset"]
+    assert {k for k in ship["train"] if ship["train"][k] != arm["train"][k]} == {"out"}
+    assert all(not str(v).startswith("artifacts/") for v in arm["export"].values() if isinstance(v, str))
+    assert not arm["manifest"].startswith("artifacts/")
+    return {k for k in ship["dagger"] if ship["dagger"][k] != arm["dagger"][k]}
+
+
 def test_nodih_arm_is_the_shipped_recipe_without_dihedral_rounds():
     """train_dt_nodih.yaml: train_dt.yaml but for its folders, no dihedral faults in rounds 16-20 and a gate
     with 50 semi-wing cases and three finalists; rounds 1-15 are the shipped recipe's, and rounds 16-20
@@ -651,8 +661,7 @@ def test_nodih_arm_is_the_shipped_recipe_without_dihedral_rounds():
 
     ship, nodih = (load_workflow(n)[0] for n in ("train_dt.yaml", "train_dt_nodih.yaml"))
     a, b = asdict(ship), asdict(nodih)
-    assert b["dataset"] == a["dataset"] and {k for k in a["train"] if a["train"][k] != b["train"][k]} == {"out"}
-    assert {k for k in a["dagger"] if a["dagger"][k] != b["dagger"][k]} == {
+    assert _arm_changes(a, b) == {
         "out", "airframe_dihedral", "airframe_dihedral_from_round", "validation_final_top",
         "validation_scenario_episodes"}
     assert b["dagger"]["airframe_dihedral"] is None and b["dagger"]["validation_scenario_episodes"] == {
@@ -663,9 +672,6 @@ def test_nodih_arm_is_the_shipped_recipe_without_dihedral_rounds():
         keys = _round_airframe_keys(ship.dagger, ship.dataset, i)
         keys = {k: v for k, v in keys.items() if not k.startswith("airframe_dihedral")}
         assert _round_airframe_keys(nodih.dagger, nodih.dataset, i) == keys
-    assert all(not str(v).startswith("artifacts/") for v in b["export"].values() if isinstance(v, str))
-    assert not b["manifest"].startswith("artifacts/")
-
 
 
 def test_noail_arm_is_the_shipped_recipe_without_aileron_jam_rounds():
@@ -676,10 +682,10 @@ def test_noail_arm_is_the_shipped_recipe_without_aileron_jam_rounds():
 
     from workflows.pipeline import _round_airframe_keys, _round_train_config
 
-    ship, noail, nodih = (load_workflow(n)[0] for n in ("train_dt.yaml", "train_dt_noail.yaml", "train_dt_nodih.yaml"))
+    ship, noail, nodih = (load_workflow(n)[0] for n in ("train_dt.yaml", "train_dt_noail.yaml",
+                                                        "train_dt_nodih.yaml"))
     a, b = asdict(ship), asdict(noail)
-    assert b["dataset"] == a["dataset"] and {k for k in a["train"] if a["train"][k] != b["train"][k]} == {"out"}
-    assert {k for k in a["dagger"] if a["dagger"][k] != b["dagger"][k]} == {
+    assert _arm_changes(a, b) == {
         "out", "airframe_jam_aileron", "airframe_jam_aileron_from_round", "validation_final_top",
         "validation_scenario_episodes"}
     assert b["dagger"]["airframe_jam_aileron"] is None
@@ -691,8 +697,6 @@ def test_noail_arm_is_the_shipped_recipe_without_aileron_jam_rounds():
         keys = _round_airframe_keys(ship.dagger, ship.dataset, i)
         assert _round_airframe_keys(noail.dagger, noail.dataset, i) == (
             keys if i < 16 else {k: v for k, v in keys.items() if not k.startswith("airframe_jam_aileron")})
-    assert all(not str(v).startswith("artifacts/") for v in b["export"].values() if isinstance(v, str))
-    assert not b["manifest"].startswith("artifacts/")
 
 
 def test_auxid_arm_is_the_shipped_recipe_with_weighed_parameters_from_round_16():
@@ -704,8 +708,7 @@ def test_auxid_arm_is_the_shipped_recipe_with_weighed_parameters_from_round_16()
 
     ship, auxid = (load_workflow(n)[0] for n in ("train_dt.yaml", "train_dt_auxid.yaml"))
     a, b = asdict(ship), asdict(auxid)
-    assert b["dataset"] == a["dataset"] and {k for k in a["train"] if a["train"][k] != b["train"][k]} == {"out"}
-    assert {k for k in a["dagger"] if a["dagger"][k] != b["dagger"][k]} == {
+    assert _arm_changes(a, b) == {
         "out", "aux_parameter_weights", "aux_parameter_weights_from_round", "validation_final_top",
         "validation_scenario_episodes"}
     weights = {"aileron.jam": 20.0, "scale.Clda": 10.0, "scale.Clb": 10.0}
@@ -715,8 +718,6 @@ def test_auxid_arm_is_the_shipped_recipe_with_weighed_parameters_from_round_16()
         assert replace(mine, aux_parameter_weights={}) == theirs
         assert (_round_airframe_keys(auxid.dagger, auxid.dataset, i)
                 == _round_airframe_keys(ship.dagger, ship.dataset, i))
-    assert all(not str(v).startswith("artifacts/") for v in b["export"].values() if isinstance(v, str))
-    assert not b["manifest"].startswith("artifacts/")
 
 
 def test_longpolish_arm_is_the_shipped_recipe_with_two_polishes_under_the_semi_wing_gate():
@@ -727,14 +728,12 @@ def test_longpolish_arm_is_the_shipped_recipe_with_two_polishes_under_the_semi_w
     ship, lp, nodih = (load_workflow(n)[0] for n in ("train_dt.yaml", "train_dt_longpolish.yaml",
                                                      "train_dt_nodih.yaml"))
     a, b = asdict(ship), asdict(lp)
-    assert b["dataset"] == a["dataset"] and {k for k in a["train"] if a["train"][k] != b["train"][k]} == {"out"}
-    assert {k for k in a["dagger"] if a["dagger"][k] != b["dagger"][k]} == {
+    assert _arm_changes(a, b) == {
         "out", "validation_final_top", "validation_scenario_episodes", "polish"}
     assert [(p["steps"], p["lr"]) for p in b["dagger"]["polish"]] == [(300, 3e-5), (1500, 3e-5)]
     assert all(b["dagger"][k] == asdict(nodih)["dagger"][k] for k in ("validation_scenario_episodes",
                                                                       "validation_final_top"))
-    assert all(not str(v).startswith("artifacts/") for v in b["export"].values() if isinstance(v, str))
-    assert not b["manifest"].startswith("artifacts/")
+
 
 def _dt_config(pl):
     from workflows.pipeline import _learner

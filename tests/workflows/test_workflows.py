@@ -489,7 +489,8 @@ SHIPPED = sorted(f.name for f in LIBRARY.glob("*.yaml"))
 def test_library_holds_the_shipped_workflows():
     assert {"fault_matrix.yaml", "student_comparison.yaml", "lyapunov_ablation.yaml", "train_dt.yaml",
             "train_dt_tiny.yaml", "train_dt_cpu1h.yaml", "train_dt_cpu1h_nolyap.yaml", "train_lstm.yaml",
-            "train_tcn.yaml", "train_mlp.yaml", "certification_example.yaml", "fault_in_manoeuvre.yaml"} <= set(SHIPPED)
+            "train_tcn.yaml", "train_mlp.yaml", "certification_example.yaml", "fault_in_manoeuvre.yaml",
+            "sensor_actuator_faults.yaml"} <= set(SHIPPED)
 
 
 def test_auxiliary_head_arms_change_only_what_their_headers_say():
@@ -1366,3 +1367,31 @@ def test_layers_import_downward_only():
                                  re.MULTILINE):
                 dep = m.group(1)
                 assert dep == pkg or order[dep] < level, f"{f.relative_to(root)} imports {dep}"
+
+
+def test_sensor_actuator_faults_holds_out_its_faults_and_flies_them(tmp_path):
+    """sensor_actuator_faults.yaml: ten faults apart from the matrix and unseen_faults.yaml, six of them
+    defined in the file (three sensor faults among them), on seeds no other campaign flies; a crash
+    requirement for the DT on each controllable fault; its flights run, and a fault acts: two scenarios
+    flown from the same seed (same start, gusts and noise) give the FCS other flights."""
+    from plant.faults import HELD_OUT_SCENARIOS, SCENARIO_NAMES
+
+    wf, _, _ = load_workflow("sensor_actuator_faults.yaml")
+    assert len(wf.scenarios) == 10 and not set(wf.scenarios) & (set(SCENARIO_NAMES) | set(HELD_OUT_SCENARIOS))
+    text = (LIBRARY / "sensor_actuator_faults.yaml").read_text()
+    assert text.count("sensors: [{signal:") == 3
+    seeds = set(range(wf.seed, wf.seed + wf.episodes))
+    for other in ("fault_matrix.yaml", "unseen_faults.yaml", "fault_in_manoeuvre.yaml"):
+        o, _, _ = load_workflow(other)
+        assert not seeds & set(range(o.seed, o.seed + o.episodes)), other
+    assert {c.id for c in wf.controllers} == {"dt", "fcs"}
+    assert {(r.scenario, r.metric, r.controller, r.max) for r in wf.requirements} == {
+        (s, "crash_rate", "dt", 0.0) for s in ("bank_sensor_bias", "sideslip_sensor_bias", "airspeed_scale",
+                                              "weak_engine_slow_aileron", "slow_elevator", "sluggish_aileron",
+                                              "floating_rudder")}
+    out = tmp_path / "saf"
+    assert main(["run", "sensor_actuator_faults.yaml", "--out", str(out), "--episodes", "1", "--steps", "150",
+                 "--workers", "2", "--no-gate"]) == 0
+    ep = lambda s: json.loads((out / "episodes" / f"{s}__fcs__seed02000.json").read_text())  # noqa: E731
+    assert ep("bank_sensor_bias")["spec"]["h_ft"] == ep("airspeed_scale")["spec"]["h_ft"]
+    assert ep("bank_sensor_bias")["return"] != ep("airspeed_scale")["return"]

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from plant.parameters import PARAMETER_NAMES
+from plant.parameters import PARAMETER_NAMES, SURFACES
 from plant.signals import N_ACTION, N_OBS
 from training.dt_layout import FINE_ERROR_FEATURES, DTDims
 from training.integral import IntegralAction
@@ -197,6 +197,13 @@ class TrainDTConfig:
     so its label for it is the trim it holds: the jam's position. Meeting that label asks the student
     to estimate the jam from how the airframe answers its own commands, a loop that can run away when
     it reads another fault as a jam. 0 drops the label: the command does nothing while jammed"""
+    jammed_label_weights: dict[str, float] = field(default_factory=dict)
+    """surface (aileron, elevator, rudder) -> loss weight of that surface's own command label while it
+    is jammed, in place of jammed_label_weight for that surface alone. A stuck aileron and a semi-wing's
+    lift loss both leave a rolling moment the aileron does not hold: centred (jammed_label: center),
+    the stuck aileron's label teaches the student to centre an aileron that seems not to answer, which
+    after the semi-wing damage is the one surface that still rolls it. 0 for the aileron leaves its
+    command untaught while it is stuck, and the rudder's label as it is. {}: every surface alike"""
     jammed_label: str = "teacher"
     """the label of a jammed surface's own command: teacher (the stored label, the jam's position: the
     anchored teacher designs without the jammed surface and holds it where it sits) or center (0, the
@@ -238,6 +245,12 @@ class TrainDTConfig:
                                  "(plant.parameters.PARAMETER_NAMES)")
             if not (isinstance(w, (int, float)) and 0.0 <= w < float("inf")):
                 raise ValueError(f"aux_parameter_weights: {name}: {w!r} must be >= 0 and finite")
+        for surface, w in self.jammed_label_weights.items():
+            if surface not in SURFACES:
+                raise ValueError(f"jammed_label_weights: {surface!r} is not one of {', '.join(SURFACES)} "
+                                 "(a surface that can jam)")
+            if not (isinstance(w, (int, float)) and 0.0 <= w <= 1.0):
+                raise ValueError(f"jammed_label_weights: {surface}: {w!r} is not in [0, 1]")
 
 
 RL_AGENTS = ("rl", "rl_dr", "fcs_rl")

@@ -31,6 +31,7 @@ import torch
 
 from plant.observation import features
 from plant.parameters import PARAMETER_NAMES
+from plant.signals import ACTION_NAMES
 from training.checkpoint import load_for_resume, save_checkpoint
 from training.configs import JAMMED_LABELS, LYAPUNOV_REFERENCES, TrainDTConfig
 from training.dataset import Dataset, load_datasets, training_labels
@@ -152,8 +153,10 @@ def prepare(ds: Dataset, cfg: TrainDTConfig, normalization: tuple[np.ndarray, np
     if not 0.0 <= cfg.jammed_label_weight <= 1.0:
         raise ValueError(f"jammed_label_weight {cfg.jammed_label_weight!r} is not in [0, 1]")
     label_weights = None
-    if cfg.jammed_label_weight != 1.0:
-        label_weights = np.where(ds.jammed_channels, np.float32(cfg.jammed_label_weight), np.float32(1.0))
+    per_channel = np.array([cfg.jammed_label_weights.get(c.split("_")[0], cfg.jammed_label_weight)
+                            for c in ACTION_NAMES], dtype=np.float32)
+    if (per_channel != 1.0).any():
+        label_weights = np.where(ds.jammed_channels, per_channel, np.float32(1.0))
     aux = aux_mean = aux_std = None
     if cfg.aux_weight > 0:
         if ds.privileged is None:

@@ -230,6 +230,12 @@ class DaggerStage:
     ``jammed_label_from_round`` on (training.train_dt.TrainDTConfig.jammed_label: teacher or center;
     None: the first training's in every round). Applies to every part of the data the round trains on"""
     jammed_label_from_round: int = 1
+    jammed_label_weights: dict[str, float] = field(default_factory=dict)
+    """the loss weight of a jammed surface's own command label, per surface, in the rounds from
+    ``jammed_label_weights_from_round`` on (training.train_dt.TrainDTConfig.jammed_label_weights:
+    aileron, elevator or rudder -> weight in [0, 1], the others 1). {}: every label at weight 1 in every
+    round. Applies to every part of the data the round trains on"""
+    jammed_label_weights_from_round: int = 1
     command_margin: float | None = None
     """DT output squash of the rounds from ``command_margin_from_round`` on (training.dt.DTConfig.
     command_margin; None: the first training's in every round). The rounds fine-tune the previous
@@ -420,7 +426,7 @@ def check_rl_pipeline(pl: Pipeline, path: Path) -> None:
 
 DT_ONLY_DAGGER_KEYS: tuple[str, ...] = ("burn_in_weight", "jam_window_fraction", "command_margin", "fine_errors",
                                          "lyapunov_reference", "part_weight", "restart_from",
-                                         "aux_parameter_weights")
+                                         "aux_parameter_weights", "jammed_label_weights")
 """``dagger:`` keys of the DT's model or loss (with their ``*_from_round``), not of a baseline's"""
 
 
@@ -551,6 +557,14 @@ def check_dagger_stage(pl: Pipeline, path: Path) -> None:
         if not 1 <= dg.aux_parameter_weights_from_round <= dg.rounds:
             raise UsageError(f"{path}: dagger.aux_parameter_weights_from_round: "
                              f"{dg.aux_parameter_weights_from_round!r} must be a round, in 1..{dg.rounds}")
+    if dg.jammed_label_weights:
+        try:
+            TrainDTConfig(jammed_label_weights=dict(dg.jammed_label_weights))
+        except ValueError as e:
+            raise UsageError(f"{path}: dagger.{e}") from None
+        if not 1 <= dg.jammed_label_weights_from_round <= dg.rounds:
+            raise UsageError(f"{path}: dagger.jammed_label_weights_from_round: "
+                             f"{dg.jammed_label_weights_from_round!r} must be a round, in 1..{dg.rounds}")
     for k, po in enumerate(dg.polish):
         where = f"{path}: dagger.polish[{k}]"
         if dg.validation_episodes <= 0:
@@ -671,7 +685,9 @@ def _round_train_config(dg: DaggerStage, cfg, i: int):
                    lyapunov_reference=(dg.lyapunov_reference if dg.lyapunov_reference is not None
                                        and i >= dg.lyapunov_reference_from_round else cfg.lyapunov_reference),
                    aux_parameter_weights=(dict(dg.aux_parameter_weights) if i >= dg.aux_parameter_weights_from_round
-                                          else cfg.aux_parameter_weights))
+                                          else cfg.aux_parameter_weights),
+                   jammed_label_weights=(dict(dg.jammed_label_weights) if i >= dg.jammed_label_weights_from_round
+                                         else cfg.jammed_label_weights))
 
 
 @dataclass(frozen=True)
@@ -701,6 +717,7 @@ def _dt_round_notes(cfg) -> dict:
             **({"jammed_label": cfg.jammed_label} if cfg.jammed_label != "teacher" else {}),
             **({"lyapunov_reference": cfg.lyapunov_reference} if cfg.lyapunov_reference != "none" else {}),
             **({"aux_parameter_weights": dict(cfg.aux_parameter_weights)} if cfg.aux_parameter_weights else {}),
+            **({"jammed_label_weights": dict(cfg.jammed_label_weights)} if cfg.jammed_label_weights else {}),
             **({"late_parts": cfg.late_parts, "late_part_weight": cfg.late_part_weight}
                if cfg.late_parts and cfg.late_part_weight != 1.0 else {})}
 

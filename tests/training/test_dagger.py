@@ -284,6 +284,32 @@ def test_jammed_label_weight_drops_only_the_jammed_surfaces_label(round0):
         prepare(ds, TrainDTConfig(**{**cfg.__dict__, "jammed_label_weight": -0.5}))
 
 
+def test_jammed_label_weights_weigh_each_surface_on_its_own(round0):
+    """jammed_label_weights: a surface's own weight while it is jammed, in place of jammed_label_weight
+    for that surface alone; another jammed surface keeps jammed_label_weight; a name that is not a
+    surface, or a weight outside [0, 1], is refused by name."""
+    from training.train_dt import prepare
+
+    root, cfg = round0
+    ds = load_dataset(root / "expert")
+    ds.jammed_channels = np.zeros((ds.n_steps, 4), dtype=bool)
+    ds.jammed_channels[5:20, 0] = True  # aileron jammed on 15 steps
+    ds.jammed_channels[30:40, 2] = True  # rudder on 10 others
+    p = prepare(ds, TrainDTConfig(**{**cfg.__dict__, "jammed_label_weights": {"aileron": 0.0}}))
+    expect = np.ones((ds.n_steps, 4), dtype=np.float32)
+    expect[5:20, 0] = 0.0
+    np.testing.assert_array_equal(p.label_weights, expect)
+    p = prepare(ds, TrainDTConfig(**{**cfg.__dict__, "jammed_label_weight": 0.5,
+                                     "jammed_label_weights": {"aileron": 0.0}}))
+    expect[30:40, 2] = 0.5
+    np.testing.assert_array_equal(p.label_weights, expect)
+    assert prepare(ds, TrainDTConfig(**{**cfg.__dict__, "jammed_label_weights": {"rudder": 1.0}})).label_weights is None
+    with pytest.raises(ValueError, match="jammed_label_weights: 'throttle' is not one of aileron, elevator, rudder"):
+        prepare(ds, TrainDTConfig(**{**cfg.__dict__, "jammed_label_weights": {"throttle": 0.0}}))
+    with pytest.raises(ValueError, match="jammed_label_weights: aileron: 2.0 is not in"):
+        prepare(ds, TrainDTConfig(**{**cfg.__dict__, "jammed_label_weights": {"aileron": 2.0}}))
+
+
 def test_centred_jam_label_replaces_only_the_jammed_surfaces_label(round0):
     """jammed_label: center trains a jammed surface's own command to 0 on its jammed steps; every
     other label, and the default's batch, are the teacher's."""

@@ -1729,3 +1729,50 @@ def test_bad_aux_parameter_weights_are_refused_before_anything_runs(tmp_path, ca
     path.write_text(yaml.safe_dump(doc))
     assert main(["validate", str(path)]) == 2
     assert match in capsys.readouterr().err
+
+
+def test_jammed_label_weights_configure_their_rounds_and_are_recorded():
+    """dagger.jammed_label_weights: the rounds from jammed_label_weights_from_round on fine-tune with them
+    (and record them); the rounds before, and a recipe without them, weigh every label alike."""
+    from training.train_dt import TrainDTConfig
+    from workflows.pipeline import DaggerStage, _dt_learner, _round_train_config
+
+    cfg = TrainDTConfig(steps=500, batch_size=16, lr=3e-4)
+    w = {"aileron": 0.0}
+    dg = DaggerStage(out="y", rounds=20, jammed_label_weights=w, jammed_label_weights_from_round=16)
+    assert _round_train_config(dg, cfg, 15).jammed_label_weights == {}
+    assert _round_train_config(dg, cfg, 16).jammed_label_weights == w
+    learner = _dt_learner(dg, cfg)
+    assert learner.round_notes(_round_train_config(dg, cfg, 20))["jammed_label_weights"] == w
+    assert "jammed_label_weights" not in learner.round_notes(_round_train_config(dg, cfg, 15))
+    assert _round_train_config(DaggerStage(out="y", rounds=20), cfg, 20) == _round_train_config(
+        DaggerStage(out="y", rounds=20, jammed_label_weights_from_round=3), cfg, 20)
+
+
+@pytest.mark.parametrize("keys, match", [
+    ({"jammed_label_weights": {"throttle": 0.0}}, "dagger.jammed_label_weights: 'throttle' is not one of"),
+    ({"jammed_label_weights": {"aileron": 1.5}}, "dagger.jammed_label_weights: aileron: 1.5 is not in [0, 1]"),
+    ({"jammed_label_weights": {"aileron": 0.0}, "jammed_label_weights_from_round": 0},
+     "dagger.jammed_label_weights_from_round: 0"),
+])
+def test_bad_jammed_label_weights_are_refused_before_anything_runs(tmp_path, capsys, keys, match):
+    import yaml
+
+    doc = yaml.safe_load((Path(__file__).parents[2] / "workflows/library/train_dt.yaml").read_text())
+    doc["dagger"].update(keys)
+    path = tmp_path / "bad.yaml"
+    path.write_text(yaml.safe_dump(doc))
+    assert main(["validate", str(path)]) == 2
+    assert match in capsys.readouterr().err
+
+
+def test_jammed_label_weights_are_the_dts_alone(tmp_path, capsys):
+    """A baseline's rounds have no per-surface label weights: the key is refused by name for one."""
+    import yaml
+
+    doc = yaml.safe_load((Path(__file__).parents[2] / "workflows/library/train_lstm.yaml").read_text())
+    doc["dagger"]["jammed_label_weights"] = {"aileron": 0.0}
+    path = tmp_path / "bad.yaml"
+    path.write_text(yaml.safe_dump(doc))
+    assert main(["validate", str(path)]) == 2
+    assert "dagger.jammed_label_weights: {'aileron': 0.0} is for the DT's rounds only" in capsys.readouterr().err

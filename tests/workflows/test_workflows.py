@@ -721,6 +721,29 @@ def test_auxid_arm_is_the_shipped_recipe_with_weighed_parameters_from_round_16()
                 == _round_airframe_keys(ship.dagger, ship.dataset, i))
 
 
+def test_ail0_arm_is_the_shipped_recipe_with_the_stuck_aileron_untaught_from_round_16():
+    """train_dt_ail0.yaml: train_dt.yaml but for its folders, the stuck aileron's own label at weight 0 in
+    rounds 16-20 (the stuck rudder's still centred) and train_dt_nodih.yaml's gate; rounds 1-15 are the
+    shipped recipe's, and every round flies the shipped recipe's airframes."""
+    from dataclasses import asdict, replace
+
+    from workflows.pipeline import _round_airframe_keys, _round_train_config
+
+    ship, ail0, nodih = (load_workflow(n)[0] for n in ("train_dt.yaml", "train_dt_ail0.yaml", "train_dt_nodih.yaml"))
+    a, b = asdict(ship), asdict(ail0)
+    assert _arm_changes(a, b) == {
+        "out", "jammed_label_weights", "jammed_label_weights_from_round", "validation_final_top",
+        "validation_scenario_episodes"}
+    gate = ("validation_scenario_episodes", "validation_final_top", "validation_final_episodes", "polish")
+    assert all(b["dagger"][k] == asdict(nodih)["dagger"][k] for k in gate)
+    for i in range(1, 21):
+        mine, theirs = (_round_train_config(pl.dagger, _dt_config(ship), i) for pl in (ail0, ship))
+        assert mine.jammed_label_weights == ({"aileron": 0.0} if i >= 16 else {})
+        assert mine.jammed_label == theirs.jammed_label and replace(mine, jammed_label_weights={}) == theirs
+        assert (_round_airframe_keys(ail0.dagger, ail0.dataset, i)
+                == _round_airframe_keys(ship.dagger, ship.dataset, i))
+
+
 def test_longpolish_arm_is_the_shipped_recipe_with_two_polishes_under_the_semi_wing_gate():
     """train_dt_longpolish.yaml: train_dt.yaml's rounds (the same train and dagger keys) with
     train_dt_nodih.yaml's gate and polishes of 300 and 1500 steps at 3e-5."""

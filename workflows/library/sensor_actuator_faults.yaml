@@ -1,7 +1,8 @@
 # Held-out sensor and actuator faults: ten faults no training flight or gate flies. Six are new to
 # every campaign: biased or mis-scaled sensors the controllers read (the aircraft, the reward and the
 # metrics keep the true state), an aileron runaway, a stuck elevator, a weak engine with a slow
-# aileron servo; four are the built-in actuator faults that the ablation campaigns fly
+# aileron servo (the thrust at 70 % alone lies at the edge of the engine-fault family that DAgger
+# rounds 12-20 fly, thrust scale 0-0.7; with the slow servo it is no training case); four are the built-in actuator faults that the ablation campaigns fly
 # (aux_ablation.yaml): a slow elevator servo, a sluggish aileron servo, a floating rudder and a rudder
 # runaway. Defined before any of them was flown with the shipped DT (2026-12-24) and not tuned since;
 # two faults flown with them that day (an icing-like lift and drag change, a steady roll moment) are

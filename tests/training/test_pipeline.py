@@ -1749,21 +1749,14 @@ def test_jammed_label_weights_configure_their_rounds_and_are_recorded():
         DaggerStage(out="y", rounds=20, jammed_label_weights_from_round=3), cfg, 20)
 
 
-@pytest.mark.parametrize("keys, match", [
-    ({"jammed_label_weights": {"throttle": 0.0}}, "dagger.jammed_label_weights: 'throttle' is not one of"),
-    ({"jammed_label_weights": {"aileron": 1.5}}, "dagger.jammed_label_weights: aileron: 1.5 is not in [0, 1]"),
-    ({"jammed_label_weights": {"aileron": 0.0}, "jammed_label_weights_from_round": 0},
+@pytest.mark.parametrize("keys, message", [
+    ("jammed_label_weights: {throttle: 0.0}", "dagger.jammed_label_weights: 'throttle' is not one of"),
+    ("jammed_label_weights: {aileron: 1.5}", "dagger.jammed_label_weights: aileron: 1.5 is not in [0, 1]"),
+    ("jammed_label_weights: {aileron: 0.0}\n  jammed_label_weights_from_round: 0",
      "dagger.jammed_label_weights_from_round: 0"),
 ])
-def test_bad_jammed_label_weights_are_refused_before_anything_runs(tmp_path, capsys, keys, match):
-    import yaml
-
-    doc = yaml.safe_load((Path(__file__).parents[2] / "workflows/library/train_dt.yaml").read_text())
-    doc["dagger"].update(keys)
-    path = tmp_path / "bad.yaml"
-    path.write_text(yaml.safe_dump(doc))
-    assert main(["validate", str(path)]) == 2
-    assert match in capsys.readouterr().err
+def test_bad_jammed_label_weights_are_refused_before_anything_runs(tmp_path, capsys, keys, message):
+    _assert_refused_by_validate(tmp_path, capsys, keys, message)
 
 
 def test_jammed_label_weights_are_the_dts_alone(tmp_path, capsys):

@@ -12,9 +12,12 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from plant.parameters import PARAMETER_NAMES, SURFACES
-from plant.signals import N_ACTION, N_OBS
+from plant.signals import ACTION_NAMES, N_ACTION, N_OBS
 from training.dt_layout import FINE_ERROR_FEATURES, DTDims
 from training.integral import IntegralAction
+
+COMMANDS: tuple[str, ...] = tuple(name.split("_")[0] for name in ACTION_NAMES)
+"""the commands by their short names (aileron, elevator, rudder, throttle), in ACTION_NAMES' order"""
 
 JAMMED_LABELS = ("teacher", "center")
 """what a jammed surface's own command is trained to (TrainDTConfig.jammed_label)"""
@@ -204,6 +207,13 @@ class TrainDTConfig:
     the stuck aileron's label teaches the student to centre an aileron that seems not to answer, which
     after the semi-wing damage is the one surface that still rolls it. 0 for the aileron leaves its
     command untaught while it is stuck, and the rudder's label as it is. {}: every surface alike"""
+    kept_commands: tuple[str, ...] = ()
+    """commands (aileron, elevator, rudder, throttle) whose labels, in a fine-tuning from an initial checkpoint,
+    are the initial network's own commands on the same window (with no gradient through it): the run
+    fits the other commands to the teacher and keeps these as the network it starts from commanded
+    them. The commands share the network, so a fine-tune of one command alone moves the others (a
+    300-step polish of the elevator's loss alone took the rudder's label gap from 0.02 to 0.10); kept,
+    they stay where the initial network flew them. (): every command learns the teacher's label"""
     jammed_label: str = "teacher"
     """the label of a jammed surface's own command: teacher (the stored label, the jam's position: the
     anchored teacher designs without the jammed surface and holds it where it sits) or center (0, the
@@ -251,6 +261,13 @@ class TrainDTConfig:
                                  "(a surface that can jam)")
             if not (isinstance(w, (int, float)) and 0.0 <= w <= 1.0):
                 raise ValueError(f"jammed_label_weights: {surface}: {w!r} is not in [0, 1]")
+        for name in self.kept_commands:
+            if name not in COMMANDS:
+                raise ValueError(f"kept_commands: {name!r} is not one of {', '.join(COMMANDS)}")
+        if len(set(self.kept_commands)) != len(self.kept_commands):
+            raise ValueError(f"kept_commands: {list(self.kept_commands)!r} names a command twice")
+        if len(self.kept_commands) == len(COMMANDS):
+            raise ValueError("kept_commands: every command kept leaves nothing to learn")
 
 
 RL_AGENTS = ("rl", "rl_dr", "fcs_rl")

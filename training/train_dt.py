@@ -33,7 +33,7 @@ from plant.observation import features
 from plant.parameters import PARAMETER_NAMES
 from plant.signals import ACTION_NAMES
 from training.checkpoint import load_for_resume, save_checkpoint
-from training.configs import JAMMED_LABELS, LYAPUNOV_REFERENCES, TrainDTConfig
+from training.configs import COMMANDS, JAMMED_LABELS, LYAPUNOV_REFERENCES, TrainDTConfig
 from training.dataset import Dataset, load_datasets, training_labels
 from training.dt import DecisionTransformer, DTConfig
 from training.loop import WeightAverage, optimize
@@ -283,6 +283,17 @@ def train(dataset_dir: str | Path | list, out_dir: str | Path, cfg: TrainDTConfi
         V, g = LyapunovNet().to(device), OneStepModel().to(device)
         V.load_state_dict(restored["lyapunov"]["V"])
         g.load_state_dict(restored["lyapunov"]["g"])
+    anchor = keep = None
+    if cfg.kept_commands:  # the initial network, frozen: its commands are the kept commands' labels
+        if init is None:
+            raise ValueError(f"kept_commands {list(cfg.kept_commands)!r} keep the initial network's commands; "
+                             "the run needs an init_checkpoint")
+        anchor = DecisionTransformer(model_cfg).to(device)
+        anchor.set_normalization(p.mean, p.std)
+        anchor.load_state_dict(model.widen(policy_weights(init)))
+        anchor.eval().requires_grad_(False)
+        keep = torch.tensor([c in cfg.kept_commands for c in COMMANDS], device=device)
+        log(f"kept commands (the initial network's): {', '.join(cfg.kept_commands)}")
     if cfg.ema_decay > 0 and average is None:
         average = WeightAverage(model, cfg.ema_decay)
     if cfg.lyapunov_gamma > 0 and V is None:
@@ -318,6 +329,11 @@ def train(dataset_dir: str | Path | list, out_dir: str | Path, cfg: TrainDTConfi
         # (B, burn-in + K, 4); only the scored (exact) positions count. Unclipped: with a command margin
         # a label at a stop is a finite pre-activation, and a prediction past it is pulled back
         pred, *aux_pred = model(rtg, obs, act, clip=False, aux=True) if aux_t else (model(rtg, obs, act, clip=False),)
+        if anchor is not None:
+            with torch.no_grad():
+                label = torch.where(keep, anchor(rtg, obs, act, clip=False), label)
+            if label_w is not None:  # a kept command keeps the initial network's also while jammed
+                label_w = torch.where(keep, torch.ones_like(label_w), label_w)
         w = scored / scored.sum()
         sq = (pred - label) ** 2 if label_w is None else label_w * (pred - label) ** 2
         loss_dt = torch.sum(w * torch.mean(aw * sq, dim=-1))

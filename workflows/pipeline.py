@@ -328,17 +328,24 @@ class Polish:
     steps: int = 300
     lr: float = 3e-5
     lyapunov_reference: str | None = None
+    kept_commands: list[str] = field(default_factory=list)
+    """DT only: commands (aileron, elevator, rudder, throttle) the polish keeps as the candidate commanded
+    them (training.train_dt.TrainDTConfig.kept_commands), fitting only the others to the teacher's
+    labels. []: every command fits the labels"""
 
     def label(self) -> str:
         return (f"polish ({self.steps} steps at {self.lr:g}"
-                + (f", Lyapunov reference {self.lyapunov_reference}" if self.lyapunov_reference else "") + ")")
+                + (f", Lyapunov reference {self.lyapunov_reference}" if self.lyapunov_reference else "")
+                + (f", keeping the {', '.join(self.kept_commands)} commands" if self.kept_commands else "") + ")")
 
     def as_dict(self) -> dict:
         return {"steps": self.steps, "lr": self.lr,
-                **({"lyapunov_reference": self.lyapunov_reference} if self.lyapunov_reference else {})}
+                **({"lyapunov_reference": self.lyapunov_reference} if self.lyapunov_reference else {}),
+                **({"kept_commands": list(self.kept_commands)} if self.kept_commands else {})}
 
     def folder_tag(self) -> str:
-        return f"s{self.steps}-lr{self.lr:g}" + (f"-{self.lyapunov_reference}" if self.lyapunov_reference else "")
+        return (f"s{self.steps}-lr{self.lr:g}" + (f"-{self.lyapunov_reference}" if self.lyapunov_reference else "")
+                + "".join(f"-keep-{c}" for c in self.kept_commands))
 
 
 @dataclass(frozen=True)
@@ -582,6 +589,14 @@ def check_dagger_stage(pl: Pipeline, path: Path) -> None:
         if ref is not None and pl.train is not None and pl.train.model != "dt":
             raise UsageError(f"{where}.lyapunov_reference: {ref!r} is for the DT only (train.model: "
                              f"{pl.train.model})")
+        if po.kept_commands:
+            if pl.train is not None and pl.train.model != "dt":
+                raise UsageError(f"{where}.kept_commands: {list(po.kept_commands)!r} is for the DT only "
+                                 f"(train.model: {pl.train.model})")
+            try:
+                TrainDTConfig(kept_commands=tuple(po.kept_commands))
+            except ValueError as e:
+                raise UsageError(f"{where}.{e}") from None
     if dg.lyapunov_reference is not None and dg.lyapunov_reference not in LYAPUNOV_REFERENCES:
         raise UsageError(f"{path}: dagger.lyapunov_reference: {dg.lyapunov_reference!r} is not one of "
                          f"{', '.join(LYAPUNOV_REFERENCES)}")
@@ -731,7 +746,8 @@ def _dt_learner(dg: DaggerStage | None, cfg) -> _Learner:
     def polish_config(round_cfg, polish):
         ref = polish.lyapunov_reference or round_cfg.lyapunov_reference
         return replace(round_cfg, steps=polish.steps, lr=polish.lr, warmup_steps=min(round_cfg.warmup_steps, 20),
-                       lyapunov_reference=ref, **_late_parts(dg, dg.rounds))  # it trains on every round
+                       lyapunov_reference=ref, kept_commands=tuple(polish.kept_commands),
+                       **_late_parts(dg, dg.rounds))  # it trains on every round
 
     return _Learner(train, export, lambda i: _round_train_config(dg, cfg, i), _dt_round_notes, flight_export,
                     polish_config)

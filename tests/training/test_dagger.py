@@ -121,6 +121,50 @@ def test_fine_tuning_keeps_the_first_rounds_normalization(round0, tmp_path):
     assert any("restored" in m for m in logs)
 
 
+def test_kept_commands_stay_as_the_initial_network_commanded_them(round0, tmp_path):
+    """kept_commands: a fine-tune fits the other commands to the labels and trains the kept ones to the
+    initial network's own commands, so they move far less than in the same fine-tune without it; it
+    needs an initial network, and a name that is not a command is refused by name."""
+    from training.train_dt import policy_weights, prepare
+
+    root, cfg = round0
+    init = root / "run0" / "checkpoint.pt"
+    base = {**cfg.__dict__, "steps": 15, "lr": 3e-3, "warmup_steps": 1}
+    keep = ("aileron", "rudder", "throttle")
+    logs = []
+    train(root / "expert", tmp_path / "free", TrainDTConfig(**base), log=lambda *_: None, init_checkpoint=init)
+    train(root / "expert", tmp_path / "kept", TrainDTConfig(**{**base, "kept_commands": keep}), log=logs.append,
+          init_checkpoint=init)
+    assert any("kept commands (the initial network's): aileron, rudder, throttle" in m for m in logs)
+    ds = load_dataset(root / "expert")
+    ck0 = torch.load(init, weights_only=False)
+    p = prepare(ds, cfg, (ck0["obs_mean"], ck0["obs_std"], ck0["target_rtg"]))
+    rtg, obs, act, *_ = _batch(p, ds, np.random.default_rng(1), 16, cfg.model.context_steps, "cpu",
+                               start_fraction=0.5)
+
+    def commands(path):
+        model = DecisionTransformer(cfg.model)
+        model.load_state_dict(policy_weights(torch.load(path, weights_only=False)))
+        with torch.no_grad():
+            return model.eval()(rtg, obs, act, clip=False)
+
+    start = commands(init)
+    moved = {run: (commands(tmp_path / run / "checkpoint.pt") - start).abs().mean(dim=(0, 1))
+             for run in ("free", "kept")}
+    for k in (0, 2, 3):  # the kept commands
+        assert moved["kept"][k] < 0.5 * moved["free"][k], (k, moved)
+    assert moved["kept"][1] > 0.5 * moved["free"][1]  # the elevator still learns its label
+    with pytest.raises(ValueError, match=r"kept_commands \['rudder'\] keep the initial network's commands"):
+        train(root / "expert", tmp_path / "none", TrainDTConfig(**{**base, "kept_commands": ("rudder",)}),
+              log=lambda *_: None)
+    with pytest.raises(ValueError, match="kept_commands: 'flaps' is not one of aileron, elevator, rudder, throttle"):
+        TrainDTConfig(kept_commands=("flaps",))
+    with pytest.raises(ValueError, match="names a command twice"):
+        TrainDTConfig(kept_commands=("rudder", "rudder"))
+    with pytest.raises(ValueError, match="every command kept leaves nothing to learn"):
+        TrainDTConfig(kept_commands=("aileron", "elevator", "rudder", "throttle"))
+
+
 def test_start_windows_of_short_flights_are_scored_to_their_end():
     n_obs = 30
     feats = np.arange(n_obs, dtype=np.float32)[:, None].repeat(17, axis=1)

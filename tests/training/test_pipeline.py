@@ -957,6 +957,13 @@ def test_dagger_rounds_take_the_lyapunov_reference_from_their_round_on():
     assert (own.steps, own.lr, own.lyapunov_reference) == (7, 1e-5, "label")
     assert learner.polish_config(cfgs[1], Polish(steps=7)).lyapunov_reference == "label"  # the round's
     assert learner.polish_config(cfgs[0], Polish(steps=7)).lyapunov_reference == "none"
+    kept = Polish(steps=7, lyapunov_reference="label", kept_commands=["aileron", "rudder"])
+    assert learner.polish_config(cfgs[0], kept).kept_commands == ("aileron", "rudder")
+    assert learner.polish_config(cfgs[0], Polish(steps=7)).kept_commands == ()
+    assert kept.folder_tag() == "s7-lr3e-05-label-keep-aileron-keep-rudder"
+    assert Polish(steps=7, lyapunov_reference="label").folder_tag() == "s7-lr3e-05-label"  # as before
+    assert kept.as_dict()["kept_commands"] == ["aileron", "rudder"]
+    assert kept.label() == "polish (7 steps at 3e-05, Lyapunov reference label, keeping the aileron, rudder commands)"
 
 
 def test_model_card_names_the_margin_and_centred_label_rounds_and_only_when_there_are_some():
@@ -1634,6 +1641,10 @@ def test_model_card_names_a_shipped_polish_with_every_polish_flown_and_its_paren
     ("polish: [{steps: 2, lyapunov_reference: target}]",
      "dagger.polish[0].lyapunov_reference: 'target' is not one of none, label"),
     ("polish: [{steps: 2}, {steps: 2}]", "dagger.polish[1]: {'steps': 2, 'lr': 3e-05} is named twice"),
+    ("polish: [{steps: 2, kept_commands: [flaps]}]",
+     "dagger.polish[0].kept_commands: 'flaps' is not one of aileron, elevator, rudder, throttle"),
+    ("polish: [{steps: 2, kept_commands: [aileron, elevator, rudder, throttle]}]",
+     "dagger.polish[0].kept_commands: every command kept leaves nothing to learn"),
     ("lyapunov_reference: target", "dagger.lyapunov_reference: 'target' is not one of none, label"),
 ])
 def test_bad_polish_and_lyapunov_reference_keys_are_refused_by_name(tmp_path, monkeypatch, capsys, line, message):
@@ -1656,6 +1667,11 @@ def test_a_polish_needs_the_gate_and_its_lyapunov_reference_is_the_dts(tmp_path,
                                 "  polish: [{steps: 300, lr: 0.00003, lyapunov_reference: label}]"))
     assert main(["validate", str(bad)]) == 2
     assert "dagger.polish[0].lyapunov_reference: 'label' is for the DT only (train.model: lstm)" \
+        in capsys.readouterr().err
+    bad.write_text(lstm.replace("  polish: [{steps: 300, lr: 0.00003}]",
+                                "  polish: [{steps: 300, lr: 0.00003, kept_commands: [rudder]}]"))
+    assert main(["validate", str(bad)]) == 2
+    assert "dagger.polish[0].kept_commands: ['rudder'] is for the DT only (train.model: lstm)" \
         in capsys.readouterr().err
 
 

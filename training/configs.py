@@ -214,6 +214,11 @@ class TrainDTConfig:
     them. The commands share the network, so a fine-tune of one command alone moves the others (a
     300-step polish of the elevator's loss alone took the rudder's label gap from 0.02 to 0.10); kept,
     they stay where the initial network flew them. (): every command learns the teacher's label"""
+    kept_command_weight: float = 1.0
+    """multiplies the kept commands' loss weights (action_weighting's): the anchor's strength. At 1 a
+    300-step polish of the ail0 average that fits the elevator still let the kept aileron and rudder
+    drift after the semi-wing damage (gaps 0.063 / 0.085 to 0.116 / 0.142); at 4 they stayed (0.072 /
+    0.101) while the elevator's gap fell as much (README, "What the remaining label gap is")"""
     jammed_label: str = "teacher"
     """the label of a jammed surface's own command: teacher (the stored label, the jam's position: the
     anchored teacher designs without the jammed surface and holds it where it sits) or center (0, the
@@ -268,6 +273,9 @@ class TrainDTConfig:
             raise ValueError(f"kept_commands: {list(self.kept_commands)!r} names a command twice")
         if len(self.kept_commands) == len(COMMANDS):
             raise ValueError("kept_commands: every command kept leaves nothing to learn")
+        w = self.kept_command_weight
+        if not (isinstance(w, (int, float)) and 0.0 < w < float("inf")):
+            raise ValueError(f"kept_command_weight: {w!r} must be > 0 and finite")
 
 
 RL_AGENTS = ("rl", "rl_dr", "fcs_rl")

@@ -444,7 +444,8 @@ def _shipped_polish_entry(record: dict) -> dict:
 def _polish_name(e: dict) -> str:
     return (f"{e['steps']} steps at {e['lr']:g}"
             + (f", Lyapunov reference {e['lyapunov_reference']}" if e.get("lyapunov_reference") else "")
-            + (f", keeping the {', '.join(e['kept_commands'])} commands" if e.get("kept_commands") else ""))
+            + (f", keeping the {', '.join(e['kept_commands'])} commands" if e.get("kept_commands") else "")
+            + (f" at {e['kept_weight']:g}x weight" if e.get("kept_weight", 1.0) != 1.0 else ""))
 
 
 def polish_deviation(dt: dict) -> str:

@@ -316,6 +316,10 @@ def train(dataset_dir: str | Path | list, out_dir: str | Path, cfg: TrainDTConfi
         save_checkpoint(ck, ckpt_path)
 
     k = cfg.model.context_steps
+    if cfg.kept_commands and cfg.kept_command_weight != 1.0:  # a stronger (or weaker) anchor
+        p.action_weights = np.where([c in cfg.kept_commands for c in COMMANDS],
+                                    p.action_weights * np.float32(cfg.kept_command_weight),
+                                    p.action_weights).astype(np.float32)
     aw = torch.from_numpy(p.action_weights).to(device)
     log(f"action loss weights {p.action_weights.round(3).tolist()}")
     auxw = None if p.aux_weights is None else torch.from_numpy(p.aux_weights).to(device)

@@ -332,20 +332,25 @@ class Polish:
     """DT only: commands (aileron, elevator, rudder, throttle) the polish keeps as the candidate commanded
     them (training.train_dt.TrainDTConfig.kept_commands), fitting only the others to the teacher's
     labels. []: every command fits the labels"""
+    kept_weight: float = 1.0
+    """with kept_commands: the factor on their loss weights (TrainDTConfig.kept_command_weight)"""
 
     def label(self) -> str:
+        kept = (f", keeping the {', '.join(self.kept_commands)} commands"
+                + (f" at {self.kept_weight:g}x weight" if self.kept_weight != 1.0 else "")) if self.kept_commands else ""
         return (f"polish ({self.steps} steps at {self.lr:g}"
-                + (f", Lyapunov reference {self.lyapunov_reference}" if self.lyapunov_reference else "")
-                + (f", keeping the {', '.join(self.kept_commands)} commands" if self.kept_commands else "") + ")")
+                + (f", Lyapunov reference {self.lyapunov_reference}" if self.lyapunov_reference else "") + kept + ")")
 
     def as_dict(self) -> dict:
         return {"steps": self.steps, "lr": self.lr,
                 **({"lyapunov_reference": self.lyapunov_reference} if self.lyapunov_reference else {}),
-                **({"kept_commands": list(self.kept_commands)} if self.kept_commands else {})}
+                **({"kept_commands": list(self.kept_commands)} if self.kept_commands else {}),
+                **({"kept_weight": self.kept_weight} if self.kept_weight != 1.0 else {})}
 
     def folder_tag(self) -> str:
         return (f"s{self.steps}-lr{self.lr:g}" + (f"-{self.lyapunov_reference}" if self.lyapunov_reference else "")
-                + "".join(f"-keep-{c}" for c in self.kept_commands))
+                + "".join(f"-keep-{c}" for c in self.kept_commands)
+                + (f"-x{self.kept_weight:g}" if self.kept_weight != 1.0 else ""))
 
 
 @dataclass(frozen=True)
@@ -594,9 +599,12 @@ def check_dagger_stage(pl: Pipeline, path: Path) -> None:
                 raise UsageError(f"{where}.kept_commands: {list(po.kept_commands)!r} is for the DT only "
                                  f"(train.model: {pl.train.model})")
             try:
-                TrainDTConfig(kept_commands=tuple(po.kept_commands))
+                TrainDTConfig(kept_commands=tuple(po.kept_commands), kept_command_weight=po.kept_weight)
             except ValueError as e:
-                raise UsageError(f"{where}.{e}") from None
+                raise UsageError(f"{where}.{e}".replace(".kept_command_weight", ".kept_weight")) from None
+        elif po.kept_weight != 1.0:
+            raise UsageError(f"{where}.kept_weight: {po.kept_weight!r} weighs the kept commands; it needs "
+                             "kept_commands")
     if dg.lyapunov_reference is not None and dg.lyapunov_reference not in LYAPUNOV_REFERENCES:
         raise UsageError(f"{path}: dagger.lyapunov_reference: {dg.lyapunov_reference!r} is not one of "
                          f"{', '.join(LYAPUNOV_REFERENCES)}")
@@ -747,6 +755,7 @@ def _dt_learner(dg: DaggerStage | None, cfg) -> _Learner:
         ref = polish.lyapunov_reference or round_cfg.lyapunov_reference
         return replace(round_cfg, steps=polish.steps, lr=polish.lr, warmup_steps=min(round_cfg.warmup_steps, 20),
                        lyapunov_reference=ref, kept_commands=tuple(polish.kept_commands),
+                       kept_command_weight=polish.kept_weight,
                        **_late_parts(dg, dg.rounds))  # it trains on every round
 
     return _Learner(train, export, lambda i: _round_train_config(dg, cfg, i), _dt_round_notes, flight_export,

@@ -163,6 +163,16 @@ def test_kept_commands_stay_as_the_initial_network_commanded_them(round0, tmp_pa
         TrainDTConfig(kept_commands=("rudder", "rudder"))
     with pytest.raises(ValueError, match="every command kept leaves nothing to learn"):
         TrainDTConfig(kept_commands=("aileron", "elevator", "rudder", "throttle"))
+    with pytest.raises(ValueError, match="kept_command_weight: -1.0 must be > 0 and finite"):
+        TrainDTConfig(kept_commands=("rudder",), kept_command_weight=-1.0)
+    strong = []  # a stronger anchor multiplies the kept commands' loss weights alone
+    train(root / "expert", tmp_path / "strong", TrainDTConfig(**{**base, "steps": 1, "kept_commands": keep,
+                                                                  "kept_command_weight": 4.0}),
+          log=strong.append, init_checkpoint=init)
+    weights = [m for m in logs + strong if m.startswith("action loss weights")]
+    plain, x4 = (np.array(json.loads(m.split("weights ")[1])) for m in weights)
+    np.testing.assert_allclose(x4[[0, 2, 3]], 4 * plain[[0, 2, 3]], atol=0.01)  # logged to 3 decimals
+    assert x4[1] == plain[1]
 
 
 def test_start_windows_of_short_flights_are_scored_to_their_end():

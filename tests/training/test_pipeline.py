@@ -964,6 +964,12 @@ def test_dagger_rounds_take_the_lyapunov_reference_from_their_round_on():
     assert Polish(steps=7, lyapunov_reference="label").folder_tag() == "s7-lr3e-05-label"  # as before
     assert kept.as_dict()["kept_commands"] == ["aileron", "rudder"]
     assert kept.label() == "polish (7 steps at 3e-05, Lyapunov reference label, keeping the aileron, rudder commands)"
+    strong = Polish(steps=7, lyapunov_reference="label", kept_commands=["rudder"], kept_weight=4.0)
+    assert learner.polish_config(cfgs[0], strong).kept_command_weight == 4.0
+    assert learner.polish_config(cfgs[0], kept).kept_command_weight == 1.0
+    assert strong.folder_tag() == "s7-lr3e-05-label-keep-rudder-x4"
+    assert strong.as_dict()["kept_weight"] == 4.0 and "kept_weight" not in kept.as_dict()
+    assert strong.label().endswith("keeping the rudder commands at 4x weight)")
 
 
 def test_model_card_names_the_margin_and_centred_label_rounds_and_only_when_there_are_some():
@@ -1645,6 +1651,10 @@ def test_model_card_names_a_shipped_polish_with_every_polish_flown_and_its_paren
      "dagger.polish[0].kept_commands: 'flaps' is not one of aileron, elevator, rudder, throttle"),
     ("polish: [{steps: 2, kept_commands: [aileron, elevator, rudder, throttle]}]",
      "dagger.polish[0].kept_commands: every command kept leaves nothing to learn"),
+    ("polish: [{steps: 2, kept_commands: [rudder], kept_weight: 0}]",
+     "dagger.polish[0].kept_weight: 0.0 must be > 0 and finite"),
+    ("polish: [{steps: 2, kept_weight: 4}]",
+     "dagger.polish[0].kept_weight: 4.0 weighs the kept commands; it needs kept_commands"),
     ("lyapunov_reference: target", "dagger.lyapunov_reference: 'target' is not one of none, label"),
 ])
 def test_bad_polish_and_lyapunov_reference_keys_are_refused_by_name(tmp_path, monkeypatch, capsys, line, message):

@@ -336,8 +336,10 @@ class Polish:
     """with kept_commands: the factor on their loss weights (TrainDTConfig.kept_command_weight)"""
 
     def label(self) -> str:
-        kept = (f", keeping the {', '.join(self.kept_commands)} commands"
-                + (f" at {self.kept_weight:g}x weight" if self.kept_weight != 1.0 else "")) if self.kept_commands else ""
+        kept = ""
+        if self.kept_commands:
+            kept = (f", keeping the {', '.join(self.kept_commands)} commands"
+                    + (f" at {self.kept_weight:g}x weight" if self.kept_weight != 1.0 else ""))
         return (f"polish ({self.steps} steps at {self.lr:g}"
                 + (f", Lyapunov reference {self.lyapunov_reference}" if self.lyapunov_reference else "") + kept + ")")
 

@@ -31,7 +31,6 @@ import torch
 
 from plant.observation import features
 from plant.parameters import PARAMETER_NAMES
-from plant.signals import ACTION_NAMES
 from training.checkpoint import load_for_resume, save_checkpoint
 from training.configs import COMMANDS, JAMMED_LABELS, LYAPUNOV_REFERENCES, TrainDTConfig
 from training.dataset import Dataset, load_datasets, training_labels
@@ -143,6 +142,8 @@ def prepare(ds: Dataset, cfg: TrainDTConfig, normalization: tuple[np.ndarray, np
         w = np.ones(4)
     else:
         raise ValueError(f"action_weighting {cfg.action_weighting!r} is not inverse_variance or uniform")
+    if cfg.kept_commands:  # the kept commands' anchor at kept_command_weight times their weight
+        w = np.where([c in cfg.kept_commands for c in COMMANDS], w * cfg.kept_command_weight, w)
     if not 0.0 <= cfg.jam_window_fraction <= 1.0:
         raise ValueError(f"jam_window_fraction {cfg.jam_window_fraction!r} is not in [0, 1]")
     jam_starts = None
@@ -153,8 +154,8 @@ def prepare(ds: Dataset, cfg: TrainDTConfig, normalization: tuple[np.ndarray, np
     if not 0.0 <= cfg.jammed_label_weight <= 1.0:
         raise ValueError(f"jammed_label_weight {cfg.jammed_label_weight!r} is not in [0, 1]")
     label_weights = None
-    per_channel = np.array([cfg.jammed_label_weights.get(c.split("_")[0], cfg.jammed_label_weight)
-                            for c in ACTION_NAMES], dtype=np.float32)
+    per_channel = np.array([cfg.jammed_label_weights.get(c, cfg.jammed_label_weight) for c in COMMANDS],
+                           dtype=np.float32)
     if (per_channel != 1.0).any():
         label_weights = np.where(ds.jammed_channels, per_channel, np.float32(1.0))
     aux = aux_mean = aux_std = None
@@ -316,10 +317,6 @@ def train(dataset_dir: str | Path | list, out_dir: str | Path, cfg: TrainDTConfi
         save_checkpoint(ck, ckpt_path)
 
     k = cfg.model.context_steps
-    if cfg.kept_commands and cfg.kept_command_weight != 1.0:  # a stronger (or weaker) anchor
-        p.action_weights = np.where([c in cfg.kept_commands for c in COMMANDS],
-                                    p.action_weights * np.float32(cfg.kept_command_weight),
-                                    p.action_weights).astype(np.float32)
     aw = torch.from_numpy(p.action_weights).to(device)
     log(f"action loss weights {p.action_weights.round(3).tolist()}")
     auxw = None if p.aux_weights is None else torch.from_numpy(p.aux_weights).to(device)

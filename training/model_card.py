@@ -180,7 +180,9 @@ def label_gap_lines(gap: dict, path: str) -> list[str]:
     """Mean |DT command - label| along the DT's own flights, by scenario: against the anchored teacher's
     label, and, where the DT was trained against another labeller (workflows.label_gap.TrainedLabeller:
     its integral term added, a jammed surface's label at its centre), against that one too. A surface the
-    scenario jams is marked: its command moves nothing, so its gap says nothing."""
+    scenario jams is marked: its command moves nothing, so its gap says nothing. Where the probe recorded
+    it, a last table gives the gap between what the two commands fly (each limited to the surface's
+    travel under the fault), beside the share of the steps whose label lies beyond that travel."""
     rows = gap.get("scenarios") or {}
     if not rows:
         raise ValueError(f"{path}: no scenarios (the output of `workflows label-gap --json`)")
@@ -191,28 +193,45 @@ def label_gap_lines(gap: dict, path: str) -> list[str]:
              "(`workflows label-gap`; normalized command units, surfaces in [-1, 1], throttle in [0, 1]; a jammed",
              "surface's command moves nothing and is left out of the largest gap)."]
     tables = [("mean_abs", "the anchored teacher's label")]
+    goal = tables[0]  # the goal's measure
     if lab is not None:
         what = " and ".join(x for x in ("its integral term added along the flight" if lab["integral_action"] else "",
                                         "a jammed surface's own label at its centre"
                                         if lab["jammed_label"] == "center" else "") if x)
         tables.insert(0, ("mean_abs_trained", f"the label it was trained against (the anchored teacher's, {what})"))
+    if all("mean_abs_flown" in r for r in rows.values()):
+        tables.append(("mean_abs_flown", "the anchored teacher's label, on what the surfaces fly: the command and the "
+                       "label each limited to the surface's travel under the fault (the saturated elevator's "
+                       "+-0.05), a jammed surface's left out as it follows neither; the last column: the share of "
+                       "the steps whose label asks for more than the travel, and the command's gap there"))
     for key, title in tables:
+        flown = key == "mean_abs_flown"
         lines += ["", f"Against {title}:", "",
-                  "| scenario | aileron | elevator | rudder | throttle | crashes |", "|---|---|---|---|---|---|"]
+                  "| scenario | aileron | elevator | rudder | throttle | crashes |" + (" label beyond the travel |"
+                                                                                      if flown else ""),
+                  "|---|---|---|---|---|---|" + ("---|" if flown else "")]
         worst = (0.0, "")
         for s, r in rows.items():
             m = r[key]
             jammed = get_scenario(s).jammed_surfaces  # their gap says nothing
             cells = [f"{m[k]:.3f}" + (" (jammed)" if k in jammed else "") for k in ("aileron", "elevator", "rudder")]
-            lines.append(f"| {s} | " + " | ".join(cells) + f" | {m['throttle']:.3f} | {r['crashes']}/{r['episodes']} |")
+            beyond = ""
+            if flown:
+                share, there = r.get("label_beyond_travel_share") or {}, r.get("gap_beyond_travel") or {}
+                beyond = " " + (", ".join(f"{k} {share[k]:.1%}, {there[k]:.3f}" for k in SURFACE_CELLS
+                                          if share.get(k) and there.get(k) is not None) or "-") + " |"
+            lines.append(f"| {s} | " + " | ".join(cells) + f" | {m['throttle']:.3f} | {r['crashes']}/{r['episodes']} |"
+                         + beyond)
             for k in ("aileron", "elevator", "rudder"):
                 if k not in jammed and m[k] > worst[0]:
                     worst = (m[k], f"{k}, {s}")
         meets = sum(all(r[key][k] <= 0.03 for k in ("aileron", "elevator", "rudder")) for r in rows.values())
-        lines += ["", f"Largest surface gap in the table: {worst[0]:.3f} ({worst[1]}; the goal: at most 0.03); "
+        goal_note = ("the goal, set on the commands (the table above): at most 0.03" if flown
+                     else "the goal: at most 0.03")
+        lines += ["", f"Largest surface gap in the table: {worst[0]:.3f} ({worst[1]}; {goal_note}); "
                   f"{meets} of {len(rows)} scenarios meet 0.03 on all three surfaces."]
     if all("by_phase" in r for r in rows.values()):
-        lines += _label_gap_phase_lines(rows, tables[-1])  # the anchored teacher's label, the goal's measure
+        lines += _label_gap_phase_lines(rows, goal)
         if all("reference_rms_error" in c for r in rows.values() for c in r["by_phase"].values()):
             lines += _label_gap_tracking_lines(rows, gap.get("reference") or first.get("reference") or "the reference")
     return lines
@@ -242,6 +261,9 @@ def _label_gap_tracking_lines(rows: dict, reference: str) -> list[str]:
               f"scenarios in altitude, {tighter['psi_deg']} in heading and {tighter['vt_fps']} in airspeed."]
     return lines
 
+
+SURFACE_CELLS = ("aileron", "elevator", "rudder")
+"""the surface channels of the card's label-gap tables"""
 
 PHASE_TITLES = {"before_fault": "before the fault", "fault_to_change": "fault to set-point change",
                 "manoeuvre": "40 s after the change", "settled": "settled (to the end)"}

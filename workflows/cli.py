@@ -103,6 +103,15 @@ def cmd_label_gap(args: argparse.Namespace) -> int:
                   + "):")
             for r in rows:
                 print(f"{r.scenario:28s} " + " ".join(f"{x:8.3f}" for x in r.mean_abs_trained))
+        if rows and rows[0].mean_abs_flown is not None:
+            print("on what the surfaces fly (both limited to the surface's travel under the fault; none on a jammed, "
+                  "floating or run-away surface)   (label beyond the travel: share, gap there):")
+            for r in rows:
+                beyond = ", ".join(f"{c} {share:.0%} {gap:.3f}" for c, share, gap
+                                   in zip(("aileron", "elevator", "rudder", "throttle"), r.beyond_share, r.beyond_gap,
+                                          strict=True) if share > 0)
+                print(f"{r.scenario:28s} " + " ".join(f"{x:8.3f}" for x in r.mean_abs_flown)
+                      + (f"   ({beyond})" if beyond else ""))
         print("by phase of the flight (before the fault / fault to set-point change / the 40 s after the change "
               "/ settled), the largest gap of a surface the scenario does not jam:")
         for r in rows:

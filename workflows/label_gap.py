@@ -23,6 +23,15 @@ teacher's gains are steep a small offset of the flown state makes a large gap (a
 its label moves about 0.05 of aileron per degree of bank), so the RMS errors of both, phase by phase,
 belong beside it.
 
+Beside the gap between the commands the probe records the gap between what the two commands would fly
+(``mean_abs_flown``): each limited to the surface's travel under the fault (``<surface>.min_norm`` and
+``max_norm``; a saturated elevator travels +-0.05), and nothing on a surface that a jam, a float or a
+runaway has taken from its command, where neither command moves it. A label beyond the travel asks for
+a deflection the surface cannot make: a controller that stops short of it there, or goes further,
+flies the same surface position (the actuator's lag aside), and its gap there says nothing about its
+flight. The share of the steps whose label lies beyond the travel (``label_beyond_travel_share``) and
+the gap there are recorded beside it.
+
     workflows label-gap --controller PATH.fmu [--scenario NAME ...] [--episodes N]
                         [--reference CONTROLLER | --no-reference] [--json]
 """
@@ -50,7 +59,10 @@ minus state as plant.episode.tracking_error gives them along the flight's trajec
 REFERENCE = "teacher_anchored"
 """the controller flown on the same test cases for its tracking errors, by default"""
 STOP_TOLERANCE = 1e-3
-"""a label within this of an actuator stop counts as at the stop"""
+"""a label within this of an actuator stop counts as at the stop, and one further than this beyond a
+surface's travel under a fault as beyond it"""
+SURFACES = CHANNELS[:3]
+"""the channels with a surface behind them (plant.parameters' ``<surface>.*`` faults)"""
 SETTLE_S = 40.0
 """the manoeuvre after the set-point change: the teacher's shaped ramps (3 deg/s, 30 ft/s climb) finish
 a 90 deg, 1,000 ft change in about 33 s; from this long after the change on, the flight counts as settled"""
@@ -142,6 +154,17 @@ def trained_labeller(controller: str) -> TrainedLabeller:
     return TrainedLabeller(prov.get("integral_action"), config.get("jammed_label") == "center")
 
 
+def surface_travel(params: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per channel (CHANNELS): the lowest and highest position a command can fly under the faults in
+    ``params`` (plant.parameters), and whether the command moves its surface at all (not jammed,
+    floating or run away; plant/aircraft_data.py's FCS channel). The throttle's range is its command's."""
+    lo = np.array([max(params[f"{s}.min_norm"], ACTION_LOW[i]) for i, s in enumerate(SURFACES)] + [ACTION_LOW[3]])
+    hi = np.array([min(params[f"{s}.max_norm"], ACTION_HIGH[i]) for i, s in enumerate(SURFACES)] + [ACTION_HIGH[3]])
+    moves = np.array([all(params[f"{s}.{k}"] <= 0.5 for k in ("jam", "float", "runaway")) for s in SURFACES]
+                     + [True])
+    return lo, hi, moves
+
+
 class LabelProbe:
     """Wraps a controller: flies its commands and records their distance to the teacher's labels, and,
     with a ``labeller`` that differs, to the label it was trained against."""
@@ -158,6 +181,8 @@ class LabelProbe:
         self.gaps: list[np.ndarray] = []
         self.trained_gaps: list[np.ndarray] = []
         self.at_stop: list[np.ndarray] = []
+        self.flown_gaps: list[np.ndarray] = []
+        self.beyond_travel: list[np.ndarray] = []
 
     def reset(self, trim: TrimResult) -> None:
         from training.integral import N_INTEGRALS
@@ -165,7 +190,7 @@ class LabelProbe:
         self.inner.reset(trim)
         self._trim, self._started = trim, False
         self._integrals = np.zeros(N_INTEGRALS, np.float32)
-        self.gaps, self.trained_gaps, self.at_stop = [], [], []
+        self.gaps, self.trained_gaps, self.at_stop, self.flown_gaps, self.beyond_travel = [], [], [], [], []
 
     def step(self, inputs: np.ndarray, plant_info: dict) -> np.ndarray:
         action = np.asarray(self.inner.step(inputs, plant_info), dtype=float)
@@ -188,6 +213,9 @@ class LabelProbe:
             self.trained_gaps.append(np.abs(flown - trained))
         self.at_stop.append((np.abs(label - ACTION_LOW) <= STOP_TOLERANCE)
                             | (np.abs(label - ACTION_HIGH) <= STOP_TOLERANCE))
+        lo, hi, moves = surface_travel(params)
+        self.flown_gaps.append(np.where(moves, np.abs(np.clip(flown, lo, hi) - np.clip(label, lo, hi)), 0.0))
+        self.beyond_travel.append(moves & ((label < lo - STOP_TOLERANCE) | (label > hi + STOP_TOLERANCE)))
         return action
 
     def close(self) -> None:
@@ -226,26 +254,43 @@ class LabelGap:
     """its RMS tracking errors over every step it flew"""
     reference_crashes: int | None = None
     """how many of the reference's flights on these test cases lost control"""
+    mean_abs_flown: tuple[float, float, float, float] | None = None
+    """mean |what the command flies - what the label would fly| (module docstring): both limited to the
+    surface's travel under the fault, 0 on a surface that does not follow its command"""
+    beyond_share: tuple[float, float, float, float] | None = None
+    """share of the steps whose label lies beyond its surface's travel under the fault, per channel"""
+    beyond_gap: tuple[float, float, float, float] | None = None
+    """mean |command - label| over those steps (NaN where there are none)"""
 
     @classmethod
     def from_flights(cls, scenario: str, flights: list[tuple], labeller: TrainedLabeller | None = None,
                      phases: tuple | None = None, reference_flights: list[tuple] | None = None) -> LabelGap:
         """The scenario's row from its flights: (|gap| per step, crashed, controller name, label at a stop
-        [, |gap| to the trained labeller per step[, tracking errors per step]]); ``phases``: phase_bounds of
-        the flights' test cases; ``reference_flights``: the reference controller's on the same cases."""
+        [, |gap| to the trained labeller per step[, tracking errors per step[, |gap| between what they fly
+        per step, label beyond the travel per step]]]); ``phases``: phase_bounds of the flights' test cases;
+        ``reference_flights``: the reference controller's on the same cases."""
         errors = lambda fs: np.concatenate([f[5] for f in fs]) if all(len(f) > 5 for f in fs) else None  # noqa: E731
         g = np.concatenate([f[0] for f in flights])
         stop = np.concatenate([f[3] for f in flights])
         n_stop = stop.sum(axis=0)
         stop_gap = np.where(n_stop > 0, (g * stop).sum(axis=0) / np.maximum(n_stop, 1), np.nan)
         mean = (lambda a: a.mean(axis=0)) if len(g) else (lambda a: np.full(4, np.nan))
+        flown = beyond_share = beyond_gap = None
+        if all(len(f) > 7 for f in flights):
+            flown = tuple(float(x) for x in mean(np.concatenate([f[6] for f in flights])))
+            beyond = np.concatenate([f[7] for f in flights]).astype(bool)
+            n_beyond = beyond.sum(axis=0)
+            beyond_share = tuple(float(x) for x in mean(beyond))
+            beyond_gap = tuple(float(x) for x in np.where(n_beyond > 0, (g * beyond).sum(axis=0)
+                                                          / np.maximum(n_beyond, 1), np.nan))
         trained = None
         if labeller is not None and labeller.differs:
             trained = tuple(float(x) for x in mean(np.concatenate([f[4] for f in flights])))
         own = errors(flights)
         by_phase = None
         if phases is not None:
-            keys = [("mean_abs", 0)] + ([("mean_abs_trained", 4)] if trained is not None else [])
+            keys = ([("mean_abs", 0)] + ([("mean_abs_trained", 4)] if trained is not None else [])
+                    + ([("mean_abs_flown", 6)] if flown is not None else []))
             by_phase = {}
             for name, a, b in phases:  # a crashed flight ends early: its later phases have fewer steps
                 parts = {key: np.concatenate([f[k][a:b] for f in flights]) for key, k in keys}
@@ -265,7 +310,8 @@ class LabelGap:
                    None if own is None else tuple(_rms(own)),
                    reference_flights[0][2] if reference_flights else None,
                    None if ref is None else tuple(_rms(ref)),
-                   sum(f[1] for f in reference_flights) if reference_flights else None)
+                   sum(f[1] for f in reference_flights) if reference_flights else None,
+                   flown, beyond_share, beyond_gap)
 
     def as_dict(self) -> dict:
         finite = lambda x: None if not np.isfinite(x) else x  # noqa: E731 (JSON has no NaN)
@@ -276,6 +322,10 @@ class LabelGap:
                 "gap_at_stop": {c: finite(v) for c, v in zip(CHANNELS, self.stop_gap, strict=True)},
                 **({"mean_abs_trained": dict(zip(CHANNELS, self.mean_abs_trained, strict=True)),
                     "trained_labeller": self.labeller} if self.mean_abs_trained is not None else {}),
+                **({"mean_abs_flown": dict(zip(CHANNELS, self.mean_abs_flown, strict=True)),
+                    "label_beyond_travel_share": dict(zip(CHANNELS, self.beyond_share, strict=True)),
+                    "gap_beyond_travel": {c: finite(v) for c, v in zip(CHANNELS, self.beyond_gap, strict=True)}}
+                   if self.mean_abs_flown is not None else {}),
                 **({"rms_error": dict(zip(TRACKING, self.rms_error, strict=True))}
                    if self.rms_error is not None else {}),
                 **({"reference": self.reference, "reference_crashes": self.reference_crashes,
@@ -283,7 +333,7 @@ class LabelGap:
                    if self.reference is not None else {}),
                 **({"by_phase": {name: {"steps": c["steps"],
                                         **{k: dict(zip(CHANNELS, c[k], strict=True))
-                                           for k in ("mean_abs", "mean_abs_trained") if k in c},
+                                           for k in ("mean_abs", "mean_abs_trained", "mean_abs_flown") if k in c},
                                         **{k: dict(zip(TRACKING, c[k], strict=True))
                                            for k in ("rms_error", "reference_rms_error") if k in c},
                                         **({"reference_steps": c["reference_steps"]} if "reference_steps" in c
@@ -291,7 +341,7 @@ class LabelGap:
                                  for name, c in self.by_phase.items()}} if self.by_phase is not None else {})}
 
 
-def _fly(args: tuple) -> tuple[np.ndarray, bool, str, np.ndarray, np.ndarray, np.ndarray]:
+def _fly(args: tuple) -> tuple[np.ndarray, bool, str, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     spec_str, scenario, seed, steps, teacher, labeller = args
     probe = LabelProbe(gap_controller(spec_str), teacher, labeller)
     try:
@@ -302,7 +352,7 @@ def _fly(args: tuple) -> tuple[np.ndarray, bool, str, np.ndarray, np.ndarray, np
     # the trajectory's row k is the state the controller's step k saw: its first len(gaps) rows are the probe's
     errors = np.stack([tracking_error(res.trajectory, a) for a in ("h", "psi", "vt")], axis=1)[:len(probe.gaps)]
     return (rows(probe.gaps), res.crashed, res.controller, rows(probe.at_stop, bool), rows(probe.trained_gaps),
-            errors)
+            errors, rows(probe.flown_gaps), rows(probe.beyond_travel, bool))
 
 
 def label_gap(controller: str, scenarios: list[str], episodes: int, steps: int = 1000, seed: int = 0,
@@ -327,4 +377,4 @@ def label_gap(controller: str, scenarios: list[str], episodes: int, steps: int =
 
 
 __all__ = ["REFERENCE", "TRACKING", "LabelGap", "LabelProbe", "TrainedLabeller", "gap_controller", "label_gap",
-           "phase_bounds", "trained_labeller"]
+           "phase_bounds", "surface_travel", "trained_labeller"]

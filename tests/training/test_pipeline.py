@@ -237,6 +237,17 @@ def test_model_card_tabulates_the_training_ablation_the_label_gap_and_the_airfra
     assert "0.020 (aileron, nominal; the goal: at most 0.03); 2 of 2 scenarios meet 0.03" in card
     assert "0.044 (rudder, nominal; the goal: at most 0.03); 0 of 2 scenarios meet 0.03" in card
     assert "## Deviations from the paper" in card and "DAgger" in card
+    assert "on what the surfaces fly" not in card  # a probe from before the flown gap: no such table
+    for r, flown in zip(gap["scenarios"].values(), (0.015, 0.02), strict=True):
+        r["mean_abs_flown"] = {k: flown for k in ("aileron", "elevator", "rudder", "throttle")}
+        r["label_beyond_travel_share"] = {"aileron": 0.0, "elevator": 0.114, "rudder": 0.0, "throttle": 0.0}
+        r["gap_beyond_travel"] = {"aileron": None, "elevator": 0.158, "rudder": None, "throttle": None}
+    card = render(manifest, summary, "s", label_gap=gap, label_gap_path="runs/gap.json")
+    flown_at = card.index("on what the surfaces fly")
+    assert card.index("Against the anchored") < flown_at
+    assert "| nominal | 0.015 | 0.015 | 0.015 | 0.015 | 0/10 | elevator 11.4%, 0.158 |" in card[flown_at:]
+    assert "| jammed_rudder | 0.020 | 0.020 | 0.020 (jammed) | 0.020 | 0/10 | elevator 11.4%, 0.158 |" in card
+    assert "0.020 (aileron, jammed_rudder; the goal, set on the commands (the table above): at most 0.03); 2 of" in card
     del entry["airframes"]  # an artifact from before the mixture: the paper's draws
     assert "the paper's domain randomization (every row" in render(manifest, summary, "s")
     with pytest.raises(ValueError, match="training_ablation.yaml"):

@@ -240,3 +240,66 @@ def test_a_step_model_flies_as_its_fmu_and_a_broken_one_is_refused(tmp_path, cap
     bad.write_bytes(b"not a model")
     assert main(["label-gap", "--controller", str(bad), "--episodes", "1"]) == 2
     assert "broken.onnx" in capsys.readouterr().err
+
+
+def test_the_flown_gap_limits_both_commands_to_the_travel_and_leaves_out_a_surface_that_does_not_follow():
+    """After the saturated elevator the anchored teacher asks for more elevator than the +-0.05 travel in
+    the manoeuvre. A controller that flies its label limited to the travel flies the same surfaces: its
+    gap to the label is the label's excess beyond the travel, and its gap on what flies is zero. After a
+    jammed rudder the rudder's command moves nothing, so the FCS's rudder gap on what flies is zero there."""
+    from plant.episode import run_episode, spec_from_seed
+    from plant.parameters import PARAMETER_NAMES
+    from workflows.controllers import make_controller
+    from workflows.label_gap import LabelGap, LabelProbe, surface_travel
+
+    class Limited:
+        def __init__(self):
+            self.inner, self.name = make_controller("teacher_anchored"), "limited"
+
+        def reset(self, trim):
+            self.inner.reset(trim)
+
+        def step(self, inputs, info):
+            lo, hi, _ = surface_travel(dict(zip(PARAMETER_NAMES, map(float, info["privileged"]), strict=True)))
+            return np.clip(np.array(self.inner.step(inputs, info), dtype=float), lo, hi)
+
+        def close(self):
+            self.inner.close()
+
+    def fly(controller, scenario):
+        probe = LabelProbe(controller)
+        res = run_episode(spec_from_seed(scenario, 0, steps=400), probe)
+        return probe, LabelGap.from_flights(scenario, [(np.array(probe.gaps), res.crashed, controller.name,
+                                                        np.array(probe.at_stop), np.array(probe.trained_gaps),
+                                                        np.zeros((len(probe.gaps), 3)), np.array(probe.flown_gaps),
+                                                        np.array(probe.beyond_travel))])
+
+    probe, row = fly(Limited(), "saturated_elevator")
+    assert row.crashes == 0 and 0.0 < row.beyond_share[1] < 1.0 and row.beyond_share[0] == row.beyond_share[2] == 0.0
+    assert row.mean_abs[1] > 0.005 and row.mean_abs_flown[1] == pytest.approx(0.0, abs=1e-12)
+    gaps, beyond = np.array(probe.gaps), np.array(probe.beyond_travel)
+    assert np.all(gaps[beyond[:, 1], 1] > 0.0) and np.all(gaps[~beyond[:, 1], 1] < 1e-12)  # the excess alone
+    assert row.beyond_gap[1] == pytest.approx(gaps[beyond[:, 1], 1].mean()) and np.isnan(row.beyond_gap[0])
+    d = row.as_dict()
+    assert d["mean_abs_flown"]["elevator"] == pytest.approx(0.0, abs=1e-12)
+    assert d["gap_beyond_travel"]["aileron"] is None
+    assert d["label_beyond_travel_share"]["elevator"] == pytest.approx(row.beyond_share[1])
+
+    probe, row = fly(make_controller("fcs"), "jammed_rudder")
+    flown, gaps = np.array(probe.flown_gaps), np.array(probe.gaps)
+    jammed = np.flatnonzero(flown[:, 2] == 0.0)
+    assert len(jammed) > 100 and gaps[jammed, 2].mean() > 0.05  # the jam's position against the label
+    assert row.mean_abs_flown[2] < row.mean_abs[2] and row.mean_abs_flown[0] == pytest.approx(row.mean_abs[0])
+
+
+def test_the_cli_prints_the_flown_gap_beside_the_gap(capsys):
+    argv = ["label-gap", "--controller", "fcs", "--scenario", "saturated_elevator", "--episodes", "1", "--steps", "400",
+            "--workers", "1", "--no-reference"]
+    assert main(argv + ["--json"]) == 0
+    cell = json.loads(capsys.readouterr().out)["scenarios"]["saturated_elevator"]
+    assert cell["mean_abs_flown"]["elevator"] < cell["mean_abs"]["elevator"]
+    assert cell["label_beyond_travel_share"]["elevator"] > 0.0 and cell["gap_beyond_travel"]["elevator"] > 0.0
+    assert set(cell["by_phase"]["manoeuvre"]["mean_abs_flown"]) == {"aileron", "elevator", "rudder", "throttle"}
+    assert main(argv) == 0
+    text = capsys.readouterr().out
+    assert "on what the surfaces fly" in text and "(elevator " in text.split("on what the surfaces fly")[1]

@@ -745,9 +745,10 @@ def test_ail0_arm_is_the_shipped_recipe_with_the_stuck_aileron_untaught_from_rou
                 == _round_airframe_keys(ship.dagger, ship.dataset, i))
 
 
-def test_ail0_keep_arm_is_the_ail0_arm_with_a_second_polish_that_keeps_three_commands():
+def test_ail0_keep_arm_is_the_ail0_arm_with_two_more_polishes_that_keep_three_commands():
     """train_dt_ail0_keep.yaml: train_dt_ail0.yaml's rounds, folders and gate (it resumes that arm), with
-    the same polish and a second one that keeps the aileron, rudder and throttle at 4x their weight."""
+    the same polish and two more, 300 and 900 steps, that keep the aileron, rudder and throttle at 4x
+    their weight."""
     from dataclasses import asdict
 
     from workflows.pipeline import Polish
@@ -756,9 +757,9 @@ def test_ail0_keep_arm_is_the_ail0_arm_with_a_second_polish_that_keeps_three_com
     a, b = asdict(ail0), asdict(keep)
     assert a["dataset"] == b["dataset"] and a["train"] == b["train"]
     assert {k for k in a["dagger"] if a["dagger"][k] != b["dagger"][k]} == {"polish"}
-    assert keep.dagger.polish == [ail0.dagger.polish[0],
-                                  Polish(steps=300, lr=3e-5, lyapunov_reference="label",
-                                         kept_commands=["aileron", "rudder", "throttle"], kept_weight=4.0)]
+    assert keep.dagger.polish == [ail0.dagger.polish[0]] + [
+        Polish(steps=n, lr=3e-5, lyapunov_reference="label", kept_commands=["aileron", "rudder", "throttle"],
+               kept_weight=4.0) for n in (300, 900)]
     assert all(str(v).startswith("runs/ail0_keep/") for v in b["export"].values()
                if isinstance(v, str) and v.endswith((".onnx", ".fmu")))
     assert keep.manifest == "runs/ail0_keep/MANIFEST.json"

@@ -7,12 +7,16 @@
 # elevator's loss alone moved the rudder to 0.08-0.12 off its label everywhere; kept at their own
 # weight the aileron and rudder still drifted after the semi-wing damage (-143.7 over the 50 cases),
 # at 4 times it they held (-134.9, none lost; the average -130.2) and 5 of 8 scenarios met 0.03
-# (README, "What the remaining label gap is"). Both polishes fly the gate beside the other candidates.
+# (README, "What the remaining label gap is"). The same kept polish at 900 steps is a third: in scratch
+# fine-tunes it kept the semi-wing (-130.9 over its 50 cases) and fitted the elevator closer (4 of 8
+# scenarios within 0.03 on the model card's 10 seeds against 3 at 300 steps). All three polishes fly
+# the gate beside the other candidates; on its 550 cases the 900-step one is first (-166.5, none
+# lost; the 300-step one -168.1, the average -170.2), so it is what this arm exports.
 # Rounds, training folders and data are train_dt_ail0.yaml's (runs/train/dt_ail0, runs/data/dagger_ail0):
 # run it after that arm, which it resumes; exports under runs/ail0_keep/.
 workflow: train_dt_ail0_keep
 kind: pipeline
-description: train_dt_ail0.yaml with a second polish of the gate's best that fits the elevator and keeps the aileron, rudder and throttle as the candidate commanded them (dagger.polish[].kept_commands, kept_weight 4); exports under runs/ail0_keep/ (a candidate, not the shipped DT).
+description: train_dt_ail0.yaml with a second and a third polish of the gate's best (300 and 900 steps) that fit the elevator and keep the aileron, rudder and throttle as the candidate commanded them (dagger.polish[].kept_commands, kept_weight 4); exports under runs/ail0_keep/ (a candidate, not the shipped DT).
 dataset:
   out: runs/data/expert_jam
   episodes: 600
@@ -78,6 +82,8 @@ dagger:
   polish:
     - {steps: 300, lr: 0.00003, lyapunov_reference: label}
     - {steps: 300, lr: 0.00003, lyapunov_reference: label, kept_commands: [aileron, rudder, throttle],
+       kept_weight: 4.0}
+    - {steps: 900, lr: 0.00003, lyapunov_reference: label, kept_commands: [aileron, rudder, throttle],
        kept_weight: 4.0}
 export:
   controller_id: dt

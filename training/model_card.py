@@ -490,6 +490,12 @@ def polish_deviation(dt: dict) -> str:
            "the paper's hinge stays active and pulls the command off the label (training.train_dt.decrease_hinge).")
     how = (f"{e.get('steps')} more steps at a learning rate of {e.get('lr', float('nan')):g}"
            + (f", the Lyapunov hinge's reference {e['lyapunov_reference']}" if e.get("lyapunov_reference") else ""))
+    kept = e.get("kept_commands") or []
+    if kept:
+        how += (f", with the {', '.join(kept)} commands kept as the candidate commanded them (their labels its "
+                "own commands on the same windows, a frozen copy of it"
+                + (f", at {e['kept_weight']:g} times their loss weights" if e.get("kept_weight", 1.0) != 1.0 else "")
+                + "), so that only the others fit the teacher")
     return (f"Polish: the shipped network is the {e.get('of', 'gate candidate')}, fine-tuned {how}, "
             "on all the run's data, without new flights, after the validation gate's first stage picked it "
             f"(its return there {parent.get('return_mean', float('nan')):.1f} over {parent.get('episodes', 0)} "
@@ -535,6 +541,15 @@ def round_deviations(dt: dict) -> tuple[str, ...]:
                    "surface's own command is trained to its centre instead of the anchored teacher's label there, "
                    "the jam's position. A student that commands a jam's position reads a fault that looks like a "
                    "jam, such as a yaw-moment bias, as one and drives the working surface further the wrong way.")
+    untaught = [r for r in rounds if r.get("jammed_label_weights")]
+    if untaught:
+        w = untaught[-1]["jammed_label_weights"]
+        what = ", ".join(f"a stuck {c}'s at {v:g}" for c, v in w.items())
+        out.append(f"Jammed-label weights (DAgger {_round_span([int(r['round']) for r in untaught])}): on the steps a "
+                   f"surface is jammed its own command's label weighs less ({what}; 0 leaves it untaught), the "
+                   "other commands' labels as before. A stuck surface's command moves nothing, and in the first "
+                   "seconds a stuck aileron and a damaged semi-wing look alike, so a label that pulls the stuck "
+                   "aileron's command to its centre pulls the damaged wing's too; the paper has no jam.")
     fine = [r for r in rounds if r.get("fine_errors")]
     if fine:
         c_h, c_psi, c_vt = (float(c) for c in fine[-1]["fine_errors"])

@@ -994,6 +994,10 @@ def test_model_card_names_the_margin_and_centred_label_rounds_and_only_when_ther
     margin, centred = round_deviations(dt)
     assert "DAgger rounds 1-13" in margin and "1.1 times" in margin
     assert "DAgger rounds 11-13" in centred and "yaw-moment bias" in centred
+    for r in dt["dagger_rounds"][-2:]:  # rounds 12-13 leave a stuck aileron's own command untaught
+        r["jammed_label_weights"] = {"aileron": 0.0}
+    margin, centred, untaught = round_deviations(dt)
+    assert untaught.startswith("Jammed-label weights (DAgger rounds 12-13)") and "a stuck aileron's at 0;" in untaught
 
 
 def test_model_card_names_where_the_shipped_round_lost_control_in_validation():
@@ -1648,6 +1652,14 @@ def test_model_card_names_a_shipped_polish_with_every_polish_flown_and_its_paren
     assert "no worse than the teacher's label" in text
     lines = "\n".join(validation_lines({"dagger_rounds": [rnd]}))
     assert "1100 cases" in lines and "jammed_aileron 3 of 100" in lines  # the polish's own large stage
+    assert "kept as the candidate commanded them" not in text  # every command fits
+    keep = {**label, "kept_commands": ["aileron", "rudder", "throttle"], "kept_weight": 4.0, "validation": val(-158.0)}
+    rnd["polishes"].append(keep)
+    rnd["shipped_polish"] = {k: keep[k] for k in ("steps", "lr", "lyapunov_reference", "kept_commands", "kept_weight")}
+    text = polish_deviation({"dagger_rounds": [rnd]})
+    assert ("with the aileron, rudder, throttle commands kept as the candidate commanded them (their labels its own "
+            "commands on the same windows, a frozen copy of it, at 4 times their loss weights)" in text)
+    assert "keeping the aileron, rudder, throttle commands at 4x weight: return -158.0" in text
     del rnd["shipped_polish"]
     assert polish_deviation({"dagger_rounds": [rnd]}) == ""
 

@@ -1395,8 +1395,8 @@ def test_export_round_exports_a_declared_weight_average_as_the_gate_flies_it(tmp
     assert "--as-flown is for a round" in capsys.readouterr().err
     assert main(["export-round", "train_dt.yaml", "--average", "15:0.3,18:0.7"]) == 2
     err = capsys.readouterr().err
-    assert "--average: round 15 has no checkpoint at runs/train/dt_dih/round-15/checkpoint.pt" in err
-    run_dir = tmp_path / "runs/train/dt_dih"
+    assert "--average: round 15 has no checkpoint at runs/train/dt_ail0/round-15/checkpoint.pt" in err
+    run_dir = tmp_path / "runs/train/dt_ail0"
     for r in (15, 18):
         (run_dir / f"round-{r}").mkdir(parents=True)
         torch.save({"model": {"w": torch.full((2,), float(r))}, "obs_mean": [0.0]},
@@ -1420,7 +1420,7 @@ def test_export_round_exports_a_declared_weight_average_as_the_gate_flies_it(tmp
     m = json.loads((tmp_path / "out/MANIFEST.json").read_text())["artifacts"][f"{cid}.fmu"]
     assert m["command"] == "workflows export-round train_dt.yaml --average 15:0.3,18:0.7"
     assert m["average"] == r["average"] and m["platforms"] == ["linux64"] and "round" not in m
-    assert m["checkpoint"] == "runs/train/dt_dih/average-r15w0.3-r18w0.7/checkpoint.pt"
+    assert m["checkpoint"] == "runs/train/dt_ail0/average-r15w0.3-r18w0.7/checkpoint.pt"
 
 
 def test_average_checkpoints_refuses_what_cannot_be_averaged(tmp_path):

@@ -533,7 +533,7 @@ def test_auxiliary_head_arms_change_only_what_their_headers_say():
     assert r16 == {**_round_airframe_keys(pl_ail.dagger, pl_ail.dataset, 16), "airframe_dihedral": 0.5,
                    "airframe_dihedral_min_scale": -1.5} and dih["dagger"]["rounds"] == 20
     # train_dt.yaml: train_dt_aux_dih.yaml's run (the same folders) with weight averages and extra scenarios in its gate
-    ship = asdict(load_workflow("train_dt.yaml")[0])
+    ship = asdict(load_workflow("train_dt_dih.yaml")[0])
     assert ship["train"] == dih["train"] and ship["dataset"] == dih["dataset"]
     assert {k for k in ship["dagger"] if ship["dagger"][k] != dih["dagger"][k]} == {
         "validation_averages", "validation_from_round", "validation_final_rounds", "validation_extra_scenarios",
@@ -548,11 +548,26 @@ def test_auxiliary_head_arms_change_only_what_their_headers_say():
     assert ship["dagger"]["validation_envelope"] is True  # the candidates fly as they ship
     assert (ship["dagger"]["validation_from_round"], ship["dagger"]["validation_final_rounds"],
             ship["dagger"]["validation_final_top"], ship["dagger"]["validation_final_episodes"]) == (15, [], 1, 50)
-    assert ship["export"]["fmu"] == "artifacts/dt_controller.fmu" and ship["manifest"] == "artifacts/MANIFEST.json"
+    assert ship["export"]["fmu"] == "runs/dih/dt_controller.fmu" and ship["manifest"] == "runs/dih/MANIFEST.json"
     assert ship["export"]["platforms"] == ["linux64", "win64"] and ship["export"]["controller_id"] == "dt"
     for arm in (aux, ail, dih):
         assert all(not str(v).startswith("artifacts/") for v in arm["export"].values() if isinstance(v, str))
         assert not arm["manifest"].startswith("artifacts/")
+
+
+def test_the_shipped_recipe_is_the_kept_polish_arm_exported_into_artifacts():
+    """train_dt.yaml: train_dt_ail0_keep.yaml's recipe (train_dt_dih.yaml, the recipe shipped before, with a
+    stuck aileron's own command untaught from round 16, 50 semi-wing cases in the gate and its three best
+    to the 550, then the full polish and the kept polishes of 300 and 900 steps), in the same folders, with
+    its exports and manifest in artifacts/."""
+    from dataclasses import asdict
+
+    ship, keep = (asdict(load_workflow(n)[0]) for n in ("train_dt.yaml", "train_dt_ail0_keep.yaml"))
+    assert ship["dataset"] == keep["dataset"] and ship["train"] == keep["train"]
+    assert ship["dagger"] == keep["dagger"]
+    assert ship["export"] == {**keep["export"], **{k: f"artifacts/{v.split('/')[-1]}" for k, v in keep["export"].items()
+                                                  if isinstance(v, str) and v.startswith("runs/ail0_keep/")}}
+    assert ship["manifest"] == "artifacts/MANIFEST.json" and ship["export"]["fmu"] == "artifacts/dt_controller.fmu"
 
 
 def test_wing_arm_is_the_shipped_recipe_with_two_rounds_of_semi_wing_damage():
@@ -563,7 +578,7 @@ def test_wing_arm_is_the_shipped_recipe_with_two_rounds_of_semi_wing_damage():
 
     from workflows.pipeline import _round_airframe_keys, _round_train_config
 
-    ship, wing = (load_workflow(n)[0] for n in ("train_dt.yaml", "train_dt_wing.yaml"))
+    ship, wing = (load_workflow(n)[0] for n in ("train_dt_dih.yaml", "train_dt_wing.yaml"))
     a, b = asdict(ship), asdict(wing)
     assert b["dataset"] == a["dataset"] and {k for k in a["train"] if a["train"][k] != b["train"][k]} == {"out"}
     assert {k for k in a["dagger"] if a["dagger"][k] != b["dagger"][k]} == {
@@ -593,7 +608,7 @@ def test_wing_alone_arm_flies_the_family_in_a_round_of_its_own():
 
     from workflows.pipeline import _round_airframe_keys, _round_train_config
 
-    ship, wing, alone = (load_workflow(n)[0] for n in ("train_dt.yaml", "train_dt_wing.yaml",
+    ship, wing, alone = (load_workflow(n)[0] for n in ("train_dt_dih.yaml", "train_dt_wing.yaml",
                                                         "train_dt_wing_alone.yaml"))
     b, c = asdict(wing), asdict(alone)
     assert c["dataset"] == b["dataset"] and {k for k in b["train"] if b["train"][k] != c["train"][k]} == {"out"}
@@ -621,7 +636,7 @@ def test_wing_keep_arm_keeps_the_family_in_round_22_and_widens_the_gate():
 
     from workflows.pipeline import _round_airframe_keys, _round_train_config
 
-    ship, alone, keep = (load_workflow(n)[0] for n in ("train_dt.yaml", "train_dt_wing_alone.yaml",
+    ship, alone, keep = (load_workflow(n)[0] for n in ("train_dt_dih.yaml", "train_dt_wing_alone.yaml",
                                                         "train_dt_wing_keep.yaml"))
     c, d = asdict(alone), asdict(keep)
     assert d["dataset"] == c["dataset"] and {k for k in c["train"] if c["train"][k] != d["train"][k]} == {"out"}
@@ -661,7 +676,7 @@ def test_nodih_arm_is_the_shipped_recipe_without_dihedral_rounds():
 
     from workflows.pipeline import _round_airframe_keys, _round_train_config
 
-    ship, nodih = (load_workflow(n)[0] for n in ("train_dt.yaml", "train_dt_nodih.yaml"))
+    ship, nodih = (load_workflow(n)[0] for n in ("train_dt_dih.yaml", "train_dt_nodih.yaml"))
     a, b = asdict(ship), asdict(nodih)
     assert _arm_changes(a, b) == {
         "out", "airframe_dihedral", "airframe_dihedral_from_round", "validation_final_top",
@@ -684,7 +699,7 @@ def test_noail_arm_is_the_shipped_recipe_without_aileron_jam_rounds():
 
     from workflows.pipeline import _round_airframe_keys, _round_train_config
 
-    ship, noail, nodih = (load_workflow(n)[0] for n in ("train_dt.yaml", "train_dt_noail.yaml",
+    ship, noail, nodih = (load_workflow(n)[0] for n in ("train_dt_dih.yaml", "train_dt_noail.yaml",
                                                         "train_dt_nodih.yaml"))
     a, b = asdict(ship), asdict(noail)
     assert _arm_changes(a, b) == {
@@ -708,7 +723,7 @@ def test_auxid_arm_is_the_shipped_recipe_with_weighed_parameters_from_round_16()
 
     from workflows.pipeline import _round_airframe_keys, _round_train_config
 
-    ship, auxid = (load_workflow(n)[0] for n in ("train_dt.yaml", "train_dt_auxid.yaml"))
+    ship, auxid = (load_workflow(n)[0] for n in ("train_dt_dih.yaml", "train_dt_auxid.yaml"))
     a, b = asdict(ship), asdict(auxid)
     assert _arm_changes(a, b) == {
         "out", "aux_parameter_weights", "aux_parameter_weights_from_round", "validation_final_top",
@@ -730,7 +745,8 @@ def test_ail0_arm_is_the_shipped_recipe_with_the_stuck_aileron_untaught_from_rou
 
     from workflows.pipeline import _round_airframe_keys, _round_train_config
 
-    ship, ail0, nodih = (load_workflow(n)[0] for n in ("train_dt.yaml", "train_dt_ail0.yaml", "train_dt_nodih.yaml"))
+    ship, ail0, nodih = (load_workflow(n)[0] for n in ("train_dt_dih.yaml", "train_dt_ail0.yaml",
+                                                       "train_dt_nodih.yaml"))
     a, b = asdict(ship), asdict(ail0)
     assert _arm_changes(a, b) == {
         "out", "jammed_label_weights", "jammed_label_weights_from_round", "validation_final_top",
@@ -770,7 +786,7 @@ def test_longpolish_arm_is_the_shipped_recipe_with_two_polishes_under_the_semi_w
     train_dt_nodih.yaml's gate and polishes of 300 and 1500 steps at 3e-5."""
     from dataclasses import asdict
 
-    ship, lp, nodih = (load_workflow(n)[0] for n in ("train_dt.yaml", "train_dt_longpolish.yaml",
+    ship, lp, nodih = (load_workflow(n)[0] for n in ("train_dt_dih.yaml", "train_dt_longpolish.yaml",
                                                      "train_dt_nodih.yaml"))
     a, b = asdict(ship), asdict(lp)
     assert _arm_changes(a, b) == {
@@ -807,14 +823,18 @@ def test_aux_ablation_flies_the_shipped_dt_beside_each_step_that_led_to_it():
     assert set(fmus) <= {a for a, _ in TRAINING_ARMS}
 
 
-def test_baselines_learn_from_the_shipped_dts_data_and_fly_its_last_rounds_faults():
-    """train_{lstm,tcn,mlp}.yaml: the shipped recipe's expert data and its 20 DAgger rounds, then
-    rounds of their own that draw the airframes of the DT's last rounds (the same shares)."""
+def test_baselines_learn_from_the_dts_data_and_fly_its_last_rounds_faults():
+    """train_{lstm,tcn,mlp}.yaml: the expert data and the 20 DAgger rounds of train_dt_dih.yaml, the recipe
+    shipped before (the shipped recipe's expert data and rounds 1-15; its rounds 16-20 draw the same airframes),
+    then rounds of their own that draw the airframes of the DT's last rounds (the same shares)."""
     from dataclasses import asdict
 
     from workflows.pipeline import _round_airframe_keys
 
-    pl = load_workflow("train_dt.yaml")[0]
+    pl, ship = (load_workflow(n)[0] for n in ("train_dt_dih.yaml", "train_dt.yaml"))
+    assert asdict(pl.dataset) == asdict(ship.dataset)
+    for i in range(1, 21):
+        assert _round_airframe_keys(pl.dagger, pl.dataset, i) == _round_airframe_keys(ship.dagger, ship.dataset, i)
     last = _round_airframe_keys(pl.dagger, pl.dataset, pl.dagger.rounds)
     assert last["airframe_jam_aileron"] == 0.3 and last["airframe_dihedral"] == 0.5
     for student in ("lstm", "tcn", "mlp"):

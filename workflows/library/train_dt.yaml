@@ -1,66 +1,38 @@
 # The default training pipeline, which makes the shipped artifacts/dt_controller.fmu on the 2-core
-# CPU machine: train_dt_fe.yaml's recipe (the DT shipped until 2026-12-24; its header gives rounds
-# 1-15 and the reasons for each of their changes) with an auxiliary head, five more DAgger rounds
-# that fly two more fault families, a weight average of two rounds as the gate's candidate, and a
-# polish of the gate's best.
-# - Expert data: train_dt_fe.yaml's folder (600 episodes of the anchored teacher on the airframe
-#   mixture, rudder jams in a fifth of the randomized flights; the same shards).
-#   dataset.airframe_jam_aileron_max_norm sets the aileron jams' range for the rounds and leaves the
-#   expert data as it is (it draws no aileron jam).
-# - Student: the paper-size Decision Transformer (3 layers, 4 heads, 128 wide, 60-step context,
-#   return-conditioned) whose a-tokens carry the flown command, with the neural Lyapunov loss and an
-#   auxiliary head (train.aux_weight 0.1: it also predicts the whole privileged parameter vector of
-#   the airframe it flies from its history, in the first training and every round; the step model
-#   and the FMU leave the head out).
-# - DAgger rounds 1-15 as train_dt_fe.yaml's (command margin; rudder jams in half the randomized
-#   flights from round 8; the jammed surface's label centred from round 11; engine faults from round
-#   12; the fine error features from round 13; the integral action from round 15).
-# - Rounds 16-20 put 30 % of the jams on the aileron (0.1-0.25 of its travel) and give half of the
-#   randomized flights with neither a jam nor an engine fault a dihedral fault (scale.Clb and
-#   scale.Clr each in [-1.5, 0.5] from a random time 5-60 s on, below the paper's 0.5-3). Why:
-#   without aileron jams the DT flew a stuck aileron at its stop with hardly any rudder; with them
-#   alone (train_dt_aux_ail.yaml) it answered the semi-wing damage's roll with the rudder as for a
-#   stuck aileron, and that damage reverses the dihedral effect, so no training airframe had shown
-#   what the rudder then does. For this recipe the jammed aileron and the matrix's damaged_wing lie
-#   inside its training families (the model card says so).
-# - The gate: rounds 15-20 and the weight average of rounds 15 and 18 at 0.3 / 0.7
-#   (dagger.validation_averages: the network and Lyapunov weights averaged tensor by tensor, both
-#   rounds fine-tuned from the same first training with the same normalization and integral action),
-#   each exported with the envelope as it would ship (dagger.validation_envelope), fly the 80
-#   validation cases (10 per scenario, seeds from 100,000) and 10 cases each of the three fault
-#   families the rounds train beyond the matrix (dagger.validation_extra_scenarios: jammed_aileron,
-#   thrust_loss, engine_out). Rank: the matrix's losses first, then the mean return over all the
-#   validated cases (a loss beyond the matrix priced by its return). Rounds 16-20 alone validated
-#   below round 15 on the matrix (-174.5, -158.2, -150.3, -153.1, -231.7 against -144.8): the two
-#   new families pull the rudder opposite ways, and the average keeps much of both. On the 110 cases
-#   the average is first (-209.4; round 18 -210.5; the 0.7 / 0.3 and 0.5 / 0.5 averages, which the
-#   gate flew before, -217.3 and -211.5). The 0.3 / 0.7 weighting, this rank and the envelope in the
-#   gate were chosen after those candidates had flown (README, "Shipped DT").
-# - The polish (dagger.polish): the first stage's best is fine-tuned 300 more steps on all the data
-#   (expert and rounds 1-20, no new flights) at 3e-5, a tenth of the rounds' rate, with the Lyapunov
-#   hinge's reference at the teacher's label (TrainDTConfig.lyapunov_reference: the paper's hinge stays
-#   active near the equilibrium, where no command decreases V, and its gradient pushes the elevator
-#   command off the label). The polished student flies the 110 cases beside the others and, first
-#   there, 50 per scenario (550 cases, in the manifest): -183.6 on the 110 (no loss), -179.5 on the
-#   550 (none of the matrix's 400 lost, 1 of 50 jammed-aileron flights). Chosen after a scratch
-#   fine-tune of the average had flown the same 110 cases (README, "Shipped DT").
-# - Then the ONNX step model with the envelope protection (train_dt_fe.yaml's) and the native FMU for
-#   linux64 and win64.
-# From scratch about 177 min on the 2-core machine, the sum of its stages' times as measured in the
-# runs that made it (runs/train/*/timings.json: collection 12 min, first training 7.2 min (a
-# from-scratch start on the idle machine; 14.9 recorded beside other jobs, which would make it about
-# 185), rounds 1-15 93.9 min, rounds 16-20 40.6 min, 8 students at about 1.2 min on the 110 cases,
-# the polish, the 550 cases, the envelope exports, export and FMUs: README, "Shipped DT"); the rounds
-# ran in train_dt_aux.yaml's and train_dt_aux_dih.yaml's folders (the same recipe, shard for shard),
-# which this pipeline shares. Each stage resumes.
-# Arms: train_dt_fe.yaml (rounds 1-15 without the head), train_dt_aux.yaml (with it, rounds 1-15),
-# train_dt_aux_ail.yaml (aileron jams in rounds 16-18), train_dt_aux_dih.yaml (the same rounds 1-20
-# without the averages; the same folders). The baselines train_{lstm,tcn,mlp}.yaml learn from this
-# recipe's expert data and 20 rounds. Deviations from the paper: train_dt_fe.yaml's, the head, the
-# two fault families, the weight average and the polish; the model card names each with its ablation.
+# CPU machine: train_dt_dih.yaml's recipe (the DT shipped until 2026-12-26; its header gives the
+# expert data, the student, rounds 1-20, the weight average and the first polish, with the reasons
+# for each) with three changes, each first measured as an arm (README, "What the remaining label gap
+# is"):
+# - Rounds 16-20 leave a stuck aileron's own command untaught (dagger.jammed_label_weights {aileron:
+#   0}: that label's loss weight 0 on the steps its aileron is jammed; a stuck rudder's label stays
+#   centred). Why: in the first seconds after the semi-wing damage and after a stuck aileron the two
+#   faults look alike, and the centred label pulled the aileron toward 0 in both; untaught, the stuck
+#   aileron costs nothing and the semi-wing's label stands alone on that command
+#   (train_dt_ail0.yaml).
+# - The gate flies 50 semi-wing cases for every candidate (dagger.validation_scenario_episodes) and
+#   sends its three best to the 550 (validation_final_top 3). Why: the rounds after 15 lose 1 to 32
+#   of 50 semi-wing flights that the matrix's 10 do not show (train_dt_nodih.yaml's gate).
+# - Beside the full polish, two polishes of the gate's best that fit the elevator and keep the
+#   aileron, rudder and throttle as the candidate commanded them (dagger.polish[].kept_commands, their
+#   labels a frozen copy of the candidate's own commands, at kept_weight 4 times their loss weights),
+#   300 and 900 steps at 3e-5 with the hinge at the label. Why: the full polish fits the elevator but
+#   loses 6 of the 50 semi-wing flights (train_dt_ail0_keep.yaml).
+# On the gate's 150 cases: the 0.3 / 0.7 average of rounds 15 and 18 -160.0, the full polish -244.8
+# (6 lost), the kept polishes -159.7 (300 steps) and -158.0 (900); on the 550: the 900-step polish
+# -166.5 with none lost (the 300-step one -168.1, the average -170.2, round 18 -172.3), so it ships.
+# The folders are train_dt_ail0.yaml's (runs/train/dt_ail0, runs/data/dagger_ail0), whose rounds
+# 1-15 are train_dt_dih.yaml's (the same recipe, shard for shard); train_dt_ail0.yaml and
+# train_dt_ail0_keep.yaml share them. Each stage resumes. Time: train_dt_dih.yaml ran from scratch
+# in 96 min (2026-12-24); the stages after round 15 of this recipe took 100 min as they ran, beside
+# other jobs (rounds 16-20 33.0, the three polishes 36.6, the validations 29.9; README, "Shipped DT").
+# Arms: train_dt_dih.yaml (the recipe shipped before), train_dt_ail0.yaml (without the kept
+# polishes), train_dt_ail0_keep.yaml (this recipe, exported under runs/ail0_keep/) and the arms
+# before them. The baselines train_{lstm,tcn,mlp}.yaml learn from this recipe's expert data and 20
+# rounds. Deviations from the paper: train_dt_dih.yaml's, the untaught stuck aileron and the kept
+# polish; the model card names each with its ablation.
 workflow: train_dt
 kind: pipeline
-description: Teacher dataset on a mixture of design, sparse and all-rows airframes with rudder jams in a fifth of the randomized flights, DT student with command tokens, the Lyapunov loss and an auxiliary head that predicts the airframe's parameters, 20 DAgger rounds (train_dt_fe.yaml's 15, then 5 with aileron jams and dihedral faults), validation of rounds 15-20 and a weight average of rounds 15 and 18 on 110 cases (the matrix and three trained fault families beyond it), a low-rate polish of the best with the Lyapunov hinge referenced to the label, the best on 550, ONNX step model, FMU for linux64 and win64 (the shipped DT).
+description: Teacher dataset on a mixture of design, sparse and all-rows airframes with rudder jams in a fifth of the randomized flights, DT student with command tokens, the Lyapunov loss and an auxiliary head that predicts the airframe's parameters, 20 DAgger rounds (train_dt_fe.yaml's 15, then 5 with aileron jams and dihedral faults, a stuck aileron's own command untaught), validation of rounds 15-20 and a weight average of rounds 15 and 18 on 150 cases (the matrix, 50 semi-wing cases and three trained fault families beyond it), a full polish and two polishes that fit the elevator and keep the other commands, the three best on 550, ONNX step model, FMU for linux64 and win64 (the shipped DT).
 dataset:
   out: runs/data/expert_jam
   episodes: 600
@@ -74,7 +46,7 @@ dataset:
   airframe_jam_max_norm: 0.7
   airframe_jam_aileron_max_norm: 0.25
 train:
-  out: runs/train/dt_dih
+  out: runs/train/dt_ail0
   aux_weight: 0.1
   steps: 500
   batch_size: 16
@@ -88,7 +60,7 @@ train:
   action_tokens: true
   start_windows: long
 dagger:
-  out: runs/data/dagger_dih
+  out: runs/data/dagger_ail0
   rounds: 20
   episodes: 100
   teacher_fraction: 0.5
@@ -112,15 +84,23 @@ dagger:
   airframe_jam_aileron_from_round: 16
   airframe_dihedral: 0.5
   airframe_dihedral_from_round: 16
+  jammed_label_weights: {aileron: 0.0}
+  jammed_label_weights_from_round: 16
   validation_episodes: 10
   validation_from_round: 15
   validation_final_episodes: 50
-  validation_final_top: 1
+  validation_scenario_episodes: {damaged_wing: 50}
+  validation_final_top: 3
   validation_extra_scenarios: [jammed_aileron, thrust_loss, engine_out]
   validation_envelope: true
   validation_averages:
     - {rounds: [15, 18], weights: [0.3, 0.7]}
-  polish: [{steps: 300, lr: 0.00003, lyapunov_reference: label}]
+  polish:
+    - {steps: 300, lr: 0.00003, lyapunov_reference: label}
+    - {steps: 300, lr: 0.00003, lyapunov_reference: label, kept_commands: [aileron, rudder, throttle],
+       kept_weight: 4.0}
+    - {steps: 900, lr: 0.00003, lyapunov_reference: label, kept_commands: [aileron, rudder, throttle],
+       kept_weight: 4.0}
 export:
   controller_id: dt
   onnx: artifacts/dt_controller.onnx

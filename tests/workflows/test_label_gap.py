@@ -234,8 +234,10 @@ def test_a_step_model_flies_as_its_fmu_and_a_broken_one_is_refused(tmp_path, cap
     a, b = (label_gap(c, ["damaged_wing"], 1, steps=300, workers=1, reference=None)[0]
             for c in (onnx_path, fmu_path))
     assert a.steps == b.steps == 300 and a.mean_abs_trained is not None
-    np.testing.assert_allclose(a.mean_abs, b.mean_abs, atol=1e-4)
-    np.testing.assert_allclose(a.mean_abs_trained, b.mean_abs_trained, atol=1e-4)
+    # the same graph under two runtimes: float rounding apart, which 300 steps after the semi-wing damage
+    # grows to a few 1e-4 (the gaps themselves are 0.04-0.13)
+    np.testing.assert_allclose(a.mean_abs, b.mean_abs, atol=1e-3)
+    np.testing.assert_allclose(a.mean_abs_trained, b.mean_abs_trained, atol=1e-3)
     bad = tmp_path / "broken.onnx"
     bad.write_bytes(b"not a model")
     assert main(["label-gap", "--controller", str(bad), "--episodes", "1"]) == 2

@@ -1,5 +1,5 @@
 # The default training pipeline, which makes the shipped artifacts/dt_controller.fmu on the 2-core
-# CPU machine: train_dt_dih.yaml's recipe (the DT shipped until 2026-12-26; its header gives the
+# CPU machine: train_dt_dih.yaml's recipe (the DT shipped until 2026-12-25; its header gives the
 # expert data, the student, rounds 1-20, the weight average and the first polish, with the reasons
 # for each) with three changes, each first measured as an arm (README, "What the remaining label gap
 # is"):

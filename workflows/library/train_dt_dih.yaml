@@ -1,4 +1,4 @@
-# The recipe of the DT shipped until 2026-12-26 (an arm of train_dt.yaml now; its exports under
+# The recipe of the DT shipped until 2026-12-25 (an arm of train_dt.yaml now; its exports under
 # runs/dih/, its training folders as before, so the arms that compare with it still do):
 # train_dt_fe.yaml's recipe (the DT shipped until 2026-12-24; its header gives rounds
 # 1-15 and the reasons for each of their changes) with an auxiliary head, five more DAgger rounds
@@ -61,7 +61,7 @@
 # two fault families, the weight average and the polish; the model card names each with its ablation.
 workflow: train_dt_dih
 kind: pipeline
-description: Teacher dataset on a mixture of design, sparse and all-rows airframes with rudder jams in a fifth of the randomized flights, DT student with command tokens, the Lyapunov loss and an auxiliary head that predicts the airframe's parameters, 20 DAgger rounds (train_dt_fe.yaml's 15, then 5 with aileron jams and dihedral faults), validation of rounds 15-20 and a weight average of rounds 15 and 18 on 110 cases (the matrix and three trained fault families beyond it), a low-rate polish of the best with the Lyapunov hinge referenced to the label, the best on 550, ONNX step model, FMU for linux64 and win64 (the DT shipped until 2026-12-26, exported under runs/dih/).
+description: Teacher dataset on a mixture of design, sparse and all-rows airframes with rudder jams in a fifth of the randomized flights, DT student with command tokens, the Lyapunov loss and an auxiliary head that predicts the airframe's parameters, 20 DAgger rounds (train_dt_fe.yaml's 15, then 5 with aileron jams and dihedral faults), validation of rounds 15-20 and a weight average of rounds 15 and 18 on 110 cases (the matrix and three trained fault families beyond it), a low-rate polish of the best with the Lyapunov hinge referenced to the label, the best on 550, ONNX step model, FMU for linux64 and win64 (the DT shipped until 2026-12-25, exported under runs/dih/).
 dataset:
   out: runs/data/expert_jam
   episodes: 600

@@ -70,7 +70,7 @@ def cmd_episode(args: argparse.Namespace) -> int:
 def cmd_label_gap(args: argparse.Namespace) -> int:
     from plant.faults import SCENARIO_NAMES, get_scenario
     from plant.properties import SURFACE_NAMES
-    from workflows.label_gap import gap_controller, label_gap
+    from workflows.label_gap import CHANNELS, gap_controller, label_gap
 
     scenarios = args.scenario or list(SCENARIO_NAMES)
     for s in scenarios:
@@ -108,8 +108,7 @@ def cmd_label_gap(args: argparse.Namespace) -> int:
                   "floating or run-away surface)   (label beyond the travel: share, gap there):")
             for r in rows:
                 beyond = ", ".join(f"{c} {share:.0%} {gap:.3f}" for c, share, gap
-                                   in zip(("aileron", "elevator", "rudder", "throttle"), r.beyond_share, r.beyond_gap,
-                                          strict=True) if share > 0)
+                                   in zip(CHANNELS, r.beyond_share, r.beyond_gap, strict=True) if share > 0)
                 print(f"{r.scenario:28s} " + " ".join(f"{x:8.3f}" for x in r.mean_abs_flown)
                       + (f"   ({beyond})" if beyond else ""))
         print("by phase of the flight (before the fault / fault to set-point change / the 40 s after the change "

@@ -222,6 +222,12 @@ class LabelProbe:
         self.inner.close()
 
 
+def _mean_where(g: np.ndarray, mask: np.ndarray) -> np.ndarray:
+    """Per channel, the mean of ``g`` over the steps ``mask`` marks (NaN where it marks none)."""
+    n = mask.sum(axis=0)
+    return np.where(n > 0, (g * mask).sum(axis=0) / np.maximum(n, 1), np.nan)
+
+
 @dataclass(frozen=True)
 class LabelGap:
     scenario: str
@@ -272,17 +278,14 @@ class LabelGap:
         errors = lambda fs: np.concatenate([f[5] for f in fs]) if all(len(f) > 5 for f in fs) else None  # noqa: E731
         g = np.concatenate([f[0] for f in flights])
         stop = np.concatenate([f[3] for f in flights])
-        n_stop = stop.sum(axis=0)
-        stop_gap = np.where(n_stop > 0, (g * stop).sum(axis=0) / np.maximum(n_stop, 1), np.nan)
+        stop_gap = _mean_where(g, stop)
         mean = (lambda a: a.mean(axis=0)) if len(g) else (lambda a: np.full(4, np.nan))
         flown = beyond_share = beyond_gap = None
         if all(len(f) > 7 for f in flights):
             flown = tuple(float(x) for x in mean(np.concatenate([f[6] for f in flights])))
             beyond = np.concatenate([f[7] for f in flights]).astype(bool)
-            n_beyond = beyond.sum(axis=0)
             beyond_share = tuple(float(x) for x in mean(beyond))
-            beyond_gap = tuple(float(x) for x in np.where(n_beyond > 0, (g * beyond).sum(axis=0)
-                                                          / np.maximum(n_beyond, 1), np.nan))
+            beyond_gap = tuple(float(x) for x in _mean_where(g, beyond))
         trained = None
         if labeller is not None and labeller.differs:
             trained = tuple(float(x) for x in mean(np.concatenate([f[4] for f in flights])))

@@ -2,7 +2,7 @@
 # shipped until train_dt_fe.yaml: round 8 of ten
 # DAgger rounds with a plain tanh), round 10 of the command-margin arm (train_dt_margin.yaml, ten
 # rounds under the command margin; the engine arm's starting point, exported from
-# runs/train/dt_margin/round-10 into runs/margin10/, see the README) and the DT of the engine-fault
+# runs/train/dt_margin/round-10 into runs/margin10/, see docs/training_history.md) and the DT of the engine-fault
 # arm (train_dt_engine.yaml, runs/engine/: those ten rounds plus three whose flights lose engine
 # thrust), with the baseline FCS and the anchored teacher, from the same seeded test cases: the fault
 # matrix's eight scenarios, the six held-out faults of unseen_faults.yaml, and the six engine and

@@ -3,7 +3,7 @@
 # runs/jamlabel/: the command-margin arm's ten rounds plus rounds 11-12 that train a jammed surface's
 # label to its centre, 12 with engine faults; id dt_round12), the plain DT shipped before
 # (train_dt_plain.yaml, runs/plain/), the margin arm's round 10 (train_dt_margin.yaml, exported into
-# runs/margin10/, see the README) and the engine-fault arm's DT (train_dt_engine.yaml, runs/engine/),
+# runs/margin10/, see docs/training_history.md) and the engine-fault arm's DT (train_dt_engine.yaml, runs/engine/),
 # with the baseline FCS and the anchored teacher, on the same seeded cases as engine_ablation.yaml:
 # the fault matrix's eight scenarios, the six held-out faults of unseen_faults.yaml and the six
 # engine and actuator faults. For that DT and the engine arm, thrust_loss and engine_out are

@@ -5,7 +5,7 @@
 # step model and the FMU leave the head out). The expert data folder is train_dt_fe.yaml's (the same
 # 600 episodes); the first training, the rounds and the validation run in folders of their own, and
 # the exports go under runs/aux/ with their own manifest, so the shipped DT and its manifest stay as
-# they are. In the pilot to round 4 (the README gives the table) the head raised round 4's validation
+# they are. In the pilot to round 4 (docs/training_history.md gives the table) the head raised round 4's validation
 # return from -275.0 to -213.1 over 240 cases and cut its losses from 12.1 % to 3.8 %, but on the
 # held-out faults it lost 2 of 10 jammed-aileron and 1 of 10 lateral-damping-loss flights where the
 # reference lost none (and was ahead in the other four). About
@@ -18,7 +18,7 @@
 # 1-10 worse than the shipped DT in 15 of 20 scenarios and below the FCS after the jammed rudder, so
 # it did not ship; it is better after semi-wing damage, the yaw-moment bias and the engine out, and
 # keeps all 10 rudder-runaway flights (the shipped DT loses 6), but loses 8 of 10 jammed-aileron
-# flights (the shipped DT 2). The README gives the table.
+# flights (the shipped DT 2). docs/training_history.md gives the table.
 # Its round 15 (the gate's runner-up: 2 jammed-rudder losses of 800, -141.3; `workflows
 # export-round train_dt_aux.yaml --round 15`, with the same envelope), flown the same way: the
 # best matrix DT measured (jammed rudder -200.2, semi-wing damage -135.9) but 8 of 10 jammed-aileron

@@ -17,7 +17,7 @@
 # of rudder and 5 deg of sideslip where the teacher holds 0.17 and 1.3 deg, the aileron at -0.72
 # against -0.37), banks the wrong way and stops its turn 18 deg short of the heading for 15 s: the
 # damage reverses the dihedral effect (scale.Clb -1.0), so the rudder's sideslip rolls the other
-# way there, which no training airframe does (scale.Clb in the paper's [0.5, 3.0]). The README
+# way there, which no training airframe does (scale.Clb in the paper's [0.5, 3.0]). docs/training_history.md
 # gives the table.
 workflow: train_dt_aux_ail
 kind: pipeline

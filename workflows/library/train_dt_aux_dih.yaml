@@ -16,7 +16,7 @@
 # shipped DT -150.6), yaw-moment bias -258.8 (the best DT measured; -283.6, -297.0, -287.9), jammed
 # rudder -190.6 (-178.9), but the jammed aileron 5 of 10 lost (0 of 10) and the matrix's small faults 2-11
 # worse than the shipped DT. So the dihedral rounds buy back part of the semi-wing damage and give
-# back part of the aileron jam: the student does not yet tell the two apart. The README gives the table.
+# back part of the aileron jam: the student does not yet tell the two apart. docs/training_history.md gives the table.
 workflow: train_dt_aux_dih
 kind: pipeline
 description: "train_dt_aux_ail.yaml plus dihedral faults (scale.Clb, scale.Clr in [-1.5, 0.5] from a random time) in half the unjammed flights with the engine intact, rounds 16-20; folders copied, rounds 1-15 resume; exports under runs/dih/ (a candidate)."

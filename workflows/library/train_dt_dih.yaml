@@ -36,7 +36,7 @@
 #   new families pull the rudder opposite ways, and the average keeps much of both. On the 110 cases
 #   the average is first (-209.4; round 18 -210.5; the 0.7 / 0.3 and 0.5 / 0.5 averages, which the
 #   gate flew before, -217.3 and -211.5). The 0.3 / 0.7 weighting, this rank and the envelope in the
-#   gate were chosen after those candidates had flown (README, "Shipped DT").
+#   gate were chosen after those candidates had flown (docs/training_history.md, its first section).
 # - The polish (dagger.polish): the first stage's best is fine-tuned 300 more steps on all the data
 #   (expert and rounds 1-20, no new flights) at 3e-5, a tenth of the rounds' rate, with the Lyapunov
 #   hinge's reference at the teacher's label (TrainDTConfig.lyapunov_reference: the paper's hinge stays
@@ -44,15 +44,15 @@
 #   command off the label). The polished student flies the 110 cases beside the others and, first
 #   there, 50 per scenario (550 cases, in the manifest): -183.6 on the 110 (no loss), -179.5 on the
 #   550 (none of the matrix's 400 lost, 1 of 50 jammed-aileron flights). Chosen after a scratch
-#   fine-tune of the average had flown the same 110 cases (README, "Shipped DT").
+#   fine-tune of the average had flown the same 110 cases (docs/training_history.md, its first section).
 # - Then the ONNX step model with the envelope protection (train_dt_fe.yaml's) and the native FMU for
 #   linux64 and win64.
 # From scratch about 177 min on the 2-core machine, the sum of its stages' times as measured in the
 # runs that made it (runs/train/*/timings.json: collection 12 min, first training 7.2 min (a
 # from-scratch start on the idle machine; 14.9 recorded beside other jobs, which would make it about
 # 185), rounds 1-15 93.9 min, rounds 16-20 40.6 min, 8 students at about 1.2 min on the 110 cases,
-# the polish, the 550 cases, the envelope exports, export and FMUs: README, "Shipped DT"); the rounds
-# ran in train_dt_aux.yaml's and train_dt_aux_dih.yaml's folders (the same recipe, shard for shard),
+# the polish, the 550 cases, the envelope exports, export and FMUs: docs/training_history.md, its
+# first section); the rounds ran in train_dt_aux.yaml's and train_dt_aux_dih.yaml's folders (the same recipe, shard for shard),
 # which this pipeline shares. Each stage resumes.
 # Arms: train_dt_fe.yaml (rounds 1-15 without the head), train_dt_aux.yaml (with it, rounds 1-15),
 # train_dt_aux_ail.yaml (aileron jams in rounds 16-18), train_dt_aux_dih.yaml (the same rounds 1-20

@@ -13,7 +13,7 @@
 # engine and actuator faults and the six of unseen_faults.yaml stay unseen.
 # About 35 min after train_dt_margin.yaml on the 2-core machine (about 10 min a round, whose
 # collection re-trims the teacher after each thrust change; 1.5 min per student in the first
-# validation stage). The README gives what it measured.
+# validation stage). docs/training_history.md gives what it measured.
 workflow: train_dt_engine
 kind: pipeline
 description: The engine-fault arm (not shipped). The command-margin arm's data, first training and ten DAgger rounds, then three rounds whose randomized flights lose engine thrust (60 % of those without a jam; 20 % jam the rudder), validation of those three on 80 cases, ONNX step model, FMU for linux64 and win64 (exports under runs/engine/).

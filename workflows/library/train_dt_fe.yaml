@@ -37,7 +37,7 @@
 # into these), and round 13's data is train_dt_rounds.yaml's (flown by the same round-12 student).
 # From scratch about 180 min on the 2-core machine (at the 3 h budget), the sum of its stages' times as measured here
 # (collection 12 min, first training 10 min, about 9-11 min a DAgger round, 1.5 min per student in
-# the first validation stage, about 15 min for the 800 cases). The README gives what it measured.
+# the first validation stage, about 15 min for the 800 cases). docs/training_history.md gives what it measured.
 # Why the fine error features: the features are normalized by the spread of the whole training set
 # (altitude error 304 ft, heading error 32 deg), so a standing error of a few feet or a degree is a
 # few hundredths of a unit; the DT shipped before held the heading about 0.9 deg off its set-point

@@ -14,7 +14,7 @@
 # landing gear deploys the throttle it withholds costs more return than the FCS loses.
 # About 120 min from scratch on the 2-core machine (collection 12 min, first training 10 min at
 # about 1.1 s a step, about 9 min a DAgger round, 1.5 min per student in the first validation
-# stage, 7 min in the second). The README gives what it measured.
+# stage, 7 min in the second). docs/training_history.md gives what it measured.
 workflow: train_dt_margin
 kind: pipeline
 description: The command-margin arm (not shipped yet). Teacher dataset on a mixture of design, sparse and all-rows airframes with rudder jams in a fifth of the randomized flights, DT student with command tokens and the Lyapunov loss, ten DAgger rounds fine-tuned under the command margin (the last three jam the rudder in half of their randomized flights), validation on 80 cases and of the best three on 800, ONNX step model, FMU for linux64 and win64 (exports under runs/margin/).

@@ -3,7 +3,7 @@
 # its own (rounds 1-12 are train_dt_jamlabel.yaml's, copied in: same data, same weights). Measures
 # what the three rounds buy without the features, beside train_dt_fe.yaml, which adds them to the
 # same three rounds (round 13's data is shared: the same round-12 student flew it). Its rounds
-# 13-15 validated below round 12 on the 80 cases, so its gate ships round 12 (see the README).
+# 13-15 validated below round 12 on the 80 cases, so its gate ships round 12 (see docs/training_history.md).
 workflow: train_dt_rounds
 kind: pipeline
 description: The recipe of train_dt_fe.yaml (shipped until 2026-12-24) run on to round 15 (rounds 13-15 as round 12 with the centred jam label, half of the randomized flights jammed, engine faults in 30 % of the rest), validation of rounds 11-15 on 80 cases (no 800-case stage; the arm is a comparison, not a candidate), ONNX step model, FMU for linux64 and win64 (exports under runs/r15/; not shipped).

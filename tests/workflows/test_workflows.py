@@ -1459,3 +1459,32 @@ def test_sensor_actuator_faults_holds_out_its_faults_and_flies_them(tmp_path):
     ep = lambda s: json.loads((out / "episodes" / f"{s}__fcs__seed02000.json").read_text())  # noqa: E731
     assert ep("bank_sensor_bias")["spec"]["h_ft"] == ep("airspeed_scale")["spec"]["h_ft"]
     assert ep("bank_sensor_bias")["return"] != ep("airspeed_scale")["return"]
+
+
+def test_long_mission_flies_an_hour_of_manoeuvres_with_a_late_fault(tmp_path):
+    """long_mission.yaml: eight one-hour cases (four sweeps of two points), each with twelve set-point
+    changes five minutes apart and, but for the nominal sweep, one fault at 630 s that stays; the same
+    five requirements on every sweep; a shortened run flies all three controllers on every case."""
+    from workflows.cases import expand
+
+    wf, _, _ = load_workflow("long_mission.yaml")
+    cases = expand(wf)
+    assert wf.steps == 36000 and not wf.scenarios and len(cases) == 8
+    assert {c.sweep for c in cases} == {"mission_nominal", "mission_jammed_rudder", "mission_damaged_wing",
+                                        "mission_yaw_moment_bias"}
+    for c in cases:
+        times = [s.time_s for s in c.case.setpoints]
+        assert len(times) == 12 and times == sorted(times) and times[-1] < 3600
+        assert [(f.fault, f.onset_s, f.clear_s) for f in c.case.faults] == (
+            [] if c.sweep == "mission_nominal" else [(c.sweep.removeprefix("mission_"), 630.0, None)])
+    by_sweep = {}
+    for r in wf.requirements:
+        by_sweep.setdefault(r.scenario, set()).add(r.metric)
+    assert by_sweep == {s: {"crash_rate", "return_mean", "rms_psi_deg", "rms_h_ft", "rms_vt_fps"}
+                        for s in {c.sweep for c in cases}}
+    out = tmp_path / "lm"
+    assert main(["run", "long_mission.yaml", "--out", str(out), "--steps", "100", "--workers", "2",
+                 "--no-gate"]) == 0
+    flown = json.loads((out / "summary.json").read_text())["cases"]
+    assert set(flown) == {c.case.id for c in cases}
+    assert all(set(flown[c]) == {"dt", "fcs", "teacher_anchored"} for c in flown)

@@ -7,7 +7,9 @@ A second reference is the same exact windows with the whole window's attention i
 query against every key, masked to the band: what training/dt.py computed before its chunked
 banded attention). A third, in a child process: the exact windows with glibc's default allocator,
 which maps and faults in the step's large temporaries afresh every step (the trainers call
-training.loop.tune_allocator; the measurement here runs with it, as they do).
+training.loop.tune_allocator; the measurement here runs with it, as they do). Beside them, the exact
+windows with the forward pass in bfloat16 (TrainDTConfig.precision bf16; its speed-up over float32 is
+the ratio measured in the same run, the CPU's bfloat16 instructions reported beside it).
 """
 
 from __future__ import annotations
@@ -26,8 +28,10 @@ from training.loop import tune_allocator
 from training.train_dt import TrainDTConfig, burn_in_steps
 
 
-def _time(model, opt, batch: int, steps_in_window: int, scored: int, reps: int) -> tuple[float, float]:
-    """Median seconds of an optimizer step over ``reps`` (after one warm-up) and the last loss."""
+def _time(model, opt, batch: int, steps_in_window: int, scored: int, reps: int,
+          bf16: bool = False) -> tuple[float, float]:
+    """Median seconds of an optimizer step over ``reps`` (after one warm-up) and the last loss; ``bf16``:
+    the forward pass under torch.autocast to bfloat16, as TrainDTConfig(precision="bf16") trains."""
     r = torch.zeros(batch, steps_in_window, 1)
     o = torch.randn(batch, steps_in_window, 17)
     a = torch.rand(batch, steps_in_window, 4)
@@ -35,13 +39,22 @@ def _time(model, opt, batch: int, steps_in_window: int, scored: int, reps: int) 
     times = []
     for _ in range(reps + 1):
         t = time.perf_counter()
-        p = model(r, o, a)[:, -scored:]
-        loss = torch.mean((p - y) ** 2)
+        with torch.autocast("cpu", dtype=torch.bfloat16, enabled=bf16):
+            p = model(r, o, a)[:, -scored:]
+        loss = torch.mean((p.float() - y) ** 2)
         opt.zero_grad(set_to_none=True)
         loss.backward()
         opt.step()
         times.append(time.perf_counter() - t)
     return sorted(times[1:])[len(times[1:]) // 2], loss.item()
+
+
+def _cpu_flags() -> set[str]:
+    try:
+        with open("/proc/cpuinfo") as f:
+            return set(next((ln for ln in f if ln.startswith("flags")), "").split())
+    except OSError:
+        return set()
 
 
 def main() -> None:
@@ -63,6 +76,7 @@ def main() -> None:
     tuned = tune_allocator()
     t_exact, loss_exact = _time(model, opt, a.batch_size, burn + k, k, a.reps)
     t_plain, _ = _time(model, opt, a.batch_size, k, k, a.reps)
+    t_bf16, _ = _time(model, opt, a.batch_size, burn + k, k, a.reps, bf16=True)
     chunk, dt_module.QUERY_CHUNK_TOKENS = dt_module.QUERY_CHUNK_TOKENS, 10**9
     try:
         t_dense, _ = _time(model, opt, a.batch_size, burn + k, k, a.reps)
@@ -83,6 +97,8 @@ def main() -> None:
         "allocator_tuned": tuned, "reference_default_allocator_s_per_step": round(t_default, 3),
         "speedup_vs_default_allocator": round(t_default / t_exact, 2),
         "same_losses_as_default_allocator": ref["last_loss"] == loss_exact,
+        "bf16_s_per_step": round(t_bf16, 3), "speedup_bf16_over_fp32": round(t_exact / t_bf16, 2),
+        "cpu_bf16": "avx512_bf16" in _cpu_flags() or "amx_bf16" in _cpu_flags(),
         "paper_budget_3000_steps_at_this_batch_h": round(3000 * t_exact / 3600, 2),
     }))
 

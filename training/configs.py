@@ -132,6 +132,10 @@ class DTConfig(ControllerDims):
         return self.dims.state_size
 
 
+PRECISIONS = ("fp32", "bf16")
+"""TrainDTConfig.precision: the training forward pass's arithmetic"""
+
+
 @dataclass(frozen=True)
 class TrainDTConfig:
     steps: int = 3000
@@ -245,11 +249,19 @@ class TrainDTConfig:
     times as much as one left out). With 70 parameters alike, the flag of an aileron jam is 1/70 of the
     head's loss, though it is what tells a jam from a semi-wing's lift loss, which the student
     otherwise confuses (README, "What the remaining label gap is"). {}: every parameter alike"""
+    precision: str = "fp32"
+    """the forward pass's arithmetic (PRECISIONS): fp32, or bf16 (torch.autocast to bfloat16 on the CPU's
+    matrix units: the DT's and the kept commands' anchor's matrix products in bfloat16 with float32
+    accumulation; the weights, their gradients, the optimizer, the losses and the Lyapunov hinge stay
+    float32). benchmarks/train_step.py measures both in one run. The exported step model is float32
+    either way"""
     checkpoint_every: int = 200
     seed: int = 0
     device: str = "auto"
 
     def __post_init__(self) -> None:
+        if self.precision not in PRECISIONS:
+            raise ValueError(f"precision: {self.precision!r} is not one of {', '.join(PRECISIONS)}")
         if not 0.0 <= self.aux_weight < float("inf"):
             raise ValueError(f"aux_weight {self.aux_weight!r} must be >= 0 and finite")
         if self.aux_parameter_weights and self.aux_weight == 0:

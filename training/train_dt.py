@@ -323,16 +323,24 @@ def train(dataset_dir: str | Path | list, out_dir: str | Path, cfg: TrainDTConfi
     if p.aux_weights is not None:
         log("auxiliary loss weights " + ", ".join(f"{n} {w:g}" for n, w in cfg.aux_parameter_weights.items()))
 
+    def arithmetic():  # the forward passes' (TrainDTConfig.precision); float32 when disabled
+        return torch.autocast(device_type=torch.device(device).type, dtype=torch.bfloat16,
+                              enabled=cfg.precision == "bf16")
+
     def loss_fn() -> tuple[torch.Tensor, dict]:
         rtg, obs, act, label, lyap, scored, label_w, *aux_t = _batch(
             p, ds, rng, cfg.batch_size, k, device, cfg.start_fraction, cfg.burn_in_weight, cfg.jam_window_fraction,
             with_aux=cfg.aux_weight > 0)
         # (B, burn-in + K, 4); only the scored (exact) positions count. Unclipped: with a command margin
         # a label at a stop is a finite pre-activation, and a prediction past it is pulled back
-        pred, *aux_pred = model(rtg, obs, act, clip=False, aux=True) if aux_t else (model(rtg, obs, act, clip=False),)
+        with arithmetic():
+            pred, *aux_pred = (model(rtg, obs, act, clip=False, aux=True) if aux_t
+                               else (model(rtg, obs, act, clip=False),))
+        pred, aux_pred = pred.float(), [x.float() for x in aux_pred]
         if anchor is not None:
-            with torch.no_grad():
-                label = torch.where(keep, anchor(rtg, obs, act, clip=False), label)
+            with torch.no_grad(), arithmetic():
+                kept = anchor(rtg, obs, act, clip=False)
+            label = torch.where(keep, kept.float(), label)
             if label_w is not None:  # a kept command keeps the initial network's also while jammed
                 label_w = torch.where(keep, torch.ones_like(label_w), label_w)
         w = scored / scored.sum()

@@ -25,6 +25,7 @@ from training.average import check_average
 from training.configs import (
     JAMMED_LABELS,
     LYAPUNOV_REFERENCES,
+    PRECISIONS,
     DTConfig,
     LyapunovConfig,
     TrainDTConfig,
@@ -104,7 +105,7 @@ class DatasetStage:
 TRAINER_KEYS: tuple[tuple[str, type, str], ...] = (
     *((k, TrainDTConfig, k) for k in ("steps", "batch_size", "lr", "weight_decay", "lyapunov_gamma", "start_windows",
                                       "burn_in_weight", "lr_schedule", "lr_min_ratio", "ema_decay", "seed",
-                                      "jammed_label", "aux_weight")),
+                                      "jammed_label", "aux_weight", "precision")),
     *((k, DTConfig, k) for k in ("context_steps", "d_model", "n_layer", "n_head", "action_tokens", "command_margin")),
     ("lyapunov_steps", LyapunovConfig, "steps"),
 )
@@ -125,7 +126,8 @@ def _train_stage() -> type:
     cosine: decay to lr_min_ratio x lr at the end of the first training and of every DAgger round),
     ema_decay (> 0 flies, fine-tunes and exports a moving average of the weights), aux_weight (> 0: an
     auxiliary head predicts the airframe's parameter vector from the history, in the first training
-    and every round)."""
+    and every round), precision (fp32, or bf16: the forward pass in bfloat16 on the CPU's matrix units,
+    in the first training, every round and every polish)."""
     import typing
     from dataclasses import fields, make_dataclass
 
@@ -473,6 +475,11 @@ def check_dagger_stage(pl: Pipeline, path: Path) -> None:
     if pl.train is not None and pl.train.jammed_label not in JAMMED_LABELS:
         raise UsageError(f"{path}: train.jammed_label: {pl.train.jammed_label!r} is not one of "
                          f"{', '.join(JAMMED_LABELS)}")
+    if pl.train is not None and pl.train.precision not in PRECISIONS:
+        raise UsageError(f"{path}: train.precision: {pl.train.precision!r} is not one of {', '.join(PRECISIONS)}")
+    if pl.train is not None and pl.train.model != "dt" and pl.train.precision != "fp32":
+        raise UsageError(f"{path}: train.precision: {pl.train.precision!r} is for the DT only (train.model: "
+                         f"{pl.train.model}; the baselines train in fp32)")
     dg = pl.dagger
     if pl.dataset is not None:
         _check_airframes(pl.dataset, f"{path}: dataset")

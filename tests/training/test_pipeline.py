@@ -1708,6 +1708,35 @@ def test_a_polish_needs_the_gate_and_its_lyapunov_reference_is_the_dts(tmp_path,
         in capsys.readouterr().err
 
 
+def test_the_training_precision_is_checked_by_name_and_is_the_dts(tmp_path, monkeypatch, capsys):
+    """train.precision: fp32 or bf16, refused otherwise by workflows validate; bf16 is the DT's only (the
+    baselines' trainer has no bfloat16 path)."""
+    from workflows.schema import LIBRARY
+
+    monkeypatch.chdir(tmp_path)
+    bad = tmp_path / "bad.yaml"
+    tiny = (LIBRARY / "train_dt_tiny.yaml").read_text()
+    assert "\ntrain:\n" in tiny
+    bad.write_text(tiny.replace("\ntrain:\n", "\ntrain:\n  precision: fp16\n", 1))
+    assert main(["validate", str(bad)]) == 2
+    assert "train.precision: 'fp16' is not one of fp32, bf16" in capsys.readouterr().err
+    bad.write_text(tiny.replace("\ntrain:\n", "\ntrain:\n  precision: bf16\n", 1))
+    assert main(["validate", str(bad)]) == 0
+    capsys.readouterr()
+    lstm = (LIBRARY / "train_lstm.yaml").read_text()
+    bad.write_text(lstm.replace("\ntrain:\n", "\ntrain:\n  precision: bf16\n", 1))
+    assert main(["validate", str(bad)]) == 2
+    assert "train.precision: 'bf16' is for the DT only (train.model: lstm" in capsys.readouterr().err
+    from training.configs import DTConfig, TrainDTConfig
+    from workflows.pipeline import _config, _round_train_config
+    from workflows.schema import load_workflow
+
+    bad.write_text(tiny.replace("\ntrain:\n", "\ntrain:\n  precision: bf16\n", 1))
+    pl = load_workflow(str(bad))[0]
+    first = _config(TrainDTConfig, pl.train, model=_config(DTConfig, pl.train))
+    assert first.precision == "bf16" and _round_train_config(pl.dagger, first, 1).precision == "bf16"
+
+
 def test_a_round_of_its_own_fault_shares():
     """dagger.round_airframes: a round flies the shares it names in place of the other keys', the rounds
     around it as those keys say (train_dt.yaml's round-20 mix, then a round of the wing family alone,

@@ -102,6 +102,32 @@ def test_lyapunov_ablation_trains_without_the_term(tiny):
     assert (root / "dt_nolyap.onnx").stat().st_size > 0
 
 
+def test_bf16_precision_trains_float32_weights_close_to_but_not_the_fp32_run(tiny):
+    """precision bf16: the forward pass runs in bfloat16 under autocast (other weights than the fp32 run
+    from the same seed, so it took effect), the weights, optimizer and exported step model stay float32
+    and the losses finite and near the fp32 run's; resuming it with fp32 is another configuration; an
+    unknown precision is refused by name."""
+    import onnx
+
+    root, cfg = tiny
+    ref = train(root / "ds", root / "fp32", cfg, log=lambda *_: None)
+    bf = train(root / "ds", root / "bf16", TrainDTConfig(**{**cfg.__dict__, "precision": "bf16"}), log=lambda *_: None)
+    a = torch.load(root / "fp32" / "checkpoint.pt", weights_only=False)
+    b = torch.load(root / "bf16" / "checkpoint.pt", weights_only=False)
+    assert b["config"]["precision"] == "bf16" and all(v.dtype == torch.float32 for v in b["model"].values()
+                                                     if v.is_floating_point())
+    assert any(not torch.equal(a["model"][k], b["model"][k]) for k in a["model"])
+    assert np.isfinite(bf["loss_dt"]) and abs(bf["loss_dt"] - ref["loss_dt"]) < 0.1 * ref["loss_dt"] + 1e-3
+    export(root / "bf16", root / "dt_bf16.onnx")
+    init = onnx.load(str(root / "dt_bf16.onnx")).graph.initializer
+    assert not any(t.data_type in (onnx.TensorProto.BFLOAT16, onnx.TensorProto.FLOAT16) for t in init)
+    assert all(t.data_type == onnx.TensorProto.FLOAT for t in init if np.prod(t.dims) >= 32 * 32)  # the weights
+    with pytest.raises(ValueError, match="another dataset or configuration"):
+        train(root / "ds", root / "bf16", TrainDTConfig(**{**cfg.__dict__, "steps": 6}), log=lambda *_: None)
+    with pytest.raises(ValueError, match="precision: 'fp16' is not one of fp32, bf16"):
+        TrainDTConfig(precision="fp16")
+
+
 def test_decrease_hinge_with_the_label_reference_pulls_nothing_at_the_label():
     """lyapunov_reference: none is the paper's hinge, which stays active where no command decreases V
     (its gradient pulls the command off the label); label asks no more than the label reaches: zero, with

@@ -82,7 +82,7 @@ def cmd_label_gap(args: argparse.Namespace) -> int:
         if c is not None:
             gap_controller(c).close()
     rows = label_gap(args.controller, scenarios, args.episodes, steps=args.steps, seed=args.seed,
-                     workers=args.workers, reference=reference)
+                     workers=args.workers, reference=reference, label_history=args.label_history)
     if args.json:
         _print_json({"controller": args.controller, "teacher": "teacher_anchored", "seed": args.seed,
                      **({"reference": reference} if reference is not None else {}),
@@ -111,6 +111,11 @@ def cmd_label_gap(args: argparse.Namespace) -> int:
                                    in zip(CHANNELS, r.beyond_share, r.beyond_gap, strict=True) if share > 0)
                 print(f"{r.scenario:28s} " + " ".join(f"{x:8.3f}" for x in r.mean_abs_flown)
                       + (f"   ({beyond})" if beyond else ""))
+        if rows and rows[0].mean_abs_label_history is not None:
+            print("the same network fed the trained label as its command history (a shadow copy on the same inputs; "
+                  "the flight its own), against the trained label:")
+            for r in rows:
+                print(f"{r.scenario:28s} " + " ".join(f"{x:8.3f}" for x in r.mean_abs_label_history))
         print("by phase of the flight (before the fault / fault to set-point change / the 40 s after the change "
               "/ settled), the largest gap of a surface the scenario does not jam:")
         for r in rows:
@@ -321,6 +326,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="controller flown on the same test cases for its tracking errors beside the controller's "
                         "(default: teacher_anchored)")
     g.add_argument("--no-reference", action="store_true", help="fly no reference controller")
+    g.add_argument("--label-history", action="store_true",
+                   help="a DT step model (PATH.onnx) only: also run a shadow copy fed the trained label as its "
+                        "command history, and report its gap (how much of the gap its own history holds)")
     g.add_argument("--json", action="store_true")
     g.set_defaults(func=cmd_label_gap)
 

@@ -32,8 +32,16 @@ flies the same surface position (the actuator's lag aside), and its gap there sa
 flight. The share of the steps whose label lies beyond the travel (``label_beyond_travel_share``) and
 the gap there are recorded beside it.
 
+With ``label_history`` (a DT's ONNX step model only, whose a-tokens carry the flown command) the probe
+also runs a shadow copy of the step model on the same inputs, the flight still flown by the controller
+itself, whose previous command in its state (the a-token of the next step) is overwritten every step
+by the previous step's trained label (``mean_abs_label_history``, against that label): the network's
+gap at its own states when the command history it conditions on is the teacher's instead of its own.
+A network that leans on its last commands carries its own errors along; the difference between the two
+gaps is what its own history holds.
+
     workflows label-gap --controller PATH.fmu [--scenario NAME ...] [--episodes N]
-                        [--reference CONTROLLER | --no-reference] [--json]
+                        [--reference CONTROLLER | --no-reference] [--label-history] [--json]
 """
 
 from __future__ import annotations
@@ -128,6 +136,22 @@ def gap_controller(spec: str) -> Controller:
     return OnnxStudent(spec, sha256_file(spec), name=Path(spec).stem)
 
 
+def check_label_history(controller: str) -> None:
+    """UsageError unless ``controller`` is a DT's ONNX step model whose a-tokens carry the flown command
+    (its state opens with the previous command, training.dt_layout): the one kind whose command history
+    the label-history shadow can overwrite."""
+    if Path(controller).suffix != ".onnx":
+        raise UsageError(f"--label-history: {controller!r} is not a step model (PATH.onnx): the shadow overwrites "
+                         "the command history in the step model's state, which an FMU keeps to itself")
+    prov = _step_model_provenance(controller)
+    config = prov.get("config")
+    model = config.get("model") if isinstance(config, dict) else None
+    tokens = model.get("action_tokens") if isinstance(model, dict) else None
+    if "context_steps" not in prov or tokens is not True:
+        raise UsageError(f"--label-history: {controller!r} is not a DT step model whose a-tokens carry the flown "
+                         "command (its provenance names no context_steps, or action_tokens is off)")
+
+
 def trained_labeller(controller: str) -> TrainedLabeller:
     """The labeller recorded in a controller FMU's step model (resources/model.onnx, ``ftdt.provenance``)
     or in a step model file (PATH.onnx); a built-in controller or a model without that record: the
@@ -169,7 +193,8 @@ class LabelProbe:
     """Wraps a controller: flies its commands and records their distance to the teacher's labels, and,
     with a ``labeller`` that differs, to the label it was trained against."""
 
-    def __init__(self, inner: Controller, teacher: str = "anchored", labeller: TrainedLabeller | None = None):
+    def __init__(self, inner: Controller, teacher: str = "anchored", labeller: TrainedLabeller | None = None,
+                 shadow=None):
         from training.integral import IntegralAction
         from training.teacher import LqrTeacher, teacher_preset
 
@@ -183,6 +208,10 @@ class LabelProbe:
         self.at_stop: list[np.ndarray] = []
         self.flown_gaps: list[np.ndarray] = []
         self.beyond_travel: list[np.ndarray] = []
+        self.shadow = shadow
+        """a DT's step model (training.collect.StudentStepModel) fed the same inputs, whose previous command
+        (state[0:4], the a-token) is overwritten every step by the previous step's trained label"""
+        self.history_gaps: list[np.ndarray] = []
 
     def reset(self, trim: TrimResult) -> None:
         from training.integral import N_INTEGRALS
@@ -191,6 +220,9 @@ class LabelProbe:
         self._trim, self._started = trim, False
         self._integrals = np.zeros(N_INTEGRALS, np.float32)
         self.gaps, self.trained_gaps, self.at_stop, self.flown_gaps, self.beyond_travel = [], [], [], [], []
+        self.history_gaps, self._previous_label = [], None
+        if self.shadow is not None:
+            self.shadow.state[:] = 0.0
 
     def step(self, inputs: np.ndarray, plant_info: dict) -> np.ndarray:
         action = np.asarray(self.inner.step(inputs, plant_info), dtype=float)
@@ -202,8 +234,8 @@ class LabelProbe:
         # what flies is the command clipped to the actuator ranges (the env clips it the same way)
         flown = np.clip(action, ACTION_LOW, ACTION_HIGH)
         self.gaps.append(np.abs(flown - label))
+        trained = np.asarray(label, dtype=float)
         if self.labeller.differs:
-            trained = np.asarray(label, dtype=float)
             if self.labeller.centre_jammed:
                 trained = np.where([params.get(f"{c}.jam", 0.0) > 0.5 for c in CHANNELS], 0.0, trained)
             if self._integral is not None:  # the integrators as the step model runs them, on its own inputs
@@ -211,6 +243,12 @@ class LabelProbe:
                                                                    np.asarray(inputs, np.float32))
                 trained = flown_label.astype(float)
             self.trained_gaps.append(np.abs(flown - trained))
+        if self.shadow is not None:
+            if self._previous_label is not None:  # the label as the a-token: what the step model keeps, clipped
+                self.shadow.state[0, :len(CHANNELS)] = self._previous_label
+            by_label = np.clip(self.shadow.act(np.asarray(inputs, dtype=np.float64)), ACTION_LOW, ACTION_HIGH)
+            self._previous_label = np.clip(trained, ACTION_LOW, ACTION_HIGH).astype(np.float32)
+            self.history_gaps.append(np.abs(by_label - trained))
         self.at_stop.append((np.abs(label - ACTION_LOW) <= STOP_TOLERANCE)
                             | (np.abs(label - ACTION_HIGH) <= STOP_TOLERANCE))
         lo, hi, moves = surface_travel(params)
@@ -267,13 +305,16 @@ class LabelGap:
     """share of the steps whose label lies beyond its surface's travel under the fault, per channel"""
     beyond_gap: tuple[float, float, float, float] | None = None
     """mean |command - label| over those steps (NaN where there are none)"""
+    mean_abs_label_history: tuple[float, float, float, float] | None = None
+    """with label_history: mean |the shadow step model's command - the trained label| (module docstring)"""
 
     @classmethod
     def from_flights(cls, scenario: str, flights: list[tuple], labeller: TrainedLabeller | None = None,
                      phases: tuple | None = None, reference_flights: list[tuple] | None = None) -> LabelGap:
         """The scenario's row from its flights: (|gap| per step, crashed, controller name, label at a stop
         [, |gap| to the trained labeller per step[, tracking errors per step[, |gap| between what they fly
-        per step, label beyond the travel per step]]]); ``phases``: phase_bounds of the flights' test cases;
+        per step, label beyond the travel per step[, |gap| of the label-history shadow per step]]]]); ``phases``:
+        phase_bounds of the flights' test cases;
         ``reference_flights``: the reference controller's on the same cases."""
         errors = lambda fs: np.concatenate([f[5] for f in fs]) if all(len(f) > 5 for f in fs) else None  # noqa: E731
         g = np.concatenate([f[0] for f in flights])
@@ -286,6 +327,8 @@ class LabelGap:
             beyond = np.concatenate([f[7] for f in flights]).astype(bool)
             beyond_share = tuple(float(x) for x in mean(beyond))
             beyond_gap = tuple(float(x) for x in _mean_where(g, beyond))
+        history = (tuple(float(x) for x in mean(np.concatenate([f[8] for f in flights])))
+                   if all(len(f) > 8 for f in flights) else None)
         trained = None
         if labeller is not None and labeller.differs:
             trained = tuple(float(x) for x in mean(np.concatenate([f[4] for f in flights])))
@@ -293,7 +336,8 @@ class LabelGap:
         by_phase = None
         if phases is not None:
             keys = ([("mean_abs", 0)] + ([("mean_abs_trained", 4)] if trained is not None else [])
-                    + ([("mean_abs_flown", 6)] if flown is not None else []))
+                    + ([("mean_abs_flown", 6)] if flown is not None else [])
+                    + ([("mean_abs_label_history", 8)] if history is not None else []))
             by_phase = {}
             for name, a, b in phases:  # a crashed flight ends early: its later phases have fewer steps
                 parts = {key: np.concatenate([f[k][a:b] for f in flights]) for key, k in keys}
@@ -314,7 +358,7 @@ class LabelGap:
                    reference_flights[0][2] if reference_flights else None,
                    None if ref is None else tuple(_rms(ref)),
                    sum(f[1] for f in reference_flights) if reference_flights else None,
-                   flown, beyond_share, beyond_gap)
+                   flown, beyond_share, beyond_gap, history)
 
     def as_dict(self) -> dict:
         finite = lambda x: None if not np.isfinite(x) else x  # noqa: E731 (JSON has no NaN)
@@ -329,6 +373,8 @@ class LabelGap:
                     "label_beyond_travel_share": dict(zip(CHANNELS, self.beyond_share, strict=True)),
                     "gap_beyond_travel": {c: finite(v) for c, v in zip(CHANNELS, self.beyond_gap, strict=True)}}
                    if self.mean_abs_flown is not None else {}),
+                **({"mean_abs_label_history": dict(zip(CHANNELS, self.mean_abs_label_history, strict=True))}
+                   if self.mean_abs_label_history is not None else {}),
                 **({"rms_error": dict(zip(TRACKING, self.rms_error, strict=True))}
                    if self.rms_error is not None else {}),
                 **({"reference": self.reference, "reference_crashes": self.reference_crashes,
@@ -336,7 +382,8 @@ class LabelGap:
                    if self.reference is not None else {}),
                 **({"by_phase": {name: {"steps": c["steps"],
                                         **{k: dict(zip(CHANNELS, c[k], strict=True))
-                                           for k in ("mean_abs", "mean_abs_trained", "mean_abs_flown") if k in c},
+                                           for k in ("mean_abs", "mean_abs_trained", "mean_abs_flown",
+                                                     "mean_abs_label_history") if k in c},
                                         **{k: dict(zip(TRACKING, c[k], strict=True))
                                            for k in ("rms_error", "reference_rms_error") if k in c},
                                         **({"reference_steps": c["reference_steps"]} if "reference_steps" in c
@@ -344,9 +391,15 @@ class LabelGap:
                                  for name, c in self.by_phase.items()}} if self.by_phase is not None else {})}
 
 
-def _fly(args: tuple) -> tuple[np.ndarray, bool, str, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    spec_str, scenario, seed, steps, teacher, labeller = args
-    probe = LabelProbe(gap_controller(spec_str), teacher, labeller)
+def _fly(args: tuple) -> tuple:
+    spec_str, scenario, seed, steps, teacher, labeller, *history = args
+    shadow = None
+    if history and history[0]:
+        from training.collect import StudentStepModel
+        from training.provenance import sha256_file
+
+        shadow = StudentStepModel(spec_str, sha256_file(spec_str))
+    probe = LabelProbe(gap_controller(spec_str), teacher, labeller, shadow)
     try:
         res = run_episode(spec_from_seed(scenario, seed, steps=steps), probe)
     finally:
@@ -355,17 +408,22 @@ def _fly(args: tuple) -> tuple[np.ndarray, bool, str, np.ndarray, np.ndarray, np
     # the trajectory's row k is the state the controller's step k saw: its first len(gaps) rows are the probe's
     errors = np.stack([tracking_error(res.trajectory, a) for a in ("h", "psi", "vt")], axis=1)[:len(probe.gaps)]
     return (rows(probe.gaps), res.crashed, res.controller, rows(probe.at_stop, bool), rows(probe.trained_gaps),
-            errors, rows(probe.flown_gaps), rows(probe.beyond_travel, bool))
+            errors, rows(probe.flown_gaps), rows(probe.beyond_travel, bool),
+            *((rows(probe.history_gaps),) if shadow is not None else ()))
 
 
 def label_gap(controller: str, scenarios: list[str], episodes: int, steps: int = 1000, seed: int = 0,
               teacher: str = "anchored", workers: int | None = None,
-              reference: str | None = REFERENCE) -> list[LabelGap]:
+              reference: str | None = REFERENCE, label_history: bool = False) -> list[LabelGap]:
     """One LabelGap per scenario over the test cases ``seed .. seed + episodes - 1``, on all cores; for a
     controller trained against another labeller (trained_labeller), its gap to that one too; with a
-    ``reference`` controller, that one's tracking errors on the same test cases beside the controller's."""
+    ``reference`` controller, that one's tracking errors on the same test cases beside the controller's;
+    with ``label_history`` (check_label_history), the gap of its shadow fed the trained label as its history."""
     labeller = trained_labeller(controller)
-    tasks = [(controller, s, seed + i, steps, teacher, labeller) for s in scenarios for i in range(episodes)]
+    if label_history:
+        check_label_history(controller)
+    tasks = [(controller, s, seed + i, steps, teacher, labeller, label_history) for s in scenarios
+             for i in range(episodes)]
     if reference is not None:
         tasks += [(reference, s, seed + i, steps, teacher, TrainedLabeller()) for s in scenarios
                   for i in range(episodes)]
@@ -379,5 +437,6 @@ def label_gap(controller: str, scenarios: list[str], episodes: int, steps: int =
             for j, s in enumerate(scenarios)]
 
 
-__all__ = ["REFERENCE", "TRACKING", "LabelGap", "LabelProbe", "TrainedLabeller", "gap_controller", "label_gap",
+__all__ = ["REFERENCE", "TRACKING", "LabelGap", "LabelProbe", "TrainedLabeller", "check_label_history",
+           "gap_controller", "label_gap",
            "phase_bounds", "surface_travel", "trained_labeller"]

@@ -305,3 +305,42 @@ def test_the_cli_prints_the_flown_gap_beside_the_gap(capsys):
     assert main(argv) == 0
     text = capsys.readouterr().out
     assert "on what the surfaces fly" in text and "(elevator " in text.split("on what the surfaces fly")[1]
+
+
+def test_the_label_history_shadow_flies_nothing_and_conditions_on_the_trained_label(tmp_path, capsys):
+    """--label-history: a shadow copy of a DT step model on the same inputs, its previous command overwritten
+    by the previous step's trained label: the flight (and so every other gap) is the controller's own; the
+    shadow commands what the controller does at the first step, where no history exists yet, and other
+    commands after it; the JSON has its gap overall and by phase; a controller without a DT's command
+    history (an FMU, the FCS) is refused by name."""
+    from pathlib import Path
+
+    from plant.episode import run_episode, spec_from_seed
+    from training.collect import StudentStepModel
+    from training.provenance import sha256_file
+    from workflows.label_gap import LabelProbe, gap_controller, trained_labeller
+
+    art = Path(__file__).parents[2] / "artifacts"
+    onnx_path = str(art / "dt_controller.onnx")
+    plain, shadowed = (label_gap(onnx_path, ["nominal"], 1, steps=120, workers=1, reference=None,
+                                 label_history=h)[0] for h in (False, True))
+    assert plain.mean_abs == shadowed.mean_abs and plain.mean_abs_trained == shadowed.mean_abs_trained
+    assert plain.mean_abs_label_history is None and shadowed.mean_abs_label_history is not None
+    assert shadowed.mean_abs_label_history != shadowed.mean_abs_trained
+    d = shadowed.as_dict()
+    assert set(d["mean_abs_label_history"]) == {"aileron", "elevator", "rudder", "throttle"}
+    assert all("mean_abs_label_history" in p for p in d["by_phase"].values() if p["steps"])
+    probe = LabelProbe(gap_controller(onnx_path), labeller=trained_labeller(onnx_path),
+                       shadow=StudentStepModel(onnx_path, sha256_file(onnx_path)))
+    run_episode(spec_from_seed("nominal", 0, steps=5), probe)
+    np.testing.assert_array_equal(probe.history_gaps[0], probe.trained_gaps[0])
+    assert any(not np.array_equal(a, b) for a, b in zip(probe.history_gaps[1:], probe.trained_gaps[1:], strict=True))
+    import zipfile
+
+    lstm = tmp_path / "lstm.onnx"
+    lstm.write_bytes(zipfile.ZipFile(art / "lstm_controller.fmu").read("resources/model.onnx"))
+    for controller, needle in ((str(art / "dt_controller.fmu"), "is not a step model"), ("fcs", "is not a step"),
+                               (str(lstm), "is not a DT step model")):
+        assert main(["label-gap", "--controller", controller, "--episodes", "1", "--steps", "10",
+                     "--label-history"]) == 2
+        assert needle in capsys.readouterr().err

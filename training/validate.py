@@ -80,13 +80,13 @@ def map_on_cores(fn, tasks: list, workers: int | None = None) -> list:
 
 
 def validate_student(path: str | Path, episodes_per_scenario: int = 2, scenarios: tuple[str, ...] = SCENARIO_NAMES,
-                     steps: int = 1000, workers: int | None = None) -> Validation:
+                     steps: int = 1000, workers: int | None = None, seed: int = VALIDATION_SEED) -> Validation:
     """Fly the student over ``scenarios`` x ``episodes_per_scenario`` validation cases of ``steps``
-    steps each, on all cores."""
+    steps each (seeds from ``seed``, by default the gate's), on all cores."""
     from training.provenance import sha256_file
 
     sha = sha256_file(Path(path))
-    tasks = [(str(path), sha, s, VALIDATION_SEED + i, steps) for s in scenarios for i in range(episodes_per_scenario)]
+    tasks = [(str(path), sha, s, seed + i, steps) for s in scenarios for i in range(episodes_per_scenario)]
     out = map_on_cores(_fly, tasks, workers)
     crashed = np.array([c for c, _ in out], dtype=float)
     returns = np.array([r for _, r in out])

@@ -216,6 +216,34 @@ def cmd_export_round(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_learning_curve(args: argparse.Namespace) -> int:
+    from plant.faults import get_scenario
+    from workflows.learning_curve import learning_curve
+    from workflows.schema import Workflow, load_workflow
+
+    wf, path, _ = load_workflow(args.file)
+    if isinstance(wf, Workflow) or wf.rl is not None:
+        raise UsageError(f"{path}: not a student's training pipeline (kind: pipeline with dataset: and train:)")
+    if args.episodes < 1:
+        raise UsageError(f"--episodes {args.episodes}: must be >= 1")
+    for s in args.scenario or ():
+        get_scenario(s)
+    r = learning_curve(wf, Path.cwd(), args.episodes, seed=args.seed, steps=args.steps,
+                       scenarios=tuple(args.scenario) if args.scenario else None, workers=args.workers)
+    if args.json:
+        _print_json(r)
+        return 0
+    print(f"{r['pipeline']}: {len(r['students'])} students of {r['train_out']}, {r['episodes_per_scenario']} "
+          f"case(s) a scenario from seed {r['seed']} ({len(r['scenarios'])} scenarios)")
+    print(f"{'student':16s} {'stage min':>10s} {'return':>9s} {'lost':>6s}   step model")
+    for row in r["students"]:
+        minutes = "-" if row["stage_minutes"] is None else f"{row['stage_minutes']:.1f}"
+        lost = round(row["crash_rate"] * row["episodes"])
+        print(f"{row['student']:16s} {minutes:>10s} {row['return_mean']:9.1f} {lost:>3d}/{row['episodes']:<3d}  "
+              f"{row['step_model']}" + (f"  ({row['untimed_stages']} stages untimed)" if row["untimed_stages"] else ""))
+    return 0
+
+
 def cmd_validate(args: argparse.Namespace) -> int:
     from training.configs import DEFAULT_ALGORITHM
     from workflows.schema import Workflow, load_workflow
@@ -343,6 +371,16 @@ def build_parser() -> argparse.ArgumentParser:
     fmu_cli.add_arguments(b)  # one command line: the same as python -m fmu_controller.cli
     b.set_defaults(func=fmu_cli.run)
 
+    lc = sub.add_parser("learning-curve", help="closed-loop return of every student of a training pipeline's run "
+                                               "against the stage minutes spent to reach it")
+    lc.add_argument("file", help="a training pipeline (name in workflows/library or path)")
+    lc.add_argument("--episodes", type=int, default=3, help="test cases per scenario (seeds from --seed)")
+    lc.add_argument("--seed", type=int, default=0)
+    lc.add_argument("--steps", type=int, default=1000)
+    lc.add_argument("--scenario", action="append", help="scenario (repeatable; default: the eight of the matrix)")
+    lc.add_argument("--workers", type=int, help="worker processes (default: all cores)")
+    lc.add_argument("--json", action="store_true")
+    lc.set_defaults(func=cmd_learning_curve)
     rc = sub.add_parser("reproduce-check", help="compare the datasets a training pipeline's run has written with "
                                                 "the sha256 its manifest records; runs nothing")
     rc.add_argument("file", help="the pipeline, e.g. train_dt.yaml")

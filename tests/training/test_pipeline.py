@@ -137,11 +137,52 @@ def test_tiny_pipeline_end_to_end(tmp_path, monkeypatch, capsys):
     assert xm["command"] == f"workflows export-round train_dt_tiny.yaml --round {shipped_round}"
     assert xm["checkpoint"] == ("runs/tiny/train/round-1/checkpoint.pt" if shipped_round else
                                 "runs/tiny/train/checkpoint.pt")
+    # the learning curve: the first training's student, as round 1 flew it, on two scenarios' cases, with the
+    # stage minutes recorded up to the end of the first training
+    assert main(["learning-curve", "train_dt_tiny.yaml", "--episodes", "1", "--steps", "20", "--scenario", "nominal",
+                 "--scenario", "jammed_rudder", "--json"]) == 0
+    lc = json.loads(capsys.readouterr().out)
+    assert [r["student"] for r in lc["students"]] == ["first training"]
+    row = lc["students"][0]
+    assert row["step_model"] == "runs/tiny/train/round-1/student.onnx" and row["episodes"] == 2
+    assert set(row["by_scenario"]) == {"nominal", "jammed_rudder"} and row["stage_minutes"] > 0
+    assert np.isfinite(row["return_mean"]) and 0.0 <= row["crash_rate"] <= 1.0
+    assert main(["learning-curve", "train_dt_tiny.yaml", "--episodes", "1", "--steps", "20", "--scenario",
+                 "nominal"]) == 0
+    assert "first training" in capsys.readouterr().out
     # a round the run does not have, or an --as-flown that no round flew, is refused by name
     assert main(["export-round", "train_dt_tiny.yaml", "--round", "2"]) == 2
     assert "--round 2: the pipeline has rounds 0 (the first training) to 1" in capsys.readouterr().err
     assert main(["export-round", "train_dt_tiny.yaml", "--round", "1", "--as-flown"]) == 2
     assert "--as-flown: round 1 is the last; no round flew it" in capsys.readouterr().err
+
+
+def test_the_learning_curves_compute_is_the_stage_minutes_up_to_each_students_training(tmp_path, monkeypatch,
+                                                                                       capsys):
+    """curve_points: round i's folder keeps the student that flew it (the first training's, then round i-1's);
+    its compute is every stage's recorded minutes up to the last end of the training that made it (a resumed
+    run's repeat of a done stage included), an untimed stage counted as 0 and reported; the first round not
+    yet flown ends the curve; a run not yet started, or a campaign, is refused by name."""
+    from workflows.learning_curve import curve_points
+
+    run = tmp_path / "train"
+    for i in (1, 2, 4):
+        (run / f"round-{i}").mkdir(parents=True)
+        (run / f"round-{i}" / "student.onnx").write_bytes(b"x")
+    stages = [("dataset", 60.0), ("first training", 120.0), ("dagger round 1: export and collect", 30.0),
+              ("dagger round 1: fine-tune", None), ("dagger round 1: fine-tune", 90.0),
+              ("dagger round 2: export and collect", 30.0)]
+    (run / "timings.json").write_text(json.dumps({"stages": [{"stage": n, "seconds": t} for n, t in stages]}))
+    pts = curve_points(run, rounds=4)
+    assert [(p.student, p.stage) for p in pts] == [("first training", "first training"),
+                                                   ("round 1", "dagger round 1: fine-tune")]
+    assert pts[0].minutes == 3.0 and pts[0].untimed_stages == 0
+    assert pts[1].minutes == 5.0 and pts[1].untimed_stages == 1
+    monkeypatch.chdir(tmp_path)
+    assert main(["learning-curve", "train_dt_tiny.yaml"]) == 2
+    assert "runs/tiny/train: no run there yet" in capsys.readouterr().err
+    assert main(["learning-curve", "fault_matrix.yaml"]) == 2
+    assert "not a student's training pipeline" in capsys.readouterr().err
 
 
 def test_pipeline_refuses_an_unknown_teacher(tmp_path, monkeypatch, capsys):

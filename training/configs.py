@@ -249,6 +249,15 @@ class TrainDTConfig:
     times as much as one left out). With 70 parameters alike, the flag of an aileron jam is 1/70 of the
     head's loss, though it is what tells a jam from a semi-wing's lift loss, which the student
     otherwise confuses (README, "What the remaining label gap is"). {}: every parameter alike"""
+    self_history: float = 0.0
+    """share of each batch's windows whose command history (the a-tokens) is the recorded one plus the
+    network's own one-step errors: a no-gradient pass over the window first predicts every step's command
+    from the recorded history, and each recorded command a_t becomes clip(a_t + pred_t - label_t), the
+    command this network would have flown there, before the pass that learns. The network leans on its
+    last commands (workflows label-gap --label-history: with the teacher's commands as its history its
+    gap at its own states is about half its own), so an error it makes is carried on by the commands it
+    conditions on next; trained on histories that carry its own errors, it learns the step from them to
+    the label. 0: the recorded history only (the RNG draws nothing, so a run is what it was)"""
     precision: str = "fp32"
     """the forward pass's arithmetic (PRECISIONS): fp32, or bf16 (torch.autocast to bfloat16 on the CPU's
     matrix units: the DT's and the kept commands' anchor's matrix products in bfloat16 with float32
@@ -260,6 +269,8 @@ class TrainDTConfig:
     device: str = "auto"
 
     def __post_init__(self) -> None:
+        if not (isinstance(self.self_history, (int, float)) and 0.0 <= self.self_history <= 1.0):
+            raise ValueError(f"self_history: {self.self_history!r} is not in [0, 1]")
         if self.precision not in PRECISIONS:
             raise ValueError(f"precision: {self.precision!r} is not one of {', '.join(PRECISIONS)}")
         if not 0.0 <= self.aux_weight < float("inf"):

@@ -31,6 +31,7 @@ import torch
 
 from plant.observation import features
 from plant.parameters import PARAMETER_NAMES
+from plant.sim import ACTION_HIGH, ACTION_LOW
 from training.checkpoint import load_for_resume, save_checkpoint
 from training.configs import COMMANDS, JAMMED_LABELS, LYAPUNOV_REFERENCES, TrainDTConfig
 from training.dataset import Dataset, load_datasets, training_labels
@@ -327,10 +328,24 @@ def train(dataset_dir: str | Path | list, out_dir: str | Path, cfg: TrainDTConfi
         return torch.autocast(device_type=torch.device(device).type, dtype=torch.bfloat16,
                               enabled=cfg.precision == "bf16")
 
+    lo, hi = (torch.as_tensor(x, dtype=torch.float32, device=device) for x in (ACTION_LOW, ACTION_HIGH))
+
+    def own_history(rtg, obs, act, label, label_w):  # TrainDTConfig.self_history
+        chosen = torch.from_numpy(rng.random(act.shape[0]) < cfg.self_history).to(device)  # (B,)
+        with torch.no_grad(), arithmetic():
+            flown = model(rtg, obs, act, clip=True).float()  # (B, T, 4) from the recorded history
+        err = flown - label
+        if label_w is not None:  # an untaught command (a stuck aileron) has no error to carry
+            err = torch.where(label_w > 0, err, torch.zeros_like(err))
+        own = torch.minimum(torch.maximum(act + err, lo), hi)
+        return torch.where(chosen[:, None, None], own, act)
+
     def loss_fn() -> tuple[torch.Tensor, dict]:
         rtg, obs, act, label, lyap, scored, label_w, *aux_t = _batch(
             p, ds, rng, cfg.batch_size, k, device, cfg.start_fraction, cfg.burn_in_weight, cfg.jam_window_fraction,
             with_aux=cfg.aux_weight > 0)
+        if cfg.self_history > 0:
+            act = own_history(rtg, obs, act, label, label_w)
         # (B, burn-in + K, 4); only the scored (exact) positions count. Unclipped: with a command margin
         # a label at a stop is a finite pre-activation, and a prediction past it is pulled back
         with arithmetic():

@@ -336,25 +336,32 @@ class Polish:
     labels. []: every command fits the labels"""
     kept_weight: float = 1.0
     """with kept_commands: the factor on their loss weights (TrainDTConfig.kept_command_weight)"""
+    self_history: float = 0.0
+    """DT only: the share of the polish's windows whose command history carries the network's own one-step
+    errors (TrainDTConfig.self_history). 0: the recorded history"""
 
     def label(self) -> str:
         kept = ""
         if self.kept_commands:
             kept = (f", keeping the {', '.join(self.kept_commands)} commands"
                     + (f" at {self.kept_weight:g}x weight" if self.kept_weight != 1.0 else ""))
+        own = f", its own errors in {self.self_history:g} of the histories" if self.self_history else ""
         return (f"polish ({self.steps} steps at {self.lr:g}"
-                + (f", Lyapunov reference {self.lyapunov_reference}" if self.lyapunov_reference else "") + kept + ")")
+                + (f", Lyapunov reference {self.lyapunov_reference}" if self.lyapunov_reference else "") + kept
+                + own + ")")
 
     def as_dict(self) -> dict:
         return {"steps": self.steps, "lr": self.lr,
                 **({"lyapunov_reference": self.lyapunov_reference} if self.lyapunov_reference else {}),
                 **({"kept_commands": list(self.kept_commands)} if self.kept_commands else {}),
-                **({"kept_weight": self.kept_weight} if self.kept_weight != 1.0 else {})}
+                **({"kept_weight": self.kept_weight} if self.kept_weight != 1.0 else {}),
+                **({"self_history": self.self_history} if self.self_history else {})}
 
     def folder_tag(self) -> str:
         return (f"s{self.steps}-lr{self.lr:g}" + (f"-{self.lyapunov_reference}" if self.lyapunov_reference else "")
                 + "".join(f"-keep-{c}" for c in self.kept_commands)
-                + (f"-x{self.kept_weight:g}" if self.kept_weight != 1.0 else ""))
+                + (f"-x{self.kept_weight:g}" if self.kept_weight != 1.0 else "")
+                + (f"-own{self.self_history:g}" if self.self_history else ""))
 
 
 @dataclass(frozen=True)
@@ -614,6 +621,14 @@ def check_dagger_stage(pl: Pipeline, path: Path) -> None:
         elif po.kept_weight != 1.0:
             raise UsageError(f"{where}.kept_weight: {po.kept_weight!r} weighs the kept commands; it needs "
                              "kept_commands")
+        if po.self_history:
+            if pl.train is not None and pl.train.model != "dt":
+                raise UsageError(f"{where}.self_history: {po.self_history!r} is for the DT only (train.model: "
+                                 f"{pl.train.model})")
+            try:
+                TrainDTConfig(self_history=po.self_history)
+            except ValueError as e:
+                raise UsageError(f"{where}.{e}") from None
     if dg.lyapunov_reference is not None and dg.lyapunov_reference not in LYAPUNOV_REFERENCES:
         raise UsageError(f"{path}: dagger.lyapunov_reference: {dg.lyapunov_reference!r} is not one of "
                          f"{', '.join(LYAPUNOV_REFERENCES)}")
@@ -764,7 +779,7 @@ def _dt_learner(dg: DaggerStage | None, cfg) -> _Learner:
         ref = polish.lyapunov_reference or round_cfg.lyapunov_reference
         return replace(round_cfg, steps=polish.steps, lr=polish.lr, warmup_steps=min(round_cfg.warmup_steps, 20),
                        lyapunov_reference=ref, kept_commands=tuple(polish.kept_commands),
-                       kept_command_weight=polish.kept_weight,
+                       kept_command_weight=polish.kept_weight, self_history=polish.self_history,
                        **_late_parts(dg, dg.rounds))  # it trains on every round
 
     return _Learner(train, export, lambda i: _round_train_config(dg, cfg, i), _dt_round_notes, flight_export,

@@ -1749,6 +1749,33 @@ def test_a_polish_needs_the_gate_and_its_lyapunov_reference_is_the_dts(tmp_path,
         in capsys.readouterr().err
 
 
+def test_a_polish_on_its_own_histories_is_the_dts_and_names_its_folder(tmp_path, monkeypatch, capsys):
+    """dagger.polish[].self_history: the share of the polish's windows whose command history carries the
+    network's own errors; in its folder's tag and label, refused out of [0, 1] and for a baseline by name."""
+    from workflows.pipeline import Polish
+    from workflows.schema import LIBRARY
+
+    po = Polish(steps=900, lr=3e-5, lyapunov_reference="label", self_history=0.5)
+    assert po.folder_tag().endswith("-own0.5") and "its own errors in 0.5 of the histories" in po.label()
+    assert Polish(steps=900, lr=3e-5).folder_tag() == "s900-lr3e-05" and "self_history" not in Polish().as_dict()
+    monkeypatch.chdir(tmp_path)
+    bad = tmp_path / "bad.yaml"
+    text = (LIBRARY / "train_dt_tiny.yaml").read_text()
+    bad.write_text(text.replace("  validation_episodes: 1\n", "  validation_episodes: 1\n  polish: [{steps: 2, "
+                                "self_history: 1.5}]\n"))
+    assert main(["validate", str(bad)]) == 2
+    assert "dagger.polish[0].self_history: 1.5 is not in [0, 1]" in capsys.readouterr().err
+    bad.write_text(text.replace("  validation_episodes: 1\n", "  validation_episodes: 1\n  polish: [{steps: 2, "
+                                "self_history: 0.5}]\n"))
+    assert main(["validate", str(bad)]) == 0
+    capsys.readouterr()
+    lstm = (LIBRARY / "train_lstm.yaml").read_text()
+    bad.write_text(lstm.replace("  polish: [{steps: 300, lr: 0.00003}]",
+                                "  polish: [{steps: 300, lr: 0.00003, self_history: 0.5}]"))
+    assert main(["validate", str(bad)]) == 2
+    assert "dagger.polish[0].self_history: 0.5 is for the DT only (train.model: lstm)" in capsys.readouterr().err
+
+
 def test_the_training_precision_is_checked_by_name_and_is_the_dts(tmp_path, monkeypatch, capsys):
     """train.precision: fp32 or bf16, refused otherwise by workflows validate; bf16 is the DT's only (the
     baselines' trainer has no bfloat16 path)."""

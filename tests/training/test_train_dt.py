@@ -128,6 +128,40 @@ def test_bf16_precision_trains_float32_weights_close_to_but_not_the_fp32_run(tin
         TrainDTConfig(precision="fp16")
 
 
+def test_self_history_trains_on_histories_that_carry_the_networks_own_errors(tiny, monkeypatch):
+    """self_history: the chosen windows' command history becomes clip(recorded + the network's own one-step
+    error) before the pass that learns (other weights than the recorded history's from the same seed); a
+    share of 0 draws nothing and trains as before; out of [0, 1] is refused by name."""
+    import training.train_dt as td
+
+    root, cfg = tiny
+    seen = []
+    real = td.DecisionTransformer.forward
+
+    def spy(self, rtg, obs, act, *a, **k):
+        seen.append(act.detach().clone())
+        return real(self, rtg, obs, act, *a, **k)
+
+    monkeypatch.setattr(td.DecisionTransformer, "forward", spy)
+    train(root / "ds", root / "own", TrainDTConfig(**{**cfg.__dict__, "self_history": 1.0, "steps": 1}),
+          log=lambda *_: None)
+    # per step: the no-gradient pass on the recorded history, then the learning pass on the modified one
+    recorded, modified = seen[0], seen[1]
+    assert recorded.shape == modified.shape and not torch.equal(recorded, modified)
+    assert float((modified - recorded).abs().max()) < 2.0
+    assert torch.all(modified[..., :3].abs() <= 1.0) and torch.all((modified[..., 3] >= 0) & (modified[..., 3] <= 1))
+    monkeypatch.setattr(td.DecisionTransformer, "forward", real)
+    base = train(root / "ds", root / "own0", TrainDTConfig(**{**cfg.__dict__, "self_history": 0.0}),
+                 log=lambda *_: None)
+    ref = train(root / "ds", root / "own_ref", cfg, log=lambda *_: None)
+    assert base["loss_dt"] == ref["loss_dt"]
+    a = torch.load(root / "own0" / "checkpoint.pt", weights_only=False)["model"]
+    b = torch.load(root / "own_ref" / "checkpoint.pt", weights_only=False)["model"]
+    assert all(torch.equal(a[k], b[k]) for k in a)
+    with pytest.raises(ValueError, match=r"self_history: 1.5 is not in \[0, 1\]"):
+        TrainDTConfig(self_history=1.5)
+
+
 def test_decrease_hinge_with_the_label_reference_pulls_nothing_at_the_label():
     """lyapunov_reference: none is the paper's hinge, which stays active where no command decreases V
     (its gradient pulls the command off the label); label asks no more than the label reaches: zero, with

@@ -570,6 +570,23 @@ def test_the_shipped_recipe_is_the_kept_polish_arm_exported_into_artifacts():
     assert ship["manifest"] == "artifacts/MANIFEST.json" and ship["export"]["fmu"] == "artifacts/dt_controller.fmu"
 
 
+def test_the_own_history_arm_is_the_shipped_recipe_with_two_more_polishes():
+    """train_dt_own.yaml: train_dt.yaml's keys and folders, and two more polishes that learn on histories
+    carrying the network's own errors (the full polish's keys and the shipped kept polish's, at 900 steps,
+    self_history 0.5); it exports outside artifacts/, into a manifest of its own."""
+    from dataclasses import asdict
+
+    ship, own = (asdict(load_workflow(n)[0]) for n in ("train_dt.yaml", "train_dt_own.yaml"))
+    assert own["dataset"] == ship["dataset"] and own["train"] == ship["train"]
+    assert {k for k in ship["dagger"] if ship["dagger"][k] != own["dagger"][k]} == {"polish"}
+    assert own["dagger"]["polish"][:3] == ship["dagger"]["polish"]
+    full, kept = own["dagger"]["polish"][3:]
+    assert full == {**ship["dagger"]["polish"][0], "steps": 900, "self_history": 0.5}
+    assert kept == {**ship["dagger"]["polish"][2], "self_history": 0.5}
+    assert all(v.startswith("runs/own/") for v in own["export"].values() if isinstance(v, str) and "/" in v)
+    assert own["manifest"] == "runs/own/MANIFEST.json"
+
+
 def test_wing_arm_is_the_shipped_recipe_with_two_rounds_of_semi_wing_damage():
     """train_dt_wing.yaml: train_dt.yaml's keys but for its folder, two more rounds (21-22) that damage a
     semi-wing in 45 % of the randomized flights and weigh their data ten times, the first flown by the shipped

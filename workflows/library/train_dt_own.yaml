@@ -1,4 +1,4 @@
-# An arm of train_dt.yaml (not run yet; not shipped): the same rounds, gate and polishes, and two more
+# An arm of train_dt.yaml (not shipped): the same rounds, gate and polishes, and two more
 # polishes of the gate's best that learn on command histories carrying the network's own errors
 # (dagger.polish[].self_history 0.5: in half of each batch's windows every recorded command a_t becomes
 # clip(a_t + pred_t - label_t), the command this network would have flown there, before the pass that
@@ -9,7 +9,9 @@
 # keys), one keeps the aileron, rudder and throttle as the shipped polish does (its keys), both 900
 # steps. It shares train_dt.yaml's folders (runs/train/dt_ail0, runs/data/dagger_ail0), so after that
 # pipeline only the two polishes, their validations and the 550-case stage run; it exports under
-# runs/own/ with its own manifest.
+# runs/own/ with its own manifest. Run 2026-12-25: the full polish with it -312.4 over the gate's 150
+# cases (13 of 50 semi-wing lost; the plain full polish -244.8, 6 lost); the kept one -159.9 (none
+# lost), -169.0 over the 550 (the shipped 900-step polish -166.5), so the gate keeps the shipped polish.
 workflow: train_dt_own
 kind: pipeline
 description: An arm of train_dt.yaml with two more polishes of the gate's best that learn on command histories carrying the network's own one-step errors (self_history 0.5), one fitting every command, one keeping the aileron, rudder and throttle; in train_dt.yaml's folders, exported under runs/own/.

@@ -539,9 +539,10 @@ def test_auxiliary_head_arms_change_only_what_their_headers_say():
         "validation_averages", "validation_from_round", "validation_final_rounds", "validation_extra_scenarios",
         "validation_envelope", "validation_final_episodes", "polish"}
     assert ship["dagger"]["validation_averages"] == [{"rounds": [15, 18], "weights": [0.3, 0.7]}]
-    # the gate's best polished: a tenth of the rounds' rate, as many steps as a round, the hinge at the label
+    # the gate's best polished: a tenth of the rounds' rate, as many steps as a round, the hinge at the label;
+    # every command fits
     assert ship["dagger"]["polish"] == [{"steps": 300, "lr": 3e-05, "lyapunov_reference": "label",
-                                         "kept_commands": [], "kept_weight": 1.0}]  # every command fits
+                                         "kept_commands": [], "kept_weight": 1.0, "self_history": 0.0}]
     assert (ship["dagger"]["steps"], ship["train"]["lr"]) == (300, 3e-04)
     # the families its rounds train beyond the matrix: aileron jams (16-20), engine faults (12-20)
     assert ship["dagger"]["validation_extra_scenarios"] == ["jammed_aileron", "thrust_loss", "engine_out"]

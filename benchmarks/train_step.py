@@ -25,6 +25,7 @@ import torch
 import training.dt as dt_module
 from training.dt import DecisionTransformer, DTConfig
 from training.loop import tune_allocator
+from training.provenance import cpu_features
 from training.train_dt import TrainDTConfig, burn_in_steps
 
 
@@ -47,14 +48,6 @@ def _time(model, opt, batch: int, steps_in_window: int, scored: int, reps: int,
         opt.step()
         times.append(time.perf_counter() - t)
     return sorted(times[1:])[len(times[1:]) // 2], loss.item()
-
-
-def _cpu_flags() -> set[str]:
-    try:
-        with open("/proc/cpuinfo") as f:
-            return set(next((ln for ln in f if ln.startswith("flags")), "").split())
-    except OSError:
-        return set()
 
 
 def main() -> None:
@@ -98,7 +91,7 @@ def main() -> None:
         "speedup_vs_default_allocator": round(t_default / t_exact, 2),
         "same_losses_as_default_allocator": ref["last_loss"] == loss_exact,
         "bf16_s_per_step": round(t_bf16, 3), "speedup_bf16_over_fp32": round(t_exact / t_bf16, 2),
-        "cpu_bf16": "avx512_bf16" in _cpu_flags() or "amx_bf16" in _cpu_flags(),
+        "cpu_bf16": bool({"avx512_bf16", "amx_bf16"} & set(cpu_features())),
         "paper_budget_3000_steps_at_this_batch_h": round(3000 * t_exact / 3600, 2),
     }))
 

@@ -258,6 +258,14 @@ class TrainDTConfig:
     gap at its own states is about half its own), so an error it makes is carried on by the commands it
     conditions on next; trained on histories that carry its own errors, it learns the step from them to
     the label. 0: the recorded history only (the RNG draws nothing, so a run is what it was)"""
+    history_dropout: float = 0.0
+    """probability that each command token of a training window (an a-token, a_t, which every later
+    step's prediction sees) is dropped: its embedding carries no command, only the a-token's type
+    embedding (DecisionTransformer.forward's ``action_keep``). The network leans on its last commands,
+    and noise on them reads as a fault (README, "What the remaining label gap is"); a dropped token is
+    no wrong command, only a missing one, so the step must come from the states and the commands kept.
+    Training only: the step model and the FMU always see every command. The kept commands' anchor sees
+    the whole history. 0: every token kept (the RNG draws nothing, so a run is what it was)"""
     precision: str = "fp32"
     """the forward pass's arithmetic (PRECISIONS): fp32, or bf16 (torch.autocast to bfloat16 on the CPU's
     matrix units: the DT's and the kept commands' anchor's matrix products in bfloat16 with float32
@@ -271,6 +279,8 @@ class TrainDTConfig:
     def __post_init__(self) -> None:
         if not (isinstance(self.self_history, (int, float)) and 0.0 <= self.self_history <= 1.0):
             raise ValueError(f"self_history: {self.self_history!r} is not in [0, 1]")
+        if not (isinstance(self.history_dropout, (int, float)) and 0.0 <= self.history_dropout < 1.0):
+            raise ValueError(f"history_dropout: {self.history_dropout!r} is not in [0, 1)")
         if self.precision not in PRECISIONS:
             raise ValueError(f"precision: {self.precision!r} is not one of {', '.join(PRECISIONS)}")
         if not 0.0 <= self.aux_weight < float("inf"):

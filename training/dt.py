@@ -160,12 +160,15 @@ class DecisionTransformer(StepModel):
         return -self.slopes[:, None, None] * dist[None].to(self.slopes.dtype)  # (H, n, m)
 
     def forward(self, rtg: torch.Tensor, obs_features: torch.Tensor, actions: torch.Tensor,
-                clip: bool = True, aux: bool = False) -> torch.Tensor | tuple[torch.Tensor, torch.Tensor]:
+                clip: bool = True, aux: bool = False,
+                action_keep: torch.Tensor | None = None) -> torch.Tensor | tuple[torch.Tensor, torch.Tensor]:
         """rtg (B, T, 1), obs_features (B, T, 17) normalized, actions (B, T, 4) -> predicted actions (B, T, 4).
 
         The prediction for step t sees R, s up to t and actions up to t - 1, within the window.
         ``clip=False``: the unclipped squash (``squash``), for the training loss. ``aux``: also the
-        auxiliary head's prediction (B, T, aux_outputs) from the same s-tokens.
+        auxiliary head's prediction (B, T, aux_outputs) from the same s-tokens. ``action_keep`` (B, T)
+        bool, training only (TrainDTConfig.history_dropout): where False the a-token carries no
+        command, only its type embedding.
         """
         if aux and self.aux_head is None:
             raise ValueError("aux=True, but this DT has no auxiliary head (DTConfig.aux_outputs = 0)")
@@ -175,7 +178,7 @@ class DecisionTransformer(StepModel):
             [
                 self.embed_rtg(rtg) + self.type_embedding[0],
                 self.embed_observation(obs_features) + self.type_embedding[1],
-                self.embed_action(actions) + self.type_embedding[2],
+                self._action_embedding(actions, action_keep) + self.type_embedding[2],
             ],
             dim=2,
         ).reshape(b, TOKENS_PER_STEP * t, d)  # (B, 3T, D)
@@ -190,6 +193,10 @@ class DecisionTransformer(StepModel):
         s_tokens = self.ln_f(x[:, 1::TOKENS_PER_STEP])  # (B, T, D)
         actions_out = self.squash(self.head(s_tokens), clip)
         return (actions_out, self.aux_head(s_tokens)) if aux else actions_out
+
+    def _action_embedding(self, actions: torch.Tensor, keep: torch.Tensor | None) -> torch.Tensor:
+        e = self.embed_action(actions)  # (B, T, D)
+        return e if keep is None else e * keep[..., None].to(e.dtype)
 
     def _chunk_bias(self, q_len: int, w: int, device) -> torch.Tensor:
         """ALiBi bias of a query chunk over its keys, -inf outside the causal band: (H, q_len, q_len + w - 1).

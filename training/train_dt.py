@@ -346,11 +346,14 @@ def train(dataset_dir: str | Path | list, out_dir: str | Path, cfg: TrainDTConfi
             with_aux=cfg.aux_weight > 0)
         if cfg.self_history > 0:
             act = own_history(rtg, obs, act, label, label_w)
+        keep_tokens = None  # TrainDTConfig.history_dropout: (B, T), False where a command token is dropped
+        if cfg.history_dropout > 0:
+            keep_tokens = torch.from_numpy(rng.random(act.shape[:2]) >= cfg.history_dropout).to(device)
         # (B, burn-in + K, 4); only the scored (exact) positions count. Unclipped: with a command margin
         # a label at a stop is a finite pre-activation, and a prediction past it is pulled back
         with arithmetic():
-            pred, *aux_pred = (model(rtg, obs, act, clip=False, aux=True) if aux_t
-                               else (model(rtg, obs, act, clip=False),))
+            pred, *aux_pred = (model(rtg, obs, act, clip=False, aux=True, action_keep=keep_tokens) if aux_t
+                               else (model(rtg, obs, act, clip=False, action_keep=keep_tokens),))
         pred, aux_pred = pred.float(), [x.float() for x in aux_pred]
         if anchor is not None:
             with torch.no_grad(), arithmetic():

@@ -339,6 +339,9 @@ class Polish:
     self_history: float = 0.0
     """DT only: the share of the polish's windows whose command history carries the network's own one-step
     errors (TrainDTConfig.self_history). 0: the recorded history"""
+    history_dropout: float = 0.0
+    """DT only: the probability that each command token of the polish's windows is dropped
+    (TrainDTConfig.history_dropout). 0: every token kept"""
 
     def label(self) -> str:
         kept = ""
@@ -346,22 +349,25 @@ class Polish:
             kept = (f", keeping the {', '.join(self.kept_commands)} commands"
                     + (f" at {self.kept_weight:g}x weight" if self.kept_weight != 1.0 else ""))
         own = f", its own errors in {self.self_history:g} of the histories" if self.self_history else ""
+        drop = f", {self.history_dropout:g} of the command tokens dropped" if self.history_dropout else ""
         return (f"polish ({self.steps} steps at {self.lr:g}"
                 + (f", Lyapunov reference {self.lyapunov_reference}" if self.lyapunov_reference else "") + kept
-                + own + ")")
+                + own + drop + ")")
 
     def as_dict(self) -> dict:
         return {"steps": self.steps, "lr": self.lr,
                 **({"lyapunov_reference": self.lyapunov_reference} if self.lyapunov_reference else {}),
                 **({"kept_commands": list(self.kept_commands)} if self.kept_commands else {}),
                 **({"kept_weight": self.kept_weight} if self.kept_weight != 1.0 else {}),
-                **({"self_history": self.self_history} if self.self_history else {})}
+                **({"self_history": self.self_history} if self.self_history else {}),
+                **({"history_dropout": self.history_dropout} if self.history_dropout else {})}
 
     def folder_tag(self) -> str:
         return (f"s{self.steps}-lr{self.lr:g}" + (f"-{self.lyapunov_reference}" if self.lyapunov_reference else "")
                 + "".join(f"-keep-{c}" for c in self.kept_commands)
                 + (f"-x{self.kept_weight:g}" if self.kept_weight != 1.0 else "")
-                + (f"-own{self.self_history:g}" if self.self_history else ""))
+                + (f"-own{self.self_history:g}" if self.self_history else "")
+                + (f"-drop{self.history_dropout:g}" if self.history_dropout else ""))
 
 
 @dataclass(frozen=True)
@@ -621,12 +627,14 @@ def check_dagger_stage(pl: Pipeline, path: Path) -> None:
         elif po.kept_weight != 1.0:
             raise UsageError(f"{where}.kept_weight: {po.kept_weight!r} weighs the kept commands; it needs "
                              "kept_commands")
-        if po.self_history:
+        for key in ("self_history", "history_dropout"):  # DT only, checked by TrainDTConfig
+            value = getattr(po, key)
+            if not value:
+                continue
             if pl.train is not None and pl.train.model != "dt":
-                raise UsageError(f"{where}.self_history: {po.self_history!r} is for the DT only (train.model: "
-                                 f"{pl.train.model})")
+                raise UsageError(f"{where}.{key}: {value!r} is for the DT only (train.model: {pl.train.model})")
             try:
-                TrainDTConfig(self_history=po.self_history)
+                TrainDTConfig(**{key: value})
             except ValueError as e:
                 raise UsageError(f"{where}.{e}") from None
     if dg.lyapunov_reference is not None and dg.lyapunov_reference not in LYAPUNOV_REFERENCES:
@@ -780,6 +788,7 @@ def _dt_learner(dg: DaggerStage | None, cfg) -> _Learner:
         return replace(round_cfg, steps=polish.steps, lr=polish.lr, warmup_steps=min(round_cfg.warmup_steps, 20),
                        lyapunov_reference=ref, kept_commands=tuple(polish.kept_commands),
                        kept_command_weight=polish.kept_weight, self_history=polish.self_history,
+                       history_dropout=polish.history_dropout,
                        **_late_parts(dg, dg.rounds))  # it trains on every round
 
     return _Learner(train, export, lambda i: _round_train_config(dg, cfg, i), _dt_round_notes, flight_export,

@@ -1776,6 +1776,38 @@ def test_a_polish_on_its_own_histories_is_the_dts_and_names_its_folder(tmp_path,
     assert "dagger.polish[0].self_history: 0.5 is for the DT only (train.model: lstm)" in capsys.readouterr().err
 
 
+def test_a_polish_that_drops_command_tokens_is_the_dts_and_names_its_folder(tmp_path, monkeypatch, capsys):
+    """dagger.polish[].history_dropout: the probability that each command token of the polish's windows is
+    dropped; in its folder's tag and label, passed to the polish's training config, refused out of [0, 1)
+    and for a baseline by name."""
+    from training.configs import TrainDTConfig
+    from workflows.pipeline import DaggerStage, Polish, _dt_learner
+    from workflows.schema import LIBRARY
+
+    po = Polish(steps=900, lr=3e-5, lyapunov_reference="label", history_dropout=0.2)
+    assert po.folder_tag().endswith("-drop0.2") and "0.2 of the command tokens dropped" in po.label()
+    assert po.as_dict()["history_dropout"] == 0.2 and "history_dropout" not in Polish().as_dict()
+    assert Polish(steps=900, lr=3e-5).folder_tag() == "s900-lr3e-05"
+    learner = _dt_learner(DaggerStage(out="x", rounds=2), TrainDTConfig())
+    assert learner.polish_config(TrainDTConfig(), po).history_dropout == 0.2
+    assert learner.polish_config(TrainDTConfig(), Polish(steps=7)).history_dropout == 0.0
+    monkeypatch.chdir(tmp_path)
+    bad = tmp_path / "bad.yaml"
+    text = (LIBRARY / "train_dt_tiny.yaml").read_text()
+    for value, rc, message in (("1.0", 2, "dagger.polish[0].history_dropout: 1.0 is not in [0, 1)"),
+                               ("-0.1", 2, "dagger.polish[0].history_dropout: -0.1 is not in [0, 1)"),
+                               ("0.2", 0, "")):
+        bad.write_text(text.replace("  validation_episodes: 1\n", "  validation_episodes: 1\n  polish: [{steps: 2, "
+                                    f"history_dropout: {value}}}]\n"))
+        assert main(["validate", str(bad)]) == rc
+        assert message in capsys.readouterr().err
+    lstm = (LIBRARY / "train_lstm.yaml").read_text()
+    bad.write_text(lstm.replace("  polish: [{steps: 300, lr: 0.00003}]",
+                                "  polish: [{steps: 300, lr: 0.00003, history_dropout: 0.2}]"))
+    assert main(["validate", str(bad)]) == 2
+    assert "dagger.polish[0].history_dropout: 0.2 is for the DT only (train.model: lstm)" in capsys.readouterr().err
+
+
 def test_the_training_precision_is_checked_by_name_and_is_the_dts(tmp_path, monkeypatch, capsys):
     """train.precision: fp32 or bf16, refused otherwise by workflows validate; bf16 is the DT's only (the
     baselines' trainer has no bfloat16 path)."""

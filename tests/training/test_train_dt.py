@@ -162,6 +162,49 @@ def test_self_history_trains_on_histories_that_carry_the_networks_own_errors(tin
         TrainDTConfig(self_history=1.5)
 
 
+def test_history_dropout_drops_command_tokens_in_training_only(tiny, monkeypatch):
+    """history_dropout: the learning pass gets a (B, T) mask that drops about that share of the command
+    tokens, whose embedding is then the a-token's type embedding alone (the command does not matter
+    there); the step model is untouched; 0 draws nothing and trains as before; out of [0, 1) is refused."""
+    import training.train_dt as td
+    from training.dt import DecisionTransformer, DTConfig
+
+    root, cfg = tiny
+    masks = []
+    real = td.DecisionTransformer.forward
+
+    def spy(self, rtg, obs, act, *a, **k):
+        masks.append(k.get("action_keep"))
+        return real(self, rtg, obs, act, *a, **k)
+
+    monkeypatch.setattr(td.DecisionTransformer, "forward", spy)
+    train(root / "ds", root / "drop", TrainDTConfig(**{**cfg.__dict__, "history_dropout": 0.5, "steps": 2}),
+          log=lambda *_: None)
+    keep = [m for m in masks if m is not None]
+    assert keep and keep[0].dtype == torch.bool and keep[0].dim() == 2
+    assert 0.35 < float(torch.cat([m.reshape(-1) for m in keep]).float().mean()) < 0.65
+    monkeypatch.setattr(td.DecisionTransformer, "forward", real)
+    # a dropped token's command does not reach the prediction; a kept one does
+    torch.manual_seed(0)
+    net = DecisionTransformer(DTConfig(d_model=32, n_layer=1, n_head=2, context_steps=4)).eval()
+    rtg, obs = torch.zeros(1, 4, 1), torch.randn(1, 4, 17)
+    act = torch.rand(1, 4, 4) * 0.5
+    other = act.clone()
+    other[:, 1] += 0.3
+    drop = torch.tensor([[True, False, True, True]])
+    with torch.no_grad():
+        assert torch.allclose(net(rtg, obs, act, action_keep=drop), net(rtg, obs, other, action_keep=drop))
+        assert not torch.allclose(net(rtg, obs, act), net(rtg, obs, other))
+        assert torch.equal(net(rtg, obs, act, action_keep=torch.ones(1, 4, dtype=torch.bool)), net(rtg, obs, act))
+    base = train(root / "ds", root / "drop0", TrainDTConfig(**{**cfg.__dict__, "history_dropout": 0.0}),
+                 log=lambda *_: None)
+    ref = train(root / "ds", root / "drop_ref", cfg, log=lambda *_: None)
+    assert base["loss_dt"] == ref["loss_dt"]
+    for bad in (1.0, -0.1):
+        with pytest.raises(ValueError, match=r"history_dropout: .* is not in \[0, 1\)"):
+            TrainDTConfig(history_dropout=bad)
+
+
 def test_decrease_hinge_with_the_label_reference_pulls_nothing_at_the_label():
     """lyapunov_reference: none is the paper's hinge, which stays active where no command decreases V
     (its gradient pulls the command off the label); label asks no more than the label reaches: zero, with

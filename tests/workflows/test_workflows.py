@@ -542,7 +542,8 @@ def test_auxiliary_head_arms_change_only_what_their_headers_say():
     # the gate's best polished: a tenth of the rounds' rate, as many steps as a round, the hinge at the label;
     # every command fits
     assert ship["dagger"]["polish"] == [{"steps": 300, "lr": 3e-05, "lyapunov_reference": "label",
-                                         "kept_commands": [], "kept_weight": 1.0, "self_history": 0.0}]
+                                         "kept_commands": [], "kept_weight": 1.0, "self_history": 0.0,
+                                         "history_dropout": 0.0}]
     assert (ship["dagger"]["steps"], ship["train"]["lr"]) == (300, 3e-04)
     # the families its rounds train beyond the matrix: aileron jams (16-20), engine faults (12-20)
     assert ship["dagger"]["validation_extra_scenarios"] == ["jammed_aileron", "thrust_loss", "engine_out"]
@@ -586,6 +587,23 @@ def test_the_own_history_arm_is_the_shipped_recipe_with_two_more_polishes():
     assert kept == {**ship["dagger"]["polish"][2], "self_history": 0.5}
     assert all(v.startswith("runs/own/") for v in own["export"].values() if isinstance(v, str) and "/" in v)
     assert own["manifest"] == "runs/own/MANIFEST.json"
+
+
+def test_the_dropped_history_arm_is_the_shipped_recipe_with_two_more_polishes():
+    """train_dt_drop.yaml: train_dt.yaml's keys and folders, and two more polishes that drop a fifth of the
+    command tokens (the full polish's keys and the shipped kept polish's, at 900 steps, history_dropout
+    0.2); it exports outside artifacts/, into a manifest of its own."""
+    from dataclasses import asdict
+
+    ship, drop = (asdict(load_workflow(n)[0]) for n in ("train_dt.yaml", "train_dt_drop.yaml"))
+    assert drop["dataset"] == ship["dataset"] and drop["train"] == ship["train"]
+    assert {k for k in ship["dagger"] if ship["dagger"][k] != drop["dagger"][k]} == {"polish"}
+    assert drop["dagger"]["polish"][:3] == ship["dagger"]["polish"]
+    full, kept = drop["dagger"]["polish"][3:]
+    assert full == {**ship["dagger"]["polish"][0], "steps": 900, "history_dropout": 0.2}
+    assert kept == {**ship["dagger"]["polish"][2], "history_dropout": 0.2}
+    assert all(v.startswith("runs/drop/") for v in drop["export"].values() if isinstance(v, str) and "/" in v)
+    assert drop["manifest"] == "runs/drop/MANIFEST.json"
 
 
 def test_wing_arm_is_the_shipped_recipe_with_two_rounds_of_semi_wing_damage():

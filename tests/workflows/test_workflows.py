@@ -589,19 +589,17 @@ def test_the_own_history_arm_is_the_shipped_recipe_with_two_more_polishes():
     assert own["manifest"] == "runs/own/MANIFEST.json"
 
 
-def test_the_dropped_history_arm_is_the_shipped_recipe_with_two_more_polishes():
-    """train_dt_drop.yaml: train_dt.yaml's keys and folders, and two more polishes that drop a fifth of the
-    command tokens (the full polish's keys and the shipped kept polish's, at 900 steps, history_dropout
-    0.2); it exports outside artifacts/, into a manifest of its own."""
+def test_the_dropped_history_arm_is_the_shipped_recipe_with_one_more_polish():
+    """train_dt_drop.yaml: train_dt.yaml's keys and folders, and one more polish that drops a fifth of the
+    command tokens (the full polish's keys at 900 steps, history_dropout 0.2); it exports outside
+    artifacts/, into a manifest of its own."""
     from dataclasses import asdict
 
     ship, drop = (asdict(load_workflow(n)[0]) for n in ("train_dt.yaml", "train_dt_drop.yaml"))
     assert drop["dataset"] == ship["dataset"] and drop["train"] == ship["train"]
     assert {k for k in ship["dagger"] if ship["dagger"][k] != drop["dagger"][k]} == {"polish"}
     assert drop["dagger"]["polish"][:3] == ship["dagger"]["polish"]
-    full, kept = drop["dagger"]["polish"][3:]
-    assert full == {**ship["dagger"]["polish"][0], "steps": 900, "history_dropout": 0.2}
-    assert kept == {**ship["dagger"]["polish"][2], "history_dropout": 0.2}
+    assert drop["dagger"]["polish"][3:] == [{**ship["dagger"]["polish"][0], "steps": 900, "history_dropout": 0.2}]
     assert all(v.startswith("runs/drop/") for v in drop["export"].values() if isinstance(v, str) and "/" in v)
     assert drop["manifest"] == "runs/drop/MANIFEST.json"
 

@@ -1,5 +1,5 @@
-# An arm of train_dt.yaml (not shipped): the same rounds, gate and polishes, and two more
-# polishes of the gate's best that learn with past commands dropped from the context
+# An arm of train_dt.yaml (not shipped): the same rounds, gate and polishes, and one more
+# polish of the gate's best that learns with past commands dropped from the context
 # (dagger.polish[].history_dropout 0.2: each command token of a window, an a-token, is dropped with
 # probability 0.2, its embedding then the a-token's type embedding alone; training.configs.
 # TrainDTConfig.history_dropout). Why: the network leans on its last commands, so along its own
@@ -7,14 +7,15 @@
 # the gap the DT's own command history carries"), and neither noise on the command history nor a
 # history carrying its own errors closed that: a history that does not match the flight reads as a
 # fault. A dropped token is no wrong command, only a missing one, and the step must then come from
-# the states and the commands kept. The step model and the FMU see every command. One polish fits
-# every command (the full polish's keys), one keeps the aileron, rudder and throttle as the shipped
-# polish does (its keys), both 900 steps. It shares train_dt.yaml's folders (runs/train/dt_ail0,
-# runs/data/dagger_ail0), so after that pipeline only the two polishes, their validations and the
-# 550-case stage run; it exports under runs/drop/ with its own manifest. Not yet run.
+# the states and the commands kept. The step model and the FMU see every command. The polish fits
+# every command (the full polish's keys, 900 steps): the shipped polish keeps the aileron, rudder
+# and throttle as the average commanded them, so their gap is the average's. It shares
+# train_dt.yaml's folders (runs/train/dt_ail0, runs/data/dagger_ail0), so after that pipeline only
+# the polish, its validation and the 550-case stage run; it exports under runs/drop/ with its own
+# manifest. Not yet run.
 workflow: train_dt_drop
 kind: pipeline
-description: An arm of train_dt.yaml with two more polishes of the gate's best that learn with a fifth of the past command tokens dropped from the context (history_dropout 0.2), one fitting every command, one keeping the aileron, rudder and throttle; in train_dt.yaml's folders, exported under runs/drop/.
+description: An arm of train_dt.yaml with one more polish of the gate's best that fits every command with a fifth of the past command tokens dropped from the context (history_dropout 0.2), 900 steps; in train_dt.yaml's folders, exported under runs/drop/.
 dataset:
   out: runs/data/expert_jam
   episodes: 600
@@ -84,8 +85,6 @@ dagger:
     - {steps: 900, lr: 0.00003, lyapunov_reference: label, kept_commands: [aileron, rudder, throttle],
        kept_weight: 4.0}
     - {steps: 900, lr: 0.00003, lyapunov_reference: label, history_dropout: 0.2}
-    - {steps: 900, lr: 0.00003, lyapunov_reference: label, kept_commands: [aileron, rudder, throttle],
-       kept_weight: 4.0, history_dropout: 0.2}
 export:
   controller_id: dt
   onnx: runs/drop/dt_controller.onnx

@@ -12,7 +12,10 @@
 # and throttle as the average commanded them, so their gap is the average's. It shares
 # train_dt.yaml's folders (runs/train/dt_ail0, runs/data/dagger_ail0), so after that pipeline only
 # the polish, its validation and the 550-case stage run; it exports under runs/drop/ with its own
-# manifest. Not yet run.
+# manifest. Run 2026-12-25 (19 min): -289.1 over the gate's 150 cases, 22 of 50 semi-wing lost (the
+# plain 300-step full polish -244.8, 6 lost), so the gate keeps the shipped polish; its label gap
+# falls before the faults (about 0.01) but not after them (README, "How much of the gap the DT's own
+# command history carries").
 workflow: train_dt_drop
 kind: pipeline
 description: An arm of train_dt.yaml with one more polish of the gate's best that fits every command with a fifth of the past command tokens dropped from the context (history_dropout 0.2), 900 steps; in train_dt.yaml's folders, exported under runs/drop/.

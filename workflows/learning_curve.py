@@ -56,9 +56,12 @@ def curve_points(train_out: Path, rounds: int) -> list[CurvePoint]:
             break
         stage = "first training" if i == 1 else f"dagger round {i - 1}: fine-tune"
         minutes, untimed = None, 0
-        ends = [k for k, e in enumerate(entries) if e.get("stage") == stage and e.get("seconds") is not None]
+        # the first time that training ended (an interrupted try does not end it): a resumed run records a
+        # done stage again, in seconds, after the stages that followed it, which it did not wait for
+        ends = [k for k, e in enumerate(entries)
+                if e.get("stage") == stage and e.get("seconds") is not None and not e.get("interrupted")]
         if ends:
-            done = entries[:ends[-1] + 1]
+            done = entries[:ends[0] + 1]
             minutes = sum(e["seconds"] or 0.0 for e in done) / 60.0
             untimed = sum(e.get("seconds") is None for e in done)
         points.append(CurvePoint("first training" if i == 1 else f"round {i - 1}", str(student), stage, minutes,

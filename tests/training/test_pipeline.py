@@ -160,9 +160,10 @@ def test_tiny_pipeline_end_to_end(tmp_path, monkeypatch, capsys):
 def test_the_learning_curves_compute_is_the_stage_minutes_up_to_each_students_training(tmp_path, monkeypatch,
                                                                                        capsys):
     """curve_points: round i's folder keeps the student that flew it (the first training's, then round i-1's);
-    its compute is every stage's recorded minutes up to the last end of the training that made it (a resumed
-    run's repeat of a done stage included), an untimed stage counted as 0 and reported; the first round not
-    yet flown ends the curve; a run not yet started, or a campaign, is refused by name."""
+    its compute is every stage's recorded minutes up to the first end of the training that made it (a try
+    killed outright or interrupted before it counts, untimed as 0 and reported; a resumed run's repeat of a
+    done stage, recorded after the stages that followed it, does not move it); the first round not yet
+    flown ends the curve; a run not yet started, or a campaign, is refused by name."""
     from workflows.learning_curve import curve_points
 
     run = tmp_path / "train"
@@ -178,6 +179,16 @@ def test_the_learning_curves_compute_is_the_stage_minutes_up_to_each_students_tr
                                                    ("round 1", "dagger round 1: fine-tune")]
     assert pts[0].minutes == 3.0 and pts[0].untimed_stages == 0
     assert pts[1].minutes == 5.0 and pts[1].untimed_stages == 1
+    # resumed after round 2: the done stages are recorded again (seconds each), after what followed them;
+    # an interrupted try of a training is no end of it
+    stages += [("dataset", 0.0), ("first training", 6.0), ("dagger round 1: export and collect", 0.0),
+               ("dagger round 1: fine-tune", 3.0)]
+    entries = [{"stage": n, "seconds": t} for n, t in stages]
+    entries[1] = {"stage": "first training", "seconds": 30.0, "interrupted": True}
+    entries.insert(2, {"stage": "first training", "seconds": 90.0})
+    (run / "timings.json").write_text(json.dumps({"stages": entries}))
+    pts = curve_points(run, rounds=4)
+    assert pts[0].minutes == 3.0 and pts[1].minutes == 5.0
     monkeypatch.chdir(tmp_path)
     assert main(["learning-curve", "train_dt_tiny.yaml"]) == 2
     assert "runs/tiny/train: no run there yet" in capsys.readouterr().err

@@ -145,7 +145,11 @@ def test_tiny_pipeline_end_to_end(tmp_path, monkeypatch, capsys):
     assert [r["student"] for r in lc["students"]] == ["first training"]
     row = lc["students"][0]
     assert row["step_model"] == "runs/tiny/train/round-1/student.onnx" and row["episodes"] == 2
-    assert set(row["by_scenario"]) == {"nominal", "jammed_rudder"} and row["stage_minutes"] > 0
+    assert set(row["by_scenario"]) == {"nominal", "jammed_rudder"}
+    recorded = json.loads((tmp_path / "runs/tiny/train/timings.json").read_text())["stages"]
+    first = next(k for k, e in enumerate(recorded) if e["stage"] == "first training")
+    assert recorded[1]["stage"] == "first training" and recorded[1]["seconds"] > 0
+    assert row["stage_minutes"] == round(sum(e["seconds"] or 0.0 for e in recorded[:first + 1]) / 60.0, 2)
     assert np.isfinite(row["return_mean"]) and 0.0 <= row["crash_rate"] <= 1.0
     assert main(["learning-curve", "train_dt_tiny.yaml", "--episodes", "1", "--steps", "20", "--scenario",
                  "nominal"]) == 0
